@@ -99,6 +99,20 @@ impl Condensation {
         a: Mat<f64>,
         g: Mat<f64>,
     ) -> Result<ContactOperator, CondenseError> {
+        self.penalty_operator(rows, a, g, 0.0)
+    }
+
+    /// The operator of penalty contact with stiffness 1/`compliance` per row:
+    /// W + compliance I in place of W (pqp-method.md section 4, p_k =
+    /// (W + E^-1 I)^-1 (B du_free + delta_hat - G^T lambda); docs/penalty.md).
+    /// A zero compliance is the hard (PQP) constraint.
+    pub fn penalty_operator(
+        &self,
+        rows: Vec<SparseRow>,
+        a: Mat<f64>,
+        g: Mat<f64>,
+        compliance: f64,
+    ) -> Result<ContactOperator, CondenseError> {
         let nr = rows.len();
         let nc = self.s.nrows();
         let mut b = Mat::<f64>::zeros(nr, nc);
@@ -112,7 +126,9 @@ impl Condensation {
         }
         let w = &b * &self.s * b.transpose();
         // symmetrise against round-off before the dense Cholesky
-        let w = Mat::from_fn(nr, nr, |i, j| 0.5 * (w[(i, j)] + w[(j, i)]));
+        let w = Mat::from_fn(nr, nr, |i, j| {
+            0.5 * (w[(i, j)] + w[(j, i)]) + if i == j { compliance } else { 0.0 }
+        });
         let w_inv = if nr == 0 {
             Mat::zeros(0, 0)
         } else {

@@ -35,7 +35,7 @@ impl Default for Newmark {
 }
 
 /// How contact enters the time step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Scheme {
     /// Newmark with the contact force at t_k in the equation of motion
     /// (pqp-method.md sections 3-4).
@@ -47,6 +47,21 @@ pub enum Scheme {
     /// corrected displacement. Dissipative at impacts, never gains energy.
     /// Needs beta = 1/4, gamma = 1/2 and mass at every free dof.
     ContactStabilized,
+    /// Newmark with penalty contact of `stiffness` per contact row instead of the hard
+    /// constraint (docs/penalty.md): the LCP with W + I/stiffness in place of W, the
+    /// tangential force carried from step to step. Converges to [`Scheme::Newmark`]
+    /// as the stiffness grows.
+    Penalty { stiffness: f64 },
+}
+
+impl Scheme {
+    /// 1/eps for penalty contact, 0 for the hard constraint.
+    fn compliance(self) -> f64 {
+        match self {
+            Self::Penalty { stiffness } => 1.0 / stiffness,
+            Self::Newmark | Self::ContactStabilized => 0.0,
+        }
+    }
 }
 
 /// Displacement, velocity and acceleration on the numbered dofs at time `t`.
@@ -131,6 +146,8 @@ pub struct Simulation {
     law: (Mat<f64>, Mat<f64>),
     /// How many contact operators were built (1 while the rows never change).
     operator_builds: usize,
+    /// 1/eps of penalty contact; 0 for the hard constraint.
+    compliance: f64,
 }
 
 impl Simulation {
@@ -144,6 +161,14 @@ impl Simulation {
         lemke: Lemke,
     ) -> Result<Self> {
         let Newmark { beta, gamma } = newmark;
+        if let Scheme::Penalty { stiffness } = scheme {
+            if !(stiffness.is_finite() && stiffness > 0.0) {
+                return Err(Error::Model(format!(
+                    "the penalty stiffness must be positive and finite (got {stiffness})"
+                )));
+            }
+        }
+        let compliance = scheme.compliance();
         if scheme == Scheme::ContactStabilized && newmark != Newmark::average_acceleration() {
             return Err(Error::Model(format!(
                 "the contact-stabilised Newmark scheme is defined for beta = 1/4, gamma = 1/2 (got {beta}, {gamma})"
@@ -181,7 +206,7 @@ impl Simulation {
             };
             let c = Condensation::new(k0, model.n_free(), &candidates).map_err(map)?;
             let op = c
-                .operator(rows.clone(), a.clone(), g.clone())
+                .penalty_operator(rows.clone(), a.clone(), g.clone(), compliance)
                 .map_err(map)?;
             Ok((c, op))
         };
@@ -198,7 +223,7 @@ impl Simulation {
             "the effective stiffness M/(beta dt^2) + gamma C/(beta dt) + K",
         )?;
         let predictor = match scheme {
-            Scheme::Newmark => None,
+            Scheme::Newmark | Scheme::Penalty { .. } => None,
             Scheme::ContactStabilized => Some(condense(
                 model.mass.clone(),
                 "the mass matrix (the contact-stabilised scheme needs mass at every free dof)",
@@ -210,8 +235,9 @@ impl Simulation {
             Scheme::Newmark => {
                 resting_contact_forces(&model, &mut state, &candidates, &lemke, gap_tol)?
             }
-            // the contact-stabilised scheme does not carry the previous force
-            Scheme::ContactStabilized => vec![0.0; rows.len()],
+            // the contact-stabilised scheme does not carry the previous force; a
+            // penalty spring at zero gap carries none
+            Scheme::ContactStabilized | Scheme::Penalty { .. } => vec![0.0; rows.len()],
         };
         let lemke = with_friction_covering(lemke, &model);
         Ok(Self {
@@ -225,6 +251,7 @@ impl Simulation {
             previous_forces,
             law: (a, g),
             operator_builds: 1,
+            compliance,
             previous_load,
             state,
             step: 0,
@@ -268,7 +295,7 @@ impl Simulation {
         let (a, g) = &self.law;
         self.operator = self
             .condensation
-            .operator(rows.clone(), a.clone(), g.clone())
+            .penalty_operator(rows.clone(), a.clone(), g.clone(), self.compliance)
             .map_err(fail)?;
         if let Some((c, op)) = &mut self.predictor {
             *op = c.operator(rows, a.clone(), g.clone()).map_err(fail)?;
@@ -324,13 +351,14 @@ impl Simulation {
         let v_old = self.state.v.clone();
         let (rows, frames) = contact_rows(&self.model, &self.state.u, t - dt);
         self.update_operators(rows, step, t)?;
-        let delta_hat: Vec<f64> = self
+        let mut delta_hat: Vec<f64> = self
             .model
             .contacts
             .iter()
             .zip(&frames)
             .flat_map(|(c, f)| c.delta_hat(f, c.counterpart_motion(&self.model, t - dt, t)))
             .collect();
+        self.carry_tangential_penalty(&mut delta_hat);
         let load = self.model.load_vector(t);
         let mut du = self.prescribed_increment(t);
         // velocity the step starts from: v_k, or the projected predictor's d_pred/dt
@@ -438,6 +466,22 @@ impl Simulation {
             rec.gap = c.frame(&self.model, &self.state.u, t).gap;
         }
         Ok(self.report(records, lcp))
+    }
+
+    /// Penalty contact carries the tangential force: its trial value p_t,k + eps s_t
+    /// enters as the shift p_t,k / eps of the tangent entry of delta_hat
+    /// (docs/penalty.md). Nothing for the hard constraint.
+    fn carry_tangential_penalty(&self, delta_hat: &mut [f64]) {
+        if self.compliance == 0.0 {
+            return;
+        }
+        let mut r = 0;
+        for c in &self.model.contacts {
+            if c.is_frictional() {
+                delta_hat[r] += self.compliance * self.previous_forces[r];
+            }
+            r += c.n_rows();
+        }
     }
 
     /// Adds this step's external work, dissipation and contact work (see [`Work`]).

@@ -94,6 +94,9 @@ pub struct Summary {
     pub beta: f64,
     pub gamma: f64,
     pub remedy: String,
+    /// Penalty stiffness of penalty contact (docs/penalty.md); absent for PQP.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub penalty: Option<f64>,
     pub wall_time_s: f64,
     pub contacts: Vec<ContactSummary>,
     pub energy: EnergySummaryJson,

@@ -313,6 +313,7 @@ fn empty_summary(scene: &Scene) -> Summary {
             .ok()
             .and_then(|v| v.as_str().map(String::from))
             .unwrap_or_default(),
+        penalty: scene.penalty,
         wall_time_s: 0.0,
         contacts: scene
             .model

@@ -2,8 +2,8 @@
 //! error names the file, the field path and the value.
 
 use super::{
-    BlockSection, Body, ChatterRemedy, LinkSection, MaterialSection, PlaneKindSection, Scene,
-    SceneFile, SupportSection, Vector,
+    BlockSection, Body, ChatterRemedy, ContactLaw, ContactMethodSection, LinkSection,
+    MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, Vector,
 };
 use crate::contact::{Contact, Counterpart, RigidSurface};
 use crate::continuum::{PlaneKind, PlaneMaterial};
@@ -188,6 +188,7 @@ impl<'a> Builder<'a> {
         if raw.output.vtk_every == Some(0) {
             return Err(self.err("output.vtk_every", 0, "must be at least 1"));
         }
+        let penalty = self.penalty(&raw.contact_method)?;
         let mut lemke = Lemke::default();
         if raw.lcp.max_pivots > 0 {
             lemke.max_pivots = raw.lcp.max_pivots;
@@ -205,6 +206,7 @@ impl<'a> Builder<'a> {
             dt,
             t_end,
             remedy: raw.contact_method.remedy,
+            penalty,
             lemke,
             probes,
             write_history: raw.output.history,
@@ -213,6 +215,33 @@ impl<'a> Builder<'a> {
             vtk_every: raw.output.vtk_every,
             bodies: self.bodies,
         })
+    }
+
+    /// The penalty stiffness of `law = "penalty"` (docs/penalty.md), `None` for PQP.
+    fn penalty(&self, m: &ContactMethodSection) -> Result<Option<f64>> {
+        match (m.law, m.penalty) {
+            (ContactLaw::Pqp, None) => Ok(None),
+            (ContactLaw::Pqp, Some(eps)) => Err(self.err(
+                "contact_method.penalty",
+                eps,
+                "is only used with law = \"penalty\" (the PQP law is penalty-free)",
+            )),
+            (ContactLaw::Penalty, None) => Err(self.err(
+                "contact_method.penalty",
+                "(missing)",
+                "law = \"penalty\" needs the penalty stiffness (force per unit length)",
+            )),
+            (ContactLaw::Penalty, Some(_)) if m.remedy == ChatterRemedy::ContactStabilized => {
+                Err(self.err(
+                    "contact_method.remedy",
+                    "contact_stabilized",
+                    "the contact-stabilised scheme is defined for the PQP law only; use \"none\" or \"mass_redistribution\" with penalty contact",
+                ))
+            }
+            (ContactLaw::Penalty, Some(eps)) => {
+                Ok(Some(self.positive("contact_method.penalty", eps)?))
+            }
+        }
     }
 
     fn time(&self, raw: &SceneFile) -> Result<(Newmark, f64, f64)> {

@@ -116,11 +116,26 @@ impl ChatterRemedy {
     }
 }
 
+/// How a closed contact is enforced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactLaw {
+    /// The penalty-free PQP constraint (pqp-method.md section 4).
+    #[default]
+    Pqp,
+    /// Penalty springs of stiffness `penalty` per contact row (docs/penalty.md).
+    Penalty,
+}
+
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ContactMethodSection {
     #[serde(default)]
     pub remedy: ChatterRemedy,
+    #[serde(default)]
+    pub law: ContactLaw,
+    /// Penalty stiffness eps (force per unit length) with `law = "penalty"`.
+    pub penalty: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize, Default)]
@@ -416,6 +431,8 @@ pub struct Scene {
     pub dt: f64,
     pub t_end: f64,
     pub remedy: ChatterRemedy,
+    /// Penalty stiffness with `law = "penalty"`; `None` for PQP.
+    pub penalty: Option<f64>,
     pub lemke: Lemke,
     /// `(name, node)` of each probe.
     pub probes: Vec<(String, usize)>,
@@ -441,12 +458,20 @@ impl Scene {
         (self.t_end / self.dt - 1e-6).ceil().max(0.0) as usize
     }
 
+    /// The time-stepping scheme: the remedy's, or Newmark with penalty contact.
+    pub fn scheme(&self) -> Scheme {
+        match self.penalty {
+            Some(stiffness) => Scheme::Penalty { stiffness },
+            None => self.remedy.scheme(),
+        }
+    }
+
     /// A simulation of this scene at t = 0 (K0bar factored, contacts condensed).
     pub fn simulation(&self) -> Result<crate::integrator::Simulation> {
         crate::integrator::Simulation::new(
             self.model.clone(),
             self.newmark,
-            self.remedy.scheme(),
+            self.scheme(),
             self.dt,
             self.lemke.clone(),
         )

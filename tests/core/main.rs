@@ -14,6 +14,7 @@ mod mesh;
 mod modal;
 mod modes;
 mod newmark;
+mod penalty;
 mod punch;
 mod scene_errors;
 mod vtk;

@@ -198,3 +198,31 @@ fn contact_node_inside_the_punch() {
     let msg = punch_error_for("[[10.0, 15.0], [0.0, 10.0]", "[[10.0, 15.0], [0.0, 9.0]");
     assert!(msg.contains("inside the surface"), "{msg}");
 }
+
+/// Penalty contact (docs/penalty.md): the stiffness is required, positive, only
+/// used with the penalty law, and not combined with the contact-stabilised scheme.
+#[test]
+fn penalty_settings() {
+    let remedy = "remedy = \"mass_redistribution\"";
+    let msg = error_for(remedy, "remedy = \"none\"\nlaw = \"penalty\"");
+    assert!(msg.contains("contact_method.penalty = (missing)"), "{msg}");
+    let msg = error_for(
+        remedy,
+        "remedy = \"none\"\nlaw = \"penalty\"\npenalty = -1.0",
+    );
+    assert!(msg.contains("contact_method.penalty = -1"), "{msg}");
+    let msg = error_for(remedy, "remedy = \"none\"\npenalty = 100.0");
+    assert!(msg.contains("contact_method.penalty = 100"), "{msg}");
+    assert!(msg.contains("law = \"penalty\""), "{msg}");
+    let msg = rejected(
+        "bar_impact_dissimilar",
+        "remedy = \"contact_stabilized\"",
+        "remedy = \"contact_stabilized\"\nlaw = \"penalty\"\npenalty = 100.0",
+    );
+    assert!(
+        msg.contains("contact_method.remedy = contact_stabilized"),
+        "{msg}"
+    );
+    let msg = error_for(remedy, "law = \"springs\"");
+    assert!(msg.contains("springs"), "{msg}");
+}
