@@ -79,7 +79,16 @@ pub fn run_to_dir(
         .vtk_every
         .map(|every| crate::vtk_output::VtkSeries::new(dir, every))
         .transpose()?;
+    let shapes_at = if scene.write_plot && crate::shape_plot::applies(&scene.model) {
+        crate::shape_plot::snapshot_steps(steps)
+    } else {
+        Vec::new()
+    };
+    let mut shapes = Vec::new();
     let (summary, error) = simulate(scene, |sim, report| {
+        if shapes_at.contains(&report.step) {
+            shapes.push(crate::shape_plot::Snapshot::of(sim, report));
+        }
         if let Some(h) = history.as_mut() {
             if report.step % scene.output_every == 0 || report.step == steps {
                 h.row(&history_row(scene, sim, report))?;
@@ -102,12 +111,18 @@ pub fn run_to_dir(
     if let Some(h) = history {
         h.finish(error.is_none())?;
     }
+    let title = if error.is_none() {
+        scene.name.clone()
+    } else {
+        format!("{} (incomplete)", scene.name)
+    };
+    crate::shape_plot::deformed_shapes(
+        &dir.join("deformed.svg"),
+        &format!("{title}: deformed shapes"),
+        &scene.model,
+        &shapes,
+    )?;
     if scene.write_plot && !curves.is_empty() {
-        let title = if error.is_none() {
-            scene.name.clone()
-        } else {
-            format!("{} (incomplete)", scene.name)
-        };
         crate::plot::line_chart(
             &dir.join("history.svg"),
             &title,

@@ -87,3 +87,28 @@ fn symmetry_node_is_frictionless() {
     // closed from t = 0 (the apex touches it) to the end
     assert_eq!(axis_contact.closed_intervals, vec![(0.0, None)]);
 }
+
+/// Fig. 9: `deformed.svg` has one panel per third of the run (t = 0.01, 0.02, 0.03),
+/// each with the 100 elements drawn twice (undeformed and deformed), the two punch
+/// faces, and the 11 contact nodes as markers; the deformed apex node sits on the
+/// punch: at the end its displacement is the punch's, -V t = -3, to 1e-12.
+#[test]
+fn deformed_shapes_figure() {
+    let dir = std::env::temp_dir().join(format!("pqcontact-fig9-{}", std::process::id()));
+    let scene = shipped("punch_friction");
+    pqcontact::run::run_to_dir(&scene, &dir, |_, _| ()).unwrap();
+    let svg = std::fs::read_to_string(dir.join("deformed.svg")).unwrap();
+    for t in ["t = 0.0100", "t = 0.0200", "t = 0.0300"] {
+        assert!(svg.contains(t), "{t}");
+    }
+    assert_eq!(svg.matches("<polyline").count(), 3 * (2 * 100 + 2));
+    assert_eq!(svg.matches("<circle").count(), 3 * 11);
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut sim = scene.simulation().unwrap();
+    for _ in 0..scene.steps() {
+        sim.step().unwrap();
+    }
+    let apex = scene.model.node_index("body.110").unwrap();
+    let uy = sim.state().u[scene.model.dofs.dof(apex, 1).unwrap()];
+    assert!((uy + 3.0).abs() < 1e-12, "apex u_y {uy}");
+}
