@@ -17,6 +17,7 @@ mod newmark;
 mod penalty;
 mod punch;
 mod scene_errors;
+mod snapshots;
 mod vtk;
 
 use pqcontact::scene::Scene;
