@@ -1,4 +1,5 @@
-//! Contact elements, node-to-node and node-to-rigid-surface: frames and gaps,
+//! Contact elements, node-to-node, node-to-rigid-surface and node-to-segment on a
+//! deformable body's surface: frames and gaps,
 //! kinematics B^e, the friction law's A and G blocks, and the per-step state
 //! (pqp-method.md sections 1, 2, 4 and 5).
 
@@ -9,8 +10,9 @@ use serde::Serialize;
 /// A sparse row of B over the numbered dofs: `(dof, coefficient)`.
 pub type SparseRow = Vec<(usize, f64)>;
 
-/// A unilateral contact of a node (body 2) against body 1: another node or a rigid
-/// surface. The normal points from body 1 into body 2 (pqp-method.md section 1).
+/// A unilateral contact of a node (body 2) against body 1: another node, a rigid
+/// surface or a deformable body's surface. The normal points from body 1 into
+/// body 2 (pqp-method.md section 1).
 #[derive(Debug, Clone)]
 pub struct Contact {
     pub name: String,
@@ -34,6 +36,9 @@ pub enum Counterpart {
     },
     /// A rigid surface of [`Model::rigid_surfaces`] (pqp-method.md section 5).
     Surface(usize),
+    /// A deformable body's surface of [`Model::deformable_surfaces`]
+    /// (node-to-segment, pqp-method.md sections 1 and 5).
+    Deformable(usize),
 }
 
 /// A rigid polyline with prescribed translation d(t). The body lies on the left of
@@ -59,33 +64,102 @@ impl RigidSurface {
     }
 
     /// Frame of the segment nearest to the point `x` with the surface displaced by
-    /// `offset`: (n, tau, signed gap n . (x - a)).
+    /// `offset` (no body-1 nodes: the surface's motion is prescribed).
     fn closest(&self, x: [f64; 2], offset: [f64; 2]) -> Frame {
-        let mut best: Option<(f64, Frame)> = None;
-        for w in self.points.windows(2) {
-            let a = [w[0][0] + offset[0], w[0][1] + offset[1]];
-            let d = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
-            let len2 = d[0] * d[0] + d[1] * d[1];
-            let r = [x[0] - a[0], x[1] - a[1]];
-            let s = ((r[0] * d[0] + r[1] * d[1]) / len2).clamp(0.0, 1.0);
-            let dist = (r[0] - s * d[0]).hypot(r[1] - s * d[1]);
-            if best.as_ref().is_none_or(|(b, _)| dist < *b) {
-                let len = len2.sqrt();
-                let tangent = vec![d[0] / len, d[1] / len];
-                let normal = vec![-tangent[1], tangent[0]];
-                let gap = normal[0] * r[0] + normal[1] * r[1];
-                best = Some((
-                    dist,
-                    Frame {
-                        normal,
-                        tangent,
-                        gap,
-                    },
-                ));
-            }
-        }
-        best.expect("a surface has at least one segment").1
+        let shifted = |p: [f64; 2]| [p[0] + offset[0], p[1] + offset[1]];
+        let segments = self
+            .points
+            .windows(2)
+            .map(|w| [shifted(w[0]), shifted(w[1])]);
+        nearest_segment(x, segments)
+            .expect("a surface has at least one segment")
+            .frame(Vec::new())
     }
+}
+
+/// A deformable body's surface (body 1): segments between its nodes, each from a
+/// to b with body 2 on the left, as for [`RigidSurface`] (clockwise round body 1).
+#[derive(Debug, Clone)]
+pub struct DeformableSurface {
+    pub name: String,
+    pub segments: Vec<[usize; 2]>,
+}
+
+impl DeformableSurface {
+    /// The surface's nodes, each once.
+    pub fn nodes(&self) -> Vec<usize> {
+        let mut nodes: Vec<usize> = self.segments.iter().flatten().copied().collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        nodes
+    }
+
+    /// Frame of the segment nearest to the point `x`, the nodes at `position(node)`
+    /// (x = X + u): n, tau and the gap from that segment, and body 1's shape
+    /// functions N^(1) = {(a, 1 - xi), (b, xi)} at the nearest point
+    /// (pqp-method.md sections 1 and 5).
+    pub fn frame_at(&self, x: [f64; 2], position: impl Fn(usize) -> [f64; 2]) -> Frame {
+        let segments = self
+            .segments
+            .iter()
+            .map(|&[a, b]| [position(a), position(b)]);
+        let near = nearest_segment(x, segments).expect("a surface has at least one segment");
+        let [a, b] = self.segments[near.index];
+        near.frame(vec![(a, 1.0 - near.xi), (b, near.xi)])
+    }
+}
+
+/// The segment of a polyline nearest to a point.
+struct NearestSegment {
+    index: usize,
+    /// Local coordinate of the nearest point, 0 at a, 1 at b.
+    xi: f64,
+    normal: [f64; 2],
+    gap: f64,
+}
+
+impl NearestSegment {
+    fn frame(&self, master: Vec<(usize, f64)>) -> Frame {
+        let [nx, ny] = self.normal;
+        Frame {
+            normal: vec![nx, ny],
+            tangent: vec![ny, -nx],
+            gap: self.gap,
+            master,
+        }
+    }
+}
+
+/// The segment [a, b] nearest to `x` (the first of equally near ones), with
+/// xi = clamp((x - a) . (b - a) / |b - a|^2, 0, 1), the left normal
+/// n = (-(b - a)_y, (b - a)_x) / |b - a| and the signed gap n . (x - a).
+fn nearest_segment(
+    x: [f64; 2],
+    segments: impl Iterator<Item = [[f64; 2]; 2]>,
+) -> Option<NearestSegment> {
+    let mut best: Option<(f64, NearestSegment)> = None;
+    for (index, [a, b]) in segments.enumerate() {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        let r = [x[0] - a[0], x[1] - a[1]];
+        let xi = ((r[0] * d[0] + r[1] * d[1]) / len2).clamp(0.0, 1.0);
+        let dist = (r[0] - xi * d[0]).hypot(r[1] - xi * d[1]);
+        if best.as_ref().is_none_or(|(b, _)| dist < *b) {
+            let len = len2.sqrt();
+            let normal = [-d[1] / len, d[0] / len];
+            let gap = normal[0] * r[0] + normal[1] * r[1];
+            best = Some((
+                dist,
+                NearestSegment {
+                    index,
+                    xi,
+                    normal,
+                    gap,
+                },
+            ));
+        }
+    }
+    best.map(|(_, near)| near)
 }
 
 /// A contact's local frame and gap in one configuration.
@@ -96,6 +170,28 @@ pub struct Frame {
     pub tangent: Vec<f64>,
     /// Positive when open.
     pub gap: f64,
+    /// Body 1's deformable nodes and shape functions N^(1) at the contact point,
+    /// `(node, weight)`: the node of a pair (weight 1), a segment's ends (1 - xi, xi),
+    /// none for a rigid surface (pqp-method.md section 1).
+    pub master: Vec<(usize, f64)>,
+}
+
+/// Whether two sets of rows of B agree to `tol` in every coefficient (an entry
+/// absent from one row counts as 0): frames that differ only by round-off (a
+/// segment tilted by 1e-17) need no new contact operator.
+pub fn rows_agree(a: &[SparseRow], b: &[SparseRow], tol: f64) -> bool {
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(ra, rb)| {
+            let mut diff: Vec<(usize, f64)> = Vec::new();
+            let signed = ra.iter().map(|&(d, c)| (d, c));
+            for (dof, c) in signed.chain(rb.iter().map(|&(d, c)| (d, -c))) {
+                match diff.iter_mut().find(|(d, _)| *d == dof) {
+                    Some((_, v)) => *v += c,
+                    None => diff.push((dof, c)),
+                }
+            }
+            diff.iter().all(|(_, v)| v.abs() <= tol)
+        })
 }
 
 /// The contact's rows of B (pqp-method.md section 1): `Delta s = B^e Delta u`.
@@ -164,20 +260,31 @@ impl Contact {
         1 + usize::from(self.is_frictional())
     }
 
-    /// The nodes the contact involves (body 2's, then body 1's if a node).
-    pub fn nodes(&self) -> Vec<usize> {
+    /// The nodes the contact may involve: body 2's, then body 1's (a node, or every
+    /// node of its deformable surface in `surfaces`, since the pairing changes from
+    /// step to step).
+    pub fn nodes(&self, surfaces: &[DeformableSurface]) -> Vec<usize> {
+        let mut nodes = vec![self.node];
         match &self.counterpart {
-            Counterpart::Node { node, .. } => vec![self.node, *node],
-            Counterpart::Surface(_) => vec![self.node],
+            Counterpart::Node { node, .. } => nodes.push(*node),
+            Counterpart::Surface(_) => {}
+            Counterpart::Deformable(s) => nodes.extend(surfaces[*s].nodes()),
         }
+        nodes
     }
 
-    /// Frame and gap in the configuration `u` at time `t` (surfaces at d(t)):
+    /// Frame and gap in the configuration `u` at time `t` (rigid surfaces at d(t)):
     /// node pairs delta = delta_0 + n . (u2 - u1); surfaces the nearest segment's
-    /// frame and delta = n . (X + u - a - d(t)) (pqp-method.md sections 1 and 5).
+    /// frame and delta = n . (x - a), x = X + u, with a rigid segment displaced by
+    /// d(t) and a deformable one in its current configuration X + u, so that
+    /// delta = n . (x_2 - x_1(xi)) (pqp-method.md sections 1 and 5).
     pub fn frame(&self, model: &Model, u: &[f64], t: f64) -> Frame {
         let dofs = &model.dofs;
         let disp = |node: usize, c: usize| dofs.dof(node, c).map_or(0.0, |i| u[i]);
+        let current = |node: usize| {
+            let p = model.nodes[node].position;
+            [p[0] + disp(node, 0), p[1] + disp(node, 1)]
+        };
         match &self.counterpart {
             Counterpart::Node {
                 node,
@@ -198,22 +305,22 @@ impl Contact {
                     normal: normal.clone(),
                     tangent,
                     gap,
+                    master: vec![(*node, 1.0)],
                 }
             }
-            Counterpart::Surface(s) => {
-                let surface = &model.rigid_surfaces[*s];
-                let p = model.nodes[self.node].position;
-                let x = [p[0] + disp(self.node, 0), p[1] + disp(self.node, 1)];
-                surface.frame_at(x, t)
+            Counterpart::Surface(s) => model.rigid_surfaces[*s].frame_at(current(self.node), t),
+            Counterpart::Deformable(s) => {
+                model.deformable_surfaces[*s].frame_at(current(self.node), current)
             }
         }
     }
 
     /// The counterpart's prescribed displacement increment over (t0, t1): a
-    /// surface's d(t1) - d(t0); zero for node pairs (their motion is in B).
+    /// surface's d(t1) - d(t0); zero for deformable counterparts (their motion is
+    /// in B).
     pub fn counterpart_motion(&self, model: &Model, t0: f64, t1: f64) -> [f64; 2] {
         match &self.counterpart {
-            Counterpart::Node { .. } => [0.0; 2],
+            Counterpart::Node { .. } | Counterpart::Deformable(_) => [0.0; 2],
             Counterpart::Surface(s) => {
                 let (a, b) = (
                     model.rigid_surfaces[*s].offset(t0),
@@ -236,8 +343,10 @@ impl Contact {
         }
     }
 
-    /// B^e = R^e [-N1 N2] in `frame` (pqp-method.md section 1); fixed dofs and
-    /// rigid counterparts drop out.
+    /// B^e = R^e [-N^(1) N^(2)] in `frame` (pqp-method.md section 1): with body 1's
+    /// shape functions `frame.master`, the row along d is
+    /// d . (u_2 - sum_a N_a u_a), e.g. n . (u_s - (1 - xi) u_a - xi u_b) for a
+    /// segment; fixed dofs, zero shape functions and rigid counterparts drop out.
     pub fn rows(&self, dofs: &DofMap, frame: &Frame) -> ContactRows {
         let row = |dir: &[f64]| -> SparseRow {
             let mut r = SparseRow::new();
@@ -245,9 +354,9 @@ impl Contact {
                 if d == 0.0 {
                     continue;
                 }
-                if let Counterpart::Node { node, .. } = &self.counterpart {
-                    if let Some(i) = dofs.dof(*node, c) {
-                        r.push((i, -d));
+                for &(node, weight) in &frame.master {
+                    if let (Some(i), true) = (dofs.dof(node, c), weight != 0.0) {
+                        r.push((i, -d * weight));
                     }
                 }
                 if let Some(i) = dofs.dof(self.node, c) {

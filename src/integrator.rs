@@ -3,7 +3,7 @@
 
 use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
-use crate::contact::{Contact, ContactState, Frame, SparseRow};
+use crate::contact::{rows_agree, Contact, ContactState, Frame, SparseRow};
 use crate::error::{Error, Result};
 use crate::lcp::{CoveringVector, LcpStatus, Lemke};
 use crate::model::Model;
@@ -165,7 +165,7 @@ impl Simulation {
         let candidates: Vec<usize> = model
             .contacts
             .iter()
-            .flat_map(|c| c.nodes())
+            .flat_map(|c| c.nodes(&model.deformable_surfaces))
             .flat_map(|nd| model.dofs.node_dofs(nd).iter().flatten().copied())
             .collect();
         let condense = |k0, what: &str| -> Result<(Condensation, ContactOperator)> {
@@ -247,14 +247,15 @@ impl Simulation {
     }
 
     /// How many contact operators (W^-1, M) were built: one at the start, plus one at
-    /// every step whose contact rows (pairing or frames) changed.
+    /// every step whose contact rows (pairing or frames) changed beyond round-off.
     pub fn operator_builds(&self) -> usize {
         self.operator_builds
     }
 
-    /// Rebuilds the contact operators if `rows` differ from the current ones.
+    /// Rebuilds the contact operators if `rows` differ from the current ones beyond
+    /// round-off (1e-12 in a coefficient: n, tau and shape functions are O(1)).
     fn update_operators(&mut self, rows: Vec<SparseRow>, step: usize, t: f64) -> Result<()> {
-        if rows == self.operator.rows() {
+        if rows_agree(&rows, self.operator.rows(), 1e-12) {
             return Ok(());
         }
         let fail = |_| {

@@ -2,7 +2,7 @@
 //! assembled into sparse M, C, K (pqp-method.md section 3).
 
 use crate::assembly::{SparseMatrix, TripletAssembler};
-use crate::contact::{Contact, RigidSurface};
+use crate::contact::{Contact, DeformableSurface, RigidSurface};
 use crate::continuum::{
     quad4_mass, quad4_stiffness, tri3_mass, tri3_stiffness, ElementError, PlaneMaterial,
 };
@@ -197,6 +197,8 @@ pub struct ModelBuilder {
     pub initial_velocity: Vec<f64>,
     pub contacts: Vec<Contact>,
     pub rigid_surfaces: Vec<RigidSurface>,
+    /// Body 1's surfaces of node-to-segment contacts.
+    pub deformable_surfaces: Vec<DeformableSurface>,
     /// Rayleigh damping C = alpha M + beta K.
     pub rayleigh: (f64, f64),
     /// Remove the mass of contact nodes (pqp-method.md section 8).
@@ -219,6 +221,8 @@ pub struct Model {
     pub prescribed: Vec<(usize, TimeFunction)>,
     pub contacts: Vec<Contact>,
     pub rigid_surfaces: Vec<RigidSurface>,
+    /// Body 1's surfaces of node-to-segment contacts.
+    pub deformable_surfaces: Vec<DeformableSurface>,
     /// Plane elements, kept for stresses and VTK output.
     pub plane_elements: Vec<PlaneElement>,
     /// Node pairs of the bars and frames, kept for VTK output.
@@ -382,6 +386,7 @@ impl ModelBuilder {
             prescribed,
             contacts: self.contacts,
             rigid_surfaces: self.rigid_surfaces,
+            deformable_surfaces: self.deformable_surfaces,
             plane_elements: self.plane_elements,
             lines: self
                 .bars
@@ -453,7 +458,11 @@ impl ModelBuilder {
         if !self.mass_redistribution {
             return Ok(HashSet::new());
         }
-        let set: HashSet<usize> = self.contacts.iter().flat_map(|c| c.nodes()).collect();
+        let set: HashSet<usize> = self
+            .contacts
+            .iter()
+            .flat_map(|c| c.nodes(&self.deformable_surfaces))
+            .collect();
         if let Some(bar) = self
             .bars
             .iter()

@@ -65,7 +65,7 @@ impl ContactSummary {
 pub struct LcpSummary {
     pub solves: usize,
     /// Contact operators (W^-1, M) built: 1, plus one per step whose contact rows
-    /// (pairing or frames) changed.
+    /// (pairing or frames) changed beyond round-off.
     pub operator_builds: usize,
     pub pivots_max: usize,
     pub max_complementarity_residual: f64,
