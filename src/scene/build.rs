@@ -5,7 +5,7 @@ use super::{
     BlockSection, Body, ChatterRemedy, LinkSection, MaterialSection, PlaneKindSection, Scene,
     SceneFile, SupportSection, Vector,
 };
-use crate::contact::{Contact, Counterpart, RigidSurface};
+use crate::contact::{Contact, Counterpart, DeformableSurface, RigidSurface};
 use crate::continuum::{PlaneKind, PlaneMaterial};
 use crate::error::{Error, Result};
 use crate::frame::FrameSection;
@@ -29,6 +29,9 @@ pub(super) struct Builder<'a> {
     names: HashMap<String, usize>,
     /// Named node sets `<block>.<set>` of continuum blocks.
     sets: HashMap<String, Vec<usize>>,
+    /// Named edge sets `<block>.<set>` of continuum blocks, counter-clockwise round
+    /// the block.
+    edge_sets: HashMap<String, Vec<[usize; 2]>>,
     bodies: Vec<Body>,
 }
 
@@ -40,6 +43,7 @@ impl<'a> Builder<'a> {
             model: ModelBuilder::default(),
             names: HashMap::new(),
             sets: HashMap::new(),
+            edge_sets: HashMap::new(),
             bodies: Vec::new(),
         }
     }
@@ -172,6 +176,7 @@ impl<'a> Builder<'a> {
         self.loads(&raw)?;
         self.contacts(&raw)?;
         self.rigid_contacts(&raw)?;
+        self.surface_contacts(&raw)?;
         self.base_excitation(&raw)?;
         let d = &raw.damping;
         self.model.rayleigh = (
@@ -441,6 +446,18 @@ impl<'a> Builder<'a> {
                     format!("{}.{set}", b.name),
                     nodes.iter().map(|n| n + first).collect(),
                 );
+            }
+            for (set, edges) in &mesh.edge_sets {
+                self.edge_sets.insert(
+                    format!("{}.{set}", b.name),
+                    edges.iter().map(|e| e.map(|n| n + first)).collect(),
+                );
+            }
+            for c in 0..2 {
+                let v = self.finite(format!("{f}.velocity"), b.velocity[c])?;
+                for node in first..first + mesh.nodes.len() {
+                    self.model.initial_velocity[node * 2 + c] = v;
+                }
             }
             for (_, cell) in &mesh.cells {
                 self.model.plane_elements.push(PlaneElement {
@@ -816,17 +833,7 @@ impl<'a> Builder<'a> {
             }
             for (k, node) in nodes {
                 let name = self.model.nodes[node].name.clone();
-                // a node held in a direction (a symmetry plane) keeps only the normal row:
-                // B must keep full row rank (pqp-method.md section 5)
-                let held = (0..self.dim).any(|c| {
-                    self.model.fixed.contains(&(node, c))
-                        || self
-                            .model
-                            .prescribed
-                            .iter()
-                            .any(|p| p.node == node && p.component == c)
-                });
-                let friction = if held { 0.0 } else { friction };
+                let friction = self.allowed_friction(node, friction);
                 let contact = Contact {
                     name: format!("{}.{name}", rc.name),
                     node,
@@ -845,6 +852,95 @@ impl<'a> Builder<'a> {
                 }
                 self.model.contacts.push(contact);
             }
+        }
+        Ok(())
+    }
+
+    /// The friction coefficient a contact node may carry: a node held in a direction
+    /// (a symmetry plane) keeps only the normal row, frictionless, since B must keep
+    /// full row rank (pqp-method.md section 5).
+    fn allowed_friction(&self, node: usize, friction: f64) -> f64 {
+        let held = (0..self.dim).any(|c| {
+            self.model.fixed.contains(&(node, c))
+                || self
+                    .model
+                    .prescribed
+                    .iter()
+                    .any(|p| p.node == node && p.component == c)
+        });
+        if held {
+            0.0
+        } else {
+            friction
+        }
+    }
+
+    /// Node-to-segment contacts against deformable surfaces (pqp-method.md sections 1
+    /// and 5): the surface is a block's edge set, reversed so that body 2 lies on the
+    /// left of each segment as for rigid surfaces.
+    fn surface_contacts(&mut self, raw: &SceneFile) -> Result<()> {
+        for (i, sc) in raw.surface_contacts.iter().enumerate() {
+            let f = format!("surface_contacts[{i}]");
+            let bad = |reason: &str| {
+                self.err(
+                    format!("{f}.surface"),
+                    format!("\"{}\"", sc.surface),
+                    reason,
+                )
+            };
+            let edges = match self.edge_sets.get(&sc.surface) {
+                Some(edges) if !edges.is_empty() => edges,
+                _ => {
+                    let count = match (self.sets.get(&sc.surface), self.names.get(&sc.surface)) {
+                        (Some(set), _) => set.len(),
+                        (None, Some(_)) => 1,
+                        (None, None) => return Err(bad(
+                            "no edge set of that name (a block's side <block>.bottom, .right, .top, .left, or a Gmsh line group)",
+                        )),
+                    };
+                    return Err(bad(&format!(
+                        "has {count} node(s) and no segment: a surface needs an edge set of at least two nodes"
+                    )));
+                }
+            };
+            let surface = DeformableSurface {
+                name: sc.surface.clone(),
+                segments: edges.iter().rev().map(|&[a, b]| [b, a]).collect(),
+            };
+            let master = surface.nodes();
+            let friction = self.non_negative(format!("{f}.friction"), sc.friction)?;
+            let mut nodes = Vec::new();
+            for (k, name) in sc.nodes.iter().enumerate() {
+                let field = format!("{f}.nodes[{k}]");
+                nodes.extend(self.nodes_of(field, name)?.into_iter().map(|n| (k, n)));
+            }
+            let index = self.model.deformable_surfaces.len();
+            for (k, node) in nodes {
+                let name = self.model.nodes[node].name.clone();
+                if master.contains(&node) {
+                    return Err(self.err(
+                        format!("{f}.nodes[{k}]"),
+                        format!("\"{name}\""),
+                        &format!("is a node of the surface '{}' itself", sc.surface),
+                    ));
+                }
+                let position = |n: usize| self.model.nodes[n].position;
+                let gap = surface.frame_at(position(node), position).gap;
+                if gap < -1e-12 * (1.0 + gap.abs()) {
+                    return Err(self.err(
+                        format!("{f}.nodes[{k}]"),
+                        format!("\"{name}\""),
+                        &format!("starts {:.6e} inside the surface '{}'", -gap, sc.surface),
+                    ));
+                }
+                self.model.contacts.push(Contact {
+                    name: format!("{}.{name}", sc.name),
+                    node,
+                    counterpart: Counterpart::Deformable(index),
+                    friction: self.allowed_friction(node, friction),
+                });
+            }
+            self.model.deformable_surfaces.push(surface);
         }
         Ok(())
     }

@@ -58,6 +58,8 @@ pub struct SceneFile {
     pub rigid_surfaces: Vec<RigidSurfaceSection>,
     #[serde(default)]
     pub rigid_contacts: Vec<RigidContactSection>,
+    #[serde(default)]
+    pub surface_contacts: Vec<SurfaceContactSection>,
     pub base_excitation: Option<BaseExcitationSection>,
     #[serde(default)]
     pub output: OutputSection,
@@ -189,6 +191,9 @@ pub struct BlockSection {
     pub thickness: f64,
     #[serde(default)]
     pub mass: MassKind,
+    /// Initial velocity [v_x, v_y] of every node.
+    #[serde(default)]
+    pub velocity: [f64; 2],
 }
 
 fn unit_thickness() -> f64 {
@@ -292,6 +297,20 @@ pub struct RigidSurfaceSection {
 pub struct RigidContactSection {
     pub name: String,
     pub surface: String,
+    pub nodes: Vec<String>,
+    #[serde(default)]
+    pub friction: f64,
+}
+
+/// Node-to-segment contacts against a deformable body's surface (an edge set of a
+/// block): one per listed node, named `<name>.<node>`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceContactSection {
+    pub name: String,
+    /// Body 1's surface: an edge set `<block>.<set>`.
+    pub surface: String,
+    /// Body 2's contact nodes: node names or node sets.
     pub nodes: Vec<String>,
     #[serde(default)]
     pub friction: f64,

@@ -198,3 +198,40 @@ fn contact_node_inside_the_punch() {
     let msg = punch_error_for("[[10.0, 15.0], [0.0, 10.0]", "[[10.0, 15.0], [0.0, 9.0]");
     assert!(msg.contains("inside the surface"), "{msg}");
 }
+
+/// [`rejected`] on the two-block scene.
+fn blocks_error_for(from: &str, to: &str) -> String {
+    rejected("two_blocks", from, to)
+}
+
+#[test]
+fn surface_contact_errors() {
+    let msg = blocks_error_for(r#"surface = "lower.top""#, r#"surface = "lower.roof""#);
+    assert!(
+        msg.contains(r#"surface_contacts[0].surface = "lower.roof""#)
+            && msg.contains("no edge set"),
+        "{msg}"
+    );
+    let msg = blocks_error_for(r#"surface = "lower.top""#, r#"surface = "lower.5""#);
+    assert!(
+        msg.contains(r#"surface_contacts[0].surface = "lower.5""#) && msg.contains("has 1 node(s)"),
+        "{msg}"
+    );
+    let msg = blocks_error_for(
+        r#"nodes = ["upper.bottom"]"#,
+        r#"nodes = ["upper.bottom", "lower.121"]"#,
+    );
+    assert!(
+        msg.contains(r#"surface_contacts[0].nodes[1] = "lower.121""#)
+            && msg.contains("node of the surface 'lower.top' itself"),
+        "{msg}"
+    );
+    let msg = blocks_error_for("origin = [0.0, 0.0]", "origin = [0.0, -0.5]");
+    assert!(
+        msg.contains(r#"surface_contacts[0].nodes[0] = "upper.0""#)
+            && msg.contains("starts 5.000000e-1 inside the surface 'lower.top'"),
+        "{msg}"
+    );
+    let msg = blocks_error_for("velocity = [0.0, -0.1]", "velocity = [0.0, nan]");
+    assert!(msg.contains("blocks[1].velocity = NaN"), "{msg}");
+}
