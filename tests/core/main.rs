@@ -18,6 +18,7 @@ mod penalty;
 mod punch;
 mod scene_errors;
 mod snapshots;
+mod two_blocks;
 mod vtk;
 
 use pqcontact::scene::Scene;
