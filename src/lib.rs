@@ -21,6 +21,7 @@ pub mod output;
 pub mod plot;
 pub mod run;
 pub mod scene;
+pub mod static_contact;
 pub mod statics;
 pub mod timefn;
 pub mod vtk;

@@ -16,6 +16,7 @@ mod modes;
 mod newmark;
 mod punch;
 mod scene_errors;
+mod static_contact;
 mod vtk;
 
 use pqcontact::scene::Scene;

@@ -3,3 +3,4 @@
 
 pub mod bars;
 pub mod exact;
+pub mod wedge;

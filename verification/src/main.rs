@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use pqcontact::scene::SceneFile;
-use pqcontact_verification::bars;
+use pqcontact_verification::{bars, wedge};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,6 +33,25 @@ enum Command {
         /// Bar scenes [default: the two shipped bar scenes].
         scenes: Vec<PathBuf>,
     },
+    /// Quasi-static frictionless wedge: static contact solves at several times of a
+    /// punch scene, the load against P = E* a tan(theta) (pqp-method.md section 7).
+    Wedge {
+        /// Punch scene [default: scenes/punch_quasistatic.toml].
+        scene: Option<PathBuf>,
+        /// Times of the solves (the scene's punch displacement gives the depths).
+        #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
+        times: Vec<f64>,
+        /// Face slopes to study instead of the scene's ([`wedge::with_slope`]: the
+        /// punch geometry and displacement scaled so that a(t) stays about the same).
+        #[arg(long, value_delimiter = ',')]
+        tan_theta: Vec<f64>,
+        /// Also print the contact pressure against the exact profile.
+        #[arg(long)]
+        pressure: bool,
+        /// Print JSON instead of Markdown.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -53,6 +72,13 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             json,
         } => refinement(&or_shipped(scenes), &levels, json),
         Command::Schemes { scenes } => schemes(&or_shipped(scenes)),
+        Command::Wedge {
+            scene,
+            times,
+            tan_theta,
+            pressure,
+            json,
+        } => wedge(scene, &times, &tan_theta, pressure, json),
     }
 }
 
@@ -66,6 +92,72 @@ fn or_shipped(scenes: Vec<PathBuf>) -> Vec<PathBuf> {
     } else {
         scenes
     }
+}
+
+fn wedge(
+    scene: Option<PathBuf>,
+    times: &[f64],
+    slopes: &[f64],
+    pressure: bool,
+    json: bool,
+) -> pqcontact::error::Result<()> {
+    let path = scene.unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/punch_quasistatic.toml")
+    });
+    let file = path.display().to_string();
+    let raw = load(&path)?;
+    let variants = if slopes.is_empty() {
+        vec![raw]
+    } else {
+        slopes
+            .iter()
+            .map(|&s| wedge::with_slope(&raw, s))
+            .collect::<pqcontact::error::Result<_>>()?
+    };
+    let mut all = Vec::new();
+    for raw in &variants {
+        let w = wedge::problem(raw)?;
+        let points = wedge::study(raw, &file, times)?;
+        if json {
+            all.push(serde_json::json!({ "tan_theta": w.tan_theta, "e_star": w.e_star, "points": points }));
+            continue;
+        }
+        println!(
+            "## {file} (E* = {:.3}, tan(theta) = {})\n",
+            w.e_star, w.tan_theta
+        );
+        println!("| t | depth | P | a | last closed | first open | E* a tan(theta) | ratio | ratio (a = first open, last closed) | LCP residual |");
+        println!("|---|---|---|---|---|---|---|---|---|---|");
+        for p in &points {
+            println!(
+                "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4}, {:.4} | {:.1e} |",
+                p.t, p.depth, p.load, p.half_width, p.last_closed, p.first_open, p.exact_load,
+                p.ratio, p.ratio_bounds[0], p.ratio_bounds[1], p.residual
+            );
+        }
+        println!();
+        if pressure {
+            for p in &points {
+                println!("### pressure at t = {} (a = {:.4})\n", p.t, p.half_width);
+                println!("| x | x/a | p (nodal force / tributary length) | p exact |");
+                println!("|---|---|---|---|");
+                for [x, fe, exact] in &p.pressure {
+                    println!(
+                        "| {x:.4} | {:.4} | {fe:.3} | {exact:.3} |",
+                        x / p.half_width
+                    );
+                }
+                println!();
+            }
+        }
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&all).expect("serialises")
+        );
+    }
+    Ok(())
 }
 
 fn load(path: &std::path::Path) -> pqcontact::error::Result<SceneFile> {

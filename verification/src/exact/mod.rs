@@ -1,1 +1,2 @@
 pub mod bar_impact;
+pub mod wedge;

@@ -1,0 +1,150 @@
+//! Linear static solution with frictionless contact: the quasi-static limit of the
+//! PQP step (pqp-method.md section 4 with K0bar -> K and the increment taken from
+//! u = 0), used to check contact against static exact solutions such as the wedge
+//! of pqp-method.md section 7.
+
+use crate::condense::{Condensation, CondenseError};
+use crate::contact::Frame;
+use crate::error::{Error, Result};
+use crate::lcp::{LcpStatus, Lemke};
+use crate::model::Model;
+use faer::Mat;
+
+/// One contact of a static solution.
+#[derive(Debug, Clone)]
+pub struct StaticContact {
+    /// p_n, negative in compression (pqp-method.md section 1): the force on the
+    /// contact node is -n p_n.
+    pub normal_force: f64,
+    /// Frame in the undeformed configuration with the counterpart at time t (its
+    /// normal is the direction of the contact force).
+    pub frame: Frame,
+    /// Gap in the deformed configuration; zero where the contact is closed.
+    pub gap: f64,
+}
+
+/// A static frictionless contact solution.
+#[derive(Debug, Clone)]
+pub struct StaticSolution {
+    /// Displacements on the numbered dofs.
+    pub u: Vec<f64>,
+    /// One entry per model contact, in model order.
+    pub contacts: Vec<StaticContact>,
+    /// Relative complementarity residual of the LCP.
+    pub residual: f64,
+}
+
+/// The factored stiffness condensed onto the contact dofs, for static contact
+/// solves of one model at any number of times.
+pub struct StaticContactSolver<'a> {
+    model: &'a Model,
+    condensation: Condensation,
+}
+
+impl<'a> StaticContactSolver<'a> {
+    /// Factors K_ff and condenses it onto every translational dof of every contact
+    /// node. Frictional contacts are refused: the Coulomb law is incremental.
+    pub fn new(model: &'a Model) -> Result<Self> {
+        if let Some(c) = model.contacts.iter().find(|c| c.is_frictional()) {
+            return Err(Error::Model(format!(
+                "contact {}: friction = {}: the static contact solve is frictionless (the Coulomb law is incremental: use the time-stepping solver)",
+                c.name, c.friction
+            )));
+        }
+        let candidates: Vec<usize> = model
+            .contacts
+            .iter()
+            .flat_map(|c| c.nodes())
+            .flat_map(|nd| model.dofs.node_dofs(nd).iter().flatten().copied())
+            .collect();
+        let condensation = Condensation::new(model.stiffness.clone(), model.n_free(), &candidates)
+            .map_err(condense_error)?;
+        Ok(Self {
+            model,
+            condensation,
+        })
+    }
+
+    /// Static equilibrium at time `t` with frictionless unilateral contacts:
+    ///
+    /// K u = P(t) - B^T p, s = B u + delta_0 >= 0, p <= 0, s^T p = 0,
+    ///
+    /// with B and delta_0 the contact rows and gaps in the undeformed configuration
+    /// (counterparts at their position at `t`). Condensing K onto the contact dofs,
+    /// W = B K_ff^-1 B^T, gives the LCP of pqp-method.md section 4 with A = G = I:
+    /// lambda = s >= 0, M = W^-1, q = -W^-1 s_free, s_free = B u_free + delta_0 with
+    /// u_free the solution without contact; then p = W^-1 (s_free - lambda) and
+    /// u = u_free - K_ff^-1 B^T p. The gap is linearised at u = 0, which is exact for
+    /// a node that stays on one straight segment of a rigid surface.
+    pub fn solve(&self, t: f64, lemke: &Lemke) -> Result<StaticSolution> {
+        let model = self.model;
+        let zero = vec![0.0; model.n_dofs()];
+        let frames: Vec<Frame> = model
+            .contacts
+            .iter()
+            .map(|c| c.frame(model, &zero, t))
+            .collect();
+        let rows = model
+            .contacts
+            .iter()
+            .zip(&frames)
+            .map(|(c, f)| c.rows(&model.dofs, f).normal)
+            .collect();
+        let n = model.contacts.len();
+        let identity = || Mat::from_fn(n, n, |i, j| f64::from(u8::from(i == j)));
+        let operator = self
+            .condensation
+            .operator(rows, identity(), identity())
+            .map_err(condense_error)?;
+        let mut u = vec![0.0; model.n_dofs()];
+        for (d, f) in &model.prescribed {
+            u[*d] = f.value(t);
+        }
+        self.condensation
+            .free_increment(&model.load_vector(t), &mut u);
+        if n == 0 {
+            return Ok(StaticSolution {
+                u,
+                contacts: Vec::new(),
+                residual: 0.0,
+            });
+        }
+        let delta_0: Vec<f64> = frames.iter().map(|f| f.gap).collect();
+        let s_free = operator.contact_strain(&u, &delta_0);
+        let sol = lemke.solve(operator.lcp_matrix(), &operator.lcp_vector(&s_free));
+        if sol.status != LcpStatus::Solved {
+            return Err(Error::Model(format!(
+                "t = {t}: the static contact LCP was not solved ({:?} after {} pivots, residual {:.3e})",
+                sol.status, sol.pivots, sol.residual
+            )));
+        }
+        let p = operator.recover(&self.condensation, &s_free, &sol.z, &mut u);
+        let contacts = model
+            .contacts
+            .iter()
+            .zip(frames)
+            .zip(p)
+            .map(|((c, frame), normal_force)| StaticContact {
+                normal_force,
+                gap: c.frame(model, &u, t).gap,
+                frame,
+            })
+            .collect();
+        Ok(StaticSolution {
+            u,
+            contacts,
+            residual: sol.residual,
+        })
+    }
+}
+
+fn condense_error(e: CondenseError) -> Error {
+    match e {
+        CondenseError::NotPositiveDefinite => Error::Model(
+            "the stiffness matrix is singular on the free dofs: the model has a rigid-body motion (add supports)".into(),
+        ),
+        CondenseError::DependentContactRows => Error::Model(
+            "the contact constraints are linearly dependent (B must have full row rank)".into(),
+        ),
+    }
+}
