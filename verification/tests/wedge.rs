@@ -2,19 +2,27 @@
 //! section 7, verification.md section 3): static contact solves of
 //! scenes/punch_quasistatic.toml (half model of a 100 x 100 block, 120 x 120 Q4
 //! graded by 1.04 towards the apex, smallest element 0.0365) at t = 1, 2, 3, where
-//! a = 0.5 to 2 (domain / a >= 50). About 8 s in the test profile.
+//! a = 0.5 to 2 (domain / a >= 50), and a slow dynamic punch against the static
+//! solve. About 9 s in the test profile.
 
-use pqcontact::scene::SceneFile;
+use pqcontact::run::simulate;
+use pqcontact::scene::{Scene, SceneFile};
+use pqcontact::static_contact::StaticContactSolver;
 use pqcontact_verification::wedge::{self, WedgePoint};
 
 const TIMES: [f64; 3] = [1.0, 2.0, 3.0];
 
-fn study(tan_theta: f64) -> Vec<WedgePoint> {
+fn shipped() -> (SceneFile, String) {
     let path = format!(
         "{}/../scenes/punch_quasistatic.toml",
         env!("CARGO_MANIFEST_DIR")
     );
     let raw = SceneFile::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+    (raw, path)
+}
+
+fn study(tan_theta: f64) -> Vec<WedgePoint> {
+    let (raw, path) = shipped();
     let raw = wedge::with_slope(&raw, tan_theta).unwrap();
     let points = wedge::study(&raw, &path, &TIMES).unwrap();
     for p in &points {
@@ -75,4 +83,35 @@ fn finite_slope_deficit_is_second_order() {
     println!("deficits: {d0:.5} {d1:.5} {d2:.5}, factor {:.3}", d2 / d1);
     assert!(d0.abs() < 0.005, "{d0}");
     assert!(d1 > 0.0 && (4.5..8.0).contains(&(d2 / d1)), "{d1} {d2}");
+}
+
+/// The static solve is the slow-punch limit of the time-stepping solver: the scene
+/// run as a punch at V = 1 cm/s (V/c_s = 0.005, dt = 0.01, on a coarser 40 x 40
+/// mesh graded by 1.15 to keep it short) has the total normal force of the static
+/// solve at t = 0.5, 1, 1.5, 2 within 3% (measured within 1.3%: the start-up
+/// transient's elastic waves, undamped, oscillate about it).
+#[test]
+fn slow_punch_follows_the_static_solution() {
+    let (mut raw, path) = shipped();
+    let block = &mut raw.blocks[0];
+    (block.nx, block.ny) = (Some(40), Some(40));
+    let grading = block.grading.as_mut().unwrap();
+    (grading.ratio_x, grading.ratio_y) = (1.15, 1.15);
+    raw.time.t_end = 2.0;
+    let scene = Scene::from_raw(raw, &path, "slow").unwrap();
+    let solver = StaticContactSolver::new(&scene.model).unwrap();
+    let mut checked = 0;
+    let (_, err) = simulate(&scene, |_, r| {
+        if r.step > 0 && r.step % 50 == 0 {
+            let dynamic: f64 = r.contacts.iter().map(|c| c.normal_force).sum();
+            let sol = solver.solve(r.t, &scene.lemke)?;
+            let fixed: f64 = sol.contacts.iter().map(|c| c.normal_force).sum();
+            println!("t {:.2}: dynamic {dynamic:.4}, static {fixed:.4}", r.t);
+            assert!((dynamic / fixed - 1.0).abs() < 0.03, "t = {}", r.t);
+            checked += 1;
+        }
+        Ok(())
+    });
+    assert!(err.is_none(), "{err:?}");
+    assert_eq!(checked, 4);
 }
