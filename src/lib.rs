@@ -22,6 +22,7 @@ pub mod plot;
 pub mod run;
 pub mod scene;
 pub mod shape_plot;
+pub mod static_contact;
 pub mod statics;
 pub mod timefn;
 pub mod vtk;
