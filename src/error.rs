@@ -28,6 +28,9 @@ pub enum Error {
         what: String,
         hint: String,
     },
+    /// An LCP or friction problem file is malformed or unsupported.
+    #[error("{0}")]
+    Problem(#[from] crate::lcp::siconos::SiconosError),
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

@@ -5,7 +5,7 @@ use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::{rows_agree, Contact, ContactState, Frame, SparseRow};
 use crate::error::{Error, Result};
-use crate::lcp::{CoveringVector, LcpStatus, Lemke};
+use crate::lcp::{CoveringVector, LcpMethod, LcpSolver, LcpStatus, Lemke, Robust};
 use crate::model::Model;
 use faer::Mat;
 use serde::Deserialize;
@@ -128,7 +128,11 @@ pub struct Simulation {
     model: Model,
     newmark: Newmark,
     dt: f64,
-    lemke: Lemke,
+    /// The per-step LCP solver (Lemke with the friction covering vector by default).
+    lcp: LcpMethod,
+    /// Folder receiving every per-step LCP (`--export-lcp`), and the (step, count) of the
+    /// last LCP written.
+    lcp_export: Option<(std::path::PathBuf, std::cell::Cell<(usize, usize)>)>,
     condensation: Condensation,
     operator: ContactOperator,
     /// The predictor's condensation on M and its operator (contact-stabilised
@@ -244,7 +248,8 @@ impl Simulation {
             model,
             newmark,
             dt,
-            lemke,
+            lcp: LcpMethod::Lemke(lemke),
+            lcp_export: None,
             condensation,
             operator,
             predictor,
@@ -277,6 +282,47 @@ impl Simulation {
     /// every step whose contact rows (pairing or frames) changed beyond round-off.
     pub fn operator_builds(&self) -> usize {
         self.operator_builds
+    }
+
+    /// Solves the per-step LCPs with `method` instead of Lemke; Lemke (alone or as the
+    /// first stage of [`Robust`]) gets the friction covering vector.
+    pub fn with_lcp_solver(mut self, method: LcpMethod) -> Self {
+        self.lcp = match method {
+            LcpMethod::Lemke(l) => LcpMethod::Lemke(with_friction_covering(l, &self.model)),
+            LcpMethod::Robust(r) => LcpMethod::Robust(Robust {
+                lemke: with_friction_covering(r.lemke.clone(), &self.model),
+                ..r
+            }),
+            other => other,
+        };
+        self
+    }
+
+    /// Writes every per-step LCP (M, q) into `dir` as `step_<n>.dat` (Siconos) and
+    /// `step_<n>.json` (docs/lcp-format.md); a second LCP in the same step (the
+    /// contact-stabilised corrector) is `step_<n>_2`.
+    pub fn with_lcp_export(mut self, dir: std::path::PathBuf) -> Self {
+        self.lcp_export = Some((dir, std::cell::Cell::new((usize::MAX, 0))));
+        self
+    }
+
+    /// The export of [`Simulation::with_lcp_export`], if enabled.
+    fn export_lcp(&self, m: faer::MatRef<'_, f64>, q: &[f64], step: usize) -> Result<()> {
+        let Some((dir, last)) = &self.lcp_export else {
+            return Ok(());
+        };
+        let (last_step, count) = last.get();
+        let count = if last_step == step { count + 1 } else { 1 };
+        last.set((step, count));
+        let stem = if count == 1 {
+            format!("step_{step}")
+        } else {
+            format!("step_{step}_{count}")
+        };
+        let dat = dir.join(format!("{stem}.dat"));
+        crate::lcp::siconos::write_lcp(&dat, m, q).map_err(|e| Error::io(&dat, e))?;
+        let json = dir.join(format!("{stem}.json"));
+        crate::lcp::json::write_lcp(&json, m, q).map_err(|e| Error::io(&json, e))
     }
 
     /// Rebuilds the contact operators if `rows` differ from the current ones beyond
@@ -584,7 +630,8 @@ impl Simulation {
         }
         let s_free = operator.contact_strain(du, delta_hat);
         let q = operator.lcp_vector(&s_free);
-        let sol = self.lemke.solve(operator.lcp_matrix(), &q);
+        self.export_lcp(operator.lcp_matrix(), &q, step)?;
+        let sol = self.lcp.solve(operator.lcp_matrix(), &q);
         if sol.status != LcpStatus::Solved {
             return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
         }

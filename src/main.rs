@@ -29,6 +29,10 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Write every per-step LCP into this folder (step_<n>.dat in Siconos' format and
+        /// step_<n>.json).
+        #[arg(long)]
+        export_lcp: Option<PathBuf>,
     },
     /// Natural frequencies of a scene's model with every contact open:
     /// K phi = omega^2 M phi on the free dofs, lowest first.
@@ -45,17 +49,59 @@ enum Command {
         #[arg(long)]
         shapes: Option<PathBuf>,
     },
+    /// Linear complementarity problems.
+    Lcp {
+        #[command(subcommand)]
+        command: LcpCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum LcpCommand {
+    /// Solve an LCP (Siconos text or JSON) or a 2-D friction problem (Siconos FC2D, GFC2D).
+    Solve {
+        /// Problem file.
+        file: PathBuf,
+        /// Solver: lemke, pgs, qp, lemke-howson, enumeration, robust [default: robust].
+        #[arg(long)]
+        solver: Option<pqcontact::lcp::LcpMethod>,
+        /// File format.
+        #[arg(long, value_enum, default_value = "auto")]
+        format: pqcontact::lcp::cli::ProblemFormat,
+        /// Print JSON (status, z, w, iterations, residual, ...).
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
-        Command::Run { scene, out, quiet } => run(&scene, out, quiet),
+        Command::Run {
+            scene,
+            out,
+            quiet,
+            export_lcp,
+        } => run(&scene, out, quiet, export_lcp),
         Command::Modes {
             scene,
             count,
             json,
             shapes,
         } => modes(&scene, count, json, shapes.as_deref()),
+        Command::Lcp {
+            command:
+                LcpCommand::Solve {
+                    file,
+                    solver,
+                    format,
+                    json,
+                },
+        } => pqcontact::lcp::cli::solve_file(&file, format, solver, json).map(|report| {
+            print!("{report}");
+            if !report.ends_with('\n') {
+                println!();
+            }
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -97,8 +143,17 @@ fn modes(
     Ok(())
 }
 
-fn run(path: &std::path::Path, out: Option<PathBuf>, quiet: bool) -> pqcontact::error::Result<()> {
-    let scene = Scene::load(path)?;
+fn run(
+    path: &std::path::Path,
+    out: Option<PathBuf>,
+    quiet: bool,
+    export_lcp: Option<PathBuf>,
+) -> pqcontact::error::Result<()> {
+    let mut scene = Scene::load(path)?;
+    if let Some(dir) = &export_lcp {
+        std::fs::create_dir_all(dir).map_err(|e| pqcontact::error::Error::io(dir, e))?;
+    }
+    scene.lcp_export = export_lcp;
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&scene.name));
     let bar =
         ProgressBar::with_draw_target(Some(scene.steps() as u64), ProgressDrawTarget::hidden());

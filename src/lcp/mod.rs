@@ -4,12 +4,31 @@
 //! M = A W^-1 G^T and q = -A W^-1 (B du_free + delta); pqp-method.md section 2 gives the element
 //! form. M is non-symmetric for mu > 0 and singular (columns 1 and 2 of each contact are
 //! opposite), so the problem is solved by Lemke's method with a lexicographic ratio test
-//! ([`Lemke`]). [`siconos`] reads the Siconos LCP test collection (verification.md section 6).
+//! ([`Lemke`]). Other solvers share the [`LcpSolver`] interface: projected Gauss-Seidel
+//! ([`Pgs`]), a convex QP for symmetric M ([`QpSolver`]), [`LemkeHowson`], [`Enumeration`],
+//! and the default chain [`Robust`]; [`LcpMethod`] picks one by name. [`siconos`] and [`json`]
+//! read and write LCP files (verification.md section 6), [`fc2d`] reads 2-D frictional contact
+//! problems and converts them to LCPs.
 
+pub mod cli;
+mod enumeration;
+pub mod fc2d;
+pub mod json;
 mod lemke;
+mod lemke_howson;
+mod pgs;
+mod qp;
+mod robust;
 pub mod siconos;
+mod solver;
 
+pub use enumeration::Enumeration;
 pub use lemke::{CoveringVector, Lemke};
+pub use lemke_howson::LemkeHowson;
+pub use pgs::Pgs;
+pub use qp::QpSolver;
+pub use robust::{Attempt, Robust};
+pub use solver::{LcpMethod, LcpSolver};
 
 use faer::MatRef;
 
@@ -95,4 +114,36 @@ pub fn complementarity_residual(m: MatRef<'_, f64>, q: &[f64], z: &[f64], w: &[f
     }
     let scale = 1.0_f64.max(inf_norm(q)).max(m_norm * inf_norm(z));
     err / scale
+}
+
+/// `w = M z + q`.
+pub(crate) fn w_of(m: MatRef<'_, f64>, q: &[f64], z: &[f64]) -> Vec<f64> {
+    (0..q.len())
+        .map(|i| {
+            q[i] + z
+                .iter()
+                .enumerate()
+                .map(|(j, zj)| m[(i, j)] * zj)
+                .sum::<f64>()
+        })
+        .collect()
+}
+
+/// Solution record for z with `w = M z + q` and its residual.
+pub(crate) fn solution_from_z(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    z: Vec<f64>,
+    status: LcpStatus,
+    pivots: usize,
+) -> LcpSolution {
+    let w = w_of(m, q, &z);
+    let residual = complementarity_residual(m, q, &z, &w);
+    LcpSolution {
+        z,
+        w,
+        status,
+        pivots,
+        residual,
+    }
 }

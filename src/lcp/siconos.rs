@@ -10,14 +10,20 @@
 //!   sizes, `filled1 filled2`, `index1` (filled1 = blocknumber0 + 1 row pointers), `index2`
 //!   (filled2 = nbblocks block-column indices), then for each block in row order its number
 //!   followed by its values in column-major order.
-//! * Storage 2 (sparse, CSparse) is not supported.
+//! * Storage 2 (sparse, CSparse): an origin flag, then the matrix as printed by CSparse's
+//!   `cs_print` in triplet or compressed-column form (see `read_csparse`).
+//!
+//! The same matrix layout (Siconos' NumericsMatrix) is used by the 2-D friction files
+//! ([`super::fc2d`]), which is why the matrix reader is shared.
 
-use faer::Mat;
+use faer::{Mat, MatRef};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// Largest n accepted (the matrix is stored dense: 10 000^2 doubles are 800 MB).
+/// Largest dense dimension accepted (10 000^2 doubles are 800 MB).
 const MAX_DIM: usize = 10_000;
+/// Largest dimension of a sparse (CSparse) matrix.
+const MAX_SPARSE_DIM: usize = 1_000_000;
 
 /// Error reading a Siconos LCP file.
 #[derive(Debug)]
@@ -35,6 +41,13 @@ pub enum SiconosError {
         path: PathBuf,
         /// 1-based line of the offending token; `None` if the file ended early.
         line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The content is well formed but inconsistent (sizes that do not match, say).
+    Content {
+        /// File being read.
+        path: PathBuf,
         /// What is wrong.
         message: String,
     },
@@ -63,6 +76,7 @@ impl fmt::Display for SiconosError {
                 line: None,
                 message,
             } => write!(f, "{}: unexpected end of file: {message}", path.display()),
+            SiconosError::Content { path, message } => write!(f, "{}: {message}", path.display()),
             SiconosError::Unsupported { path, message } => {
                 write!(f, "{}: unsupported: {message}", path.display())
             }
@@ -81,59 +95,259 @@ impl std::error::Error for SiconosError {
 
 /// Reads a Siconos LCP `.dat` file and returns (M, q) for `w = M z + q`.
 ///
-/// Dense (type 0) and sparse-block (type 1) storage are supported; both give the same dense M
-/// for the `lcp_*_block.dat` twins of the dense files. Never panics on bad input: every
-/// malformed, truncated, non-finite or inconsistent field is a [`SiconosError`] naming the file,
-/// the line and the field.
+/// Dense (type 0), sparse-block (type 1) and CSparse (type 2) storage are supported; all give
+/// the same dense M (the `lcp_*_block.dat` twins of the dense files). Never panics on bad
+/// input: every malformed, truncated, non-finite or inconsistent field is a [`SiconosError`]
+/// naming the file, the line and the field.
 pub fn read_lcp(path: &Path) -> Result<(Mat<f64>, Vec<f64>), SiconosError> {
-    let bytes = std::fs::read(path).map_err(|source| SiconosError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    // Comments after q may hold anything; the numeric part is ASCII.
-    let text = String::from_utf8_lossy(&bytes);
+    let text = read_text(path)?;
     let mut tok = Tokens::new(path, &text);
-
     let n = tok.usize("problem size n")?;
     if n > MAX_DIM {
         return Err(tok.unsupported(format!("n = {n} exceeds the limit {MAX_DIM}")));
     }
-    let storage = tok.usize("storage type")?;
-    let size0 = tok.usize("number of matrix rows")?;
-    let size1 = tok.usize("number of matrix columns")?;
-    if size0 != n || size1 != n {
+    let m = read_numerics_matrix(&mut tok, "M", Some((n, n)))?;
+    let q = tok.vector(n, "q")?;
+    Ok((m.to_dense(), q))
+}
+
+/// Writes (M, q) in Siconos' LCP text format with dense storage: n, `0`, n, n, `n\tn`, the
+/// entries of M column by column, then q. Numbers are written in Rust's shortest round-trip
+/// form, so [`read_lcp`] gives back exactly the same M and q.
+pub fn write_lcp(path: &Path, m: MatRef<'_, f64>, q: &[f64]) -> std::io::Result<()> {
+    use std::fmt::Write as _;
+    let n = q.len();
+    let mut s = format!("{n}\n0\n{n}\n{n}\n{n}\t{n}\n");
+    for j in 0..n {
+        for i in 0..n {
+            let _ = write!(s, "{:e} ", m[(i, j)]);
+        }
+        s.push('\n');
+    }
+    for v in q {
+        let _ = write!(s, "{v:e} ");
+    }
+    s.push('\n');
+    std::fs::write(path, s)
+}
+
+/// The file's text; comments after the numbers may hold anything, the numeric part is ASCII.
+pub(crate) fn read_text(path: &Path) -> Result<String, SiconosError> {
+    let bytes = std::fs::read(path).map_err(|source| SiconosError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+/// A matrix as stored in a Siconos file: dense, or sparse entries `(row, col, value)`.
+#[derive(Debug, Clone)]
+pub enum NumericsMatrix {
+    /// Storage types 0 and 1.
+    Dense(Mat<f64>),
+    /// Storage type 2 (CSparse), kept sparse: the granular-flow friction problems have
+    /// up to 14 004 rows, too many for a dense matrix.
+    Sparse {
+        /// Number of rows.
+        nrows: usize,
+        /// Number of columns.
+        ncols: usize,
+        /// `(row, col, value)`; repeated positions add up (CSparse triplet convention).
+        entries: Vec<(usize, usize, f64)>,
+    },
+}
+
+impl NumericsMatrix {
+    /// Number of rows.
+    pub fn nrows(&self) -> usize {
+        match self {
+            NumericsMatrix::Dense(m) => m.nrows(),
+            NumericsMatrix::Sparse { nrows, .. } => *nrows,
+        }
+    }
+
+    /// Number of columns.
+    pub fn ncols(&self) -> usize {
+        match self {
+            NumericsMatrix::Dense(m) => m.ncols(),
+            NumericsMatrix::Sparse { ncols, .. } => *ncols,
+        }
+    }
+
+    /// Every nonzero as `(row, col, value)`.
+    pub fn entries(&self) -> Vec<(usize, usize, f64)> {
+        match self {
+            NumericsMatrix::Dense(m) => (0..m.ncols())
+                .flat_map(|j| (0..m.nrows()).map(move |i| (i, j, m[(i, j)])))
+                .filter(|e| e.2 != 0.0)
+                .collect(),
+            NumericsMatrix::Sparse { entries, .. } => entries.clone(),
+        }
+    }
+
+    /// The dense matrix.
+    pub fn to_dense(&self) -> Mat<f64> {
+        match self {
+            NumericsMatrix::Dense(m) => m.clone(),
+            NumericsMatrix::Sparse {
+                nrows,
+                ncols,
+                entries,
+            } => {
+                let mut m = Mat::zeros(*nrows, *ncols);
+                for &(i, j, v) in entries {
+                    m[(i, j)] += v;
+                }
+                m
+            }
+        }
+    }
+}
+
+/// A NumericsMatrix (Siconos `NM_new_from_file`): storage type, rows, columns, then the data
+/// of that storage (see the module doc). With `shape = Some((rows, cols))` any other size is
+/// an error before the data is read.
+pub(crate) fn read_numerics_matrix(
+    tok: &mut Tokens<'_>,
+    name: &str,
+    shape: Option<(usize, usize)>,
+) -> Result<NumericsMatrix, SiconosError> {
+    let storage = tok.usize(&format!("{name}: storage type"))?;
+    let size0 = tok.usize(&format!("{name}: number of rows"))?;
+    let size1 = tok.usize(&format!("{name}: number of columns"))?;
+    if let Some((rows, cols)) = shape {
+        if (size0, size1) != (rows, cols) {
+            return Err(
+                tok.unsupported(format!("{name} is {size0}x{size1}, expected {rows}x{cols}"))
+            );
+        }
+    }
+    if size0 > MAX_SPARSE_DIM || size1 > MAX_SPARSE_DIM {
         return Err(tok.unsupported(format!(
-            "matrix is {size0}x{size1} but the problem size is {n}"
+            "{name} is {size0}x{size1}, beyond the limit {MAX_SPARSE_DIM}"
         )));
     }
-    let m = match storage {
-        0 => read_dense(&mut tok, n, text.len())?,
-        1 => read_sparse_block(&mut tok, n)?,
-        2 => {
-            return Err(tok.unsupported("sparse matrix storage (type 2)".to_string()));
-        }
-        other => return Err(tok.format_error(format!("unknown storage type {other}"))),
+    match storage {
+        0 | 1 if size0 > MAX_DIM || size1 > MAX_DIM => Err(tok.unsupported(format!(
+            "{name}: a dense {size0}x{size1} matrix exceeds the limit {MAX_DIM}"
+        ))),
+        0 => read_dense(tok, size0, size1).map(NumericsMatrix::Dense),
+        1 if size0 == size1 => read_sparse_block(tok, size0).map(NumericsMatrix::Dense),
+        1 => Err(tok.unsupported(format!(
+            "{name}: non-square ({size0}x{size1}) sparse-block matrix"
+        ))),
+        2 => read_csparse(tok, size0, size1, name),
+        other => Err(tok.format_error(format!("{name}: unknown storage type {other}"))),
+    }
+}
+
+/// CSparse storage as printed by `cs_print`: an origin flag, the banner line, then either
+/// `triplet: R-by-C, nzmax: N nnz: K` and K lines `i j : v`, or `R-by-C, nzmax: N nnz: K, ...`
+/// and per column `col j : locations a to b` followed by `b - a + 1` lines `i : v`.
+fn read_csparse(
+    tok: &mut Tokens<'_>,
+    nrows: usize,
+    ncols: usize,
+    name: &str,
+) -> Result<NumericsMatrix, SiconosError> {
+    tok.usize(&format!("{name}: sparse origin flag"))?;
+    tok.expect("CSparse")?;
+    tok.skip_line();
+    let first = tok.next(&format!("{name}: CSparse header"))?;
+    let triplet = first == "triplet:";
+    let dims = if triplet {
+        tok.next(&format!("{name}: CSparse dimensions"))?
+    } else {
+        first
     };
-    let q = (0..n)
-        .map(|i| tok.f64(&format!("q[{i}]")))
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok((m, q))
+    let expected = format!("{nrows}-by-{ncols},");
+    if dims != expected {
+        return Err(tok.format_error(format!(
+            "{name}: CSparse header says '{dims}', expected '{expected}'"
+        )));
+    }
+    tok.expect("nzmax:")?;
+    tok.usize(&format!("{name}: nzmax"))?;
+    tok.expect("nnz:")?;
+    let nnz_token = tok.next(&format!("{name}: nnz"))?;
+    let nnz: usize = nnz_token
+        .trim_end_matches(',')
+        .parse()
+        .map_err(|_| tok.format_error(format!("{name}: expected nnz, found '{nnz_token}'")))?;
+    if !triplet {
+        tok.skip_line();
+    }
+    let mut entries = Vec::with_capacity(nnz.min(MAX_SPARSE_DIM * 64));
+    let index = |tok: &mut Tokens<'_>, what: &str, limit: usize| -> Result<usize, SiconosError> {
+        let v = tok.usize(what)?;
+        if v >= limit {
+            return Err(tok.format_error(format!("{what} = {v} is out of range (< {limit})")));
+        }
+        Ok(v)
+    };
+    if triplet {
+        for k in 0..nnz {
+            let i = index(tok, &format!("{name}: row of entry {k}"), nrows)?;
+            let j = index(tok, &format!("{name}: column of entry {k}"), ncols)?;
+            tok.expect(":")?;
+            entries.push((i, j, tok.f64(&format!("{name}({i},{j})"))?));
+        }
+    } else {
+        let mut next = 0_i64;
+        for j in 0..ncols {
+            tok.expect("col")?;
+            let col = tok.usize(&format!("{name}: column number"))?;
+            if col != j {
+                return Err(tok.format_error(format!("{name}: column {col}, expected {j}")));
+            }
+            tok.expect(":")?;
+            tok.expect("locations")?;
+            let a = tok.i64(&format!("{name}: first location of column {j}"))?;
+            tok.expect("to")?;
+            let b = tok.i64(&format!("{name}: last location of column {j}"))?;
+            if a != next || b < a - 1 || b >= nnz as i64 {
+                return Err(tok.format_error(format!(
+                    "{name}: column {j} has locations {a} to {b}, expected to start at {next} within nnz = {nnz}"
+                )));
+            }
+            next = b + 1;
+            for _ in a..=b {
+                let i = index(tok, &format!("{name}: row in column {j}"), nrows)?;
+                tok.expect(":")?;
+                entries.push((i, j, tok.f64(&format!("{name}({i},{j})"))?));
+            }
+        }
+        if next != nnz as i64 {
+            return Err(tok.format_error(format!(
+                "{name}: the columns hold {next} entries but nnz = {nnz}"
+            )));
+        }
+    }
+    Ok(NumericsMatrix::Sparse {
+        nrows,
+        ncols,
+        entries,
+    })
 }
 
 /// Dense storage: `rows cols`, then the values in column-major order.
-fn read_dense(tok: &mut Tokens<'_>, n: usize, file_len: usize) -> Result<Mat<f64>, SiconosError> {
+fn read_dense(tok: &mut Tokens<'_>, nrows: usize, ncols: usize) -> Result<Mat<f64>, SiconosError> {
     let rows = tok.usize("dense matrix rows")?;
     let cols = tok.usize("dense matrix columns")?;
-    if rows != n || cols != n {
-        return Err(tok.format_error(format!("dense header says {rows}x{cols}, expected {n}x{n}")));
+    if rows != nrows || cols != ncols {
+        return Err(tok.format_error(format!(
+            "dense header says {rows}x{cols}, expected {nrows}x{ncols}"
+        )));
     }
     // Each value needs at least two bytes: refuse to allocate for a file that cannot hold M.
-    if n.saturating_mul(n).saturating_mul(2) > file_len {
-        return Err(tok.format_error(format!("file is too short to hold a {n}x{n} dense matrix")));
+    if nrows.saturating_mul(ncols).saturating_mul(2) > tok.text_len() {
+        return Err(tok.format_error(format!(
+            "file is too short to hold a {nrows}x{ncols} dense matrix"
+        )));
     }
-    let mut m = Mat::zeros(n, n);
-    for j in 0..n {
-        for i in 0..n {
+    let mut m = Mat::zeros(nrows, ncols);
+    for j in 0..ncols {
+        for i in 0..nrows {
             m[(i, j)] = tok.f64(&format!("M[{i},{j}] (column-major)"))?;
         }
     }
@@ -231,21 +445,55 @@ fn read_block_sizes(
 }
 
 /// Whitespace tokenizer that remembers line numbers for error messages.
-struct Tokens<'a> {
+pub(crate) struct Tokens<'a> {
     path: &'a Path,
     lines: std::iter::Enumerate<std::str::Lines<'a>>,
     current: std::str::SplitWhitespace<'a>,
     line: usize,
+    /// Length of the whole text in bytes.
+    text_len: usize,
 }
 
 impl<'a> Tokens<'a> {
-    fn new(path: &'a Path, text: &'a str) -> Self {
+    pub(crate) fn new(path: &'a Path, text: &'a str) -> Self {
         Tokens {
             path,
             lines: text.lines().enumerate(),
             current: "".split_whitespace(),
             line: 0,
+            text_len: text.len(),
         }
+    }
+
+    /// Length of the whole text in bytes (an upper bound on what is left to read).
+    fn text_len(&self) -> usize {
+        self.text_len
+    }
+
+    /// Drops the rest of the current line.
+    fn skip_line(&mut self) {
+        self.current = "".split_whitespace();
+    }
+
+    /// The next token, which must be `word`.
+    fn expect(&mut self, word: &str) -> Result<(), SiconosError> {
+        let t = self.next(&format!("'{word}'"))?;
+        if t == word {
+            Ok(())
+        } else {
+            Err(self.format_error(format!("expected '{word}', found '{t}'")))
+        }
+    }
+
+    /// `n` finite numbers named `name[i]`.
+    pub(crate) fn vector(&mut self, n: usize, name: &str) -> Result<Vec<f64>, SiconosError> {
+        (0..n).map(|i| self.f64(&format!("{name}[{i}]"))).collect()
+    }
+
+    fn i64(&mut self, what: &str) -> Result<i64, SiconosError> {
+        let t = self.next(what)?;
+        t.parse::<i64>()
+            .map_err(|_| self.format_error(format!("expected {what} (an integer), found '{t}'")))
     }
 
     fn next(&mut self, what: &str) -> Result<&'a str, SiconosError> {
@@ -269,7 +517,7 @@ impl<'a> Tokens<'a> {
         }
     }
 
-    fn usize(&mut self, what: &str) -> Result<usize, SiconosError> {
+    pub(crate) fn usize(&mut self, what: &str) -> Result<usize, SiconosError> {
         let t = self.next(what)?;
         t.parse::<usize>().map_err(|_| {
             self.format_error(format!(
@@ -278,7 +526,7 @@ impl<'a> Tokens<'a> {
         })
     }
 
-    fn f64(&mut self, what: &str) -> Result<f64, SiconosError> {
+    pub(crate) fn f64(&mut self, what: &str) -> Result<f64, SiconosError> {
         let t = self.next(what)?;
         match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
@@ -286,7 +534,7 @@ impl<'a> Tokens<'a> {
         }
     }
 
-    fn format_error(&self, message: String) -> SiconosError {
+    pub(crate) fn format_error(&self, message: String) -> SiconosError {
         SiconosError::Format {
             path: self.path.to_path_buf(),
             line: Some(self.line),
@@ -294,7 +542,7 @@ impl<'a> Tokens<'a> {
         }
     }
 
-    fn unsupported(&self, message: String) -> SiconosError {
+    pub(crate) fn unsupported(&self, message: String) -> SiconosError {
         SiconosError::Unsupported {
             path: self.path.to_path_buf(),
             message,

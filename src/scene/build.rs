@@ -10,7 +10,7 @@ use crate::continuum::{PlaneKind, PlaneMaterial};
 use crate::error::{Error, Result};
 use crate::frame::FrameSection;
 use crate::integrator::Newmark;
-use crate::lcp::Lemke;
+use crate::lcp::{LcpMethod, Lemke};
 use crate::mesh::{read_gmsh, rectangle, Grading, Mesh, XSide, YSide};
 use crate::model::{
     component_name, Bar, BaseExcitation, FrameElement, Link, ModelBuilder, NodalLoad, PlaneElement,
@@ -198,6 +198,13 @@ impl<'a> Builder<'a> {
         if raw.lcp.max_pivots > 0 {
             lemke.max_pivots = raw.lcp.max_pivots;
         }
+        let lcp_solver = match &raw.lcp.solver {
+            None => LcpMethod::default(),
+            Some(name) => name
+                .parse::<LcpMethod>()
+                .map_err(|reason| self.err("lcp.solver", format!("\"{name}\""), &reason))?,
+        }
+        .with_lemke(lemke.clone());
         let file = self.file;
         let model = self.model.build().map_err(|e| match e {
             Error::Model(m) => Error::Model(format!("{file}: {m}")),
@@ -213,6 +220,8 @@ impl<'a> Builder<'a> {
             remedy: raw.contact_method.remedy,
             penalty,
             lemke,
+            lcp_solver,
+            lcp_export: None,
             probes,
             write_history: raw.output.history,
             output_every: raw.output.every,

@@ -7,7 +7,7 @@ mod build;
 use crate::element::MassKind;
 use crate::error::{Error, Result};
 use crate::integrator::{Newmark, Scheme};
-use crate::lcp::Lemke;
+use crate::lcp::{LcpMethod, Lemke};
 use crate::model::Model;
 use crate::timefn::TimeFunction;
 use build::Builder;
@@ -146,6 +146,9 @@ pub struct LcpSection {
     /// Pivot limit; 0 or absent: the solver's default.
     #[serde(default)]
     pub max_pivots: usize,
+    /// Solver name ([`crate::lcp::LcpMethod::NAMES`]); absent: `"lemke"`.
+    #[serde(default)]
+    pub solver: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize, Default)]
@@ -453,6 +456,10 @@ pub struct Scene {
     /// Penalty stiffness with `law = "penalty"`; `None` for PQP.
     pub penalty: Option<f64>,
     pub lemke: Lemke,
+    /// The per-step LCP solver (`lcp.solver`), with `lemke` as its Lemke stage.
+    pub lcp_solver: LcpMethod,
+    /// Folder for every per-step LCP (`pqcontact run --export-lcp`); `None`: no export.
+    pub lcp_export: Option<std::path::PathBuf>,
     /// `(name, node)` of each probe.
     pub probes: Vec<(String, usize)>,
     pub write_history: bool,
@@ -487,13 +494,18 @@ impl Scene {
 
     /// A simulation of this scene at t = 0 (K0bar factored, contacts condensed).
     pub fn simulation(&self) -> Result<crate::integrator::Simulation> {
-        crate::integrator::Simulation::new(
+        let sim = crate::integrator::Simulation::new(
             self.model.clone(),
             self.newmark,
             self.scheme(),
             self.dt,
             self.lemke.clone(),
-        )
+        )?
+        .with_lcp_solver(self.lcp_solver.clone());
+        Ok(match &self.lcp_export {
+            Some(dir) => sim.with_lcp_export(dir.clone()),
+            None => sim,
+        })
     }
 
     /// Reads and checks a scene file.

@@ -549,7 +549,11 @@ fn siconos_reader_errors() {
             "line 7",
         ),
         ("non_finite.dat", "1\n0\n1\n1\n1 1\nnan\n-1\n", "finite"),
-        ("storage2.dat", "2\n2\n2\n2\n", "sparse matrix storage"),
+        (
+            "storage2.dat",
+            "2\n2\n2\n2\n2\nCSparse banner\n3-by-3, nzmax: 1 nnz: 1\n",
+            "CSparse header",
+        ),
         ("not_square.dat", "2\n0\n2\n3\n", "2x3"),
         ("bad_header.dat", "2\n0\n2\n2\n2 3\n", "dense header"),
         ("negative.dat", "-2\n", "non-negative integer"),

@@ -10,6 +10,7 @@ mod golden;
 mod h_structure;
 mod hand_check;
 mod lcp;
+mod lcp_solvers;
 mod mesh;
 mod modal;
 mod modes;

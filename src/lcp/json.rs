@@ -1,0 +1,67 @@
+//! The LCP in JSON (docs/lcp-format.md): `{"n": n, "M": [[row 0], ..., [row n-1]], "q": [...]}`
+//! for `w = M z + q`, M row by row. Numbers are written in shortest round-trip form, so a
+//! written problem reads back bit for bit.
+
+use super::siconos::SiconosError;
+use faer::{Mat, MatRef};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LcpJson {
+    n: usize,
+    #[serde(rename = "M")]
+    m: Vec<Vec<f64>>,
+    q: Vec<f64>,
+}
+
+/// Writes (M, q) as JSON.
+pub fn write_lcp(path: &Path, m: MatRef<'_, f64>, q: &[f64]) -> std::io::Result<()> {
+    let n = q.len();
+    let doc = LcpJson {
+        n,
+        m: (0..n)
+            .map(|i| (0..n).map(|j| m[(i, j)]).collect())
+            .collect(),
+        q: q.to_vec(),
+    };
+    std::fs::write(
+        path,
+        serde_json::to_string(&doc).expect("numbers serialise"),
+    )
+}
+
+/// Reads (M, q) from JSON; a wrong shape or a non-number names the field.
+pub fn read_lcp(path: &Path) -> Result<(Mat<f64>, Vec<f64>), SiconosError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SiconosError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let doc: LcpJson = serde_json::from_str(&text).map_err(|e| SiconosError::Format {
+        path: path.to_path_buf(),
+        line: Some(e.line()),
+        message: format!("not an LCP in JSON (n, M, q): {e}"),
+    })?;
+    let format = |_: Option<usize>, message| SiconosError::Content {
+        path: path.to_path_buf(),
+        message,
+    };
+    let n = doc.n;
+    if doc.q.len() != n {
+        return Err(format(
+            None,
+            format!("q has {} entries, n = {n}", doc.q.len()),
+        ));
+    }
+    if doc.m.len() != n {
+        return Err(format(None, format!("M has {} rows, n = {n}", doc.m.len())));
+    }
+    if let Some((i, row)) = doc.m.iter().enumerate().find(|(_, r)| r.len() != n) {
+        return Err(format(
+            None,
+            format!("M[{i}] has {} entries, n = {n}", row.len()),
+        ));
+    }
+    Ok((Mat::from_fn(n, n, |i, j| doc.m[i][j]), doc.q))
+}
