@@ -56,11 +56,23 @@ impl LcpSolver for QpSolver {
         if !symmetric {
             return solution_from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
         }
+        // Scaled problem M/|M|_max, q/|q|_inf: its solution is z |M|_max / |q|_inf, so
+        // Clarabel's absolute tolerances act on numbers of order one.
+        let q_scale = q.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
+        if q_scale == 0.0 || scale == 0.0 {
+            // z = 0 is then the only candidate worth returning
+            let mut sol = solution_from_z(m, q, vec![0.0; n], LcpStatus::Solved, 0);
+            if sol.residual > self.accept {
+                sol.status = LcpStatus::NumericalFailure;
+            }
+            return sol;
+        }
+        let q_scaled: Vec<f64> = q.iter().map(|v| v / q_scale).collect();
         // Upper triangle of the symmetrised M, column by column.
         let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
         for j in 0..n {
             for i in 0..=j {
-                let v = 0.5 * (m[(i, j)] + m[(j, i)]);
+                let v = 0.5 * (m[(i, j)] + m[(j, i)]) / scale;
                 if v != 0.0 {
                     rowval.push(i);
                     nzval.push(v);
@@ -76,7 +88,8 @@ impl LcpSolver for QpSolver {
             .verbose(false)
             .build()
             .expect("valid Clarabel settings");
-        let Ok(mut solver) = DefaultSolver::new(&p, q, &a, &b, &[NonnegativeConeT(n)], settings)
+        let Ok(mut solver) =
+            DefaultSolver::new(&p, &q_scaled, &a, &b, &[NonnegativeConeT(n)], settings)
         else {
             return solution_from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
         };
@@ -87,7 +100,12 @@ impl LcpSolver for QpSolver {
             SolverStatus::MaxIterations | SolverStatus::MaxTime => LcpStatus::MaxPivots,
             _ => LcpStatus::NumericalFailure,
         };
-        let z: Vec<f64> = solver.solution.x.iter().map(|v| v.max(0.0)).collect();
+        let z: Vec<f64> = solver
+            .solution
+            .x
+            .iter()
+            .map(|v| v.max(0.0) * q_scale / scale)
+            .collect();
         let interior = solution_from_z(m, q, z, status, iterations);
         if status != LcpStatus::Solved {
             return interior;

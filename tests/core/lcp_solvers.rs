@@ -391,3 +391,43 @@ fn cli_export_lcp_round_trips() {
             .unwrap()
     );
 }
+
+/// `[lcp] solver`: an unknown name is an error naming the key and the value; `"qp"` (the
+/// bar impact is frictionless, so M is symmetric positive semidefinite) and `"robust"` give the
+/// contact forces of Lemke within 1e-9 of the largest force (the QP is polished to an exact
+/// complementary point, so the difference is round-off of the LU solves).
+#[test]
+fn scene_chooses_the_lcp_solver() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/bar_impact.toml"
+    ))
+    .expect("shipped scene");
+    let with = |solver: &str| format!("{text}\n[lcp]\nsolver = \"{solver}\"\n");
+    let err = pqcontact::scene::Scene::from_toml(&with("simplex"), "bad.toml", "bad")
+        .expect_err("unknown solver")
+        .to_string();
+    assert!(
+        err.contains("lcp.solver") && err.contains("simplex"),
+        "{err}"
+    );
+    let forces = |solver: &str| -> Vec<f64> {
+        let scene =
+            pqcontact::scene::Scene::from_toml(&with(solver), "t.toml", "t").expect("valid");
+        let mut sim = scene.simulation().expect("builds");
+        (0..scene.steps())
+            .map(|_| sim.step().expect("steps").contacts[0].normal_force)
+            .collect()
+    };
+    let lemke = forces("lemke");
+    let fmax = lemke.iter().fold(0.0_f64, |a, f| a.max(f.abs()));
+    assert!(fmax > 0.0);
+    for solver in ["qp", "robust"] {
+        let other = forces(solver);
+        let diff = lemke
+            .iter()
+            .zip(&other)
+            .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
+        assert!(diff <= 1e-9 * fmax, "{solver}: {diff:e} of {fmax:e}");
+    }
+}
