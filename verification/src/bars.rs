@@ -220,3 +220,25 @@ pub fn fitted_order(runs: &[BarRun], error: impl Fn(&BarRun) -> f64) -> f64 {
     let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
     sxy / sxx
 }
+
+/// A probe recording the interface displacements u(bar1.end) and u(bar2.start)
+/// (the paper's Figs. 3-4); the scene must probe those two nodes.
+pub fn probe(scene: &pqcontact::scene::Scene) -> crate::observe::Probe {
+    let nodes: Vec<usize> = ["bar1.end", "bar2.start"]
+        .iter()
+        .map(|n| {
+            scene
+                .probes
+                .iter()
+                .find(|p| p.0 == *n)
+                .map(|p| p.1)
+                .expect("a bar scene probes bar1.end and bar2.start")
+        })
+        .collect();
+    Box::new(move |sim, _| {
+        nodes
+            .iter()
+            .map(|&n| sim.model().dofs.dof(n, 0).map_or(0.0, |d| sim.state().u[d]))
+            .collect()
+    })
+}

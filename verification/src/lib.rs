@@ -2,5 +2,12 @@
 //! convergence studies (verification.md).
 
 pub mod bars;
+pub mod convergence;
 pub mod exact;
+pub mod fit;
+pub mod h_structure;
+pub mod observe;
+pub mod penalty_limit;
+pub mod punch;
+pub mod report;
 pub mod wedge;

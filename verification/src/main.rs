@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use pqcontact::scene::SceneFile;
-use pqcontact_verification::{bars, wedge};
+use pqcontact_verification::{bars, report, wedge};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -32,6 +32,15 @@ enum Command {
     Schemes {
         /// Bar scenes [default: the two shipped bar scenes].
         scenes: Vec<PathBuf>,
+    },
+    /// Writes the verification reports: index.md, one page per example with SVG
+    /// figures, and summary.json.
+    Report {
+        /// Examples to rebuild (bars, h_structure, punch) [default: all].
+        cases: Vec<String>,
+        /// Output folder [default: reports/ at the repository root].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Quasi-static frictionless wedge: static contact solves at several times of a
     /// punch scene, the load against P = E* a tan(theta) (pqp-method.md section 7).
@@ -72,6 +81,10 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             json,
         } => refinement(&or_shipped(scenes), &levels, json),
         Command::Schemes { scenes } => schemes(&or_shipped(scenes)),
+        Command::Report { cases, out } => {
+            let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+            report::write(&out.unwrap_or_else(|| root.join("reports")), &root, &cases)
+        }
         Command::Wedge {
             scene,
             times,

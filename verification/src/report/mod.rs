@@ -1,0 +1,139 @@
+//! `report`: one Markdown page per paper example with SVG figures, an index and
+//! `summary.json` holding every number of the pages (issue 5, items 4-6).
+
+mod bars;
+pub mod charts;
+mod h_structure;
+mod punch;
+mod sections;
+
+use pqcontact::error::{Error, Result};
+use pqcontact::scene::SceneFile;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The examples, in page order: (name, title).
+pub const EXAMPLES: [(&str, &str); 3] = [
+    ("bars", "Two-bar impact (paper Table 1, Figs. 3-4)"),
+    (
+        "h_structure",
+        "H structure (paper Fig. 5, Table 2, Figs. 6-7)",
+    ),
+    ("punch", "Rigid triangular punch (paper Figs. 8-10)"),
+];
+
+/// One report page: its Markdown, the numbers behind it, and headline lines for
+/// the index.
+pub struct Page {
+    pub markdown: String,
+    pub summary: Value,
+    pub headline: Vec<String>,
+}
+
+/// Where a page writes: the report folder, and the shipped scenes.
+pub struct Context {
+    pub out: PathBuf,
+    pub root: PathBuf,
+}
+
+impl Context {
+    /// Loads `scenes/<name>.toml` (or another path under the repository root).
+    pub fn scene(&self, relative: &str) -> Result<(SceneFile, String)> {
+        let path = self.root.join(relative);
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        Ok((SceneFile::parse(&text, relative)?, relative.to_string()))
+    }
+
+    /// Path of a figure in the report folder.
+    pub fn figure(&self, name: &str) -> PathBuf {
+        self.out.join(name)
+    }
+}
+
+/// Builds the pages of `cases` (all examples when empty) into `out`, then rewrites
+/// `index.md` and `summary.json` (keeping the entries of examples not rebuilt).
+pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
+    for c in cases {
+        if !EXAMPLES.iter().any(|e| e.0 == c) {
+            let known: Vec<&str> = EXAMPLES.iter().map(|e| e.0).collect();
+            return Err(Error::Model(format!(
+                "report: unknown example '{c}' (known: {})",
+                known.join(", ")
+            )));
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let ctx = Context {
+        out: out.to_path_buf(),
+        root: root.to_path_buf(),
+    };
+    let summary_path = out.join("summary.json");
+    let mut summary: Value = std::fs::read_to_string(&summary_path)
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .unwrap_or_else(|| json!({}));
+    for (name, title) in EXAMPLES {
+        if !cases.is_empty() && !cases.iter().any(|c| c == name) {
+            continue;
+        }
+        let start = Instant::now();
+        let page = match name {
+            "bars" => bars::page(&ctx)?,
+            "h_structure" => h_structure::page(&ctx)?,
+            _ => punch::page(&ctx)?,
+        };
+        let seconds = start.elapsed().as_secs_f64();
+        let md = format!(
+            "# {title}\n\n{}\n---\nBuilt by `cargo run --release -p pqcontact-verification -- report {name}` in {seconds:.1} s.\n",
+            page.markdown
+        );
+        let path = out.join(format!("{name}.md"));
+        std::fs::write(&path, md).map_err(|e| Error::io(&path, e))?;
+        summary[name] = json!({ "title": title, "build_seconds": seconds, "headline": page.headline, "data": page.summary });
+        eprintln!("report: {name} in {seconds:.1} s");
+    }
+    let text = serde_json::to_string_pretty(&summary).expect("serialises");
+    std::fs::write(&summary_path, text).map_err(|e| Error::io(&summary_path, e))?;
+    write_index(out, &summary)
+}
+
+fn write_index(out: &Path, summary: &Value) -> Result<()> {
+    let mut md = String::from(
+        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch]`.\n\n",
+    );
+    let mut total = 0.0;
+    for (name, title) in EXAMPLES {
+        let Some(entry) = summary.get(name) else {
+            continue;
+        };
+        let secs = entry["build_seconds"].as_f64().unwrap_or(0.0);
+        total += secs;
+        md += &format!("## [{title}]({name}.md)\n\n");
+        for line in entry["headline"].as_array().into_iter().flatten() {
+            md += &format!("- {}\n", line.as_str().unwrap_or(""));
+        }
+        md += &format!("- page built in {secs:.1} s\n\n");
+    }
+    md += &format!("All pages: {total:.1} s of study time (release build).\n");
+    let path = out.join("index.md");
+    std::fs::write(&path, md).map_err(|e| Error::io(&path, e))
+}
+
+/// A Markdown table.
+pub fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut s = format!(
+        "| {} |\n|{}\n",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    );
+    for r in rows {
+        s += &format!("| {} |\n", r.join(" | "));
+    }
+    s + "\n"
+}
+
+/// A number in short scientific notation.
+pub fn sci(x: f64) -> String {
+    format!("{x:.3e}")
+}
