@@ -680,16 +680,30 @@ fn meshio_expected(s: &Sample) -> serde_json::Value {
     })
 }
 
+/// A Python with meshio: `$PQCONTACT_PYTHON`, the scikit-fem venv that
+/// references/regenerate.sh makes (scikit-fem depends on meshio), or `python3`.
+fn python_with_meshio() -> Option<String> {
+    let venv = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/references/.venv-skfem/bin/python"
+    );
+    std::env::var("PQCONTACT_PYTHON")
+        .into_iter()
+        .chain([venv.to_string(), "python3".to_string()])
+        .find(|py| {
+            Command::new(py)
+                .args(["-c", "import meshio"])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+}
+
 #[test]
 fn meshio_reads_the_files() {
-    let available = Command::new("python3")
-        .args(["-c", "import meshio"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !available {
-        eprintln!("skipped: python3 with meshio not found");
+    let Some(python) = python_with_meshio() else {
+        eprintln!("skipped: no Python with meshio (run references/regenerate.sh)");
         return;
-    }
+    };
     let dir = temp_dir("meshio");
     let s = Sample::new();
     let mut series = Collection::new(dir.join("series.pvd"));
@@ -705,7 +719,7 @@ fn meshio_reads_the_files() {
         env!("CARGO_MANIFEST_DIR"),
         "/references/check_vtk_meshio.py"
     );
-    let o = Command::new("python3")
+    let o = Command::new(&python)
         .arg(script)
         .arg("--expect")
         .arg(&expected)
