@@ -118,6 +118,9 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, quiet: bool) -> pqcontact::
     });
     bar.finish_and_clear();
     let summary = result?;
+    if let Some(w) = &summary.warning {
+        eprintln!("warning: {w}");
+    }
     if !quiet {
         eprintln!(
             "{}: {} steps, {} dofs, {:.3} s; wrote {}",

@@ -93,10 +93,15 @@ pub struct Summary {
     pub t_end: f64,
     pub beta: f64,
     pub gamma: f64,
+    /// "newmark" or "central_difference".
+    pub method: String,
     pub remedy: String,
     /// Penalty stiffness of penalty contact (docs/penalty.md); absent for PQP.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub penalty: Option<f64>,
+    /// A warning of the method (e.g. dt above an explicit method's critical step).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warning: Option<String>,
     pub wall_time_s: f64,
     pub contacts: Vec<ContactSummary>,
     pub energy: EnergySummaryJson,

@@ -3,10 +3,11 @@
 
 use crate::contact::ContactState;
 use crate::error::Result;
-use crate::integrator::{Simulation, StepReport};
+use crate::integrator::StepReport;
 use crate::output::{fmt_f64, ContactSummary, HistoryWriter, Summary};
 use crate::plot::Series;
 use crate::scene::Scene;
+use crate::stepper::Stepper;
 use std::path::Path;
 use std::time::Instant;
 
@@ -15,21 +16,22 @@ use std::time::Instant;
 /// that stopped the run, if any; on failure the summary covers the steps done.
 pub fn simulate(
     scene: &Scene,
-    mut on_step: impl FnMut(&Simulation, &StepReport) -> Result<()>,
+    mut on_step: impl FnMut(&dyn Stepper, &StepReport) -> Result<()>,
 ) -> (Summary, Option<crate::error::Error>) {
     let start = Instant::now();
     let mut summary = empty_summary(scene);
     let result = (|| -> Result<()> {
-        let mut sim = scene.simulation()?;
+        let mut sim = scene.stepper()?;
+        summary.warning = sim.warning();
         let report = sim.initial_report();
         summary.record(&report);
-        on_step(&sim, &report)?;
+        on_step(sim.as_ref(), &report)?;
         for _ in 0..scene.steps() {
             let report = sim.step()?;
             summary.record(&report);
-            on_step(&sim, &report)?;
+            on_step(sim.as_ref(), &report)?;
         }
-        summary.bodies = body_velocities(scene, &sim);
+        summary.bodies = body_velocities(scene, sim.as_ref());
         summary.lcp.operator_builds = sim.operator_builds();
         Ok(())
     })();
@@ -171,7 +173,7 @@ fn plot_series(scene: &Scene) -> Vec<Series> {
     out
 }
 
-fn record_plot(scene: &Scene, sim: &Simulation, t: f64, curves: &mut [Series]) {
+fn record_plot(scene: &Scene, sim: &dyn Stepper, t: f64, curves: &mut [Series]) {
     let dofs = &sim.model().dofs;
     for (curve, &(_, node)) in curves.iter_mut().zip(&scene.probes) {
         let u = dofs.dof(node, 0).map_or(0.0, |d| sim.state().u[d]);
@@ -276,7 +278,7 @@ pub fn base_displacement(scene: &Scene, t: f64) -> f64 {
     })
 }
 
-fn history_row(scene: &Scene, sim: &Simulation, r: &StepReport) -> Vec<String> {
+fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<String> {
     let mut row = vec![fmt_f64(r.t)];
     for (c, rec) in scene.model.contacts.iter().zip(&r.contacts) {
         row.push(fmt_f64(rec.normal_force));
@@ -324,6 +326,11 @@ fn empty_summary(scene: &Scene) -> Summary {
         t_end: scene.t_end,
         beta: scene.newmark.beta,
         gamma: scene.newmark.gamma,
+        method: serde_json::to_value(scene.method)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default(),
+        warning: None,
         remedy: serde_json::to_value(scene.remedy)
             .ok()
             .and_then(|v| v.as_str().map(String::from))
@@ -343,7 +350,7 @@ fn empty_summary(scene: &Scene) -> Summary {
 }
 
 /// Momentum / mass of each body: 1^T M v / 1^T M 1 over its dofs.
-fn body_velocities(scene: &Scene, sim: &Simulation) -> Vec<crate::output::BodySummary> {
+fn body_velocities(scene: &Scene, sim: &dyn Stepper) -> Vec<crate::output::BodySummary> {
     let model = sim.model();
     let n = model.n_dofs();
     let mut mv = vec![0.0; n];

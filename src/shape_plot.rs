@@ -4,8 +4,9 @@
 
 use crate::contact::{ContactState, Counterpart};
 use crate::error::{Error, Result};
-use crate::integrator::{Simulation, StepReport};
+use crate::integrator::StepReport;
 use crate::model::Model;
+use crate::stepper::Stepper;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -22,7 +23,7 @@ pub struct Snapshot {
 
 impl Snapshot {
     /// The snapshot of `sim` after the step that produced `report`.
-    pub fn of(sim: &Simulation, report: &StepReport) -> Self {
+    pub fn of(sim: &dyn Stepper, report: &StepReport) -> Self {
         let model = sim.model();
         let u = &sim.state().u;
         let positions = model

@@ -5,7 +5,8 @@
 use crate::contact::ContactState;
 use crate::continuum::{quad4_stress, tri3_stress};
 use crate::error::{Error, Result};
-use crate::integrator::{Simulation, StepReport};
+use crate::integrator::StepReport;
+use crate::stepper::Stepper;
 use crate::vtk::{write_vtu, CellKind, Collection, Field, Grid};
 use std::path::{Path, PathBuf};
 
@@ -33,7 +34,7 @@ impl VtkSeries {
     }
 
     /// Writes the step's file if it is one to write.
-    pub fn record(&mut self, sim: &Simulation, report: &StepReport) -> Result<()> {
+    pub fn record(&mut self, sim: &dyn Stepper, report: &StepReport) -> Result<()> {
         if !report.step.is_multiple_of(self.every) {
             return Ok(());
         }

@@ -3,7 +3,7 @@
 
 use super::{
     BlockSection, Body, ChatterRemedy, ContactLaw, ContactMethodSection, LinkSection,
-    MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, Vector,
+    MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, TimeMethod, Vector,
 };
 use crate::contact::{Contact, Counterpart, DeformableSurface, RigidSurface};
 use crate::continuum::{PlaneKind, PlaneMaterial};
@@ -194,6 +194,30 @@ impl<'a> Builder<'a> {
             return Err(self.err("output.vtk_every", 0, "must be at least 1"));
         }
         let penalty = self.penalty(&raw.contact_method)?;
+        if raw.time.method == TimeMethod::CentralDifference {
+            let any_contacts = !raw.contacts.is_empty()
+                || !raw.rigid_contacts.is_empty()
+                || !raw.surface_contacts.is_empty();
+            if penalty.is_none() && any_contacts {
+                return Err(self.err(
+                    "time.method",
+                    "central_difference",
+                    "explicit central differences need penalty contact: set [contact_method] law = \"penalty\" and penalty",
+                ));
+            }
+            let remedy = match raw.contact_method.remedy {
+                ChatterRemedy::None => None,
+                ChatterRemedy::MassRedistribution => Some("mass_redistribution"),
+                ChatterRemedy::ContactStabilized => Some("contact_stabilized"),
+            };
+            if let Some(remedy) = remedy {
+                return Err(self.err(
+                    "contact_method.remedy",
+                    remedy,
+                    "central differences take no chatter remedy (they need mass at every node): use remedy = \"none\"",
+                ));
+            }
+        }
         let mut lemke = Lemke::default();
         if raw.lcp.max_pivots > 0 {
             lemke.max_pivots = raw.lcp.max_pivots;
@@ -211,6 +235,7 @@ impl<'a> Builder<'a> {
             dt,
             t_end,
             remedy: raw.contact_method.remedy,
+            method: raw.time.method,
             penalty,
             lemke,
             probes,

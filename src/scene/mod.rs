@@ -80,6 +80,8 @@ impl SceneFile {
 pub struct TimeSection {
     pub dt: f64,
     pub t_end: f64,
+    #[serde(default)]
+    pub method: TimeMethod,
     #[serde(default = "default_beta")]
     pub beta: f64,
     #[serde(default = "default_gamma")]
@@ -92,6 +94,17 @@ fn default_beta() -> f64 {
 
 fn default_gamma() -> f64 {
     Newmark::average_acceleration().gamma
+}
+
+/// The time-stepping method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeMethod {
+    /// Implicit Newmark with the PQP contact LCP or the penalty law.
+    #[default]
+    Newmark,
+    /// Explicit central differences with penalty contact (src/explicit.rs).
+    CentralDifference,
 }
 
 /// Remedy for contact chatter (pqp-method.md section 8).
@@ -450,6 +463,7 @@ pub struct Scene {
     pub dt: f64,
     pub t_end: f64,
     pub remedy: ChatterRemedy,
+    pub method: TimeMethod,
     /// Penalty stiffness with `law = "penalty"`; `None` for PQP.
     pub penalty: Option<f64>,
     pub lemke: Lemke,
@@ -482,6 +496,23 @@ impl Scene {
         match self.penalty {
             Some(stiffness) => Scheme::Penalty { stiffness },
             None => self.remedy.scheme(),
+        }
+    }
+
+    /// The scene's time-stepping method at t = 0.
+    pub fn stepper(&self) -> Result<Box<dyn crate::stepper::Stepper>> {
+        match self.method {
+            TimeMethod::Newmark => Ok(Box::new(self.simulation()?)),
+            TimeMethod::CentralDifference => {
+                // without contacts the stiffness is unused (the builder requires
+                // the penalty law when there are contacts)
+                let eps = self.penalty.unwrap_or(1.0);
+                Ok(Box::new(crate::explicit::CentralDifference::new(
+                    self.model.clone(),
+                    self.dt,
+                    eps,
+                )?))
+            }
         }
     }
 

@@ -4,6 +4,7 @@ mod bar_impact;
 mod cli;
 mod condense;
 mod continuum;
+mod explicit;
 mod frame;
 mod friction;
 mod golden;

@@ -263,3 +263,27 @@ fn surface_contact_errors() {
     let msg = blocks_error_for("velocity = [0.0, -0.1]", "velocity = [0.0, nan]");
     assert!(msg.contains("blocks[1].velocity = NaN"), "{msg}");
 }
+
+/// Central differences need penalty contact and no chatter remedy.
+#[test]
+fn central_difference_settings() {
+    let explicit = "t_end = 0.4\nmethod = \"central_difference\"";
+    let msg = error_for("t_end = 0.4", explicit);
+    assert!(msg.contains("time.method = central_difference"), "{msg}");
+    assert!(msg.contains("law = \"penalty\""), "{msg}");
+    let text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml"))
+        .unwrap()
+        .replacen("t_end = 0.4", explicit, 1)
+        .replacen(
+            "remedy = \"mass_redistribution\"",
+            "remedy = \"mass_redistribution\"\nlaw = \"penalty\"\npenalty = 400.0",
+            1,
+        );
+    let msg = Scene::from_toml(&text, "bad.toml", "bad")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml: contact_method.remedy = mass_redistribution"),
+        "{msg}"
+    );
+}

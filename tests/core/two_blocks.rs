@@ -246,7 +246,7 @@ fn pairing_and_rows_follow_the_configuration() {
 }
 
 /// y velocity (momentum / mass) of the nodes `range` of a body.
-fn mean_vy(sim: &Simulation, range: std::ops::Range<usize>) -> f64 {
+fn mean_vy(sim: &dyn pqcontact::stepper::Stepper, range: std::ops::Range<usize>) -> f64 {
     let model = sim.model();
     let n = model.n_dofs();
     let (mut mv, mut m1) = (vec![0.0; n], vec![0.0; n]);

@@ -1,0 +1,371 @@
+//! Explicit central differences (Newmark beta = 0, gamma = 1/2) with penalty contact:
+//! the explicit method the PQP solver is compared with (docs/penalty.md for the
+//! contact law, evaluated at the new configuration instead of solved for).
+//!
+//! With a diagonal (lumped) mass M, one step is
+//!   u_k+1 = u_k + dt v_k + dt^2/2 a_k,   v* = v_k + dt/2 a_k,
+//!   M a_k+1 = P_k+1 - K u_k+1 - C v* - B^T p(u_k+1),   v_k+1 = v* + dt/2 a_k+1,
+//! stable for dt <= 2/omega_max, omega_max^2 the largest eigenvalue of
+//! M^-1 (K + eps B^T B) with every contact closed ([`CentralDifference::critical_time_step`]).
+
+use crate::assembly::{half_quadratic_form, mul_add};
+use crate::contact::{ContactState, SparseRow};
+use crate::error::{Error, Result};
+use crate::integrator::{ContactRecord, State, StepReport, Work};
+use crate::model::Model;
+use faer::Mat;
+
+/// The explicit time loop.
+#[derive(Clone)]
+pub struct CentralDifference {
+    model: Model,
+    dt: f64,
+    /// Penalty stiffness per contact row.
+    eps: f64,
+    /// 1 / M_ii on the free dofs.
+    inv_mass: Vec<f64>,
+    state: State,
+    step: usize,
+    /// Contact forces p per contact row at the current state (tangent row first).
+    forces: Vec<f64>,
+    records: Vec<ContactRecord>,
+    previous_load: Vec<f64>,
+    work: Work,
+    critical_dt: f64,
+}
+
+impl CentralDifference {
+    /// Checks the mass is diagonal and positive on the free dofs, estimates the
+    /// critical time step and computes a_0 = M^-1 (P_0 - C v_0 - K u_0 - B^T p(u_0)).
+    pub fn new(model: Model, dt: f64, eps: f64) -> Result<Self> {
+        if !(eps.is_finite() && eps > 0.0) {
+            return Err(Error::Model(format!(
+                "central differences need penalty contact with a positive stiffness (got {eps})"
+            )));
+        }
+        let inv_mass = diagonal_inverse(&model)?;
+        let n = model.n_dofs();
+        let mut u = vec![0.0; n];
+        let mut v = model.v0.clone();
+        let mut a = vec![0.0; n];
+        for (d, f) in &model.prescribed {
+            u[*d] = f.value(0.0);
+            v[*d] = f.derivative(0.0);
+            a[*d] = f.second_derivative(0.0);
+        }
+        let mut sim = Self {
+            critical_dt: 0.0,
+            previous_load: model.load_vector(0.0),
+            forces: vec![0.0; model.contacts.iter().map(|c| c.n_rows()).sum()],
+            records: Vec::new(),
+            model,
+            dt,
+            eps,
+            inv_mass,
+            state: State { t: 0.0, u, v, a },
+            step: 0,
+            work: Work::default(),
+        };
+        sim.critical_dt = 2.0 / sim.highest_frequency().sqrt();
+        let u0 = sim.state.u.clone();
+        let (records, forces) = sim.contact_forces(&u0, &u0, 0.0, 0.0);
+        sim.forces = forces;
+        sim.records = records;
+        let v0 = sim.state.v.clone();
+        sim.state.a = sim.acceleration(&sim.state.u, &v0, 0.0, &sim.forces, &sim.state.a);
+        Ok(sim)
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// 2 / omega_max: the estimated stability limit of the step (undamped), with the
+    /// penalty springs of every contact active.
+    pub fn critical_time_step(&self) -> f64 {
+        self.critical_dt
+    }
+
+    /// The report of the initial state.
+    pub fn initial_report(&self) -> StepReport {
+        self.report(self.records.clone())
+    }
+
+    /// Advances one step (see the module doc).
+    pub fn step(&mut self) -> Result<StepReport> {
+        let dt = self.dt;
+        let step = self.step + 1;
+        let t = step as f64 * dt;
+        let nf = self.model.n_free();
+        let u_old = self.state.u.clone();
+        let mut u = u_old.clone();
+        let mut v_star = self.state.v.clone();
+        for i in 0..nf {
+            u[i] += dt * self.state.v[i] + 0.5 * dt * dt * self.state.a[i];
+            v_star[i] += 0.5 * dt * self.state.a[i];
+        }
+        for (d, f) in &self.model.prescribed {
+            u[*d] = f.value(t);
+            v_star[*d] = f.derivative(t);
+        }
+        let (records, forces) = self.contact_forces(&u, &u_old, t, t - dt);
+        let a = self.acceleration(&u, &v_star, t, &forces, &self.state.a);
+        let mut v = v_star.clone();
+        for i in 0..nf {
+            v[i] += 0.5 * dt * a[i];
+        }
+        for (d, f) in &self.model.prescribed {
+            v[*d] = f.derivative(t);
+        }
+        if !u.iter().chain(&v).all(|x| x.is_finite()) {
+            return Err(Error::Numerical {
+                step,
+                time: t,
+                what: "the displacement or velocity is not finite (blow-up)".into(),
+                hint: format!(
+                    "central differences are stable for dt <= {:.4e} (estimated; dt = {dt:.4e}): reduce dt or the penalty stiffness",
+                    self.critical_dt
+                ),
+            });
+        }
+        self.account_work(&u, &u_old, &v_star, t, &forces);
+        self.state = State { t, u, v, a };
+        self.forces = forces;
+        self.records = records.clone();
+        self.step = step;
+        Ok(self.report(records))
+    }
+
+    /// M^-1 (P(t) - K u - C v - B^T p) on the free dofs; `a_prev` elsewhere.
+    fn acceleration(&self, u: &[f64], v: &[f64], t: f64, p: &[f64], a_prev: &[f64]) -> Vec<f64> {
+        let mut r = self.model.load_vector(t);
+        mul_add(self.model.stiffness.as_ref(), u, -1.0, &mut r);
+        mul_add(self.model.damping.as_ref(), v, -1.0, &mut r);
+        for (row, pr) in self.rows_at(u, t).iter().zip(p) {
+            for &(d, c) in row {
+                r[d] -= c * pr;
+            }
+        }
+        let mut a = a_prev.to_vec();
+        for (i, m) in self.inv_mass.iter().enumerate() {
+            a[i] = r[i] * m;
+        }
+        for (d, f) in &self.model.prescribed {
+            a[*d] = f.second_derivative(t);
+        }
+        a
+    }
+
+    /// Rows of B of every contact at (u, t).
+    fn rows_at(&self, u: &[f64], t: f64) -> Vec<SparseRow> {
+        self.model
+            .contacts
+            .iter()
+            .flat_map(|c| {
+                let f = c.frame(&self.model, u, t);
+                c.rows(&self.model.dofs, &f)
+                    .iter()
+                    .cloned()
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// Penalty forces at the new configuration (docs/penalty.md): p_n = eps min(0,
+    /// gap(u)); with friction the trial p_t = p_t,k + eps s_t (s_t the step's
+    /// relative tangential displacement) returned to mu |p_n|.
+    fn contact_forces(
+        &self,
+        u: &[f64],
+        u_old: &[f64],
+        t: f64,
+        t_old: f64,
+    ) -> (Vec<ContactRecord>, Vec<f64>) {
+        let du: Vec<f64> = u.iter().zip(u_old).map(|(a, b)| a - b).collect();
+        let mut records = Vec::new();
+        let mut forces = Vec::new();
+        let mut r = 0;
+        for c in &self.model.contacts {
+            let frame = c.frame(&self.model, u, t);
+            let rows = c.rows(&self.model.dofs, &frame);
+            let normal = self.eps * frame.gap.min(0.0);
+            let mut record = ContactRecord {
+                normal_force: normal,
+                tangential_force: 0.0,
+                gap: frame.gap,
+                slip: 0.0,
+                state: if frame.gap > 0.0 {
+                    ContactState::Open
+                } else {
+                    ContactState::Closed
+                },
+            };
+            if let Some(tangent) = &rows.tangent {
+                let motion = c.counterpart_motion(&self.model, t_old, t);
+                let dd: f64 = frame.tangent.iter().zip(motion).map(|(a, b)| a * b).sum();
+                let s: f64 = tangent.iter().map(|&(d, k)| k * du[d]).sum::<f64>() - dd;
+                let previous = if normal < 0.0 { self.forces[r] } else { 0.0 };
+                let trial = previous + self.eps * s;
+                let bound = c.friction * normal.abs();
+                let pt = trial.clamp(-bound, bound);
+                record.tangential_force = pt;
+                record.slip = (trial - pt) / self.eps;
+                if normal < 0.0 {
+                    record.state = if trial.abs() > bound {
+                        ContactState::Slip
+                    } else {
+                        ContactState::Stick
+                    };
+                }
+                forces.push(pt);
+            }
+            forces.push(normal);
+            records.push(record);
+            r += c.n_rows();
+        }
+        (records, forces)
+    }
+
+    /// External work by the trapezoidal rule, dissipation du^T C v*, contact work
+    /// -(B du)^T (p_k + p_k+1)/2 (approximate: central differences keep no exact
+    /// discrete energy).
+    fn account_work(&mut self, u: &[f64], u_old: &[f64], v_star: &[f64], t: f64, p: &[f64]) {
+        let nf = self.model.n_free();
+        let du: Vec<f64> = u.iter().zip(u_old).map(|(a, b)| a - b).collect();
+        let load = self.model.load_vector(t);
+        self.work.external += (0..nf)
+            .map(|i| du[i] * 0.5 * (load[i] + self.previous_load[i]))
+            .sum::<f64>();
+        let mut cv = vec![0.0; du.len()];
+        mul_add(self.model.damping.as_ref(), v_star, 1.0, &mut cv);
+        self.work.dissipated += du.iter().zip(&cv).map(|(a, b)| a * b).sum::<f64>();
+        let rows = self.rows_at(u_old, t - self.dt);
+        for ((row, p1), p0) in rows.iter().zip(p).zip(&self.forces) {
+            let bdu: f64 = row.iter().map(|&(d, c)| c * du[d]).sum();
+            self.work.contact -= bdu * 0.5 * (p0 + p1);
+        }
+        self.previous_load = load;
+    }
+
+    fn report(&self, contacts: Vec<ContactRecord>) -> StepReport {
+        StepReport {
+            step: self.step,
+            t: self.state.t,
+            contacts,
+            lcp: None,
+            kinetic_energy: half_quadratic_form(self.model.mass.as_ref(), &self.state.v),
+            strain_energy: half_quadratic_form(self.model.stiffness.as_ref(), &self.state.u),
+            work: self.work,
+        }
+    }
+
+    /// omega_max^2: the largest eigenvalue of M^-1/2 (K + eps B^T B) M^-1/2 on the free
+    /// dofs (every contact closed, at the initial frames), by Lanczos with full
+    /// reorthogonalisation (at most 80 steps; the extreme eigenvalue converges first).
+    fn highest_frequency(&self) -> f64 {
+        let nf = self.model.n_free();
+        let scale: Vec<f64> = self.inv_mass.iter().map(|m| m.sqrt()).collect();
+        let rows = self.rows_at(&self.state.u, 0.0);
+        let apply = |x: &[f64]| -> Vec<f64> {
+            let mut xs = vec![0.0; self.model.n_dofs()];
+            for i in 0..nf {
+                xs[i] = x[i] * scale[i];
+            }
+            let mut y = vec![0.0; self.model.n_dofs()];
+            mul_add(self.model.stiffness.as_ref(), &xs, 1.0, &mut y);
+            for row in &rows {
+                let b: f64 = row.iter().map(|&(d, c)| c * xs[d]).sum();
+                for &(d, c) in row {
+                    y[d] += self.eps * c * b;
+                }
+            }
+            (0..nf).map(|i| y[i] * scale[i]).collect()
+        };
+        largest_eigenvalue(nf, apply)
+    }
+}
+
+/// 1 / M_ii on the free dofs, or an error if M is not diagonal with positive entries
+/// there.
+fn diagonal_inverse(model: &Model) -> Result<Vec<f64>> {
+    let nf = model.n_free();
+    let m = &model.mass;
+    let s = m.symbolic();
+    let mut inv = vec![0.0; nf];
+    for (j, inv_j) in inv.iter_mut().enumerate() {
+        for k in s.col_ptr()[j]..s.col_ptr()[j + 1] {
+            let (i, v) = (s.row_idx()[k], m.val()[k]);
+            if i == j {
+                *inv_j = 1.0 / v;
+            } else if i < nf && v != 0.0 {
+                return Err(Error::Model(
+                    "central differences need a diagonal (lumped) mass matrix: use mass = \"lumped\" on every element".into(),
+                ));
+            }
+        }
+        if !(inv_j.is_finite() && *inv_j > 0.0) {
+            let (node, c) = model.dof_owner(j);
+            return Err(Error::Model(format!(
+                "central differences need mass at every free dof; node {} ({}) has none (point masses, or remedy = \"none\" instead of mass_redistribution)",
+                model.nodes[node].name,
+                crate::model::component_name(c)
+            )));
+        }
+    }
+    Ok(inv)
+}
+
+/// Largest eigenvalue of the symmetric operator `apply` of size n: Lanczos with full
+/// reorthogonalisation from a fixed alternating start vector.
+fn largest_eigenvalue(n: usize, apply: impl Fn(&[f64]) -> Vec<f64>) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    let steps = n.min(80);
+    let mut basis: Vec<Vec<f64>> = Vec::with_capacity(steps);
+    let mut alpha = Vec::new();
+    let mut beta: Vec<f64> = Vec::new();
+    let start: Vec<f64> = (0..n)
+        .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 } * (1.0 + (i % 7) as f64 / 7.0))
+        .collect();
+    let norm = start.iter().map(|x| x * x).sum::<f64>().sqrt();
+    basis.push(start.iter().map(|x| x / norm).collect());
+    for k in 0..steps {
+        let mut w = apply(&basis[k]);
+        let a: f64 = w.iter().zip(&basis[k]).map(|(x, y)| x * y).sum();
+        alpha.push(a);
+        for _ in 0..2 {
+            for q in &basis {
+                let c: f64 = w.iter().zip(q).map(|(x, y)| x * y).sum();
+                w.iter_mut().zip(q).for_each(|(x, y)| *x -= c * y);
+            }
+        }
+        let b = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if k + 1 == steps || b <= 1e-12 * a.abs().max(1e-300) {
+            break;
+        }
+        beta.push(b);
+        basis.push(w.iter().map(|x| x / b).collect());
+    }
+    let m = alpha.len();
+    let t = Mat::from_fn(m, m, |i, j| {
+        if i == j {
+            alpha[i]
+        } else if i + 1 == j || j + 1 == i {
+            beta[i.min(j)]
+        } else {
+            0.0
+        }
+    });
+    t.self_adjoint_eigenvalues(faer::Side::Lower)
+        .map(|e| e.into_iter().fold(f64::NEG_INFINITY, f64::max))
+        .unwrap_or(f64::NAN)
+}

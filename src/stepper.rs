@@ -1,0 +1,71 @@
+//! The time-stepping methods behind one interface, so the run loop, the output
+//! files and the studies drive any of them: PQP Newmark (with its remedies or the
+//! penalty law, [`crate::integrator::Simulation`]) and explicit central differences
+//! with penalty contact ([`crate::explicit::CentralDifference`]).
+
+use crate::error::Result;
+use crate::explicit::CentralDifference;
+use crate::integrator::{Simulation, State, StepReport};
+use crate::model::Model;
+
+/// One time-stepping method on one model.
+pub trait Stepper {
+    fn model(&self) -> &Model;
+    fn state(&self) -> &State;
+    /// The report of the initial state (step 0).
+    fn initial_report(&self) -> StepReport;
+    /// Advances one step.
+    fn step(&mut self) -> Result<StepReport>;
+    /// Contact operators built (condensation methods); 0 for explicit methods.
+    fn operator_builds(&self) -> usize;
+    /// A warning for the run's summary and the console (e.g. dt above the critical
+    /// step of an explicit method).
+    fn warning(&self) -> Option<String>;
+}
+
+impl Stepper for Simulation {
+    fn model(&self) -> &Model {
+        Simulation::model(self)
+    }
+    fn state(&self) -> &State {
+        Simulation::state(self)
+    }
+    fn initial_report(&self) -> StepReport {
+        Simulation::initial_report(self)
+    }
+    fn step(&mut self) -> Result<StepReport> {
+        Simulation::step(self)
+    }
+    fn operator_builds(&self) -> usize {
+        Simulation::operator_builds(self)
+    }
+    fn warning(&self) -> Option<String> {
+        None
+    }
+}
+
+impl Stepper for CentralDifference {
+    fn model(&self) -> &Model {
+        CentralDifference::model(self)
+    }
+    fn state(&self) -> &State {
+        CentralDifference::state(self)
+    }
+    fn initial_report(&self) -> StepReport {
+        CentralDifference::initial_report(self)
+    }
+    fn step(&mut self) -> Result<StepReport> {
+        CentralDifference::step(self)
+    }
+    fn operator_builds(&self) -> usize {
+        0
+    }
+    fn warning(&self) -> Option<String> {
+        let (dt, crit) = (self.dt(), self.critical_time_step());
+        (dt > crit).then(|| {
+            format!(
+                "dt = {dt:.4e} exceeds the estimated critical time step {crit:.4e} of central differences (2/omega_max with every penalty contact closed): expect a blow-up"
+            )
+        })
+    }
+}
