@@ -3,9 +3,10 @@
 
 use pqcontact::contact::ContactState;
 use pqcontact::error::{Error, Result};
-use pqcontact::integrator::{Simulation, StepReport};
+use pqcontact::integrator::StepReport;
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
+use pqcontact::stepper::Stepper;
 use serde::Serialize;
 
 /// Sampled histories of a run's quantities.
@@ -24,7 +25,7 @@ pub struct Observation {
 }
 
 /// What a study records at each step: one value per quantity.
-pub type Probe = Box<dyn FnMut(&Simulation, &StepReport) -> Vec<f64>>;
+pub type Probe = Box<dyn FnMut(&dyn Stepper, &StepReport) -> Vec<f64>>;
 
 /// Builds a fresh [`Probe`] for a scene (probes may keep running sums).
 pub type ProbeFactory = dyn Fn(&Scene) -> Probe;
