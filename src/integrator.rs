@@ -761,7 +761,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Rows of B for every contact in the configuration `u` at time `t`, and the frames.
-fn contact_rows(model: &Model, u: &[f64], t: f64) -> (Vec<SparseRow>, Vec<Frame>) {
+pub(crate) fn contact_rows(model: &Model, u: &[f64], t: f64) -> (Vec<SparseRow>, Vec<Frame>) {
     let frames: Vec<Frame> = model
         .contacts
         .iter()
@@ -777,7 +777,7 @@ fn contact_rows(model: &Model, u: &[f64], t: f64) -> (Vec<SparseRow>, Vec<Frame>
 }
 
 /// Sum of scaled sparse matrices of size `n`.
-fn combine(
+pub(crate) fn combine(
     terms: &[(&crate::assembly::SparseMatrix, f64)],
     n: usize,
 ) -> crate::assembly::SparseMatrix {
@@ -804,7 +804,7 @@ fn column_entries(
 }
 
 /// Block-diagonal matrix from per-contact dense blocks (rows x its own columns).
-fn block_diagonal(blocks: &[Vec<Vec<f64>>], ncols: usize) -> Mat<f64> {
+pub(crate) fn block_diagonal(blocks: &[Vec<Vec<f64>>], ncols: usize) -> Mat<f64> {
     let nrows = blocks.iter().map(Vec::len).sum();
     let mut out = Mat::zeros(nrows, ncols);
     let (mut r0, mut c0) = (0, 0);
@@ -829,7 +829,7 @@ fn with_friction_covering(lemke: Lemke, model: &Model) -> Lemke {
 }
 
 /// [`with_friction_covering`] for the LCP of `contacts` only.
-fn covering_for<'a>(
+pub(crate) fn covering_for<'a>(
     mut lemke: Lemke,
     contacts: impl Iterator<Item = &'a Contact> + Clone,
 ) -> Lemke {
@@ -850,7 +850,13 @@ fn covering_for<'a>(
 }
 
 /// A failed contact LCP as a numerical error with advice.
-fn lcp_failure(step: usize, time: f64, status: LcpStatus, pivots: usize, residual: f64) -> Error {
+pub(crate) fn lcp_failure(
+    step: usize,
+    time: f64,
+    status: LcpStatus,
+    pivots: usize,
+    residual: f64,
+) -> Error {
     let (what, hint) = match status {
         LcpStatus::RayTermination => (
             format!("the contact LCP has no solution that Lemke can find (ray termination after {pivots} pivots)"),

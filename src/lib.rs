@@ -18,6 +18,7 @@ pub mod mesh;
 pub mod modal;
 pub mod model;
 pub mod modes;
+pub mod moreau_jean;
 pub mod output;
 pub mod plot;
 pub mod run;

@@ -1,12 +1,14 @@
 //! The time-stepping methods behind one interface, so the run loop, the output
 //! files and the studies drive any of them: PQP Newmark (with its remedies or the
 //! penalty law, [`crate::integrator::Simulation`]) and explicit central differences
-//! with penalty contact ([`crate::explicit::CentralDifference`]).
+//! with penalty contact ([`crate::explicit::CentralDifference`]) and Moreau-Jean
+//! velocity impulses ([`crate::moreau_jean::MoreauJean`]).
 
 use crate::error::Result;
 use crate::explicit::CentralDifference;
 use crate::integrator::{Simulation, State, StepReport};
 use crate::model::Model;
+use crate::moreau_jean::MoreauJean;
 
 /// One time-stepping method on one model.
 pub trait Stepper {
@@ -67,5 +69,26 @@ impl Stepper for CentralDifference {
                 "dt = {dt:.4e} exceeds the estimated critical time step {crit:.4e} of central differences (2/omega_max with every penalty contact closed): expect a blow-up"
             )
         })
+    }
+}
+
+impl Stepper for MoreauJean {
+    fn model(&self) -> &Model {
+        MoreauJean::model(self)
+    }
+    fn state(&self) -> &State {
+        MoreauJean::state(self)
+    }
+    fn initial_report(&self) -> StepReport {
+        MoreauJean::initial_report(self)
+    }
+    fn step(&mut self) -> Result<StepReport> {
+        MoreauJean::step(self)
+    }
+    fn operator_builds(&self) -> usize {
+        MoreauJean::operator_builds(self)
+    }
+    fn warning(&self) -> Option<String> {
+        None
     }
 }

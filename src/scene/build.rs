@@ -218,6 +218,32 @@ impl<'a> Builder<'a> {
                 ));
             }
         }
+        if raw.time.method == TimeMethod::MoreauJean {
+            if !(0.5..=1.0).contains(&raw.time.theta) {
+                return Err(self.err("time.theta", raw.time.theta, "must be in [0.5, 1]"));
+            }
+            if !(0.0..=1.0).contains(&raw.time.restitution) {
+                return Err(self.err(
+                    "time.restitution",
+                    raw.time.restitution,
+                    "must be in [0, 1]",
+                ));
+            }
+            if penalty.is_some() {
+                return Err(self.err(
+                    "contact_method.law",
+                    "penalty",
+                    "Moreau-Jean enforces the contact at velocity level without penalty: use law = \"pqp\"",
+                ));
+            }
+            if raw.contact_method.remedy == ChatterRemedy::ContactStabilized {
+                return Err(self.err(
+                    "contact_method.remedy",
+                    "contact_stabilized",
+                    "Moreau-Jean is its own scheme: use remedy = \"none\"",
+                ));
+            }
+        }
         let mut lemke = Lemke::default();
         if raw.lcp.max_pivots > 0 {
             lemke.max_pivots = raw.lcp.max_pivots;
@@ -236,6 +262,8 @@ impl<'a> Builder<'a> {
             t_end,
             remedy: raw.contact_method.remedy,
             method: raw.time.method,
+            theta: raw.time.theta,
+            restitution: raw.time.restitution,
             penalty,
             lemke,
             probes,

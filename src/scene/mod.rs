@@ -82,10 +82,20 @@ pub struct TimeSection {
     pub t_end: f64,
     #[serde(default)]
     pub method: TimeMethod,
+    /// Moreau-Jean's theta (1/2 to 1).
+    #[serde(default = "default_theta")]
+    pub theta: f64,
+    /// Moreau-Jean's Newton restitution coefficient e (0 to 1).
+    #[serde(default)]
+    pub restitution: f64,
     #[serde(default = "default_beta")]
     pub beta: f64,
     #[serde(default = "default_gamma")]
     pub gamma: f64,
+}
+
+fn default_theta() -> f64 {
+    0.5
 }
 
 fn default_beta() -> f64 {
@@ -105,6 +115,8 @@ pub enum TimeMethod {
     Newmark,
     /// Explicit central differences with penalty contact (src/explicit.rs).
     CentralDifference,
+    /// Moreau-Jean velocity-impulse time stepping (src/moreau_jean.rs).
+    MoreauJean,
 }
 
 /// Remedy for contact chatter (pqp-method.md section 8).
@@ -464,6 +476,9 @@ pub struct Scene {
     pub t_end: f64,
     pub remedy: ChatterRemedy,
     pub method: TimeMethod,
+    /// Moreau-Jean's theta and restitution coefficient.
+    pub theta: f64,
+    pub restitution: f64,
     /// Penalty stiffness with `law = "penalty"`; `None` for PQP.
     pub penalty: Option<f64>,
     pub lemke: Lemke,
@@ -513,6 +528,13 @@ impl Scene {
                     eps,
                 )?))
             }
+            TimeMethod::MoreauJean => Ok(Box::new(crate::moreau_jean::MoreauJean::new(
+                self.model.clone(),
+                self.dt,
+                self.theta,
+                self.restitution,
+                self.lemke.clone(),
+            )?)),
         }
     }
 

@@ -14,6 +14,7 @@ mod lcp;
 mod mesh;
 mod modal;
 mod modes;
+mod moreau_jean;
 mod newmark;
 mod penalty;
 mod punch;

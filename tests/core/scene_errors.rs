@@ -287,3 +287,28 @@ fn central_difference_settings() {
         "{msg}"
     );
 }
+
+/// Moreau-Jean: theta in [1/2, 1], restitution in [0, 1], no penalty law.
+#[test]
+fn moreau_jean_settings() {
+    let mj = "t_end = 0.4\nmethod = \"moreau_jean\"";
+    let msg = error_for("t_end = 0.4", &format!("{mj}\ntheta = 0.3"));
+    assert!(msg.contains("time.theta = 0.3"), "{msg}");
+    let msg = error_for("t_end = 0.4", &format!("{mj}\nrestitution = 1.5"));
+    assert!(msg.contains("time.restitution = 1.5"), "{msg}");
+    let text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml"))
+        .unwrap()
+        .replacen("t_end = 0.4", mj, 1)
+        .replacen(
+            "remedy = \"mass_redistribution\"",
+            "remedy = \"none\"\nlaw = \"penalty\"\npenalty = 400.0",
+            1,
+        );
+    let msg = Scene::from_toml(&text, "bad.toml", "bad")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml: contact_method.law = penalty"),
+        "{msg}"
+    );
+}

@@ -1,0 +1,366 @@
+//! Moreau-Jean time stepping (Jean 1999; Acary and Brogliato 2008, ch. 10): the
+//! velocity-impulse method of the non-smooth dynamics codes, with the same
+//! condensation and LCP as the PQP solver, for comparison.
+//!
+//! With the theta-method on the smooth forces, one step is
+//!   Mhat (v_free - v_k) = h [theta P_k+1 + (1 - theta) P_k] - h C v_k - h K (u_k + h theta v_k),
+//!   Mhat = M + h theta C + h^2 theta^2 K,
+//!   v_k+1 = v_free - Mhat^-1 B^T p,   u_k+1 = u_k + h [theta v_k+1 + (1 - theta) v_k],
+//! where p are the contact impulses over the step of the contacts whose predicted gap
+//! g_k + (h/2) U_n,k is closed. Their relative velocities U = B v_k+1 + w (w from the
+//! counterpart's motion) obey Newton's impact law with restitution e and Coulomb's law
+//! at velocity level: the LCP of pqp-method.md section 4 with W = B Mhat^-1 B^T and
+//! s_free = B v_free + w + {0, e U_n,k} in place of the displacement increments.
+
+use crate::assembly::{half_quadratic_form, mul_add};
+use crate::condense::{Condensation, ContactOperator};
+use crate::contact::{ContactState, SparseRow};
+use crate::error::{Error, Result};
+use crate::integrator::{
+    block_diagonal, combine, contact_rows, covering_for, lcp_failure, ContactRecord, LcpRecord,
+    State, StepReport, Work,
+};
+use crate::lcp::{LcpStatus, Lemke};
+use crate::model::Model;
+
+/// The Moreau-Jean time loop.
+#[derive(Clone)]
+pub struct MoreauJean {
+    model: Model,
+    h: f64,
+    theta: f64,
+    restitution: f64,
+    lemke: Lemke,
+    condensation: Condensation,
+    /// The operator of the current active set, with the contacts it covers.
+    operator: Option<(Vec<usize>, Vec<SparseRow>, ContactOperator)>,
+    operator_builds: usize,
+    state: State,
+    step: usize,
+    previous_load: Vec<f64>,
+    work: Work,
+    gap_tol: f64,
+}
+
+impl MoreauJean {
+    /// Factors Mhat once and condenses it onto every contact dof.
+    pub fn new(model: Model, h: f64, theta: f64, restitution: f64, lemke: Lemke) -> Result<Self> {
+        if !(0.5..=1.0).contains(&theta) {
+            return Err(Error::Model(format!(
+                "Moreau-Jean needs 1/2 <= theta <= 1 (got {theta})"
+            )));
+        }
+        if !(0.0..=1.0).contains(&restitution) {
+            return Err(Error::Model(format!(
+                "the restitution coefficient must be in [0, 1] (got {restitution})"
+            )));
+        }
+        let mhat = combine(
+            &[
+                (&model.mass, 1.0),
+                (&model.damping, h * theta),
+                (&model.stiffness, h * h * theta * theta),
+            ],
+            model.n_dofs(),
+        );
+        let candidates: Vec<usize> = model
+            .contacts
+            .iter()
+            .flat_map(|c| c.nodes(&model.deformable_surfaces))
+            .flat_map(|nd| model.dofs.node_dofs(nd).iter().flatten().copied())
+            .collect();
+        let condensation = Condensation::new(mhat, model.n_free(), &candidates).map_err(|_| {
+            Error::Model(
+                "M + h theta C + h^2 theta^2 K is not positive definite: Moreau-Jean needs mass at every free dof (remedy = \"none\")".into(),
+            )
+        })?;
+        let n = model.n_dofs();
+        let mut u = vec![0.0; n];
+        let mut v = model.v0.clone();
+        for (d, f) in &model.prescribed {
+            u[*d] = f.value(0.0);
+            v[*d] = f.derivative(0.0);
+        }
+        Ok(Self {
+            gap_tol: 1e-12 * model.length_scale(),
+            previous_load: model.load_vector(0.0),
+            model,
+            h,
+            theta,
+            restitution,
+            lemke,
+            condensation,
+            operator: None,
+            operator_builds: 0,
+            state: State {
+                t: 0.0,
+                u,
+                v,
+                a: vec![0.0; n],
+            },
+            step: 0,
+            work: Work::default(),
+        })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Contact operators built: one per change of the active set or its rows.
+    pub fn operator_builds(&self) -> usize {
+        self.operator_builds
+    }
+
+    pub fn initial_report(&self) -> StepReport {
+        let (_, frames) = contact_rows(&self.model, &self.state.u, 0.0);
+        let contacts = frames
+            .iter()
+            .map(|f| ContactRecord {
+                normal_force: 0.0,
+                tangential_force: 0.0,
+                gap: f.gap,
+                slip: 0.0,
+                state: if f.gap > self.gap_tol {
+                    ContactState::Open
+                } else {
+                    ContactState::Closed
+                },
+            })
+            .collect();
+        self.report(contacts, None)
+    }
+
+    /// Advances one step (see the module doc).
+    pub fn step(&mut self) -> Result<StepReport> {
+        let (h, theta) = (self.h, self.theta);
+        let step = self.step + 1;
+        let t = step as f64 * h;
+        let n = self.model.n_dofs();
+        let nf = self.model.n_free();
+        let State { u, v, .. } = &self.state;
+        let load = self.model.load_vector(t);
+        // smooth part: Mhat dv = h [theta P_k+1 + (1 - theta) P_k] - h C v - h K (u + h theta v)
+        let mut r: Vec<f64> = load
+            .iter()
+            .zip(&self.previous_load)
+            .map(|(a, b)| h * (theta * a + (1.0 - theta) * b))
+            .collect();
+        mul_add(self.model.damping.as_ref(), v, -h, &mut r);
+        let u_mid: Vec<f64> = u.iter().zip(v).map(|(a, b)| a + h * theta * b).collect();
+        mul_add(self.model.stiffness.as_ref(), &u_mid, -h, &mut r);
+        let mut dv = vec![0.0; n];
+        for (d, f) in &self.model.prescribed {
+            dv[*d] = f.derivative(t) - v[*d];
+        }
+        self.condensation.free_increment(&r, &mut dv);
+
+        // active set: predicted gap g_k + (h/2) U_n,k closed
+        let (rows, frames) = contact_rows(&self.model, u, t - h);
+        let mut active = Vec::new();
+        let mut active_rows = Vec::new();
+        let mut w = Vec::new();
+        let mut row0 = 0;
+        for (k, (c, f)) in self.model.contacts.iter().zip(&frames).enumerate() {
+            let mine = &rows[row0..row0 + c.n_rows()];
+            row0 += c.n_rows();
+            let motion = c.counterpart_motion(&self.model, t - h, t);
+            let wk: Vec<f64> = c
+                .delta_hat(f, motion)
+                .iter()
+                .enumerate()
+                .map(|(i, d)| {
+                    // delta_hat minus the gap is -n . dd (and -tau . dd): over h, the
+                    // counterpart's relative velocity
+                    if i + 1 == c.n_rows() {
+                        (d - f.gap) / h
+                    } else {
+                        d / h
+                    }
+                })
+                .collect();
+            let un_old = dot_row(mine.last().expect("a normal row"), v) + wk[wk.len() - 1];
+            if f.gap + 0.5 * h * un_old <= self.gap_tol {
+                active.push(k);
+                active_rows.extend(mine.iter().cloned());
+                let mut wk = wk;
+                let last = wk.len() - 1;
+                wk[last] += self.restitution * un_old.min(0.0);
+                w.extend(wk);
+            }
+        }
+        let mut v_new: Vec<f64> = v.iter().zip(&dv).map(|(a, b)| a + b).collect();
+        let mut impulses = vec![None; self.model.contacts.len()];
+        let mut lcp = None;
+        if !active.is_empty() {
+            self.update_operator(&active, active_rows, step, t)?;
+            let (_, _, op) = self.operator.as_ref().expect("built");
+            let s_free = op.contact_strain(&v_new, &w);
+            let q = op.lcp_vector(&s_free);
+            let contacts = active.iter().map(|&k| &self.model.contacts[k]);
+            let lemke = covering_for(self.lemke.clone(), contacts);
+            let sol = lemke.solve(op.lcp_matrix(), &q);
+            if sol.status != LcpStatus::Solved {
+                return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
+            }
+            let p = op.recover(&self.condensation, &s_free, &sol.z, &mut v_new);
+            let (mut zi, mut pi) = (0, 0);
+            for &k in &active {
+                let c = &self.model.contacts[k];
+                let lambda = sol.z[zi..zi + c.multipliers()].to_vec();
+                let pk = p[pi..pi + c.n_rows()].to_vec();
+                impulses[k] = Some((pk, lambda));
+                zi += c.multipliers();
+                pi += c.n_rows();
+            }
+            lcp = Some(LcpRecord {
+                pivots: sol.pivots,
+                residual: sol.residual,
+            });
+        }
+        for (d, f) in &self.model.prescribed {
+            v_new[*d] = f.derivative(t);
+        }
+        let mut u_new = self.state.u.clone();
+        for i in 0..nf {
+            u_new[i] += h * (theta * v_new[i] + (1.0 - theta) * self.state.v[i]);
+        }
+        for (d, f) in &self.model.prescribed {
+            u_new[*d] = f.value(t);
+        }
+        if !u_new.iter().chain(&v_new).all(|x| x.is_finite()) {
+            return Err(Error::Numerical {
+                step,
+                time: t,
+                what: "the displacement or velocity is not finite (blow-up)".into(),
+                hint: "reduce dt; check masses, stiffnesses and loads for extreme values".into(),
+            });
+        }
+        let du: Vec<f64> = u_new
+            .iter()
+            .zip(&self.state.u)
+            .map(|(a, b)| a - b)
+            .collect();
+        let records = self.records(&impulses, &rows, &du, &u_new, t);
+        self.work.external += (0..nf)
+            .map(|i| du[i] * 0.5 * (load[i] + self.previous_load[i]))
+            .sum::<f64>();
+        let v_mid: Vec<f64> = v_new
+            .iter()
+            .zip(&self.state.v)
+            .map(|(a, b)| theta * a + (1.0 - theta) * b)
+            .collect();
+        let mut cv = vec![0.0; n];
+        mul_add(self.model.damping.as_ref(), &v_mid, 1.0, &mut cv);
+        self.work.dissipated += du.iter().zip(&cv).map(|(a, b)| a * b).sum::<f64>();
+        let a: Vec<f64> = v_new
+            .iter()
+            .zip(&self.state.v)
+            .map(|(a, b)| (a - b) / h)
+            .collect();
+        self.previous_load = load;
+        self.state = State {
+            t,
+            u: u_new,
+            v: v_new,
+            a,
+        };
+        self.step = step;
+        Ok(self.report(records, lcp))
+    }
+
+    /// Builds the operator of the active contacts unless they and their rows are
+    /// those of the current one.
+    fn update_operator(
+        &mut self,
+        active: &[usize],
+        rows: Vec<SparseRow>,
+        step: usize,
+        t: f64,
+    ) -> Result<()> {
+        if let Some((a, r, _)) = &self.operator {
+            if a == active && *r == rows {
+                return Ok(());
+            }
+        }
+        let (a_blocks, g_blocks): (Vec<_>, Vec<_>) = active
+            .iter()
+            .map(|&k| self.model.contacts[k].law_blocks())
+            .unzip();
+        let n = rows.len();
+        let op = self
+            .condensation
+            .operator(
+                rows.clone(),
+                block_diagonal(&a_blocks, n),
+                block_diagonal(&g_blocks, n),
+            )
+            .map_err(|_| Error::Numerical {
+                step,
+                time: t,
+                what: "the active contact constraints are linearly dependent".into(),
+                hint: "check for two contact nodes on the same dofs".into(),
+            })?;
+        self.operator = Some((active.to_vec(), rows, op));
+        self.operator_builds += 1;
+        Ok(())
+    }
+
+    /// Per-contact records: the mean force p/h over the step, the gap at u_k+1, and the
+    /// state from the multipliers (open: separating, or not active).
+    fn records(
+        &mut self,
+        impulses: &[Option<(Vec<f64>, Vec<f64>)>],
+        rows: &[SparseRow],
+        du: &[f64],
+        u_new: &[f64],
+        t: f64,
+    ) -> Vec<ContactRecord> {
+        let mut out = Vec::new();
+        let mut r0 = 0;
+        for (c, imp) in self.model.contacts.iter().zip(impulses) {
+            let gap = c.frame(&self.model, u_new, t).gap;
+            let mut rec = ContactRecord {
+                normal_force: 0.0,
+                tangential_force: 0.0,
+                gap,
+                slip: 0.0,
+                state: ContactState::Open,
+            };
+            if let Some((p, lambda)) = imp {
+                rec.normal_force = p[p.len() - 1] / self.h;
+                if c.is_frictional() {
+                    rec.tangential_force = p[0] / self.h;
+                    rec.slip = (lambda[0] - lambda[1]) * self.h;
+                }
+                rec.state = c.state(lambda, 1e-12);
+                for (row, pr) in rows[r0..r0 + c.n_rows()].iter().zip(p) {
+                    self.work.contact -= dot_row(row, du) * pr / self.h;
+                }
+            }
+            r0 += c.n_rows();
+            out.push(rec);
+        }
+        out
+    }
+
+    fn report(&self, contacts: Vec<ContactRecord>, lcp: Option<LcpRecord>) -> StepReport {
+        StepReport {
+            step: self.step,
+            t: self.state.t,
+            contacts,
+            lcp,
+            kinetic_energy: half_quadratic_form(self.model.mass.as_ref(), &self.state.v),
+            strain_energy: half_quadratic_form(self.model.stiffness.as_ref(), &self.state.u),
+            work: self.work,
+        }
+    }
+}
+
+fn dot_row(row: &SparseRow, x: &[f64]) -> f64 {
+    row.iter().map(|&(d, c)| c * x[d]).sum()
+}
