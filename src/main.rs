@@ -173,6 +173,9 @@ fn run(
     });
     bar.finish_and_clear();
     let summary = result?;
+    if let Some(w) = &summary.warning {
+        eprintln!("warning: {w}");
+    }
     if !quiet {
         eprintln!(
             "{}: {} steps, {} dofs, {:.3} s; wrote {}",

@@ -263,3 +263,52 @@ fn surface_contact_errors() {
     let msg = blocks_error_for("velocity = [0.0, -0.1]", "velocity = [0.0, nan]");
     assert!(msg.contains("blocks[1].velocity = NaN"), "{msg}");
 }
+
+/// Central differences need penalty contact and no chatter remedy.
+#[test]
+fn central_difference_settings() {
+    let explicit = "t_end = 0.4\nmethod = \"central_difference\"";
+    let msg = error_for("t_end = 0.4", explicit);
+    assert!(msg.contains("time.method = central_difference"), "{msg}");
+    assert!(msg.contains("law = \"penalty\""), "{msg}");
+    let text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml"))
+        .unwrap()
+        .replacen("t_end = 0.4", explicit, 1)
+        .replacen(
+            "remedy = \"mass_redistribution\"",
+            "remedy = \"mass_redistribution\"\nlaw = \"penalty\"\npenalty = 400.0",
+            1,
+        );
+    let msg = Scene::from_toml(&text, "bad.toml", "bad")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml: contact_method.remedy = mass_redistribution"),
+        "{msg}"
+    );
+}
+
+/// Moreau-Jean: theta in [1/2, 1], restitution in [0, 1], no penalty law.
+#[test]
+fn moreau_jean_settings() {
+    let mj = "t_end = 0.4\nmethod = \"moreau_jean\"";
+    let msg = error_for("t_end = 0.4", &format!("{mj}\ntheta = 0.3"));
+    assert!(msg.contains("time.theta = 0.3"), "{msg}");
+    let msg = error_for("t_end = 0.4", &format!("{mj}\nrestitution = 1.5"));
+    assert!(msg.contains("time.restitution = 1.5"), "{msg}");
+    let text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml"))
+        .unwrap()
+        .replacen("t_end = 0.4", mj, 1)
+        .replacen(
+            "remedy = \"mass_redistribution\"",
+            "remedy = \"none\"\nlaw = \"penalty\"\npenalty = 400.0",
+            1,
+        );
+    let msg = Scene::from_toml(&text, "bad.toml", "bad")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml: contact_method.law = penalty"),
+        "{msg}"
+    );
+}
