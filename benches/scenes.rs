@@ -1,11 +1,12 @@
 //! Benchmarks of the shipped scenes: whole runs (no file output) and their parts.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pqcontact::integrator::Simulation;
+use pqcontact::integrator::{Simulation, StepTimes};
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
 use std::hint::black_box;
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 fn load(name: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{name}.toml"));
@@ -90,9 +91,30 @@ fn modal_scale(c: &mut Criterion) {
     group.finish();
 }
 
+/// Mean time per step over the 10 steps after `sim`, `iters` times over: of the whole
+/// step, or of the part `part` of [`StepTimes`].
+fn per_step(sim: &Simulation, iters: u64, part: Option<fn(&StepTimes) -> Duration>) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        let mut s = sim.clone();
+        let before = s.times();
+        let start = Instant::now();
+        for _ in 0..10 {
+            black_box(s.step().expect("step"));
+        }
+        total += match part {
+            None => start.elapsed(),
+            Some(part) => part(&s.times()) - part(&before),
+        };
+    }
+    total / 10
+}
+
 /// The punch at growing meshes (10x10 up to 224x224 Q4, about 10^5 dofs): set-up,
-/// one step, and one forward/back substitution with the factor of K0bar, to compare
-/// the cost per step with one sparse solve.
+/// one forward/back substitution with the factor of K0bar, the mean of steps 1-10
+/// and 51-60 (of 60) and of their parts (free increment, LCP, recovery; the contact
+/// rows of the punch never change, so no operator is rebuilt), and one build of the
+/// contact operator.
 fn punch_scale(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/punch_friction.toml");
     let text = std::fs::read_to_string(path).expect("shipped scene");
@@ -106,26 +128,46 @@ fn punch_scale(c: &mut Criterion) {
         let scene = Scene::from_toml(&t, "punch", "punch").expect("scene");
         let dofs = scene.model.n_dofs();
         let sim = new_simulation(&scene);
-        group.bench_function(format!("{n}x{n} ({dofs} dofs)/setup"), |b| {
+        let name = |part: &str| format!("{n}x{n} ({dofs} dofs)/{part}");
+        group.bench_function(name("setup"), |b| {
             b.iter(|| black_box(new_simulation(black_box(&scene))))
         });
-        group.bench_function(format!("{n}x{n} ({dofs} dofs)/step"), |b| {
-            b.iter_batched_ref(
-                || sim.clone(),
-                |s| {
-                    for _ in 0..10 {
-                        black_box(s.step().expect("step"));
-                    }
-                },
-                criterion::BatchSize::LargeInput,
-            )
-        });
         let rhs = vec![1.0; dofs];
-        group.bench_function(format!("{n}x{n} ({dofs} dofs)/one solve"), |b| {
+        group.bench_function(name("one solve"), |b| {
             b.iter(|| {
                 let mut du = vec![0.0; dofs];
                 sim.condensation().free_increment(black_box(&rhs), &mut du);
                 black_box(du)
+            })
+        });
+        // the first steps (few contacts closed) and the last ones (60% of the top)
+        let mut late = sim.clone();
+        for _ in 0..50 {
+            late.step().expect("step");
+        }
+        for (steps, from) in [("1-10", &sim), ("51-60", &late)] {
+            group.bench_function(name(&format!("step {steps}")), |b| {
+                b.iter_custom(|iters| per_step(from, iters, None))
+            });
+            group.bench_function(name(&format!("free increment {steps}")), |b| {
+                b.iter_custom(|iters| per_step(from, iters, Some(|t| t.free_increment)))
+            });
+            group.bench_function(name(&format!("LCP {steps}")), |b| {
+                b.iter_custom(|iters| per_step(from, iters, Some(|t| t.lcp)))
+            });
+            group.bench_function(name(&format!("recovery {steps}")), |b| {
+                b.iter_custom(|iters| per_step(from, iters, Some(|t| t.recovery)))
+            });
+        }
+        let op = sim.operator();
+        let (a, g) = op.law();
+        group.bench_function(name("operator build"), |b| {
+            b.iter(|| {
+                let rows = op.rows().to_vec();
+                black_box(
+                    sim.condensation()
+                        .operator(rows, a.to_owned(), g.to_owned()),
+                )
             })
         });
     }

@@ -134,6 +134,7 @@ impl Condensation {
         Ok(ContactOperator {
             rows,
             b,
+            w,
             w_inv,
             a,
             g,
@@ -141,11 +142,15 @@ impl Condensation {
         })
     }
 
-    /// du_f -= X y for y over the candidate dofs (the recovery's X B_c^T p).
-    fn subtract_x(&self, y: &Mat<f64>, du: &mut [f64]) {
-        let xy = &self.x * y;
-        for (i, d) in du.iter_mut().enumerate().take(self.n_free) {
-            *d -= xy[(i, 0)];
+    /// du_f -= X y for y over the candidate dofs (the recovery's X B_c^T p), from
+    /// the columns of X where y is nonzero only.
+    fn subtract_x(&self, y: &[f64], du: &mut [f64]) {
+        let du = &mut du[..self.n_free];
+        for (k, &yk) in y.iter().enumerate().filter(|(_, &yk)| yk != 0.0) {
+            let xk = self.x.col(k).try_as_col_major().expect("contiguous column");
+            for (d, x) in du.iter_mut().zip(xk.as_slice()) {
+                *d -= x * yk;
+            }
         }
     }
 }
@@ -157,6 +162,8 @@ pub struct ContactOperator {
     rows: Vec<SparseRow>,
     /// B on the candidate dofs (n_rows x n_c).
     b: Mat<f64>,
+    /// The Delassus operator W = B_c S B_c^T (n_rows x n_rows).
+    w: Mat<f64>,
     /// W^-1 (n_rows x n_rows).
     w_inv: Mat<f64>,
     /// A and G, block diagonal (n_lambda x n_rows).
@@ -170,6 +177,16 @@ impl ContactOperator {
     /// The LCP matrix M = A W^-1 G^T (pqp-method.md section 4, boxed equation).
     pub fn lcp_matrix(&self) -> faer::MatRef<'_, f64> {
         self.lcp_matrix.as_ref()
+    }
+
+    /// The Delassus operator W = B_c S B_c^T (pqp-method.md section 4).
+    pub fn delassus(&self) -> faer::MatRef<'_, f64> {
+        self.w.as_ref()
+    }
+
+    /// The law blocks (A, G), block diagonal over the contacts.
+    pub fn law(&self) -> (faer::MatRef<'_, f64>, faer::MatRef<'_, f64>) {
+        (self.a.as_ref(), self.g.as_ref())
     }
 
     pub fn n_rows(&self) -> usize {
@@ -208,8 +225,21 @@ impl ContactOperator {
     ) -> Vec<f64> {
         let rhs = col(s_free) - self.g.transpose() * col(lambda);
         let p = &self.w_inv * &rhs;
-        condensation.subtract_x(&(self.b.transpose() * &p), du);
-        (0..p.nrows()).map(|i| p[(i, 0)]).collect()
+        let p: Vec<f64> = (0..p.nrows()).map(|i| p[(i, 0)]).collect();
+        self.apply_forces(condensation, &p, du);
+        p
+    }
+
+    /// du_f -= X B_c^T p for the contact forces `p` (pqp-method.md section 4,
+    /// recovery), at the cost of the columns of X under the rows with p != 0.
+    pub fn apply_forces(&self, condensation: &Condensation, p: &[f64], du: &mut [f64]) {
+        let mut y = vec![0.0; self.b.ncols()];
+        for (r, &pr) in p.iter().enumerate().filter(|(_, &pr)| pr != 0.0) {
+            for (k, yk) in y.iter_mut().enumerate() {
+                *yk += self.b[(r, k)] * pr;
+            }
+        }
+        condensation.subtract_x(&y, du);
     }
 }
 

@@ -4,11 +4,14 @@
 use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::{Contact, ContactState, Frame, SparseRow};
+use crate::contact_lcp::{self, Block};
 use crate::error::{Error, Result};
 use crate::lcp::{CoveringVector, LcpStatus, Lemke};
 use crate::model::Model;
 use faer::Mat;
 use serde::Deserialize;
+use std::cell::Cell;
+use std::time::{Duration, Instant};
 
 /// Newmark parameters (pqp-method.md section 3).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -107,6 +110,18 @@ pub struct Work {
     pub contact: f64,
 }
 
+/// Wall time spent so far in the parts of [`Simulation::step`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepTimes {
+    /// The free increments: one forward/back substitution with the factor of K0bar
+    /// per solve (two per step for the contact-stabilised scheme).
+    pub free_increment: Duration,
+    /// Forming and solving the contact LCPs ([`contact_lcp::solve`]).
+    pub lcp: Duration,
+    /// du_f -= X B_c^T p ([`ContactOperator::apply_forces`]).
+    pub recovery: Duration,
+}
+
 /// The time loop's state: model, integrator, cached condensation, current state.
 #[derive(Clone)]
 pub struct Simulation {
@@ -131,6 +146,8 @@ pub struct Simulation {
     law: (Mat<f64>, Mat<f64>),
     /// How many contact operators were built (1 while the rows never change).
     operator_builds: usize,
+    /// A cell so that the parts borrowing the condensation can add to it.
+    times: Cell<StepTimes>,
 }
 
 impl Simulation {
@@ -225,6 +242,7 @@ impl Simulation {
             previous_forces,
             law: (a, g),
             operator_builds: 1,
+            times: Cell::default(),
             previous_load,
             state,
             step: 0,
@@ -241,6 +259,11 @@ impl Simulation {
         &self.state
     }
 
+    /// The contact operator of the current contact rows.
+    pub fn operator(&self) -> &ContactOperator {
+        &self.operator
+    }
+
     /// The factored K0bar and its condensation on the contact dofs.
     pub fn condensation(&self) -> &Condensation {
         &self.condensation
@@ -250,6 +273,18 @@ impl Simulation {
     /// every step whose contact rows (pairing or frames) changed.
     pub fn operator_builds(&self) -> usize {
         self.operator_builds
+    }
+
+    /// Wall time spent in the parts of the steps so far.
+    pub fn times(&self) -> StepTimes {
+        self.times.get()
+    }
+
+    /// Adds the time since `start` to one part of [`StepTimes`].
+    fn clock(&self, start: Instant, part: fn(&mut StepTimes) -> &mut Duration) {
+        let mut times = self.times.get();
+        *part(&mut times) += start.elapsed();
+        self.times.set(times);
     }
 
     /// Rebuilds the contact operators if `rows` differ from the current ones.
@@ -348,7 +383,9 @@ impl Simulation {
                     .map(|i| (gamma / beta - 1.0) * v[i] + dt * (0.5 * gamma / beta - 1.0) * a[i])
                     .collect();
                 mul_add(self.model.damping.as_ref(), &viscous, 1.0, &mut rbar);
+                let start = Instant::now();
                 self.condensation.free_increment(&rbar, &mut du);
+                self.clock(start, |t| &mut t.free_increment);
                 let out = self.solve_contacts(
                     &self.condensation,
                     &self.operator,
@@ -372,7 +409,9 @@ impl Simulation {
                 let mut d_pred: Vec<f64> = self.state.v.iter().map(|v| dt * v).collect();
                 let mut rbar = vec![0.0; n];
                 mul_add(self.model.mass.as_ref(), &self.state.v, dt, &mut rbar);
+                let start = Instant::now();
                 predictor.free_increment(&rbar, &mut d_pred);
+                self.clock(start, |t| &mut t.free_increment);
                 self.solve_contacts(predictor, predictor_op, &delta_hat, &mut d_pred, step, t)?;
                 // trapezoidal step from the predictor:
                 // (4M/dt^2 + 2C/dt + K) du = P_k+1 + P_k - 2 K u + 4/dt^2 M d_pred - B^T p
@@ -393,7 +432,9 @@ impl Simulation {
                     4.0 / (dt * dt),
                     &mut rbar,
                 );
+                let start = Instant::now();
                 self.condensation.free_increment(&rbar, &mut du);
+                self.clock(start, |t| &mut t.free_increment);
                 let (mut records, lcp) = self.solve_contacts(
                     &self.condensation,
                     &self.operator,
@@ -523,8 +564,10 @@ impl Simulation {
 
     /// Corrects the free increment `du` for contact (pqp-method.md section 4 steps 2-4):
     /// s = B du + delta_hat (delta_hat = {-tau . dd, delta_k-1 - n . dd} per contact,
-    /// dd the counterpart's prescribed increment), the LCP, then p and
-    /// du = du_free - X B_c^T p. Returns the contact records (gap not yet filled).
+    /// dd the counterpart's prescribed increment), the LCP on the contacts that carry
+    /// force ([`contact_lcp::solve`], starting from those that carried force in the
+    /// previous step), then p and du = du_free - X B_c^T p. Returns the contact
+    /// records (gap not yet filled).
     fn solve_contacts(
         &self,
         condensation: &Condensation,
@@ -537,17 +580,37 @@ impl Simulation {
         if operator.n_rows() == 0 {
             return Ok((Vec::new(), None));
         }
+        let start = Instant::now();
         let s_free = operator.contact_strain(du, delta_hat);
-        let q = operator.lcp_vector(&s_free);
-        let sol = self.lemke.solve(operator.lcp_matrix(), &q);
-        if sol.status != LcpStatus::Solved {
-            return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
-        }
-        let p = operator.recover(condensation, &s_free, &sol.z, du);
-        let mut records = Vec::with_capacity(self.model.contacts.len());
+        let contacts = &self.model.contacts;
+        let blocks: Vec<Block> = contacts
+            .iter()
+            .map(|c| Block {
+                frictional: c.is_frictional(),
+            })
+            .collect();
+        // the contacts that carried force in the previous step
+        let mut row = 0;
+        let guess: Vec<bool> = contacts
+            .iter()
+            .map(|c| {
+                let p = &self.previous_forces[row..row + c.n_rows()];
+                row += c.n_rows();
+                p.iter().any(|&x| x != 0.0)
+            })
+            .collect();
+        let (w, (a, g)) = (operator.delassus(), operator.law());
+        let sol = contact_lcp::solve(w, a, g, &blocks, &s_free, &guess, &self.lemke)
+            .map_err(|f| lcp_failure(step, t, f.status, f.pivots, f.residual))?;
+        self.clock(start, |t| &mut t.lcp);
+        let start = Instant::now();
+        operator.apply_forces(condensation, &sol.p, du);
+        self.clock(start, |t| &mut t.recovery);
+        let p = &sol.p;
+        let mut records = Vec::with_capacity(contacts.len());
         let (mut zi, mut pi) = (0, 0);
-        for c in &self.model.contacts {
-            let lambda = &sol.z[zi..zi + c.multipliers()];
+        for c in contacts {
+            let lambda = &sol.lambda[zi..zi + c.multipliers()];
             let (tangential_force, normal_force) = if c.is_frictional() {
                 (p[pi], p[pi + 1])
             } else {

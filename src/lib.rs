@@ -7,6 +7,7 @@
 pub mod assembly;
 pub mod condense;
 pub mod contact;
+pub mod contact_lcp;
 pub mod continuum;
 pub mod element;
 pub mod error;

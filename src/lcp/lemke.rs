@@ -75,6 +75,21 @@ impl CoveringVector {
         };
         (d.len() == n && d.iter().all(|&x| x.is_finite() && x > 0.0)).then_some(d)
     }
+
+    /// The covering vector of the principal sub-problem on the variables `idx`: a
+    /// custom vector keeps its entries at `idx` (an index out of range gives an empty,
+    /// hence invalid, vector); the others are defined from the sub-problem itself.
+    pub fn restricted(&self, idx: &[usize]) -> Self {
+        match self {
+            CoveringVector::Custom(d) => CoveringVector::Custom(
+                idx.iter()
+                    .map(|&i| d.get(i).copied())
+                    .collect::<Option<Vec<f64>>>()
+                    .unwrap_or_default(),
+            ),
+            other => other.clone(),
+        }
+    }
 }
 
 /// Lemke's method for `w = M z + q, z >= 0, w >= 0, z^T w = 0` (pqp-method.md section 4).

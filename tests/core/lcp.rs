@@ -27,13 +27,13 @@ fn solve(m: MatRef<'_, f64>, q: &[f64]) -> LcpSolution {
     Lemke::default().solve(m, q)
 }
 
-fn inf_dist(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn inf_dist(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .fold(0.0_f64, |acc, (x, y)| acc.max((x - y).abs()))
 }
 
-fn inf_norm(a: &[f64]) -> f64 {
+pub(crate) fn inf_norm(a: &[f64]) -> f64 {
     a.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()))
 }
 
@@ -68,7 +68,7 @@ fn gauss_solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
 /// Brute force: every complementary basic solution of LCP(M, q). For each of the 2^n index sets
 /// S (z_S basic, w_N basic), solves `M_SS z_S = -q_S` (skipping numerically singular M_SS),
 /// sets `w_N = M_NS z_S + q_N`, `w_S = 0`, and keeps (z, w) if its residual is <= 1e-9.
-fn enumerate_solutions(m: MatRef<'_, f64>, q: &[f64]) -> Vec<(Vec<f64>, Vec<f64>)> {
+pub(crate) fn enumerate_solutions(m: MatRef<'_, f64>, q: &[f64]) -> Vec<(Vec<f64>, Vec<f64>)> {
     let n = q.len();
     assert!(n <= 16, "brute-force enumeration is for small n");
     let mut out = Vec::new();

@@ -3,6 +3,7 @@
 mod bar_impact;
 mod cli;
 mod condense;
+mod contact_lcp;
 mod continuum;
 mod frame;
 mod friction;

@@ -1,0 +1,178 @@
+//! The step's contact LCP solved on the contacts that carry force only
+//! (pqp-method.md section 4, boxed equation and recovery).
+//!
+//! With W the Delassus operator, the forces p = W^-1 (s_free - G^T lambda) vanish on
+//! every open contact. If the contacts outside a set C carry no force (p_E = 0), the
+//! rows C of W p = s_free - G^T lambda are the LCP of C alone, with W_CC in place of
+//! W: M_C = A_C W_CC^-1 G_C^T, q_C = -A_C W_CC^-1 s_free_C, p_C = W_CC^-1 (s_free_C -
+//! G_C^T lambda_C). The rows E then give the final strains s_E = s_free_E - W_EC p_C,
+//! and lambda_E = {max(s_t, 0), max(-s_t, 0), s_n} (G^T lambda = s) with w_E = -A_E p_E
+//! = 0 completes a solution of the full LCP exactly when every s_n >= 0 on E. So
+//! [`solve`] solves the LCP of C, adds the contacts of E that would penetrate, and
+//! repeats; C only grows, so it ends after at most one pass per contact. Its cost is
+//! that of the LCP of the contacts near the surface, not of all candidates.
+
+use crate::lcp::{LcpSolution, LcpStatus, Lemke};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef, Side};
+
+/// Shape of one contact in B and in lambda: 2 rows (tangent, normal) and 3
+/// multipliers with friction, 1 row and 1 multiplier without; the normal row and
+/// the opening multiplier lambda_3 come last.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Block {
+    pub frictional: bool,
+}
+
+impl Block {
+    fn n_rows(self) -> usize {
+        1 + usize::from(self.frictional)
+    }
+
+    fn multipliers(self) -> usize {
+        if self.frictional {
+            3
+        } else {
+            1
+        }
+    }
+}
+
+/// A solution of the full contact LCP.
+#[derive(Debug, Clone)]
+pub struct ContactSolution {
+    /// lambda for every contact (z of the full LCP).
+    pub lambda: Vec<f64>,
+    /// p for every contact row, zero on the contacts left out of the LCP.
+    pub p: Vec<f64>,
+    /// Lemke pivots, summed over the passes.
+    pub pivots: usize,
+    /// Complementarity residual of the last LCP solved.
+    pub residual: f64,
+}
+
+/// Solves w = M z + q, M = A W^-1 G^T, q = -A W^-1 s_free, on the contacts that carry
+/// force, starting from the contacts marked in `guess` and those whose free normal
+/// strain is negative (see the module documentation). `w` is W over all contact rows,
+/// `a` and `g` the block-diagonal law matrices, `lemke` the solver of the full LCP
+/// (its covering vector is restricted to the multipliers solved for). A failed Lemke
+/// solve is returned as the error.
+pub fn solve(
+    w: MatRef<'_, f64>,
+    a: MatRef<'_, f64>,
+    g: MatRef<'_, f64>,
+    blocks: &[Block],
+    s_free: &[f64],
+    guess: &[bool],
+    lemke: &Lemke,
+) -> Result<ContactSolution, LcpSolution> {
+    let (mut row0, mut mult0) = (Vec::new(), Vec::new());
+    let (mut r, mut m) = (0, 0);
+    for b in blocks {
+        row0.push(r);
+        mult0.push(m);
+        r += b.n_rows();
+        m += b.multipliers();
+    }
+    let normal = |c: usize| row0[c] + blocks[c].n_rows() - 1;
+    let mut carrying: Vec<bool> = (0..blocks.len())
+        .map(|c| guess[c] || s_free[normal(c)] < 0.0)
+        .collect();
+    let mut pivots = 0;
+    loop {
+        let (mut rows, mut mults) = (Vec::new(), Vec::new());
+        for (c, b) in blocks.iter().enumerate() {
+            if carrying[c] {
+                rows.extend(row0[c]..row0[c] + b.n_rows());
+                mults.extend(mult0[c]..mult0[c] + b.multipliers());
+            }
+        }
+        let (lambda_c, p_c, residual) = if rows.is_empty() {
+            (Vec::new(), Vec::new(), 0.0)
+        } else {
+            let (sol, p_c) = restricted_lcp(w, a, g, &rows, &mults, s_free, lemke)?;
+            pivots += sol.pivots;
+            (sol.z, p_c, sol.residual)
+        };
+        // final strain s = s_free - W_EC p_C of a row left out
+        let strain = |row: usize| {
+            s_free[row]
+                - rows
+                    .iter()
+                    .zip(&p_c)
+                    .map(|(&j, pj)| w[(row, j)] * pj)
+                    .sum::<f64>()
+        };
+        let penetrating: Vec<usize> = (0..blocks.len())
+            .filter(|&c| !carrying[c] && strain(normal(c)) < 0.0)
+            .collect();
+        if penetrating.is_empty() {
+            let mut lambda = vec![0.0; m];
+            let mut p = vec![0.0; r];
+            for (k, &j) in mults.iter().enumerate() {
+                lambda[j] = lambda_c[k];
+            }
+            for (k, &j) in rows.iter().enumerate() {
+                p[j] = p_c[k];
+            }
+            for (c, b) in blocks.iter().enumerate().filter(|&(c, _)| !carrying[c]) {
+                let l = &mut lambda[mult0[c]..mult0[c] + b.multipliers()];
+                if b.frictional {
+                    let slip = strain(row0[c]);
+                    l[0] = slip.max(0.0);
+                    l[1] = (-slip).max(0.0);
+                }
+                l[b.multipliers() - 1] = strain(normal(c));
+            }
+            return Ok(ContactSolution {
+                lambda,
+                p,
+                pivots,
+                residual,
+            });
+        }
+        for c in penetrating {
+            carrying[c] = true;
+        }
+    }
+}
+
+/// The LCP of the rows `rows` and multipliers `mults` with W_CC in place of W, solved
+/// by Lemke: returns its solution and p_C = W_CC^-1 (s_free_C - G_C^T
+/// lambda_C).
+fn restricted_lcp(
+    w: MatRef<'_, f64>,
+    a: MatRef<'_, f64>,
+    g: MatRef<'_, f64>,
+    rows: &[usize],
+    mults: &[usize],
+    s_free: &[f64],
+    lemke: &Lemke,
+) -> Result<(LcpSolution, Vec<f64>), LcpSolution> {
+    let (k, l) = (rows.len(), mults.len());
+    let w_cc = Mat::from_fn(k, k, |i, j| w[(rows[i], rows[j])]);
+    let Ok(llt) = w_cc.llt(Side::Lower) else {
+        return Err(LcpSolution {
+            z: Vec::new(),
+            w: Vec::new(),
+            status: LcpStatus::NumericalFailure,
+            pivots: 0,
+            residual: f64::INFINITY,
+        });
+    };
+    let a_c = Mat::from_fn(l, k, |i, j| a[(mults[i], rows[j])]);
+    let winv_gt = llt.solve(Mat::from_fn(k, l, |i, j| g[(mults[j], rows[i])]));
+    let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
+    let m_c = &a_c * &winv_gt;
+    let q_c = -(&a_c * &winv_s);
+    let q_c: Vec<f64> = (0..l).map(|i| q_c[(i, 0)]).collect();
+    let mut lemke_c = lemke.clone();
+    lemke_c.covering = lemke.covering.restricted(mults);
+    let sol = lemke_c.solve(m_c.as_ref(), &q_c);
+    if sol.status != LcpStatus::Solved {
+        return Err(sol);
+    }
+    let lambda = Mat::from_fn(l, 1, |i, _| sol.z[i]);
+    let p_c = &winv_s - &winv_gt * &lambda;
+    Ok((sol, (0..k).map(|i| p_c[(i, 0)]).collect()))
+}

@@ -1,0 +1,252 @@
+//! The contact LCP solved on the contacts that carry force (src/contact_lcp.rs,
+//! pqp-method.md section 4) against cold Lemke on the full LCP.
+
+use crate::lcp::{enumerate_solutions, inf_dist, inf_norm};
+use faer::linalg::solvers::DenseSolveCore;
+use faer::{Mat, MatRef};
+use pqcontact::contact_lcp::{solve, Block, ContactSolution};
+use pqcontact::lcp::{complementarity_residual, CoveringVector, LcpStatus, Lemke};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestCaseError, TestRunner};
+use std::cell::Cell;
+
+/// The full PQP LCP of `blocks`: A, G block diagonal (law blocks of
+/// src/contact.rs), M = A W^-1 G^T, q = -A W^-1 s_free, and the covering vector
+/// (1 + mu, 1 + mu, 1) per frictional contact, 1 per frictionless one.
+struct FullLcp {
+    a: Mat<f64>,
+    g: Mat<f64>,
+    m: Mat<f64>,
+    q: Vec<f64>,
+    w_inv: Mat<f64>,
+    lemke: Lemke,
+}
+
+fn full_lcp(w: MatRef<'_, f64>, s_free: &[f64], blocks: &[Block], mu: f64) -> FullLcp {
+    let nr = s_free.len();
+    let nm: usize = blocks
+        .iter()
+        .map(|b| if b.frictional { 3 } else { 1 })
+        .sum();
+    let (mut a, mut g) = (Mat::zeros(nm, nr), Mat::zeros(nm, nr));
+    let mut d = Vec::new();
+    let (mut i, mut j) = (0, 0);
+    for b in blocks {
+        if b.frictional {
+            for (k, (ak, gk)) in [([1.0, mu], [1.0, 0.0]), ([-1.0, mu], [-1.0, 0.0])]
+                .into_iter()
+                .enumerate()
+            {
+                a[(i + k, j)] = ak[0];
+                a[(i + k, j + 1)] = ak[1];
+                g[(i + k, j)] = gk[0];
+            }
+            a[(i + 2, j + 1)] = 1.0;
+            g[(i + 2, j + 1)] = 1.0;
+            d.extend([1.0 + mu, 1.0 + mu, 1.0]);
+            (i, j) = (i + 3, j + 2);
+        } else {
+            a[(i, j)] = 1.0;
+            g[(i, j)] = 1.0;
+            d.push(1.0);
+            (i, j) = (i + 1, j + 1);
+        }
+    }
+    let w_inv = w.to_owned().llt(faer::Side::Lower).unwrap().inverse();
+    let m = &a * &w_inv * g.transpose();
+    let qv = -(&a * &w_inv * Mat::from_fn(nr, 1, |r, _| s_free[r]));
+    FullLcp {
+        q: (0..nm).map(|r| qv[(r, 0)]).collect(),
+        a,
+        g,
+        m,
+        w_inv,
+        lemke: Lemke {
+            covering: CoveringVector::Custom(d),
+            ..Lemke::default()
+        },
+    }
+}
+
+/// p = W^-1 (s_free - G^T lambda) and G^T lambda (slip, opening per contact).
+fn forces(lcp: &FullLcp, s_free: &[f64], lambda: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let gl = lcp.g.transpose() * Mat::from_fn(lambda.len(), 1, |i, _| lambda[i]);
+    let rhs = Mat::from_fn(s_free.len(), 1, |i, _| s_free[i] - gl[(i, 0)]);
+    let p = &lcp.w_inv * rhs;
+    (
+        (0..s_free.len()).map(|i| p[(i, 0)]).collect(),
+        (0..s_free.len()).map(|i| gl[(i, 0)]).collect(),
+    )
+}
+
+/// The returned lambda solves the full LCP (residual <= 1e-9, Lemke's acceptance
+/// level) and the returned p is W^-1 (s_free - G^T lambda) (to 1e-10 relative).
+fn assert_solves_full(
+    lcp: &FullLcp,
+    s_free: &[f64],
+    sol: &ContactSolution,
+) -> Result<(), TestCaseError> {
+    let w: Vec<f64> = (0..lcp.q.len())
+        .map(|i| {
+            lcp.q[i]
+                + (0..lcp.q.len())
+                    .map(|j| lcp.m[(i, j)] * sol.lambda[j])
+                    .sum::<f64>()
+        })
+        .collect();
+    let residual = complementarity_residual(lcp.m.as_ref(), &lcp.q, &sol.lambda, &w);
+    prop_assert!(residual <= 1e-9, "full residual {residual:.3e}");
+    let (p, _) = forces(lcp, s_free, &sol.lambda);
+    prop_assert!(
+        inf_dist(&p, &sol.p) <= 1e-10 * inf_norm(&p).max(1.0),
+        "p {:?} vs W^-1 (s - G^T lambda) {:?}",
+        sol.p,
+        p
+    );
+    Ok(())
+}
+
+/// SPD W = L L^T + 0.2 I from the entries `l` (k x k).
+fn delassus(l: &[f64], k: usize) -> Mat<f64> {
+    Mat::from_fn(k, k, |i, j| {
+        (0..k).map(|c| l[i * k + c] * l[j * k + c]).sum::<f64>() + if i == j { 0.2 } else { 0.0 }
+    })
+}
+
+fn config(cases: u32, regressions: &'static str) -> Config {
+    Config {
+        cases,
+        rng_seed: RngSeed::Fixed(0x5EED_0002),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(regressions))),
+        ..Config::default()
+    }
+}
+
+/// Mixed frictional and frictionless contacts (1 to 4), mu in [0, 0.5], random SPD
+/// W, free strains of either sign (about half the contacts start open, so the first
+/// set solved for is usually a strict subset) and a random initial guess. Where
+/// enumeration of all complementary bases shows p unique, the solution must give that
+/// p and G^T lambda within 1e-8 (the tolerance of the Lemke proptests), as cold
+/// Lemke on the full LCP does; every solution must solve the full LCP. Draws with
+/// non-unique p or no solution are rejected (at most 2%), and both contacts left out
+/// of the LCP (p = 0) and closed ones must occur in the accepted draws.
+#[test]
+fn proptest_restricted_lcp_matches_cold_lemke() {
+    let strategy = prop::collection::vec(any::<bool>(), 1..=4).prop_flat_map(|fric| {
+        let k: usize = fric.iter().map(|&f| 1 + usize::from(f)).sum();
+        (
+            Just(fric.clone()),
+            prop::collection::vec(-1.0..1.0f64, k * k),
+            prop::collection::vec(-1.0..1.0f64, k),
+            prop::collection::vec(any::<bool>(), fric.len()),
+            prop_oneof![1 => Just(0.0), 3 => 0.0..0.5f64],
+        )
+    });
+    let cases = 384;
+    let (open, closed) = (Cell::new(0u32), Cell::new(0u32));
+    let mut cfg = config(
+        cases,
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/contact_lcp.txt"
+        ),
+    );
+    cfg.max_global_rejects = cases / 50;
+    let mut runner = TestRunner::new(cfg);
+    let result = runner.run(&strategy, |(fric, l, s_free, guess, mu)| {
+        let blocks: Vec<Block> = fric.iter().map(|&f| Block { frictional: f }).collect();
+        let w = delassus(&l, s_free.len());
+        let lcp = full_lcp(w.as_ref(), &s_free, &blocks, mu);
+        let sols = enumerate_solutions(lcp.m.as_ref(), &lcp.q);
+        if sols.is_empty() {
+            return Err(TestCaseError::reject("no complementary basic solution"));
+        }
+        let (p0, gl0) = forces(&lcp, &s_free, &sols[0].0);
+        let tol = 1e-8 * inf_norm(&p0).max(1.0);
+        if sols
+            .iter()
+            .any(|(z, _)| inf_dist(&forces(&lcp, &s_free, z).0, &p0) > tol)
+        {
+            return Err(TestCaseError::reject("contact force not unique"));
+        }
+        let (a, g) = (lcp.a.as_ref(), lcp.g.as_ref());
+        let sol = solve(w.as_ref(), a, g, &blocks, &s_free, &guess, &lcp.lemke)
+            .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+        assert_solves_full(&lcp, &s_free, &sol)?;
+        let (p, gl) = forces(&lcp, &s_free, &sol.lambda);
+        prop_assert!(inf_dist(&p, &p0) <= tol, "p {:?} vs {:?}", p, p0);
+        let gl_tol = 1e-8 * inf_norm(&gl0).max(1.0);
+        prop_assert!(
+            inf_dist(&gl, &gl0) <= gl_tol,
+            "G^T lambda {gl:?} vs {gl0:?}"
+        );
+        let cold = lcp.lemke.solve(lcp.m.as_ref(), &lcp.q);
+        prop_assert_eq!(cold.status, LcpStatus::Solved);
+        prop_assert!(inf_dist(&forces(&lcp, &s_free, &cold.z).0, &p) <= tol);
+        let mut row = 0;
+        for b in &blocks {
+            let n = 1 + usize::from(b.frictional);
+            let counter = if sol.p[row..row + n].iter().all(|&x| x == 0.0) {
+                &open
+            } else {
+                &closed
+            };
+            counter.set(counter.get() + 1);
+            row += n;
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(
+        open.get() > 0 && closed.get() > 0,
+        "open {}, closed {}",
+        open.get(),
+        closed.get()
+    );
+}
+
+/// Frictionless contacts only (M = W^-1 is SPD, so the solution is unique): 1 to 24
+/// contacts with random SPD W, free strains of either sign and a random guess. The
+/// solution must solve the full LCP and equal cold Lemke's lambda within 1e-9 of its
+/// scale.
+#[test]
+fn proptest_restricted_lcp_frictionless_equals_cold_lemke() {
+    let strategy = (1usize..=24).prop_flat_map(|k| {
+        (
+            prop::collection::vec(-1.0..1.0f64, k * k),
+            prop::collection::vec(-1.0..1.0f64, k),
+            prop::collection::vec(any::<bool>(), k),
+        )
+    });
+    let mut runner = TestRunner::new(config(
+        128,
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/contact_lcp_frictionless.txt"
+        ),
+    ));
+    let result = runner.run(&strategy, |(l, s_free, guess)| {
+        let blocks = vec![Block { frictional: false }; s_free.len()];
+        let w = delassus(&l, s_free.len());
+        let lcp = full_lcp(w.as_ref(), &s_free, &blocks, 0.0);
+        let (a, g) = (lcp.a.as_ref(), lcp.g.as_ref());
+        let sol = solve(w.as_ref(), a, g, &blocks, &s_free, &guess, &lcp.lemke)
+            .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+        assert_solves_full(&lcp, &s_free, &sol)?;
+        let cold = lcp.lemke.solve(lcp.m.as_ref(), &lcp.q);
+        prop_assert_eq!(cold.status, LcpStatus::Solved);
+        let tol = 1e-9 * inf_norm(&cold.z).max(1.0);
+        prop_assert!(
+            inf_dist(&sol.lambda, &cold.z) <= tol,
+            "{:?} vs {:?}",
+            sol.lambda,
+            cold.z
+        );
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
