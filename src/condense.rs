@@ -3,13 +3,15 @@
 //! [`Condensation`] factors K0bar once and keeps its Schur complement on the
 //! candidate contact dofs c: X = K0bar_ff^-1 E_c and S = E_c^T X (E_c selects the
 //! dofs). [`ContactOperator`] is built from it for one set of contact rows B (whose
-//! frames may change from step to step): W = B_c S B_c^T, W^-1 and the LCP matrix
-//! M = A W^-1 G^T, at the cost of dense work of the size of the contact set only.
-//! Every step then costs one sparse forward/back substitution plus that dense work.
+//! frames may change from step to step): W = B_c S B_c^T (B_c has a few entries per
+//! row, so W costs O(n_rows^2)) and its Cholesky factor, at the cost of dense work of
+//! the size of the contact set only. The LCP matrix M = A W^-1 G^T of all rows is
+//! formed on demand; the time step solves the LCP of the contacts that carry force
+//! ([`crate::contact_lcp`]) and recovers du from the columns of X under them.
 
 use crate::assembly::{free_block, mul_add, SparseMatrix};
 use crate::contact::SparseRow;
-use faer::linalg::solvers::{DenseSolveCore, Solve};
+use faer::linalg::solvers::{Llt as DenseLlt, Solve};
 use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::{Mat, MatMut, Side};
 use std::collections::HashMap;
@@ -100,21 +102,26 @@ impl Condensation {
         g: Mat<f64>,
     ) -> Result<ContactOperator, CondenseError> {
         let nr = rows.len();
-        let nc = self.s.nrows();
-        let mut b = Mat::<f64>::zeros(nr, nc);
-        for (r, row) in rows.iter().enumerate() {
-            for &(dof, coef) in row {
-                if dof < self.n_free {
-                    let k = self.index[&dof];
-                    b[(r, k)] += coef;
-                }
-            }
-        }
-        let w = &b * &self.s * b.transpose();
+        // B on the candidate dofs, sparse: a contact row touches a few dofs only
+        let b: Vec<Vec<(usize, f64)>> = rows
+            .iter()
+            .map(|row| {
+                (row.iter())
+                    .filter(|&&(dof, _)| dof < self.n_free)
+                    .map(|&(dof, coef)| (self.index[&dof], coef))
+                    .collect()
+            })
+            .collect();
+        let w_ij = |bi: &[(usize, f64)], bj: &[(usize, f64)]| -> f64 {
+            bi.iter()
+                .map(|&(k, ck)| ck * bj.iter().map(|&(l, cl)| cl * self.s[(k, l)]).sum::<f64>())
+                .sum()
+        };
+        let w = Mat::from_fn(nr, nr, |i, j| w_ij(&b[i], &b[j]));
         // symmetrise against round-off before the dense Cholesky
         let w = Mat::from_fn(nr, nr, |i, j| 0.5 * (w[(i, j)] + w[(j, i)]));
-        let w_inv = if nr == 0 {
-            Mat::zeros(0, 0)
+        let llt = if nr == 0 {
+            None
         } else {
             let llt = w
                 .llt(Side::Lower)
@@ -122,23 +129,18 @@ impl Condensation {
             // L_ii^2 / W_ii is the part of row i independent of rows < i (in the
             // W metric): below 1e-12 the rows are dependent to round-off.
             let l = llt.L();
-            if (0..nr).any(|i| l[(i, i)] * l[(i, i)] < 1e-12 * w[(i, i)]) {
+            if (0..nr).any(|i| l[(i, i)] * l[(i, i)] < 1e-12 * w[(i, i)]) || !l.is_all_finite() {
                 return Err(CondenseError::DependentContactRows);
             }
-            llt.inverse()
+            Some(llt)
         };
-        if !w_inv.as_ref().is_all_finite() {
-            return Err(CondenseError::DependentContactRows);
-        }
-        let lcp_matrix = &a * &w_inv * g.transpose();
         Ok(ContactOperator {
             rows,
             b,
             w,
-            w_inv,
+            llt,
             a,
             g,
-            lcp_matrix,
         })
     }
 
@@ -155,28 +157,35 @@ impl Condensation {
     }
 }
 
-/// W^-1 and the LCP matrix for one set of contact rows (pqp-method.md section 4).
+/// W and its Cholesky factor for one set of contact rows (pqp-method.md section 4).
 #[derive(Clone)]
 pub struct ContactOperator {
     /// B over all numbered dofs, one row per contact row.
     rows: Vec<SparseRow>,
-    /// B on the candidate dofs (n_rows x n_c).
-    b: Mat<f64>,
+    /// B on the candidate dofs: (position in X, coefficient) per row.
+    b: Vec<Vec<(usize, f64)>>,
     /// The Delassus operator W = B_c S B_c^T (n_rows x n_rows).
     w: Mat<f64>,
-    /// W^-1 (n_rows x n_rows).
-    w_inv: Mat<f64>,
+    /// W = L L^T (`None` without rows).
+    llt: Option<DenseLlt<f64>>,
     /// A and G, block diagonal (n_lambda x n_rows).
     a: Mat<f64>,
     g: Mat<f64>,
-    /// M = A W^-1 G^T (n_lambda x n_lambda).
-    lcp_matrix: Mat<f64>,
 }
 
 impl ContactOperator {
-    /// The LCP matrix M = A W^-1 G^T (pqp-method.md section 4, boxed equation).
-    pub fn lcp_matrix(&self) -> faer::MatRef<'_, f64> {
-        self.lcp_matrix.as_ref()
+    /// The LCP matrix M = A W^-1 G^T (pqp-method.md section 4, boxed equation),
+    /// formed on demand (n_lambda x n_lambda).
+    pub fn lcp_matrix(&self) -> Mat<f64> {
+        &self.a * self.w_inv_times(self.g.transpose())
+    }
+
+    /// W^-1 y (empty without rows).
+    fn w_inv_times(&self, y: faer::MatRef<'_, f64>) -> Mat<f64> {
+        match &self.llt {
+            Some(llt) => llt.solve(y),
+            None => y.to_owned(),
+        }
     }
 
     /// The Delassus operator W = B_c S B_c^T (pqp-method.md section 4).
@@ -210,7 +219,7 @@ impl ContactOperator {
 
     /// q = -A W^-1 s_free (pqp-method.md section 4, boxed equation).
     pub fn lcp_vector(&self, s_free: &[f64]) -> Vec<f64> {
-        let q = -(&self.a * &self.w_inv * col(s_free));
+        let q = -(&self.a * self.w_inv_times(col(s_free).as_ref()));
         (0..q.nrows()).map(|i| q[(i, 0)]).collect()
     }
 
@@ -224,7 +233,7 @@ impl ContactOperator {
         du: &mut [f64],
     ) -> Vec<f64> {
         let rhs = col(s_free) - self.g.transpose() * col(lambda);
-        let p = &self.w_inv * &rhs;
+        let p = self.w_inv_times(rhs.as_ref());
         let p: Vec<f64> = (0..p.nrows()).map(|i| p[(i, 0)]).collect();
         self.apply_forces(condensation, &p, du);
         p
@@ -233,10 +242,10 @@ impl ContactOperator {
     /// du_f -= X B_c^T p for the contact forces `p` (pqp-method.md section 4,
     /// recovery), at the cost of the columns of X under the rows with p != 0.
     pub fn apply_forces(&self, condensation: &Condensation, p: &[f64], du: &mut [f64]) {
-        let mut y = vec![0.0; self.b.ncols()];
-        for (r, &pr) in p.iter().enumerate().filter(|(_, &pr)| pr != 0.0) {
-            for (k, yk) in y.iter_mut().enumerate() {
-                *yk += self.b[(r, k)] * pr;
+        let mut y = vec![0.0; condensation.s.nrows()];
+        for (row, &pr) in self.b.iter().zip(p).filter(|(_, &pr)| pr != 0.0) {
+            for &(k, coef) in row {
+                y[k] += coef * pr;
             }
         }
         condensation.subtract_x(&y, du);

@@ -13,7 +13,7 @@
 //! that of the LCP of the contacts near the surface, not of all candidates.
 
 use crate::lcp::{LcpSolution, LcpStatus, Lemke};
-use faer::linalg::solvers::Solve;
+use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 
 /// Shape of one contact in B and in lambda: 2 rows (tangent, normal) and 3
@@ -160,12 +160,36 @@ fn restricted_lcp(
             residual: f64::INFINITY,
         });
     };
-    let a_c = Mat::from_fn(l, k, |i, j| a[(mults[i], rows[j])]);
-    let winv_gt = llt.solve(Mat::from_fn(k, l, |i, j| g[(mults[j], rows[i])]));
+    // A_C and G_C have one or two nonzeros per row (block-diagonal law blocks), so
+    // M_C = A_C W_CC^-1 G_C^T costs O(k^3) for W_CC^-1 and O(l^2) after it
+    let nonzeros = |x: MatRef<'_, f64>| -> Vec<Vec<(usize, f64)>> {
+        mults
+            .iter()
+            .map(|&i| {
+                (rows.iter().enumerate())
+                    .filter_map(|(c, &j)| (x[(i, j)] != 0.0).then_some((c, x[(i, j)])))
+                    .collect()
+            })
+            .collect()
+    };
+    let (a_c, g_c) = (nonzeros(a), nonzeros(g));
+    let w_cc_inv = llt.inverse();
+    let winv_gt = Mat::from_fn(k, l, |r, j| {
+        g_c[j]
+            .iter()
+            .map(|&(c, v)| w_cc_inv[(r, c)] * v)
+            .sum::<f64>()
+    });
+    let m_c = Mat::from_fn(l, l, |i, j| {
+        a_c[i]
+            .iter()
+            .map(|&(r, v)| v * winv_gt[(r, j)])
+            .sum::<f64>()
+    });
     let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
-    let m_c = &a_c * &winv_gt;
-    let q_c = -(&a_c * &winv_s);
-    let q_c: Vec<f64> = (0..l).map(|i| q_c[(i, 0)]).collect();
+    let q_c: Vec<f64> = (a_c.iter())
+        .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
+        .collect();
     let mut lemke_c = lemke.clone();
     lemke_c.covering = lemke.covering.restricted(mults);
     let sol = lemke_c.solve(m_c.as_ref(), &q_c);

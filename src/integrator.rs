@@ -759,7 +759,7 @@ fn resting_contact_forces(
         .map_err(|_| Error::Model("the resting contacts at t = 0 are linearly dependent".into()))?;
     let s = op.contact_strain(&state.a, &vec![0.0; n]);
     let lemke = covering_for(lemke.clone(), contacts.iter().copied());
-    let sol = lemke.solve(op.lcp_matrix(), &op.lcp_vector(&s));
+    let sol = lemke.solve(op.lcp_matrix().as_ref(), &op.lcp_vector(&s));
     if sol.status != LcpStatus::Solved {
         return Err(lcp_failure(0, 0.0, sol.status, sol.pivots, sol.residual));
     }
