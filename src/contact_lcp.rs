@@ -10,9 +10,12 @@
 //! = 0 completes a solution of the full LCP exactly when every s_n >= 0 on E. So
 //! [`solve`] solves the LCP of C, adds the contacts of E that would penetrate, and
 //! repeats; C only grows, so it ends after at most one pass per contact. Its cost is
-//! that of the LCP of the contacts near the surface, not of all candidates.
+//! that of the LCP of the contacts near the surface, not of all candidates. Each LCP
+//! of C first tries the complementary basis of the previous step (z_j basic where
+//! lambda_j > 0 then: [`solve_on_basis`]) and runs Lemke only if that basis does not
+//! give a solution.
 
-use crate::lcp::{LcpSolution, LcpStatus, Lemke};
+use crate::lcp::{solve_on_basis, LcpSolution, LcpStatus, Lemke};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 
@@ -51,152 +54,166 @@ pub struct ContactSolution {
     pub residual: f64,
 }
 
-/// Solves w = M z + q, M = A W^-1 G^T, q = -A W^-1 s_free, on the contacts that carry
-/// force, starting from the contacts marked in `guess` and those whose free normal
-/// strain is negative (see the module documentation). `w` is W over all contact rows,
-/// `a` and `g` the block-diagonal law matrices, `lemke` the solver of the full LCP
-/// (its covering vector is restricted to the multipliers solved for). A failed Lemke
-/// solve is returned as the error.
-pub fn solve(
-    w: MatRef<'_, f64>,
-    a: MatRef<'_, f64>,
-    g: MatRef<'_, f64>,
-    blocks: &[Block],
-    s_free: &[f64],
-    guess: &[bool],
-    lemke: &Lemke,
-) -> Result<ContactSolution, LcpSolution> {
-    let (mut row0, mut mult0) = (Vec::new(), Vec::new());
-    let (mut r, mut m) = (0, 0);
-    for b in blocks {
-        row0.push(r);
-        mult0.push(m);
-        r += b.n_rows();
-        m += b.multipliers();
-    }
-    let normal = |c: usize| row0[c] + blocks[c].n_rows() - 1;
-    let mut carrying: Vec<bool> = (0..blocks.len())
-        .map(|c| guess[c] || s_free[normal(c)] < 0.0)
-        .collect();
-    let mut pivots = 0;
-    loop {
-        let (mut rows, mut mults) = (Vec::new(), Vec::new());
-        for (c, b) in blocks.iter().enumerate() {
-            if carrying[c] {
-                rows.extend(row0[c]..row0[c] + b.n_rows());
-                mults.extend(mult0[c]..mult0[c] + b.multipliers());
-            }
-        }
-        let (lambda_c, p_c, residual) = if rows.is_empty() {
-            (Vec::new(), Vec::new(), 0.0)
-        } else {
-            let (sol, p_c) = restricted_lcp(w, a, g, &rows, &mults, s_free, lemke)?;
-            pivots += sol.pivots;
-            (sol.z, p_c, sol.residual)
-        };
-        // final strain s = s_free - W_EC p_C of a row left out
-        let strain = |row: usize| {
-            s_free[row]
-                - rows
-                    .iter()
-                    .zip(&p_c)
-                    .map(|(&j, pj)| w[(row, j)] * pj)
-                    .sum::<f64>()
-        };
-        let penetrating: Vec<usize> = (0..blocks.len())
-            .filter(|&c| !carrying[c] && strain(normal(c)) < 0.0)
-            .collect();
-        if penetrating.is_empty() {
-            let mut lambda = vec![0.0; m];
-            let mut p = vec![0.0; r];
-            for (k, &j) in mults.iter().enumerate() {
-                lambda[j] = lambda_c[k];
-            }
-            for (k, &j) in rows.iter().enumerate() {
-                p[j] = p_c[k];
-            }
-            for (c, b) in blocks.iter().enumerate().filter(|&(c, _)| !carrying[c]) {
-                let l = &mut lambda[mult0[c]..mult0[c] + b.multipliers()];
-                if b.frictional {
-                    let slip = strain(row0[c]);
-                    l[0] = slip.max(0.0);
-                    l[1] = (-slip).max(0.0);
-                }
-                l[b.multipliers() - 1] = strain(normal(c));
-            }
-            return Ok(ContactSolution {
-                lambda,
-                p,
-                pivots,
-                residual,
-            });
-        }
-        for c in penetrating {
-            carrying[c] = true;
-        }
-    }
+/// The contact LCP of one step: w = M z + q with M = A W^-1 G^T, q = -A W^-1 s_free.
+#[derive(Clone, Copy)]
+pub struct ContactLcp<'a> {
+    /// W over all contact rows.
+    pub w: MatRef<'a, f64>,
+    /// The block-diagonal law matrices A and G (n_lambda x n_rows).
+    pub a: MatRef<'a, f64>,
+    pub g: MatRef<'a, f64>,
+    pub blocks: &'a [Block],
+    /// The solver of the full LCP (its covering vector is restricted to the
+    /// multipliers solved for).
+    pub lemke: &'a Lemke,
 }
 
-/// The LCP of the rows `rows` and multipliers `mults` with W_CC in place of W, solved
-/// by Lemke: returns its solution and p_C = W_CC^-1 (s_free_C - G_C^T
-/// lambda_C).
-fn restricted_lcp(
-    w: MatRef<'_, f64>,
-    a: MatRef<'_, f64>,
-    g: MatRef<'_, f64>,
-    rows: &[usize],
-    mults: &[usize],
-    s_free: &[f64],
-    lemke: &Lemke,
-) -> Result<(LcpSolution, Vec<f64>), LcpSolution> {
-    let (k, l) = (rows.len(), mults.len());
-    let w_cc = Mat::from_fn(k, k, |i, j| w[(rows[i], rows[j])]);
-    let Ok(llt) = w_cc.llt(Side::Lower) else {
-        return Err(LcpSolution {
-            z: Vec::new(),
-            w: Vec::new(),
-            status: LcpStatus::NumericalFailure,
-            pivots: 0,
-            residual: f64::INFINITY,
-        });
-    };
-    // A_C and G_C have one or two nonzeros per row (block-diagonal law blocks), so
-    // M_C = A_C W_CC^-1 G_C^T costs O(k^3) for W_CC^-1 and O(l^2) after it
-    let nonzeros = |x: MatRef<'_, f64>| -> Vec<Vec<(usize, f64)>> {
-        mults
-            .iter()
-            .map(|&i| {
-                (rows.iter().enumerate())
-                    .filter_map(|(c, &j)| (x[(i, j)] != 0.0).then_some((c, x[(i, j)])))
-                    .collect()
-            })
-            .collect()
-    };
-    let (a_c, g_c) = (nonzeros(a), nonzeros(g));
-    let w_cc_inv = llt.inverse();
-    let winv_gt = Mat::from_fn(k, l, |r, j| {
-        g_c[j]
-            .iter()
-            .map(|&(c, v)| w_cc_inv[(r, c)] * v)
-            .sum::<f64>()
-    });
-    let m_c = Mat::from_fn(l, l, |i, j| {
-        a_c[i]
-            .iter()
-            .map(|&(r, v)| v * winv_gt[(r, j)])
-            .sum::<f64>()
-    });
-    let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
-    let q_c: Vec<f64> = (a_c.iter())
-        .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
-        .collect();
-    let mut lemke_c = lemke.clone();
-    lemke_c.covering = lemke.covering.restricted(mults);
-    let sol = lemke_c.solve(m_c.as_ref(), &q_c);
-    if sol.status != LcpStatus::Solved {
-        return Err(sol);
+impl ContactLcp<'_> {
+    /// Solves the LCP on the contacts that carry force, starting from the contacts
+    /// marked in `guess` and those whose free normal strain is negative (see the module
+    /// documentation), trying first the basis with z_j basic where `basis[j]` (one
+    /// entry per multiplier). A failed Lemke solve is returned as the error.
+    pub fn solve(
+        &self,
+        s_free: &[f64],
+        guess: &[bool],
+        basis: &[bool],
+    ) -> Result<ContactSolution, LcpSolution> {
+        let blocks = self.blocks;
+        let (mut row0, mut mult0) = (Vec::new(), Vec::new());
+        let (mut r, mut m) = (0, 0);
+        for b in blocks {
+            row0.push(r);
+            mult0.push(m);
+            r += b.n_rows();
+            m += b.multipliers();
+        }
+        let normal = |c: usize| row0[c] + blocks[c].n_rows() - 1;
+        let mut carrying: Vec<bool> = (0..blocks.len())
+            .map(|c| guess[c] || s_free[normal(c)] < 0.0)
+            .collect();
+        let mut pivots = 0;
+        loop {
+            let (mut rows, mut mults) = (Vec::new(), Vec::new());
+            for (c, b) in blocks.iter().enumerate() {
+                if carrying[c] {
+                    rows.extend(row0[c]..row0[c] + b.n_rows());
+                    mults.extend(mult0[c]..mult0[c] + b.multipliers());
+                }
+            }
+            let (lambda_c, p_c, residual) = if rows.is_empty() {
+                (Vec::new(), Vec::new(), 0.0)
+            } else {
+                let (sol, p_c) = self.restricted_lcp(&rows, &mults, s_free, basis)?;
+                pivots += sol.pivots;
+                (sol.z, p_c, sol.residual)
+            };
+            // final strain s = s_free - W_EC p_C of a row left out
+            let strain = |row: usize| {
+                s_free[row]
+                    - rows
+                        .iter()
+                        .zip(&p_c)
+                        .map(|(&j, pj)| self.w[(row, j)] * pj)
+                        .sum::<f64>()
+            };
+            let penetrating: Vec<usize> = (0..blocks.len())
+                .filter(|&c| !carrying[c] && strain(normal(c)) < 0.0)
+                .collect();
+            if penetrating.is_empty() {
+                let mut lambda = vec![0.0; m];
+                let mut p = vec![0.0; r];
+                for (k, &j) in mults.iter().enumerate() {
+                    lambda[j] = lambda_c[k];
+                }
+                for (k, &j) in rows.iter().enumerate() {
+                    p[j] = p_c[k];
+                }
+                for (c, b) in blocks.iter().enumerate().filter(|&(c, _)| !carrying[c]) {
+                    let l = &mut lambda[mult0[c]..mult0[c] + b.multipliers()];
+                    if b.frictional {
+                        let slip = strain(row0[c]);
+                        l[0] = slip.max(0.0);
+                        l[1] = (-slip).max(0.0);
+                    }
+                    l[b.multipliers() - 1] = strain(normal(c));
+                }
+                return Ok(ContactSolution {
+                    lambda,
+                    p,
+                    pivots,
+                    residual,
+                });
+            }
+            for c in penetrating {
+                carrying[c] = true;
+            }
+        }
     }
-    let lambda = Mat::from_fn(l, 1, |i, _| sol.z[i]);
-    let p_c = &winv_s - &winv_gt * &lambda;
-    Ok((sol, (0..k).map(|i| p_c[(i, 0)]).collect()))
+
+    /// The LCP of the rows `rows` and multipliers `mults` with W_CC in place of W,
+    /// solved on the basis `basis` or else by Lemke: returns its solution and
+    /// p_C = W_CC^-1 (s_free_C - G_C^T lambda_C).
+    fn restricted_lcp(
+        &self,
+        rows: &[usize],
+        mults: &[usize],
+        s_free: &[f64],
+        basis: &[bool],
+    ) -> Result<(LcpSolution, Vec<f64>), LcpSolution> {
+        let (w, a, g, lemke) = (self.w, self.a, self.g, self.lemke);
+        let (k, l) = (rows.len(), mults.len());
+        let w_cc = Mat::from_fn(k, k, |i, j| w[(rows[i], rows[j])]);
+        let Ok(llt) = w_cc.llt(Side::Lower) else {
+            return Err(LcpSolution {
+                z: Vec::new(),
+                w: Vec::new(),
+                status: LcpStatus::NumericalFailure,
+                pivots: 0,
+                residual: f64::INFINITY,
+            });
+        };
+        // A_C and G_C have one or two nonzeros per row (block-diagonal law blocks), so
+        // M_C = A_C W_CC^-1 G_C^T costs O(k^3) for W_CC^-1 and O(l^2) after it
+        let nonzeros = |x: MatRef<'_, f64>| -> Vec<Vec<(usize, f64)>> {
+            mults
+                .iter()
+                .map(|&i| {
+                    (rows.iter().enumerate())
+                        .filter_map(|(c, &j)| (x[(i, j)] != 0.0).then_some((c, x[(i, j)])))
+                        .collect()
+                })
+                .collect()
+        };
+        let (a_c, g_c) = (nonzeros(a), nonzeros(g));
+        let w_cc_inv = llt.inverse();
+        let winv_gt = Mat::from_fn(k, l, |r, j| {
+            g_c[j]
+                .iter()
+                .map(|&(c, v)| w_cc_inv[(r, c)] * v)
+                .sum::<f64>()
+        });
+        let m_c = Mat::from_fn(l, l, |i, j| {
+            a_c[i]
+                .iter()
+                .map(|&(r, v)| v * winv_gt[(r, j)])
+                .sum::<f64>()
+        });
+        let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
+        let q_c: Vec<f64> = (a_c.iter())
+            .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
+            .collect();
+        let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
+        let sol = solve_on_basis(m_c.as_ref(), &q_c, &basis_c).unwrap_or_else(|| {
+            let mut lemke_c = lemke.clone();
+            lemke_c.covering = lemke.covering.restricted(mults);
+            lemke_c.solve(m_c.as_ref(), &q_c)
+        });
+        if sol.status != LcpStatus::Solved {
+            return Err(sol);
+        }
+        let lambda = Mat::from_fn(l, 1, |i, _| sol.z[i]);
+        let p_c = &winv_s - &winv_gt * &lambda;
+        Ok((sol, (0..k).map(|i| p_c[(i, 0)]).collect()))
+    }
 }

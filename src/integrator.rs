@@ -4,13 +4,13 @@
 use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::{Contact, ContactState, Frame, SparseRow};
-use crate::contact_lcp::{self, Block};
+use crate::contact_lcp::{Block, ContactLcp};
 use crate::error::{Error, Result};
 use crate::lcp::{CoveringVector, LcpStatus, Lemke};
 use crate::model::Model;
 use faer::Mat;
 use serde::Deserialize;
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::time::{Duration, Instant};
 
 /// Newmark parameters (pqp-method.md section 3).
@@ -116,7 +116,7 @@ pub struct StepTimes {
     /// The free increments: one forward/back substitution with the factor of K0bar
     /// per solve (two per step for the contact-stabilised scheme).
     pub free_increment: Duration,
-    /// Forming and solving the contact LCPs ([`contact_lcp::solve`]).
+    /// Forming and solving the contact LCPs ([`ContactLcp::solve`]).
     pub lcp: Duration,
     /// du_f -= X B_c^T p ([`ContactOperator::apply_forces`]).
     pub recovery: Duration,
@@ -148,6 +148,9 @@ pub struct Simulation {
     operator_builds: usize,
     /// A cell so that the parts borrowing the condensation can add to it.
     times: Cell<StepTimes>,
+    /// lambda_j > 0 in the last contact LCP solved: its complementary basis, tried
+    /// first in the next one (one for both LCPs of the contact-stabilised scheme).
+    lcp_basis: RefCell<Vec<bool>>,
 }
 
 impl Simulation {
@@ -231,6 +234,7 @@ impl Simulation {
             Scheme::ContactStabilized => vec![0.0; rows.len()],
         };
         let lemke = with_friction_covering(lemke, &model);
+        let n_multipliers = a.nrows();
         Ok(Self {
             model,
             newmark,
@@ -243,6 +247,7 @@ impl Simulation {
             law: (a, g),
             operator_builds: 1,
             times: Cell::default(),
+            lcp_basis: RefCell::new(vec![false; n_multipliers]),
             previous_load,
             state,
             step: 0,
@@ -269,8 +274,8 @@ impl Simulation {
         &self.condensation
     }
 
-    /// How many contact operators (W^-1, M) were built: one at the start, plus one at
-    /// every step whose contact rows (pairing or frames) changed.
+    /// How many contact operators (W and its factor) were built: one at the start,
+    /// plus one at every step whose contact rows (pairing or frames) changed.
     pub fn operator_builds(&self) -> usize {
         self.operator_builds
     }
@@ -565,7 +570,7 @@ impl Simulation {
     /// Corrects the free increment `du` for contact (pqp-method.md section 4 steps 2-4):
     /// s = B du + delta_hat (delta_hat = {-tau . dd, delta_k-1 - n . dd} per contact,
     /// dd the counterpart's prescribed increment), the LCP on the contacts that carry
-    /// force ([`contact_lcp::solve`], starting from those that carried force in the
+    /// force ([`ContactLcp::solve`], starting from those that carried force in the
     /// previous step), then p and du = du_free - X B_c^T p. Returns the contact
     /// records (gap not yet filled).
     fn solve_contacts(
@@ -600,8 +605,21 @@ impl Simulation {
             })
             .collect();
         let (w, (a, g)) = (operator.delassus(), operator.law());
-        let sol = contact_lcp::solve(w, a, g, &blocks, &s_free, &guess, &self.lemke)
+        let mut basis = self.lcp_basis.borrow_mut();
+        let lcp = ContactLcp {
+            w,
+            a,
+            g,
+            blocks: &blocks,
+            lemke: &self.lemke,
+        };
+        let sol = lcp
+            .solve(&s_free, &guess, &basis)
             .map_err(|f| lcp_failure(step, t, f.status, f.pivots, f.residual))?;
+        for (b, l) in basis.iter_mut().zip(&sol.lambda) {
+            *b = *l > 0.0;
+        }
+        drop(basis);
         self.clock(start, |t| &mut t.lcp);
         let start = Instant::now();
         operator.apply_forces(condensation, &sol.p, du);

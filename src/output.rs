@@ -64,7 +64,7 @@ impl ContactSummary {
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct LcpSummary {
     pub solves: usize,
-    /// Contact operators (W^-1, M) built: 1, plus one per step whose contact rows
+    /// Contact operators (W and its factor) built: 1, plus one per step whose contact rows
     /// (pairing or frames) changed.
     pub operator_builds: usize,
     pub pivots_max: usize,

@@ -4,11 +4,14 @@
 //! M = A W^-1 G^T and q = -A W^-1 (B du_free + delta); pqp-method.md section 2 gives the element
 //! form. M is non-symmetric for mu > 0 and singular (columns 1 and 2 of each contact are
 //! opposite), so the problem is solved by Lemke's method with a lexicographic ratio test
-//! ([`Lemke`]). [`siconos`] reads the Siconos LCP test collection (verification.md section 6).
+//! ([`Lemke`]); [`solve_on_basis`] checks a known complementary basis (a warm start).
+//! [`siconos`] reads the Siconos LCP test collection (verification.md section 6).
 
+mod basis;
 mod lemke;
 pub mod siconos;
 
+pub use basis::solve_on_basis;
 pub use lemke::{CoveringVector, Lemke};
 
 use faer::MatRef;

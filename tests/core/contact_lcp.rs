@@ -1,11 +1,12 @@
 //! The contact LCP solved on the contacts that carry force (src/contact_lcp.rs,
-//! pqp-method.md section 4) against cold Lemke on the full LCP.
+//! pqp-method.md section 4) and the warm start from a basis (src/lcp/basis.rs)
+//! against cold Lemke on the full LCP.
 
 use crate::lcp::{enumerate_solutions, inf_dist, inf_norm};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
-use pqcontact::contact_lcp::{solve, Block, ContactSolution};
-use pqcontact::lcp::{complementarity_residual, CoveringVector, LcpStatus, Lemke};
+use pqcontact::contact_lcp::{Block, ContactLcp, ContactSolution};
+use pqcontact::lcp::{complementarity_residual, solve_on_basis, CoveringVector, LcpStatus, Lemke};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestCaseError, TestRunner};
 use std::cell::Cell;
@@ -106,6 +107,16 @@ fn assert_solves_full(
     Ok(())
 }
 
+fn contact_lcp<'a>(lcp: &'a FullLcp, w: MatRef<'a, f64>, blocks: &'a [Block]) -> ContactLcp<'a> {
+    ContactLcp {
+        w,
+        a: lcp.a.as_ref(),
+        g: lcp.g.as_ref(),
+        blocks,
+        lemke: &lcp.lemke,
+    }
+}
+
 /// SPD W = L L^T + 0.2 I from the entries `l` (k x k).
 fn delassus(l: &[f64], k: usize) -> Mat<f64> {
     Mat::from_fn(k, k, |i, j| {
@@ -124,7 +135,8 @@ fn config(cases: u32, regressions: &'static str) -> Config {
 
 /// Mixed frictional and frictionless contacts (1 to 4), mu in [0, 0.5], random SPD
 /// W, free strains of either sign (about half the contacts start open, so the first
-/// set solved for is usually a strict subset) and a random initial guess. Where
+/// set solved for is usually a strict subset), a random initial guess and a random
+/// warm-start basis. Where
 /// enumeration of all complementary bases shows p unique, the solution must give that
 /// p and G^T lambda within 1e-8 (the tolerance of the Lemke proptests), as cold
 /// Lemke on the full LCP does; every solution must solve the full LCP. Draws with
@@ -139,6 +151,7 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
             prop::collection::vec(-1.0..1.0f64, k * k),
             prop::collection::vec(-1.0..1.0f64, k),
             prop::collection::vec(any::<bool>(), fric.len()),
+            prop::collection::vec(any::<bool>(), 3 * fric.len()),
             prop_oneof![1 => Just(0.0), 3 => 0.0..0.5f64],
         )
     });
@@ -153,7 +166,7 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
     );
     cfg.max_global_rejects = cases / 50;
     let mut runner = TestRunner::new(cfg);
-    let result = runner.run(&strategy, |(fric, l, s_free, guess, mu)| {
+    let result = runner.run(&strategy, |(fric, l, s_free, guess, basis, mu)| {
         let blocks: Vec<Block> = fric.iter().map(|&f| Block { frictional: f }).collect();
         let w = delassus(&l, s_free.len());
         let lcp = full_lcp(w.as_ref(), &s_free, &blocks, mu);
@@ -169,8 +182,9 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
         {
             return Err(TestCaseError::reject("contact force not unique"));
         }
-        let (a, g) = (lcp.a.as_ref(), lcp.g.as_ref());
-        let sol = solve(w.as_ref(), a, g, &blocks, &s_free, &guess, &lcp.lemke)
+        let basis = &basis[..lcp.q.len()];
+        let sol = contact_lcp(&lcp, w.as_ref(), &blocks)
+            .solve(&s_free, &guess, basis)
             .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
         assert_solves_full(&lcp, &s_free, &sol)?;
         let (p, gl) = forces(&lcp, &s_free, &sol.lambda);
@@ -208,15 +222,16 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
 }
 
 /// Frictionless contacts only (M = W^-1 is SPD, so the solution is unique): 1 to 24
-/// contacts with random SPD W, free strains of either sign and a random guess. The
-/// solution must solve the full LCP and equal cold Lemke's lambda within 1e-9 of its
-/// scale.
+/// contacts with random SPD W, free strains of either sign, a random guess and a
+/// random warm-start basis. The solution must solve the full LCP and equal cold
+/// Lemke's lambda within 1e-9 of its scale.
 #[test]
 fn proptest_restricted_lcp_frictionless_equals_cold_lemke() {
     let strategy = (1usize..=24).prop_flat_map(|k| {
         (
             prop::collection::vec(-1.0..1.0f64, k * k),
             prop::collection::vec(-1.0..1.0f64, k),
+            prop::collection::vec(any::<bool>(), k),
             prop::collection::vec(any::<bool>(), k),
         )
     });
@@ -227,12 +242,12 @@ fn proptest_restricted_lcp_frictionless_equals_cold_lemke() {
             "/tests/core/proptest-regressions/contact_lcp_frictionless.txt"
         ),
     ));
-    let result = runner.run(&strategy, |(l, s_free, guess)| {
+    let result = runner.run(&strategy, |(l, s_free, guess, basis)| {
         let blocks = vec![Block { frictional: false }; s_free.len()];
         let w = delassus(&l, s_free.len());
         let lcp = full_lcp(w.as_ref(), &s_free, &blocks, 0.0);
-        let (a, g) = (lcp.a.as_ref(), lcp.g.as_ref());
-        let sol = solve(w.as_ref(), a, g, &blocks, &s_free, &guess, &lcp.lemke)
+        let sol = contact_lcp(&lcp, w.as_ref(), &blocks)
+            .solve(&s_free, &guess, &basis)
             .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
         assert_solves_full(&lcp, &s_free, &sol)?;
         let cold = lcp.lemke.solve(lcp.m.as_ref(), &lcp.q);
@@ -249,4 +264,61 @@ fn proptest_restricted_lcp_frictionless_equals_cold_lemke() {
     if let Err(e) = result {
         panic!("{e}");
     }
+}
+
+/// The warm start [`solve_on_basis`] on P-matrix LCPs (M = L L^T + 0.2 I + S - S^T,
+/// positive definite, so the solution is unique), n from 1 to 12, random q. With the
+/// basis of cold Lemke's solution (z_j > 0) it must return that solution (within
+/// 1e-10 of its scale); with a random basis it must either decline or return the
+/// same solution (a valid one, residual <= 1e-9). Both outcomes must occur.
+#[test]
+fn proptest_solve_on_basis_matches_cold_lemke() {
+    let strategy = (1usize..=12).prop_flat_map(|n| {
+        (
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec(-1.0..1.0f64, n),
+            prop::collection::vec(any::<bool>(), n),
+        )
+    });
+    let (accepted, declined) = (Cell::new(0u32), Cell::new(0u32));
+    let mut runner = TestRunner::new(config(
+        256,
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/solve_on_basis.txt"
+        ),
+    ));
+    let result = runner.run(&strategy, |(l, skew, q, random)| {
+        let n = q.len();
+        let spd = delassus(&l, n);
+        let m = Mat::from_fn(n, n, |i, j| spd[(i, j)] + skew[i * n + j] - skew[j * n + i]);
+        let cold = Lemke::default().solve(m.as_ref(), &q);
+        prop_assert_eq!(cold.status, LcpStatus::Solved);
+        let tol = |z: &[f64]| 1e-10 * inf_norm(z).max(1.0);
+        let own: Vec<bool> = cold.z.iter().map(|&z| z > 0.0).collect();
+        let warm = solve_on_basis(m.as_ref(), &q, &own);
+        prop_assert!(warm.is_some(), "the solution's own basis is declined");
+        let warm = warm.unwrap();
+        prop_assert!(inf_dist(&warm.z, &cold.z) <= tol(&cold.z));
+        prop_assert!(inf_dist(&warm.w, &cold.w) <= tol(&cold.w));
+        match solve_on_basis(m.as_ref(), &q, &random) {
+            Some(s) => {
+                prop_assert!(s.residual <= 1e-9);
+                prop_assert!(inf_dist(&s.z, &cold.z) <= 1e-9 * inf_norm(&cold.z).max(1.0));
+                accepted.set(accepted.get() + 1);
+            }
+            None => declined.set(declined.get() + 1),
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(
+        accepted.get() > 0 && declined.get() > 0,
+        "random bases: {} accepted, {} declined",
+        accepted.get(),
+        declined.get()
+    );
 }

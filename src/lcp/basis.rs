@@ -1,0 +1,60 @@
+//! The LCP solution of a given complementary basis (pqp-method.md section 4): the
+//! warm start of the contact LCP from the previous step's basis.
+
+use super::{complementarity_residual, LcpSolution, LcpStatus};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef};
+
+/// Solves w = M z + q on the complementary basis with z_J basic for J = {j :
+/// `basic[j]`} and w basic elsewhere: M_JJ z_J = -q_J, z = 0 off J, w = M z + q off
+/// J and w_J = 0. Returns the solution (0 pivots) if z >= 0 and w >= 0 exactly and
+/// both its [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative
+/// to max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`], else `None`
+/// (the basis is not that of a solution for this q). The second test rejects
+/// numerically singular M_JJ (as when lambda_1 and lambda_2 of one contact are
+/// both basic, whose columns are opposite): their huge z would pass the first,
+/// whose scale grows with |z|.
+///
+/// # Panics
+/// If M is not n x n with n = `q.len()` = `basic.len()`.
+pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<LcpSolution> {
+    let n = q.len();
+    assert!(m.nrows() == n && m.ncols() == n && basic.len() == n);
+    let j: Vec<usize> = (0..n).filter(|&i| basic[i]).collect();
+    let mut z = vec![0.0; n];
+    if !j.is_empty() {
+        let m_jj = Mat::from_fn(j.len(), j.len(), |a, b| m[(j[a], j[b])]);
+        let z_j = m_jj
+            .partial_piv_lu()
+            .solve(Mat::from_fn(j.len(), 1, |a, _| -q[j[a]]));
+        for (a, &i) in j.iter().enumerate() {
+            z[i] = z_j[(a, 0)];
+        }
+    }
+    let w: Vec<f64> = (0..n)
+        .map(|i| {
+            if basic[i] {
+                0.0
+            } else {
+                q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()
+            }
+        })
+        .collect();
+    if !z.iter().chain(&w).all(|&x| x >= 0.0) {
+        return None;
+    }
+    let q_scale = q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()));
+    let equation = j
+        .iter()
+        .map(|&i| (q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()).abs())
+        .fold(0.0_f64, f64::max);
+    let residual = complementarity_residual(m, q, &z, &w);
+    let accept = super::Lemke::ACCEPT_RESIDUAL;
+    (residual <= accept && equation <= accept * q_scale).then_some(LcpSolution {
+        z,
+        w,
+        status: LcpStatus::Solved,
+        pivots: 0,
+        residual,
+    })
+}
