@@ -4,11 +4,14 @@
 use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::{rows_agree, Contact, ContactState, Frame, SparseRow};
+use crate::contact_lcp::{Block, ContactLcp};
 use crate::error::{Error, Result};
 use crate::lcp::{CoveringVector, LcpMethod, LcpSolver, LcpStatus, Lemke, Robust};
 use crate::model::Model;
 use faer::Mat;
 use serde::Deserialize;
+use std::cell::{Cell, RefCell};
+use std::time::{Duration, Instant};
 
 /// Newmark parameters (pqp-method.md section 3).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -122,6 +125,18 @@ pub struct Work {
     pub contact: f64,
 }
 
+/// Wall time spent so far in the parts of [`Simulation::step`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepTimes {
+    /// The free increments: one forward/back substitution with the factor of K0bar
+    /// per solve (two per step for the contact-stabilised scheme).
+    pub free_increment: Duration,
+    /// Forming and solving the contact LCPs ([`ContactLcp::solve`]).
+    pub lcp: Duration,
+    /// du_f -= X B_c^T p ([`ContactOperator::apply_forces`]).
+    pub recovery: Duration,
+}
+
 /// The time loop's state: model, integrator, cached condensation, current state.
 #[derive(Clone)]
 pub struct Simulation {
@@ -152,6 +167,11 @@ pub struct Simulation {
     operator_builds: usize,
     /// 1/eps of penalty contact; 0 for the hard constraint.
     compliance: f64,
+    /// A cell so that the parts borrowing the condensation can add to it.
+    times: Cell<StepTimes>,
+    /// lambda_j > 0 in the last contact LCP solved: its complementary basis, tried
+    /// first in the next one (one for both LCPs of the contact-stabilised scheme).
+    lcp_basis: RefCell<Vec<bool>>,
 }
 
 impl Simulation {
@@ -244,6 +264,7 @@ impl Simulation {
             Scheme::ContactStabilized | Scheme::Penalty { .. } => vec![0.0; rows.len()],
         };
         let lemke = with_friction_covering(lemke, &model);
+        let n_multipliers = a.nrows();
         Ok(Self {
             model,
             newmark,
@@ -257,6 +278,8 @@ impl Simulation {
             law: (a, g),
             operator_builds: 1,
             compliance,
+            times: Cell::default(),
+            lcp_basis: RefCell::new(vec![false; n_multipliers]),
             previous_load,
             state,
             step: 0,
@@ -273,13 +296,19 @@ impl Simulation {
         &self.state
     }
 
+    /// The contact operator of the current contact rows.
+    pub fn operator(&self) -> &ContactOperator {
+        &self.operator
+    }
+
     /// The factored K0bar and its condensation on the contact dofs.
     pub fn condensation(&self) -> &Condensation {
         &self.condensation
     }
 
-    /// How many contact operators (W^-1, M) were built: one at the start, plus one at
-    /// every step whose contact rows (pairing or frames) changed beyond round-off.
+    /// How many contact operators (W and its factor) were built: one at the start,
+    /// plus one at every step whose contact rows (pairing or frames) changed beyond
+    /// round-off.
     pub fn operator_builds(&self) -> usize {
         self.operator_builds
     }
@@ -323,6 +352,18 @@ impl Simulation {
         crate::lcp::siconos::write_lcp(&dat, m, q).map_err(|e| Error::io(&dat, e))?;
         let json = dir.join(format!("{stem}.json"));
         crate::lcp::json::write_lcp(&json, m, q).map_err(|e| Error::io(&json, e))
+    }
+
+    /// Wall time spent in the parts of the steps so far.
+    pub fn times(&self) -> StepTimes {
+        self.times.get()
+    }
+
+    /// Adds the time since `start` to one part of [`StepTimes`].
+    fn clock(&self, start: Instant, part: fn(&mut StepTimes) -> &mut Duration) {
+        let mut times = self.times.get();
+        *part(&mut times) += start.elapsed();
+        self.times.set(times);
     }
 
     /// Rebuilds the contact operators if `rows` differ from the current ones beyond
@@ -423,7 +464,9 @@ impl Simulation {
                     .map(|i| (gamma / beta - 1.0) * v[i] + dt * (0.5 * gamma / beta - 1.0) * a[i])
                     .collect();
                 mul_add(self.model.damping.as_ref(), &viscous, 1.0, &mut rbar);
+                let start = Instant::now();
                 self.condensation.free_increment(&rbar, &mut du);
+                self.clock(start, |t| &mut t.free_increment);
                 let out = self.solve_contacts(
                     &self.condensation,
                     &self.operator,
@@ -447,7 +490,9 @@ impl Simulation {
                 let mut d_pred: Vec<f64> = self.state.v.iter().map(|v| dt * v).collect();
                 let mut rbar = vec![0.0; n];
                 mul_add(self.model.mass.as_ref(), &self.state.v, dt, &mut rbar);
+                let start = Instant::now();
                 predictor.free_increment(&rbar, &mut d_pred);
+                self.clock(start, |t| &mut t.free_increment);
                 self.solve_contacts(predictor, predictor_op, &delta_hat, &mut d_pred, step, t)?;
                 // trapezoidal step from the predictor:
                 // (4M/dt^2 + 2C/dt + K) du = P_k+1 + P_k - 2 K u + 4/dt^2 M d_pred - B^T p
@@ -468,7 +513,9 @@ impl Simulation {
                     4.0 / (dt * dt),
                     &mut rbar,
                 );
+                let start = Instant::now();
                 self.condensation.free_increment(&rbar, &mut du);
+                self.clock(start, |t| &mut t.free_increment);
                 let (mut records, lcp) = self.solve_contacts(
                     &self.condensation,
                     &self.operator,
@@ -614,8 +661,10 @@ impl Simulation {
 
     /// Corrects the free increment `du` for contact (pqp-method.md section 4 steps 2-4):
     /// s = B du + delta_hat (delta_hat = {-tau . dd, delta_k-1 - n . dd} per contact,
-    /// dd the counterpart's prescribed increment), the LCP, then p and
-    /// du = du_free - X B_c^T p. Returns the contact records (gap not yet filled).
+    /// dd the counterpart's prescribed increment), the LCP on the contacts that carry
+    /// force ([`ContactLcp::solve`], starting from those that carried force in the
+    /// previous step), then p and du = du_free - X B_c^T p. Returns the contact
+    /// records (gap not yet filled).
     fn solve_contacts(
         &self,
         condensation: &Condensation,
@@ -628,18 +677,70 @@ impl Simulation {
         if operator.n_rows() == 0 {
             return Ok((Vec::new(), None));
         }
+        let start = Instant::now();
         let s_free = operator.contact_strain(du, delta_hat);
-        let q = operator.lcp_vector(&s_free);
-        self.export_lcp(operator.lcp_matrix(), &q, step)?;
-        let sol = self.lcp.solve(operator.lcp_matrix(), &q);
-        if sol.status != LcpStatus::Solved {
-            return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
-        }
-        let p = operator.recover(condensation, &s_free, &sol.z, du);
-        let mut records = Vec::with_capacity(self.model.contacts.len());
+        let contacts = &self.model.contacts;
+        let (p, lambda, pivots, residual) = match (&self.lcp, &self.lcp_export) {
+            // the fast path: Lemke on the contacts that carry force, warm-started
+            (LcpMethod::Lemke(lemke), None) => {
+                let blocks: Vec<Block> = contacts
+                    .iter()
+                    .map(|c| Block {
+                        frictional: c.is_frictional(),
+                    })
+                    .collect();
+                // the contacts that carried force in the previous step
+                let mut row = 0;
+                let guess: Vec<bool> = contacts
+                    .iter()
+                    .map(|c| {
+                        let p = &self.previous_forces[row..row + c.n_rows()];
+                        row += c.n_rows();
+                        p.iter().any(|&x| x != 0.0)
+                    })
+                    .collect();
+                let (w, (a, g)) = (operator.delassus(), operator.law());
+                let mut basis = self.lcp_basis.borrow_mut();
+                let lcp = ContactLcp {
+                    w,
+                    a,
+                    g,
+                    blocks: &blocks,
+                    lemke,
+                };
+                let sol = lcp
+                    .solve(&s_free, &guess, &basis)
+                    .map_err(|f| lcp_failure(step, t, f.status, f.pivots, f.residual))?;
+                for (b, l) in basis.iter_mut().zip(&sol.lambda) {
+                    *b = *l > 0.0;
+                }
+                (sol.p, sol.lambda, sol.pivots, sol.residual)
+            }
+            // any other solver, or an export: the full LCP
+            _ => {
+                let m = operator.lcp_matrix();
+                let q = operator.lcp_vector(&s_free);
+                self.export_lcp(m.as_ref(), &q, step)?;
+                let sol = self.lcp.solve(m.as_ref(), &q);
+                if sol.status != LcpStatus::Solved {
+                    return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
+                }
+                (
+                    operator.forces(&s_free, &sol.z),
+                    sol.z,
+                    sol.pivots,
+                    sol.residual,
+                )
+            }
+        };
+        self.clock(start, |t| &mut t.lcp);
+        let start = Instant::now();
+        operator.apply_forces(condensation, &p, du);
+        self.clock(start, |t| &mut t.recovery);
+        let mut records = Vec::with_capacity(contacts.len());
         let (mut zi, mut pi) = (0, 0);
-        for c in &self.model.contacts {
-            let lambda = &sol.z[zi..zi + c.multipliers()];
+        for c in contacts {
+            let lambda = &lambda[zi..zi + c.multipliers()];
             let (tangential_force, normal_force) = if c.is_frictional() {
                 (p[pi], p[pi + 1])
             } else {
@@ -659,13 +760,7 @@ impl Simulation {
             zi += c.multipliers();
             pi += c.n_rows();
         }
-        Ok((
-            records,
-            Some(LcpRecord {
-                pivots: sol.pivots,
-                residual: sol.residual,
-            }),
-        ))
+        Ok((records, Some(LcpRecord { pivots, residual })))
     }
 
     fn report(&self, contacts: Vec<ContactRecord>, lcp: Option<LcpRecord>) -> StepReport {
@@ -788,7 +883,7 @@ fn resting_contact_forces(
         .map_err(|_| Error::Model("the resting contacts at t = 0 are linearly dependent".into()))?;
     let s = op.contact_strain(&state.a, &vec![0.0; n]);
     let lemke = covering_for(lemke.clone(), contacts.iter().copied());
-    let sol = lemke.solve(op.lcp_matrix(), &op.lcp_vector(&s));
+    let sol = lemke.solve(op.lcp_matrix().as_ref(), &op.lcp_vector(&s));
     if sol.status != LcpStatus::Solved {
         return Err(lcp_failure(0, 0.0, sol.status, sol.pivots, sol.residual));
     }

@@ -203,7 +203,7 @@ impl MoreauJean {
             let q = op.lcp_vector(&s_free);
             let contacts = active.iter().map(|&k| &self.model.contacts[k]);
             let lemke = covering_for(self.lemke.clone(), contacts);
-            let sol = lemke.solve(op.lcp_matrix(), &q);
+            let sol = lemke.solve(op.lcp_matrix().as_ref(), &q);
             if sol.status != LcpStatus::Solved {
                 return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
             }

@@ -64,8 +64,8 @@ impl ContactSummary {
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct LcpSummary {
     pub solves: usize,
-    /// Contact operators (W^-1, M) built: 1, plus one per step whose contact rows
-    /// (pairing or frames) changed beyond round-off.
+    /// Contact operators (W and its factor) built: 1, plus one per step whose contact
+    /// rows (pairing or frames) changed beyond round-off.
     pub operator_builds: usize,
     pub pivots_max: usize,
     pub max_complementarity_residual: f64,

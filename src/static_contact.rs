@@ -111,7 +111,10 @@ impl<'a> StaticContactSolver<'a> {
         }
         let delta_0: Vec<f64> = frames.iter().map(|f| f.gap).collect();
         let s_free = operator.contact_strain(&u, &delta_0);
-        let sol = lemke.solve(operator.lcp_matrix(), &operator.lcp_vector(&s_free));
+        let sol = lemke.solve(
+            operator.lcp_matrix().as_ref(),
+            &operator.lcp_vector(&s_free),
+        );
         if sol.status != LcpStatus::Solved {
             return Err(Error::Model(format!(
                 "t = {t}: the static contact LCP was not solved ({:?} after {} pivots, residual {:.3e})",

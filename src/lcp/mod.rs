@@ -4,12 +4,14 @@
 //! M = A W^-1 G^T and q = -A W^-1 (B du_free + delta); pqp-method.md section 2 gives the element
 //! form. M is non-symmetric for mu > 0 and singular (columns 1 and 2 of each contact are
 //! opposite), so the problem is solved by Lemke's method with a lexicographic ratio test
-//! ([`Lemke`]). Other solvers share the [`LcpSolver`] interface: projected Gauss-Seidel
+//! ([`Lemke`]); [`solve_on_basis`] checks a known complementary basis (a warm start).
+//! Other solvers share the [`LcpSolver`] interface: projected Gauss-Seidel
 //! ([`Pgs`]), a convex QP for symmetric M ([`QpSolver`]), [`LemkeHowson`], [`Enumeration`],
 //! and the default chain [`Robust`]; [`LcpMethod`] picks one by name. [`siconos`] and [`json`]
 //! read and write LCP files (verification.md section 6), [`fc2d`] reads 2-D frictional contact
 //! problems and converts them to LCPs.
 
+mod basis;
 pub mod cli;
 mod enumeration;
 pub mod fc2d;
@@ -22,6 +24,7 @@ mod robust;
 pub mod siconos;
 mod solver;
 
+pub use basis::solve_on_basis;
 pub use enumeration::Enumeration;
 pub use lemke::{CoveringVector, Lemke};
 pub use lemke_howson::LemkeHowson;
