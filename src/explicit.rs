@@ -5,8 +5,9 @@
 //! With a diagonal (lumped) mass M, one step is
 //!   u_k+1 = u_k + dt v_k + dt^2/2 a_k,   v* = v_k + dt/2 a_k,
 //!   M a_k+1 = P_k+1 - K u_k+1 - C v* - B^T p(u_k+1),   v_k+1 = v* + dt/2 a_k+1,
-//! stable for dt <= 2/omega_max, omega_max^2 the largest eigenvalue of
-//! M^-1 (K + eps B^T B) with every contact closed ([`CentralDifference::critical_time_step`]).
+//! stable for dt <= (2/omega_max) (sqrt(1 + xi^2) - xi), omega_max^2 the largest
+//! eigenvalue of M^-1 (K + eps B^T B) with every contact closed and xi that mode's
+//! damping ratio ([`CentralDifference::critical_time_step`]).
 
 use crate::assembly::{half_quadratic_form, mul_add};
 use crate::contact::{ContactState, SparseRow};
@@ -66,7 +67,7 @@ impl CentralDifference {
             step: 0,
             work: Work::default(),
         };
-        sim.critical_dt = 2.0 / sim.highest_frequency().sqrt();
+        sim.critical_dt = sim.damped_critical_step();
         let u0 = sim.state.u.clone();
         let (records, forces) = sim.contact_forces(&u0, &u0, 0.0, 0.0);
         sim.forces = forces;
@@ -88,8 +89,8 @@ impl CentralDifference {
         &self.state
     }
 
-    /// 2 / omega_max: the estimated stability limit of the step (undamped), with the
-    /// penalty springs of every contact active.
+    /// (2 / omega_max) (sqrt(1 + xi^2) - xi): the estimated stability limit of the
+    /// step, with the penalty springs of every contact active (xi = 0 undamped).
     pub fn critical_time_step(&self) -> f64 {
         self.critical_dt
     }
@@ -267,10 +268,36 @@ impl CentralDifference {
         }
     }
 
-    /// omega_max^2: the largest eigenvalue of M^-1/2 (K + eps B^T B) M^-1/2 on the free
-    /// dofs (every contact closed, at the initial frames), by Lanczos with full
-    /// reorthogonalisation (at most 80 steps; the extreme eigenvalue converges first).
-    fn highest_frequency(&self) -> f64 {
+    /// The smallest critical step over the Lanczos Ritz pairs (omega^2, x) of
+    /// [`Self::modes`]: (2/omega) (sqrt(1 + xi^2) - xi), the stability limit of this
+    /// scheme (damping on the predicted velocity v*) for a mode omega with damping
+    /// ratio xi (Belytschko and Hughes 1983), xi = x^T M^-1/2 C M^-1/2 x / (2 omega)
+    /// (exact for modal damping, the Ritz vector's Rayleigh quotient otherwise).
+    /// Undamped, the highest mode gives it: 2/omega_max. Stiffness-proportional
+    /// damping makes xi grow with omega, so a heavily damped structural mode can
+    /// limit the step below a stiffer, lightly damped penalty mode.
+    fn damped_critical_step(&self) -> f64 {
+        let nf = self.model.n_free();
+        let mut xs = vec![0.0; self.model.n_dofs()];
+        self.modes()
+            .into_iter()
+            .filter(|(lambda, _)| *lambda > 0.0)
+            .map(|(lambda, x)| {
+                let omega = lambda.sqrt();
+                for i in 0..nf {
+                    xs[i] = x[i] * self.inv_mass[i].sqrt();
+                }
+                let xi = half_quadratic_form(self.model.damping.as_ref(), &xs) / omega;
+                2.0 / omega * ((1.0 + xi * xi).sqrt() - xi)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Ritz pairs (omega^2, unit x) of M^-1/2 (K + eps B^T B) M^-1/2 on the free dofs
+    /// (every contact closed, at the initial frames), by Lanczos with full
+    /// reorthogonalisation (at most 80 steps; the extreme eigenvalues converge
+    /// first).
+    fn modes(&self) -> Vec<(f64, Vec<f64>)> {
         let nf = self.model.n_free();
         let scale: Vec<f64> = self.inv_mass.iter().map(|m| m.sqrt()).collect();
         let rows = self.rows_at(&self.state.u, 0.0);
@@ -289,7 +316,7 @@ impl CentralDifference {
             }
             (0..nf).map(|i| y[i] * scale[i]).collect()
         };
-        largest_eigenvalue(nf, apply)
+        ritz_pairs(nf, apply)
     }
 }
 
@@ -323,11 +350,11 @@ fn diagonal_inverse(model: &Model) -> Result<Vec<f64>> {
     Ok(inv)
 }
 
-/// Largest eigenvalue of the symmetric operator `apply` of size n: Lanczos with full
-/// reorthogonalisation from a fixed alternating start vector.
-fn largest_eigenvalue(n: usize, apply: impl Fn(&[f64]) -> Vec<f64>) -> f64 {
+/// Ritz pairs (eigenvalue, unit vector) of the symmetric operator `apply` of size
+/// n: Lanczos with full reorthogonalisation from a fixed alternating start vector.
+fn ritz_pairs(n: usize, apply: impl Fn(&[f64]) -> Vec<f64>) -> Vec<(f64, Vec<f64>)> {
     if n == 0 {
-        return 0.0;
+        return Vec::new();
     }
     let steps = n.min(80);
     let mut basis: Vec<Vec<f64>> = Vec::with_capacity(steps);
@@ -365,7 +392,18 @@ fn largest_eigenvalue(n: usize, apply: impl Fn(&[f64]) -> Vec<f64>) -> f64 {
             0.0
         }
     });
-    t.self_adjoint_eigenvalues(faer::Side::Lower)
-        .map(|e| e.into_iter().fold(f64::NEG_INFINITY, f64::max))
-        .unwrap_or(f64::NAN)
+    let Ok(evd) = t.self_adjoint_eigen(faer::Side::Lower) else {
+        return Vec::new();
+    };
+    let (values, vectors) = (evd.S().column_vector(), evd.U());
+    (0..m)
+        .map(|j| {
+            let mut x = vec![0.0; n];
+            for (k, q) in basis.iter().enumerate() {
+                let c = vectors[(k, j)];
+                x.iter_mut().zip(q).for_each(|(xi, qi)| *xi += c * qi);
+            }
+            (values[j], x)
+        })
+        .collect()
 }

@@ -4,6 +4,7 @@
 mod bars;
 pub mod charts;
 mod h_structure;
+mod methods;
 mod punch;
 mod sections;
 
@@ -13,14 +14,18 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The examples, in page order: (name, title).
-pub const EXAMPLES: [(&str, &str); 3] = [
+/// The pages, in order: (name, title): the examples, then the methods compared.
+pub const EXAMPLES: [(&str, &str); 4] = [
     ("bars", "Two-bar impact (paper Table 1, Figs. 3-4)"),
     (
         "h_structure",
         "H structure (paper Fig. 5, Table 2, Figs. 6-7)",
     ),
     ("punch", "Rigid triangular punch (paper Figs. 8-10)"),
+    (
+        "methods",
+        "Methods compared: work-precision, stability maps, the one table",
+    ),
 ];
 
 /// One report page: its Markdown, the numbers behind it, and headline lines for
@@ -81,6 +86,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
         let page = match name {
             "bars" => bars::page(&ctx)?,
             "h_structure" => h_structure::page(&ctx)?,
+            "methods" => methods::page(&ctx)?,
             _ => punch::page(&ctx)?,
         };
         let seconds = start.elapsed().as_secs_f64();
@@ -100,7 +106,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
 
 fn write_index(out: &Path, summary: &Value) -> Result<()> {
     let mut md = String::from(
-        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch]`.\n\n",
+        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods]`.\n\n",
     );
     let mut total = 0.0;
     for (name, title) in EXAMPLES {
