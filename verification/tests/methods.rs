@@ -24,7 +24,7 @@ fn switches(o: &Outcome) -> usize {
 }
 
 /// Where the critical mode exists through the whole run, the bisection measures the
-/// estimate: the contact-free limit of the bars (measured +0.3%) and of the punch
+/// estimate: the contact-free limit of the bars (measured +0.2%) and of the punch
 /// (the punch penetrating freely: +7.1%, the limit blurred by the 0.03 s window of
 /// about 11 steps at the limit), and the bars with penalty factor 1, whose penalty
 /// mode is close to the mesh's (+8.4%). Band: the acceptance's 10%. (With larger
