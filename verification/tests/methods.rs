@@ -27,7 +27,7 @@ fn switches(o: &Outcome) -> usize {
 /// estimate: the contact-free limit of the bars (measured +0.2%) and of the punch
 /// (the punch penetrating freely: +7.1%, the limit blurred by the 0.03 s window of
 /// about 11 steps at the limit), and the bars with penalty factor 1, whose penalty
-/// mode is close to the mesh's (+8.4%). Band: the acceptance's 10%. (With larger
+/// mode is close to the mesh's (+2.7% with the bisection from [0.5, 8] x the estimate; +8.4% from [0.5, 2]: stability is not monotone in dt once contacts switch). Band: the acceptance's 10%. (With larger
 /// factors the contact opens before its mode can grow: measured 25-50% above.)
 #[test]
 fn explicit_limit_agrees_with_the_estimate() {
