@@ -159,6 +159,21 @@ fn punch_scale(c: &mut Criterion) {
                 b.iter_custom(|iters| per_step(from, iters, Some(|t| t.recovery)))
             });
         }
+        // a whole run, as `pqcontact run` steps it: 60 steps in sequence, setup not timed
+        group.bench_function(name("step, whole run"), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let mut s = new_simulation(&scene);
+                    let start = Instant::now();
+                    for _ in 0..scene.steps() {
+                        black_box(s.step().expect("step"));
+                    }
+                    total += start.elapsed() / scene.steps() as u32;
+                }
+                total
+            })
+        });
         let op = sim.operator();
         let (a, g) = op.law();
         group.bench_function(name("operator build"), |b| {

@@ -13,11 +13,44 @@
 //! that of the LCP of the contacts near the surface, not of all candidates. Each LCP
 //! of C first tries the complementary basis of the previous step (z_j basic where
 //! lambda_j > 0 then: [`solve_on_basis`]) and runs Lemke only if that basis does not
-//! give a solution.
+//! give a solution. The restricted operators (W_CC's factor, W_CC^-1 G_C^T, M_C) are
+//! kept in a [`RestrictedCache`] and reused while C and W stay the same, so a step
+//! with an unchanged contact set costs O(l^2) dense work here.
 
 use crate::lcp::{solve_on_basis, LcpSolution, LcpStatus, Lemke};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
+use std::cell::RefCell;
+
+/// The restricted operators of the last contact sets solved, keyed by the rows of C
+/// and the address of the W they were built from; clear it when W changes.
+#[derive(Clone, Default)]
+pub struct RestrictedCache {
+    entries: Vec<Restricted>,
+}
+
+impl RestrictedCache {
+    /// Forgets every entry (W was rebuilt).
+    pub fn clear(&mut self) {
+        self.entries.clear();
+    }
+}
+
+/// W_CC = L L^T, W_CC^-1 G_C^T, the nonzeros of A_C per multiplier, and M_C.
+#[derive(Clone)]
+struct Restricted {
+    w_id: usize,
+    rows: Vec<usize>,
+    mults: Vec<usize>,
+    llt: faer::linalg::solvers::Llt<f64>,
+    winv_gt: Mat<f64>,
+    a_c: Vec<Vec<(usize, f64)>>,
+    m_c: Mat<f64>,
+}
+
+/// At most this many contact sets are kept (two LCPs per step in the
+/// contact-stabilised scheme, each with its own W).
+const CACHED_SETS: usize = 4;
 
 /// Shape of one contact in B and in lambda: 2 rows (tangent, normal) and 3
 /// multipliers with friction, 1 row and 1 multiplier without; the normal row and
@@ -66,6 +99,7 @@ pub struct ContactLcp<'a> {
     /// The solver of the full LCP (its covering vector is restricted to the
     /// multipliers solved for).
     pub lemke: &'a Lemke,
+    pub cache: &'a RefCell<RestrictedCache>,
 }
 
 impl ContactLcp<'_> {
@@ -161,20 +195,61 @@ impl ContactLcp<'_> {
         s_free: &[f64],
         basis: &[bool],
     ) -> Result<(LcpSolution, Vec<f64>), LcpSolution> {
-        let (w, a, g, lemke) = (self.w, self.a, self.g, self.lemke);
+        let lemke = self.lemke;
+        let (k, l) = (rows.len(), mults.len());
+        let w_id = self.w.as_ptr() as usize;
+        let mut cache = self.cache.borrow_mut();
+        let position = cache
+            .entries
+            .iter()
+            .position(|e| e.w_id == w_id && e.rows == rows && e.mults == mults);
+        let entry = match position {
+            Some(i) => &cache.entries[i],
+            None => {
+                let Some(built) = self.restricted(rows, mults) else {
+                    return Err(LcpSolution {
+                        z: Vec::new(),
+                        w: Vec::new(),
+                        status: LcpStatus::NumericalFailure,
+                        pivots: 0,
+                        residual: f64::INFINITY,
+                    });
+                };
+                if cache.entries.len() == CACHED_SETS {
+                    cache.entries.remove(0);
+                }
+                cache.entries.push(built);
+                cache.entries.last().expect("just pushed")
+            }
+        };
+        let (llt, winv_gt, a_c, m_c) = (&entry.llt, &entry.winv_gt, &entry.a_c, &entry.m_c);
+        let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
+        let q_c: Vec<f64> = (a_c.iter())
+            .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
+            .collect();
+        let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
+        let sol = solve_on_basis(m_c.as_ref(), &q_c, &basis_c).unwrap_or_else(|| {
+            let mut lemke_c = lemke.clone();
+            lemke_c.covering = lemke.covering.restricted(mults);
+            lemke_c.solve(m_c.as_ref(), &q_c)
+        });
+        if sol.status != LcpStatus::Solved {
+            return Err(sol);
+        }
+        let lambda = Mat::from_fn(l, 1, |i, _| sol.z[i]);
+        let p_c = &winv_s - winv_gt * &lambda;
+        Ok((sol, (0..k).map(|i| p_c[(i, 0)]).collect()))
+    }
+
+    /// The restricted operators of the rows `rows` and multipliers `mults` (`None` if
+    /// W_CC is not positive definite). A_C and G_C have one or two nonzeros per row
+    /// (block-diagonal law blocks), so M_C = A_C W_CC^-1 G_C^T costs O(k^3) for
+    /// W_CC^-1 and O(l^2) after it.
+    fn restricted(&self, rows: &[usize], mults: &[usize]) -> Option<Restricted> {
+        let (w, a, g) = (self.w, self.a, self.g);
         let (k, l) = (rows.len(), mults.len());
         let w_cc = Mat::from_fn(k, k, |i, j| w[(rows[i], rows[j])]);
-        let Ok(llt) = w_cc.llt(Side::Lower) else {
-            return Err(LcpSolution {
-                z: Vec::new(),
-                w: Vec::new(),
-                status: LcpStatus::NumericalFailure,
-                pivots: 0,
-                residual: f64::INFINITY,
-            });
-        };
-        // A_C and G_C have one or two nonzeros per row (block-diagonal law blocks), so
-        // M_C = A_C W_CC^-1 G_C^T costs O(k^3) for W_CC^-1 and O(l^2) after it
+        let llt = w_cc.llt(Side::Lower).ok()?;
         let nonzeros = |x: MatRef<'_, f64>| -> Vec<Vec<(usize, f64)>> {
             mults
                 .iter()
@@ -199,21 +274,14 @@ impl ContactLcp<'_> {
                 .map(|&(r, v)| v * winv_gt[(r, j)])
                 .sum::<f64>()
         });
-        let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
-        let q_c: Vec<f64> = (a_c.iter())
-            .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
-            .collect();
-        let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
-        let sol = solve_on_basis(m_c.as_ref(), &q_c, &basis_c).unwrap_or_else(|| {
-            let mut lemke_c = lemke.clone();
-            lemke_c.covering = lemke.covering.restricted(mults);
-            lemke_c.solve(m_c.as_ref(), &q_c)
-        });
-        if sol.status != LcpStatus::Solved {
-            return Err(sol);
-        }
-        let lambda = Mat::from_fn(l, 1, |i, _| sol.z[i]);
-        let p_c = &winv_s - &winv_gt * &lambda;
-        Ok((sol, (0..k).map(|i| p_c[(i, 0)]).collect()))
+        Some(Restricted {
+            w_id: w.as_ptr() as usize,
+            rows: rows.to_vec(),
+            mults: mults.to_vec(),
+            llt,
+            winv_gt,
+            a_c,
+            m_c,
+        })
     }
 }

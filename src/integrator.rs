@@ -4,7 +4,7 @@
 use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::{rows_agree, Contact, ContactState, Frame, SparseRow};
-use crate::contact_lcp::{Block, ContactLcp};
+use crate::contact_lcp::{Block, ContactLcp, RestrictedCache};
 use crate::error::{Error, Result};
 use crate::lcp::{CoveringVector, LcpMethod, LcpSolver, LcpStatus, Lemke, Robust};
 use crate::model::Model;
@@ -172,6 +172,8 @@ pub struct Simulation {
     /// lambda_j > 0 in the last contact LCP solved: its complementary basis, tried
     /// first in the next one (one for both LCPs of the contact-stabilised scheme).
     lcp_basis: RefCell<Vec<bool>>,
+    /// The restricted LCP operators of the last contact sets (cleared with W).
+    lcp_cache: RefCell<RestrictedCache>,
 }
 
 impl Simulation {
@@ -280,6 +282,7 @@ impl Simulation {
             compliance,
             times: Cell::default(),
             lcp_basis: RefCell::new(vec![false; n_multipliers]),
+            lcp_cache: RefCell::default(),
             previous_load,
             state,
             step: 0,
@@ -389,6 +392,7 @@ impl Simulation {
             *op = c.operator(rows, a.clone(), g.clone()).map_err(fail)?;
         }
         self.operator_builds += 1;
+        self.lcp_cache.borrow_mut().clear();
         Ok(())
     }
 
@@ -707,6 +711,7 @@ impl Simulation {
                     g,
                     blocks: &blocks,
                     lemke,
+                    cache: &self.lcp_cache,
                 };
                 let sol = lcp
                     .solve(&s_free, &guess, &basis)

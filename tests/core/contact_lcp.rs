@@ -21,6 +21,8 @@ struct FullLcp {
     q: Vec<f64>,
     w_inv: Mat<f64>,
     lemke: Lemke,
+    /// A fresh cache of restricted operators per problem.
+    cache: std::cell::RefCell<pqcontact::contact_lcp::RestrictedCache>,
 }
 
 fn full_lcp(w: MatRef<'_, f64>, s_free: &[f64], blocks: &[Block], mu: f64) -> FullLcp {
@@ -66,6 +68,7 @@ fn full_lcp(w: MatRef<'_, f64>, s_free: &[f64], blocks: &[Block], mu: f64) -> Fu
             covering: CoveringVector::Custom(d),
             ..Lemke::default()
         },
+        cache: Default::default(),
     }
 }
 
@@ -114,6 +117,7 @@ fn contact_lcp<'a>(lcp: &'a FullLcp, w: MatRef<'a, f64>, blocks: &'a [Block]) ->
         g: lcp.g.as_ref(),
         blocks,
         lemke: &lcp.lemke,
+        cache: &lcp.cache,
     }
 }
 
