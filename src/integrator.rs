@@ -174,6 +174,8 @@ pub struct Simulation {
     lcp_basis: RefCell<Vec<bool>>,
     /// The restricted LCP operators of the last contact sets (cleared with W).
     lcp_cache: RefCell<RestrictedCache>,
+    /// K u of the current state (the residual's and the strain energy's product).
+    ku: Vec<f64>,
 }
 
 impl Simulation {
@@ -267,6 +269,8 @@ impl Simulation {
         };
         let lemke = with_friction_covering(lemke, &model);
         let n_multipliers = a.nrows();
+        let mut ku = vec![0.0; model.n_dofs()];
+        mul_add(model.stiffness.as_ref(), &state.u, 1.0, &mut ku);
         Ok(Self {
             model,
             newmark,
@@ -288,6 +292,7 @@ impl Simulation {
             step: 0,
             gap_tol,
             work: Work::default(),
+            ku,
         })
     }
 
@@ -457,9 +462,9 @@ impl Simulation {
         let mut v_start = v_old.clone();
         let (mut records, lcp) = match &self.predictor {
             None => {
-                let State { u, v, a, .. } = &self.state;
+                let State { v, a, .. } = &self.state;
                 let mut rbar = load.clone();
-                mul_add(self.model.stiffness.as_ref(), u, -1.0, &mut rbar);
+                rbar.iter_mut().zip(&self.ku).for_each(|(r, k)| *r -= k);
                 let inertia: Vec<f64> = (0..n)
                     .map(|i| v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i])
                     .collect();
@@ -505,12 +510,9 @@ impl Simulation {
                     .zip(&self.previous_load)
                     .map(|(a, b)| a + b)
                     .collect();
-                mul_add(
-                    self.model.stiffness.as_ref(),
-                    &self.state.u,
-                    -2.0,
-                    &mut rbar,
-                );
+                rbar.iter_mut()
+                    .zip(&self.ku)
+                    .for_each(|(r, k)| *r -= 2.0 * k);
                 mul_add(
                     self.model.mass.as_ref(),
                     &d_pred,
@@ -549,6 +551,13 @@ impl Simulation {
         for (u, d) in self.state.u.iter_mut().zip(&du) {
             *u += d;
         }
+        self.ku.fill(0.0);
+        mul_add(
+            self.model.stiffness.as_ref(),
+            &self.state.u,
+            1.0,
+            &mut self.ku,
+        );
         let State { u, v, .. } = &self.state;
         if !u.iter().chain(v.iter()).all(|x| x.is_finite()) {
             return Err(Error::Numerical {
@@ -775,7 +784,7 @@ impl Simulation {
             contacts,
             lcp,
             kinetic_energy: half_quadratic_form(self.model.mass.as_ref(), &self.state.v),
-            strain_energy: half_quadratic_form(self.model.stiffness.as_ref(), &self.state.u),
+            strain_energy: 0.5 * dot(&self.ku, &self.state.u),
             work: self.work,
         }
     }
