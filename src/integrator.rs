@@ -343,8 +343,15 @@ impl Simulation {
         self
     }
 
-    /// The export of [`Simulation::with_lcp_export`], if enabled.
-    fn export_lcp(&self, m: faer::MatRef<'_, f64>, q: &[f64], step: usize) -> Result<()> {
+    /// The export of [`Simulation::with_lcp_export`], if enabled: (M, q), and in the
+    /// JSON file the solution `z` when the solve succeeded.
+    fn export_lcp(
+        &self,
+        m: faer::MatRef<'_, f64>,
+        q: &[f64],
+        z: Option<&[f64]>,
+        step: usize,
+    ) -> Result<()> {
         let Some((dir, last)) = &self.lcp_export else {
             return Ok(());
         };
@@ -359,7 +366,7 @@ impl Simulation {
         let dat = dir.join(format!("{stem}.dat"));
         crate::lcp::siconos::write_lcp(&dat, m, q).map_err(|e| Error::io(&dat, e))?;
         let json = dir.join(format!("{stem}.json"));
-        crate::lcp::json::write_lcp(&json, m, q).map_err(|e| Error::io(&json, e))
+        crate::lcp::json::write_lcp_with_solution(&json, m, q, z).map_err(|e| Error::io(&json, e))
     }
 
     /// Wall time spent in the parts of the steps so far.
@@ -734,9 +741,10 @@ impl Simulation {
             _ => {
                 let m = operator.lcp_matrix();
                 let q = operator.lcp_vector(&s_free);
-                self.export_lcp(m.as_ref(), &q, step)?;
                 let sol = self.lcp.solve(m.as_ref(), &q);
-                if sol.status != LcpStatus::Solved {
+                let solved = sol.status == LcpStatus::Solved;
+                self.export_lcp(m.as_ref(), &q, solved.then_some(&sol.z[..]), step)?;
+                if !solved {
                     return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
                 }
                 (

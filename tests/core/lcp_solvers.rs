@@ -341,8 +341,9 @@ fn cli_lcp_solve() {
 
 /// `run --export-lcp`: one step_<n>.dat and .json per contact solve; the two files hold the
 /// same LCP bit for bit, and re-solving them with the run's solver (Lemke, covering vector of
-/// ones for the frictionless bar impact) reproduces the summary's largest pivot count and
-/// largest residual exactly.
+/// ones for the frictionless bar impact) gives the run's solution z (recorded in the JSON
+/// file) bit for bit and reproduces the summary's largest pivot count and largest residual
+/// exactly.
 #[test]
 fn cli_export_lcp_round_trips() {
     let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("export_lcp");
@@ -372,11 +373,13 @@ fn cli_export_lcp_round_trips() {
     let (mut pivots_max, mut residual_max) = (0, 0.0_f64);
     for dat in &dats {
         let (m, q) = siconos::read_lcp(dat).expect("reads");
-        let (mj, qj) = json::read_lcp(&dat.with_extension("json")).expect("reads");
+        let (mj, qj, zj) =
+            json::read_lcp_with_solution(&dat.with_extension("json")).expect("reads");
         assert_eq!(q, qj);
         assert!(m == mj, "{}", dat.display());
         let sol = Lemke::default().solve(m.as_ref(), &q);
         assert_eq!(sol.status, LcpStatus::Solved);
+        assert_eq!(Some(sol.z.clone()), zj, "{}", dat.display());
         pivots_max = pivots_max.max(sol.pivots);
         residual_max = residual_max.max(sol.residual);
     }
