@@ -6,6 +6,7 @@ pub mod convergence;
 pub mod exact;
 pub mod fit;
 pub mod h_structure;
+pub mod lcp_robustness;
 pub mod methods;
 pub mod observe;
 pub mod penalty_limit;

@@ -36,7 +36,7 @@ enum Command {
     /// Writes the verification reports: index.md, one page per example with SVG
     /// figures, and summary.json.
     Report {
-        /// Pages to rebuild (bars, h_structure, punch, methods) [default: all].
+        /// Pages to rebuild (bars, h_structure, punch, methods, lcp) [default: all].
         cases: Vec<String>,
         /// Output folder [default: reports/ at the repository root].
         #[arg(long)]

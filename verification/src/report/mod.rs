@@ -4,6 +4,7 @@
 mod bars;
 pub mod charts;
 mod h_structure;
+mod lcp;
 mod methods;
 mod punch;
 mod sections;
@@ -14,8 +15,8 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The pages, in order: (name, title): the examples, then the methods compared.
-pub const EXAMPLES: [(&str, &str); 4] = [
+/// The pages, in order: (name, title): the examples, the methods compared, the LCP solvers.
+pub const EXAMPLES: [(&str, &str); 5] = [
     ("bars", "Two-bar impact (paper Table 1, Figs. 3-4)"),
     (
         "h_structure",
@@ -25,6 +26,10 @@ pub const EXAMPLES: [(&str, &str); 4] = [
     (
         "methods",
         "Methods compared: work-precision, stability maps, the one table",
+    ),
+    (
+        "lcp",
+        "LCP solver robustness: exported per-step LCPs and Siconos collections",
     ),
 ];
 
@@ -87,6 +92,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
             "bars" => bars::page(&ctx)?,
             "h_structure" => h_structure::page(&ctx)?,
             "methods" => methods::page(&ctx)?,
+            "lcp" => lcp::page(&ctx)?,
             _ => punch::page(&ctx)?,
         };
         let seconds = start.elapsed().as_secs_f64();
@@ -106,7 +112,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
 
 fn write_index(out: &Path, summary: &Value) -> Result<()> {
     let mut md = String::from(
-        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods]`.\n\n",
+        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods|lcp]`.\n\n",
     );
     let mut total = 0.0;
     for (name, title) in EXAMPLES {
