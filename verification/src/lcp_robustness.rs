@@ -361,11 +361,12 @@ pub fn siconos_lcp_source(dir: &Path) -> Result<Source> {
 /// The FC2D (local) and GFC2D (global) files of `dir` with 1 to [`FC2D_MAX_CONTACTS`]
 /// contacts, each converted to its LCP by [`Fc2d::to_lcp`].
 pub fn siconos_fc2d_source(dir: &Path) -> Result<Source> {
-    let mut problems = Vec::new();
+    let (mut problems, mut skipped) = (Vec::new(), Vec::new());
     for p in dat_files(dir)? {
         let name = file_name(&p);
         let nc = contacts_in_header(&p)?;
         if nc == 0 || nc > FC2D_MAX_CONTACTS {
+            skipped.push(format!("{name} ({nc} contacts)"));
             continue;
         }
         let f = if name.starts_with("gfc2d") {
@@ -384,8 +385,9 @@ pub fn siconos_fc2d_source(dir: &Path) -> Result<Source> {
     Ok(Source {
         name: "siconos_fc2d".into(),
         note: format!(
-            "the files of {} with 1 to {FC2D_MAX_CONTACTS} contacts, as LCPs (n = 4 nc)",
-            shown(dir)
+            "the files of {} with 1 to {FC2D_MAX_CONTACTS} contacts, as LCPs (n = 4 nc); not studied: {}",
+            shown(dir),
+            skipped.join(", ")
         ),
         problems,
     })
