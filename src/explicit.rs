@@ -45,15 +45,7 @@ impl CentralDifference {
             )));
         }
         let inv_mass = diagonal_inverse(&model)?;
-        let n = model.n_dofs();
-        let mut u = vec![0.0; n];
-        let mut v = model.v0.clone();
-        let mut a = vec![0.0; n];
-        for (d, f) in &model.prescribed {
-            u[*d] = f.value(0.0);
-            v[*d] = f.derivative(0.0);
-            a[*d] = f.second_derivative(0.0);
-        }
+        let state = State::start(&model);
         let mut sim = Self {
             critical_dt: 0.0,
             previous_load: model.load_vector(0.0),
@@ -63,7 +55,7 @@ impl CentralDifference {
             dt,
             eps,
             inv_mass,
-            state: State { t: 0.0, u, v, a },
+            state,
             step: 0,
             work: Work::default(),
         };
@@ -257,15 +249,14 @@ impl CentralDifference {
     }
 
     fn report(&self, contacts: Vec<ContactRecord>) -> StepReport {
-        StepReport {
-            step: self.step,
-            t: self.state.t,
+        StepReport::measure(
+            &self.model,
+            &self.state,
+            self.step,
             contacts,
-            lcp: None,
-            kinetic_energy: half_quadratic_form(self.model.mass.as_ref(), &self.state.v),
-            strain_energy: half_quadratic_form(self.model.stiffness.as_ref(), &self.state.u),
-            work: self.work,
-        }
+            None,
+            self.work,
+        )
     }
 
     /// The smallest critical step over the Lanczos Ritz pairs (omega^2, x) of

@@ -76,6 +76,26 @@ pub struct State {
     pub a: Vec<f64>,
 }
 
+impl State {
+    /// The state at t = 0 before any equation is solved: u = 0, v = v0, a = 0, and on
+    /// the prescribed dofs their functions' value and derivatives at 0.
+    pub fn start(model: &Model) -> Self {
+        let n = model.n_dofs();
+        let mut state = Self {
+            t: 0.0,
+            u: vec![0.0; n],
+            v: model.v0.clone(),
+            a: vec![0.0; n],
+        };
+        for (d, f) in &model.prescribed {
+            state.u[*d] = f.value(0.0);
+            state.v[*d] = f.derivative(0.0);
+            state.a[*d] = f.second_derivative(0.0);
+        }
+        state
+    }
+}
+
 /// One contact after a step.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactRecord {
@@ -108,6 +128,29 @@ pub struct StepReport {
     pub kinetic_energy: f64,
     pub strain_energy: f64,
     pub work: Work,
+}
+
+impl StepReport {
+    /// The report of `state` after `step`, with the kinetic and strain energies
+    /// v^T M v / 2 and u^T K u / 2 evaluated from the model's matrices.
+    pub fn measure(
+        model: &Model,
+        state: &State,
+        step: usize,
+        contacts: Vec<ContactRecord>,
+        lcp: Option<LcpRecord>,
+        work: Work,
+    ) -> Self {
+        Self {
+            step,
+            t: state.t,
+            contacts,
+            lcp,
+            kinetic_energy: half_quadratic_form(model.mass.as_ref(), &state.v),
+            strain_energy: half_quadratic_form(model.stiffness.as_ref(), &state.u),
+            work,
+        }
+    }
 }
 
 /// Work and dissipation summed from t = 0, each step by the trapezoidal rule over
@@ -214,13 +257,7 @@ impl Simulation {
             block_diagonal(&a_blocks, rows.len()),
             block_diagonal(&g_blocks, rows.len()),
         );
-        // every translational dof of every contact node: frames may turn
-        let candidates: Vec<usize> = model
-            .contacts
-            .iter()
-            .flat_map(|c| c.nodes(&model.deformable_surfaces))
-            .flat_map(|nd| model.dofs.node_dofs(nd).iter().flatten().copied())
-            .collect();
+        let candidates = model.contact_candidate_dofs();
         let condense = |k0, what: &str| -> Result<(Condensation, ContactOperator)> {
             let map = |e| {
                 match e {
@@ -801,16 +838,8 @@ impl Simulation {
 /// Initial state: u = 0 (or the prescribed values), v = v0, and a0 from
 /// M a0 = P(0) - C v0 - K u0 on the dofs that carry mass (a0 = 0 on massless ones).
 fn initial_state(model: &Model) -> Result<State> {
-    let n = model.n_dofs();
     let nf = model.n_free();
-    let mut u = vec![0.0; n];
-    let mut v = model.v0.clone();
-    let mut a = vec![0.0; n];
-    for (d, f) in &model.prescribed {
-        u[*d] = f.value(0.0);
-        v[*d] = f.derivative(0.0);
-        a[*d] = f.second_derivative(0.0);
-    }
+    let State { u, v, mut a, .. } = State::start(model);
     let mut r = model.load_vector(0.0);
     mul_add(model.damping.as_ref(), &v, -1.0, &mut r);
     mul_add(model.stiffness.as_ref(), &u, -1.0, &mut r);

@@ -504,6 +504,17 @@ impl Model {
         p
     }
 
+    /// Every translational dof of every node a contact involves (body 1's surface
+    /// nodes included): the candidates of the condensation (pqp-method.md section 4),
+    /// since frames and pairings may turn from step to step.
+    pub fn contact_candidate_dofs(&self) -> Vec<usize> {
+        self.contacts
+            .iter()
+            .flat_map(|c| c.nodes(&self.deformable_surfaces))
+            .flat_map(|nd| self.dofs.node_dofs(nd).iter().flatten().copied())
+            .collect()
+    }
+
     pub fn n_free(&self) -> usize {
         self.dofs.n_free
     }

@@ -12,7 +12,7 @@
 //! at velocity level: the LCP of pqp-method.md section 4 with W = B Mhat^-1 B^T and
 //! s_free = B v_free + w + {0, e U_n,k} in place of the displacement increments.
 
-use crate::assembly::{half_quadratic_form, mul_add};
+use crate::assembly::mul_add;
 use crate::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
@@ -63,24 +63,13 @@ impl MoreauJean {
             ],
             model.n_dofs(),
         );
-        let candidates: Vec<usize> = model
-            .contacts
-            .iter()
-            .flat_map(|c| c.nodes(&model.deformable_surfaces))
-            .flat_map(|nd| model.dofs.node_dofs(nd).iter().flatten().copied())
-            .collect();
+        let candidates = model.contact_candidate_dofs();
         let condensation = Condensation::new(mhat, model.n_free(), &candidates).map_err(|_| {
             Error::Model(
                 "M + h theta C + h^2 theta^2 K is not positive definite: Moreau-Jean needs mass at every free dof (remedy = \"none\")".into(),
             )
         })?;
-        let n = model.n_dofs();
-        let mut u = vec![0.0; n];
-        let mut v = model.v0.clone();
-        for (d, f) in &model.prescribed {
-            u[*d] = f.value(0.0);
-            v[*d] = f.derivative(0.0);
-        }
+        let state = State::start(&model);
         Ok(Self {
             gap_tol: 1e-12 * model.length_scale(),
             previous_load: model.load_vector(0.0),
@@ -92,12 +81,7 @@ impl MoreauJean {
             condensation,
             operator: None,
             operator_builds: 0,
-            state: State {
-                t: 0.0,
-                u,
-                v,
-                a: vec![0.0; n],
-            },
+            state,
             step: 0,
             work: Work::default(),
         })
@@ -349,15 +333,14 @@ impl MoreauJean {
     }
 
     fn report(&self, contacts: Vec<ContactRecord>, lcp: Option<LcpRecord>) -> StepReport {
-        StepReport {
-            step: self.step,
-            t: self.state.t,
+        StepReport::measure(
+            &self.model,
+            &self.state,
+            self.step,
             contacts,
             lcp,
-            kinetic_energy: half_quadratic_form(self.model.mass.as_ref(), &self.state.v),
-            strain_energy: half_quadratic_form(self.model.stiffness.as_ref(), &self.state.u),
-            work: self.work,
-        }
+            self.work,
+        )
     }
 }
 

@@ -51,12 +51,7 @@ impl<'a> StaticContactSolver<'a> {
                 c.name, c.friction
             )));
         }
-        let candidates: Vec<usize> = model
-            .contacts
-            .iter()
-            .flat_map(|c| c.nodes(&model.deformable_surfaces))
-            .flat_map(|nd| model.dofs.node_dofs(nd).iter().flatten().copied())
-            .collect();
+        let candidates = model.contact_candidate_dofs();
         let condensation = Condensation::new(model.stiffness.clone(), model.n_free(), &candidates)
             .map_err(condense_error)?;
         Ok(Self {
