@@ -165,6 +165,19 @@ pub struct ContactMethodSection {
     pub penalty: Option<f64>,
 }
 
+impl ContactMethodSection {
+    /// Sets the law and its stiffness together: `Some(eps)` is penalty contact of
+    /// stiffness eps, `None` the PQP law.
+    pub fn set_penalty(&mut self, eps: Option<f64>) {
+        self.law = if eps.is_some() {
+            ContactLaw::Penalty
+        } else {
+            ContactLaw::Pqp
+        };
+        self.penalty = eps;
+    }
+}
+
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LcpSection {

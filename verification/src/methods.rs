@@ -5,7 +5,7 @@
 use pqcontact::element::MassKind;
 use pqcontact::error::Result;
 use pqcontact::explicit::CentralDifference;
-use pqcontact::scene::{ChatterRemedy, ContactLaw, Scene, SceneFile, TimeMethod};
+use pqcontact::scene::{ChatterRemedy, Scene, SceneFile, TimeMethod};
 use serde::Serialize;
 
 /// One compared method.
@@ -70,11 +70,7 @@ impl Method {
     pub fn apply(self, raw: &SceneFile, eps: f64) -> SceneFile {
         let mut r = raw.clone();
         let cm = &mut r.contact_method;
-        (cm.law, cm.penalty) = if self.uses_penalty() {
-            (ContactLaw::Penalty, Some(eps))
-        } else {
-            (ContactLaw::Pqp, None)
-        };
+        cm.set_penalty(self.uses_penalty().then_some(eps));
         cm.remedy = match self {
             Method::PqpMassRedistribution => ChatterRemedy::MassRedistribution,
             Method::PqpContactStabilized => ChatterRemedy::ContactStabilized,

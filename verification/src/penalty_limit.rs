@@ -6,7 +6,7 @@
 use crate::fit;
 use crate::observe::{observe, Observation, ProbeFactory};
 use pqcontact::error::Result;
-use pqcontact::scene::{ContactLaw, SceneFile};
+use pqcontact::scene::SceneFile;
 use serde::Serialize;
 
 /// One penalty stiffness of a sweep.
@@ -55,14 +55,12 @@ pub fn sweep(
     probe: &ProbeFactory,
 ) -> Result<PenaltySweep> {
     let mut pqp = raw.clone();
-    pqp.contact_method.law = ContactLaw::Pqp;
-    pqp.contact_method.penalty = None;
+    pqp.contact_method.set_penalty(None);
     let reference = observe(&pqp, file, sample, probe)?;
     let mut points = Vec::new();
     for &eps in stiffnesses {
         let mut r = raw.clone();
-        r.contact_method.law = ContactLaw::Penalty;
-        r.contact_method.penalty = Some(eps);
+        r.contact_method.set_penalty(Some(eps));
         let o = observe(&r, file, sample, probe)?;
         points.push(PenaltyPoint {
             eps,

@@ -10,7 +10,7 @@ use crate::observe::observe;
 use crate::penalty_limit;
 use pqcontact::error::{Error, Result};
 use pqcontact::plot::{line_chart, Series};
-use pqcontact::scene::{ChatterRemedy, ContactLaw, SceneFile};
+use pqcontact::scene::{ChatterRemedy, SceneFile};
 use serde_json::{json, Value};
 
 /// The two cases with the paper's contact end time (section 5 of the paper).
@@ -264,12 +264,7 @@ fn work_precision(
     for (m, remedy, eps) in variants {
         let mut r = raw.clone();
         r.contact_method.remedy = remedy;
-        r.contact_method.law = if eps.is_some() {
-            ContactLaw::Penalty
-        } else {
-            ContactLaw::Pqp
-        };
-        r.contact_method.penalty = eps;
+        r.contact_method.set_penalty(eps);
         let runs = LEVELS[..4]
             .iter()
             .map(|&n| {

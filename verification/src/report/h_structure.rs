@@ -10,7 +10,7 @@ use crate::observe::observe;
 use pqcontact::error::{Error, Result};
 use pqcontact::plot::{line_chart, Series};
 use pqcontact::run::simulate;
-use pqcontact::scene::{ChatterRemedy, ContactLaw, Scene, SceneFile};
+use pqcontact::scene::{ChatterRemedy, Scene, SceneFile};
 use serde_json::json;
 
 /// Table 2 of the paper: (mode, analytical, NAS-JIGFEX).
@@ -290,12 +290,7 @@ fn work_precision(
     ] {
         let mut r = raw.clone();
         r.contact_method.remedy = ChatterRemedy::None;
-        r.contact_method.law = if eps.is_some() {
-            ContactLaw::Penalty
-        } else {
-            ContactLaw::Pqp
-        };
-        r.contact_method.penalty = eps;
+        r.contact_method.set_penalty(eps);
         let runs = DTS[..4]
             .iter()
             .map(|&dt| {

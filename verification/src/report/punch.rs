@@ -9,7 +9,7 @@ use crate::observe::observe;
 use crate::punch::{probe, with_dt, DTS, QUANTITIES, SAMPLE};
 use pqcontact::error::{Error, Result};
 use pqcontact::plot::{line_chart, Series};
-use pqcontact::scene::{ChatterRemedy, ContactLaw, Scene, SceneFile};
+use pqcontact::scene::{ChatterRemedy, Scene, SceneFile};
 use pqcontact::shape_plot::{deformed_shapes, snapshot_steps, Snapshot};
 use serde_json::{json, Value};
 
@@ -211,12 +211,7 @@ fn work_precision(
     ] {
         let mut r = raw.clone();
         r.contact_method.remedy = remedy;
-        r.contact_method.law = if eps.is_some() {
-            ContactLaw::Penalty
-        } else {
-            ContactLaw::Pqp
-        };
-        r.contact_method.penalty = eps;
+        r.contact_method.set_penalty(eps);
         let runs = DTS[..4]
             .iter()
             .map(|&dt| {
