@@ -2,7 +2,7 @@
 //! estimated critical time step against the measured stability limit, and second
 //! order convergence to the implicit penalty solution.
 
-use crate::{repo_path, scene};
+use crate::{floor_contact, repo_path, scene};
 use pqcontact::explicit::CentralDifference;
 use pqcontact::scene::Scene;
 
@@ -66,7 +66,8 @@ fn critical_step_of_the_bars() {
 #[test]
 fn critical_step_of_a_resting_contact() {
     let s = scene(
-        r#"
+        &[
+            r#"
         dimension = 2
         [time]
         dt = 0.001
@@ -86,14 +87,10 @@ fn critical_step_of_a_resting_contact() {
         node = "block"
         component = "y"
         force = { kind = "constant", value = -10.0 }
-        [[rigid_surfaces]]
-        name = "floor"
-        points = [[-100.0, 0.0], [100.0, 0.0]]
-        [[rigid_contacts]]
-        name = "floor"
-        surface = "floor"
-        nodes = ["block"]
         "#,
+            &floor_contact("block", 0.0),
+        ]
+        .concat(),
     );
     let est = CentralDifference::new(s.model.clone(), 1e-3, 1e4)
         .unwrap()

@@ -2,7 +2,7 @@
 //! the friction table of pqp-method.md section 4 and a block sliding to rest
 //! (verification.md section 4), with the contact-stabilised scheme.
 
-use crate::scene;
+use crate::{floor_contact, scene};
 use pqcontact::contact::ContactState;
 use pqcontact::integrator::Simulation;
 
@@ -15,8 +15,9 @@ fn block(fx: f64, v0: f64) -> Simulation {
 /// The unit point mass on the floor (mu = 0.3) with loads `fx`, `fy`, initial
 /// velocity `v0` along x, dt = 0.01 and the given chatter remedy.
 fn block_with(fx: f64, fy: f64, v0: f64, remedy: &str) -> Simulation {
-    let s = scene(&format!(
-        r#"
+    let s = scene(
+        &(format!(
+            r#"
         dimension = 2
         [time]
         dt = 0.01
@@ -39,16 +40,9 @@ fn block_with(fx: f64, fy: f64, v0: f64, remedy: &str) -> Simulation {
         node = "block"
         component = "x"
         force = {{ kind = "constant", value = {fx} }}
-        [[rigid_surfaces]]
-        name = "floor"
-        points = [[-100.0, 0.0], [100.0, 0.0]]
-        [[rigid_contacts]]
-        name = "floor"
-        surface = "floor"
-        nodes = ["block"]
-        friction = 0.3
         "#
-    ));
+        ) + &floor_contact("block", 0.3)),
+    );
     s.simulation().unwrap()
 }
 

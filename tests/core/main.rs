@@ -39,6 +39,24 @@ pub fn shipped(name: &str) -> Scene {
     Scene::load(&repo_path(&format!("scenes/{name}.toml"))).expect("shipped scene loads")
 }
 
+/// A rigid floor along y = 0 (x from -100 to 100) and a contact of `node` with it,
+/// with Coulomb coefficient `friction`: the scene sections shared by the point-mass
+/// tests.
+pub fn floor_contact(node: &str, friction: f64) -> String {
+    format!(
+        r#"
+        [[rigid_surfaces]]
+        name = "floor"
+        points = [[-100.0, 0.0], [100.0, 0.0]]
+        [[rigid_contacts]]
+        name = "floor"
+        surface = "floor"
+        nodes = ["{node}"]
+        friction = {friction}
+        "#
+    )
+}
+
 /// Parses scene text (named "test.toml" in messages).
 pub fn scene(text: &str) -> Scene {
     Scene::from_toml(text, "test.toml", "test").expect("test scene is valid")

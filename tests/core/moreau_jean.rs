@@ -1,7 +1,7 @@
 //! Moreau-Jean velocity-impulse time stepping (src/moreau_jean.rs): the bar impact
 //! against the exact solution, Coulomb sliding to rest, and Newton's impact law.
 
-use crate::{repo_path, scene};
+use crate::{floor_contact, repo_path, scene};
 use pqcontact::contact::ContactState;
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
@@ -64,7 +64,8 @@ fn bar_impact_against_the_exact_solution() {
 #[test]
 fn sliding_block_stops_where_coulomb_says() {
     let s = scene(
-        r#"
+        &[
+            r#"
         dimension = 2
         [time]
         dt = 0.01
@@ -84,15 +85,10 @@ fn sliding_block_stops_where_coulomb_says() {
         node = "block"
         component = "y"
         force = { kind = "constant", value = -10.0 }
-        [[rigid_surfaces]]
-        name = "floor"
-        points = [[-100.0, 0.0], [100.0, 0.0]]
-        [[rigid_contacts]]
-        name = "floor"
-        surface = "floor"
-        nodes = ["block"]
-        friction = 0.3
         "#,
+            &floor_contact("block", 0.3),
+        ]
+        .concat(),
     );
     let mut stop = None;
     let mut last = None;
@@ -119,7 +115,8 @@ fn sliding_block_stops_where_coulomb_says() {
 #[test]
 fn newton_restitution_at_impact() {
     let s = scene(
-        r#"
+        &[
+            r#"
         dimension = 2
         [time]
         dt = 0.001
@@ -139,14 +136,10 @@ fn newton_restitution_at_impact() {
         node = "ball"
         component = "y"
         force = { kind = "constant", value = -10.0 }
-        [[rigid_surfaces]]
-        name = "floor"
-        points = [[-100.0, 0.0], [100.0, 0.0]]
-        [[rigid_contacts]]
-        name = "floor"
-        surface = "floor"
-        nodes = ["ball"]
         "#,
+            &floor_contact("ball", 0.0),
+        ]
+        .concat(),
     );
     let mut vy = Vec::new();
     let (_, err) = simulate(&s, |sim, _| {

@@ -2,7 +2,7 @@
 //! to static equilibrium, and the limit eps -> infinity, which is the PQP solution
 //! (pqp-method.md section 4: the penalty adds the compliance 1/eps to W).
 
-use crate::{scene, shipped};
+use crate::{floor_contact, scene, shipped};
 use pqcontact::contact::ContactState;
 use pqcontact::integrator::{Scheme, Simulation};
 use pqcontact::scene::Scene;
@@ -10,8 +10,9 @@ use pqcontact::scene::Scene;
 /// A unit point mass on a rigid floor (mu = 0.3), weight 10, horizontal load `fx`,
 /// penalty `eps`, plain Newmark, dt = 0.01, Rayleigh damping C = `alpha` M.
 fn block(fx: f64, eps: f64, alpha: f64) -> Simulation {
-    scene(&format!(
-        r#"
+    scene(
+        &(format!(
+            r#"
         dimension = 2
         [time]
         dt = 0.01
@@ -37,16 +38,9 @@ fn block(fx: f64, eps: f64, alpha: f64) -> Simulation {
         node = "block"
         component = "x"
         force = {{ kind = "constant", value = {fx} }}
-        [[rigid_surfaces]]
-        name = "floor"
-        points = [[-100.0, 0.0], [100.0, 0.0]]
-        [[rigid_contacts]]
-        name = "floor"
-        surface = "floor"
-        nodes = ["block"]
-        friction = 0.3
         "#
-    ))
+        ) + &floor_contact("block", 0.3)),
+    )
     .simulation()
     .unwrap()
 }
