@@ -29,6 +29,8 @@ pub struct CentralDifference {
     step: usize,
     /// Contact forces p per contact row at the current state (tangent row first).
     forces: Vec<f64>,
+    /// The rows of B at the current state, one per entry of `forces`.
+    rows: Vec<SparseRow>,
     records: Vec<ContactRecord>,
     previous_load: Vec<f64>,
     work: Work,
@@ -50,6 +52,7 @@ impl CentralDifference {
             critical_dt: 0.0,
             previous_load: model.load_vector(0.0),
             forces: vec![0.0; model.contacts.iter().map(|c| c.n_rows()).sum()],
+            rows: Vec::new(),
             records: Vec::new(),
             model,
             dt,
@@ -59,13 +62,12 @@ impl CentralDifference {
             step: 0,
             work: Work::default(),
         };
-        sim.critical_dt = sim.damped_critical_step();
         let u0 = sim.state.u.clone();
-        let (records, forces) = sim.contact_forces(&u0, &u0, 0.0, 0.0);
-        sim.forces = forces;
-        sim.records = records;
+        let (records, forces, rows) = sim.contact_forces(&u0, &u0, 0.0, 0.0);
+        (sim.forces, sim.records, sim.rows) = (forces, records, rows);
+        sim.critical_dt = sim.damped_critical_step();
         let v0 = sim.state.v.clone();
-        sim.state.a = sim.acceleration(&sim.state.u, &v0, 0.0, &sim.forces, &sim.state.a);
+        sim.state.a = sim.acceleration(&u0, &v0, 0.0, &sim.forces, &sim.rows, &sim.state.a);
         Ok(sim)
     }
 
@@ -109,8 +111,8 @@ impl CentralDifference {
             u[*d] = f.value(t);
             v_star[*d] = f.derivative(t);
         }
-        let (records, forces) = self.contact_forces(&u, &u_old, t, t - dt);
-        let a = self.acceleration(&u, &v_star, t, &forces, &self.state.a);
+        let (records, forces, rows) = self.contact_forces(&u, &u_old, t, t - dt);
+        let a = self.acceleration(&u, &v_star, t, &forces, &rows, &self.state.a);
         let mut v = v_star.clone();
         for i in 0..nf {
             v[i] += 0.5 * dt * a[i];
@@ -132,17 +134,27 @@ impl CentralDifference {
         self.account_work(&u, &u_old, &v_star, t, &forces);
         self.state = State { t, u, v, a };
         self.forces = forces;
+        self.rows = rows;
         self.records = records.clone();
         self.step = step;
         Ok(self.report(records))
     }
 
-    /// M^-1 (P(t) - K u - C v - B^T p) on the free dofs; `a_prev` elsewhere.
-    fn acceleration(&self, u: &[f64], v: &[f64], t: f64, p: &[f64], a_prev: &[f64]) -> Vec<f64> {
+    /// M^-1 (P(t) - K u - C v - B^T p) on the free dofs, B's `rows` at (u, t);
+    /// `a_prev` elsewhere.
+    fn acceleration(
+        &self,
+        u: &[f64],
+        v: &[f64],
+        t: f64,
+        p: &[f64],
+        rows: &[SparseRow],
+        a_prev: &[f64],
+    ) -> Vec<f64> {
         let mut r = self.model.load_vector(t);
         mul_add(self.model.stiffness.as_ref(), u, -1.0, &mut r);
         mul_add(self.model.damping.as_ref(), v, -1.0, &mut r);
-        for (row, pr) in self.rows_at(u, t).iter().zip(p) {
+        for (row, pr) in rows.iter().zip(p) {
             for &(d, c) in row {
                 r[d] -= c * pr;
             }
@@ -157,34 +169,21 @@ impl CentralDifference {
         a
     }
 
-    /// Rows of B of every contact at (u, t).
-    fn rows_at(&self, u: &[f64], t: f64) -> Vec<SparseRow> {
-        self.model
-            .contacts
-            .iter()
-            .flat_map(|c| {
-                let f = c.frame(&self.model, u, t);
-                c.rows(&self.model.dofs, &f)
-                    .iter()
-                    .cloned()
-                    .collect::<Vec<_>>()
-            })
-            .collect()
-    }
-
     /// Penalty forces at the new configuration (docs/penalty.md): p_n = eps min(0,
     /// gap(u)); with friction the trial p_t = p_t,k + eps s_t (s_t the step's
-    /// relative tangential displacement) returned to mu |p_n|.
+    /// relative tangential displacement) returned to mu |p_n|. Returns the records,
+    /// p per contact row and the rows of B at (u, t).
     fn contact_forces(
         &self,
         u: &[f64],
         u_old: &[f64],
         t: f64,
         t_old: f64,
-    ) -> (Vec<ContactRecord>, Vec<f64>) {
+    ) -> (Vec<ContactRecord>, Vec<f64>, Vec<SparseRow>) {
         let du: Vec<f64> = u.iter().zip(u_old).map(|(a, b)| a - b).collect();
         let mut records = Vec::new();
         let mut forces = Vec::new();
+        let mut all_rows = Vec::new();
         let mut r = 0;
         for c in &self.model.contacts {
             let frame = c.frame(&self.model, u, t);
@@ -222,9 +221,10 @@ impl CentralDifference {
             }
             forces.push(normal);
             records.push(record);
+            all_rows.extend(rows.iter().cloned());
             r += c.n_rows();
         }
-        (records, forces)
+        (records, forces, all_rows)
     }
 
     /// External work by the trapezoidal rule, dissipation du^T C v*, contact work
@@ -240,8 +240,8 @@ impl CentralDifference {
         let mut cv = vec![0.0; du.len()];
         mul_add(self.model.damping.as_ref(), v_star, 1.0, &mut cv);
         self.work.dissipated += du.iter().zip(&cv).map(|(a, b)| a * b).sum::<f64>();
-        let rows = self.rows_at(u_old, t - self.dt);
-        for ((row, p1), p0) in rows.iter().zip(p).zip(&self.forces) {
+        // self.rows: B at (u_old, t - dt), the state the step started from
+        for ((row, p1), p0) in self.rows.iter().zip(p).zip(&self.forces) {
             let bdu: f64 = row.iter().map(|&(d, c)| c * du[d]).sum();
             self.work.contact -= bdu * 0.5 * (p0 + p1);
         }
@@ -291,7 +291,7 @@ impl CentralDifference {
     fn modes(&self) -> Vec<(f64, Vec<f64>)> {
         let nf = self.model.n_free();
         let scale: Vec<f64> = self.inv_mass.iter().map(|m| m.sqrt()).collect();
-        let rows = self.rows_at(&self.state.u, 0.0);
+        let rows = &self.rows;
         let apply = |x: &[f64]| -> Vec<f64> {
             let mut xs = vec![0.0; self.model.n_dofs()];
             for i in 0..nf {
@@ -299,7 +299,7 @@ impl CentralDifference {
             }
             let mut y = vec![0.0; self.model.n_dofs()];
             mul_add(self.model.stiffness.as_ref(), &xs, 1.0, &mut y);
-            for row in &rows {
+            for row in rows {
                 let b: f64 = row.iter().map(|&(d, c)| c * xs[d]).sum();
                 for &(d, c) in row {
                     y[d] += self.eps * c * b;
