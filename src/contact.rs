@@ -34,11 +34,32 @@ pub enum Counterpart {
         normal: Vec<f64>,
         initial_gap: f64,
     },
-    /// A rigid surface of [`Model::rigid_surfaces`] (pqp-method.md section 5).
-    Surface(usize),
+    /// A rigid surface of [`Model::rigid_surfaces`] (pqp-method.md section 5), with
+    /// the direction the contact acts along.
+    Surface {
+        surface: usize,
+        normal: ContactNormal,
+    },
     /// A deformable body's surface of [`Model::deformable_surfaces`]
     /// (node-to-segment, pqp-method.md sections 1 and 5).
     Deformable(usize),
+}
+
+/// The direction of a node-to-rigid-surface contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactNormal {
+    /// The rigid face's normal n_s at the point nearest to the node's current
+    /// position, the gap the distance to that face (pqp-method.md section 5).
+    Surface,
+    /// The small-slope (Signorini) linearisation of the half-space solutions such
+    /// as the wedge formula (pqp-method.md section 7): n = -e, fixed, e the
+    /// deformable body's outward unit normal at the node, and the gap the distance
+    /// along e from the node's undeformed position X to the face nearest to X,
+    /// minus e . u. It assumes small slopes: the face is a graph over the body's
+    /// tangent line (n_s . n > 0) and the node stays next to X (no sliding along
+    /// the face), and a frictionless force along n has no shear traction on the
+    /// body's surface.
+    Body([f64; 2]),
 }
 
 /// A rigid polyline with prescribed translation d(t). The body lies on the left of
@@ -61,6 +82,25 @@ impl RigidSurface {
     /// Frame of the segment nearest to the point `x`, the surface at time `t`.
     pub fn frame_at(&self, x: [f64; 2], t: f64) -> Frame {
         self.closest(x, self.offset(t))
+    }
+
+    /// Body-normal frame ([`ContactNormal::Body`]) of a node at the undeformed
+    /// position `x0` with displacement `u`, outward body normal `e`, the surface at
+    /// time `t`: n = -e, tau = (n_y, -n_x), and with g_s = n_s . (x0 - a) the
+    /// distance of x0 from the line of the face nearest to x0, the gap along e
+    /// delta = g_s / (n_s . n) + n . u. A translation dd of the surface changes it by
+    /// -(n_s / (n_s . n)) . dd (pqp-method.md sections 5 and 7).
+    pub fn body_frame_at(&self, x0: [f64; 2], u: [f64; 2], e: [f64; 2], t: f64) -> Frame {
+        let face = self.closest(x0, self.offset(t));
+        let n = [-e[0], -e[1]];
+        let cos = face.normal[0] * n[0] + face.normal[1] * n[1];
+        Frame {
+            normal: n.to_vec(),
+            tangent: vec![n[1], -n[0]],
+            gap: face.gap / cos + n[0] * u[0] + n[1] * u[1],
+            motion_normal: face.normal.iter().map(|c| c / cos).collect(),
+            master: Vec::new(),
+        }
     }
 
     /// Frame of the segment nearest to the point `x` with the surface displaced by
@@ -125,6 +165,7 @@ impl NearestSegment {
             normal: vec![nx, ny],
             tangent: vec![ny, -nx],
             gap: self.gap,
+            motion_normal: vec![nx, ny],
             master,
         }
     }
@@ -170,6 +211,9 @@ pub struct Frame {
     pub tangent: Vec<f64>,
     /// Positive when open.
     pub gap: f64,
+    /// m such that a translation dd of a rigid counterpart changes the gap by
+    /// -m . dd: the normal n, except for [`ContactNormal::Body`] frames.
+    pub motion_normal: Vec<f64>,
     /// Body 1's deformable nodes and shape functions N^(1) at the contact point,
     /// `(node, weight)`: the node of a pair (weight 1), a segment's ends (1 - xi, xi),
     /// none for a rigid surface (pqp-method.md section 1).
@@ -267,7 +311,7 @@ impl Contact {
         let mut nodes = vec![self.node];
         match &self.counterpart {
             Counterpart::Node { node, .. } => nodes.push(*node),
-            Counterpart::Surface(_) => {}
+            Counterpart::Surface { .. } => {}
             Counterpart::Deformable(s) => nodes.extend(surfaces[*s].nodes()),
         }
         nodes
@@ -305,10 +349,22 @@ impl Contact {
                     normal: normal.clone(),
                     tangent,
                     gap,
+                    motion_normal: normal.clone(),
                     master: vec![(*node, 1.0)],
                 }
             }
-            Counterpart::Surface(s) => model.rigid_surfaces[*s].frame_at(current(self.node), t),
+            Counterpart::Surface {
+                surface,
+                normal: ContactNormal::Surface,
+            } => model.rigid_surfaces[*surface].frame_at(current(self.node), t),
+            Counterpart::Surface {
+                surface,
+                normal: ContactNormal::Body(e),
+            } => {
+                let u = [disp(self.node, 0), disp(self.node, 1)];
+                let x0 = model.nodes[self.node].position;
+                model.rigid_surfaces[*surface].body_frame_at(x0, u, *e, t)
+            }
             Counterpart::Deformable(s) => {
                 model.deformable_surfaces[*s].frame_at(current(self.node), current)
             }
@@ -321,21 +377,22 @@ impl Contact {
     pub fn counterpart_motion(&self, model: &Model, t0: f64, t1: f64) -> [f64; 2] {
         match &self.counterpart {
             Counterpart::Node { .. } | Counterpart::Deformable(_) => [0.0; 2],
-            Counterpart::Surface(s) => {
+            Counterpart::Surface { surface, .. } => {
                 let (a, b) = (
-                    model.rigid_surfaces[*s].offset(t0),
-                    model.rigid_surfaces[*s].offset(t1),
+                    model.rigid_surfaces[*surface].offset(t0),
+                    model.rigid_surfaces[*surface].offset(t1),
                 );
                 [b[0] - a[0], b[1] - a[1]]
             }
         }
     }
 
-    /// delta_hat = {-tau . dd, delta - n . dd} for the counterpart's prescribed
-    /// increment dd (pqp-method.md section 5), the tangent entry only with friction.
+    /// delta_hat = {-tau . dd, delta - m . dd} for the counterpart's prescribed
+    /// increment dd (pqp-method.md section 5; m = n except for body-normal frames,
+    /// [`Frame::motion_normal`]), the tangent entry only with friction.
     pub fn delta_hat(&self, frame: &Frame, motion: [f64; 2]) -> Vec<f64> {
         let along = |v: &[f64]| v.iter().zip(motion).map(|(a, b)| a * b).sum::<f64>();
-        let normal = frame.gap - along(&frame.normal);
+        let normal = frame.gap - along(&frame.motion_normal);
         if self.is_frictional() {
             vec![-along(&frame.tangent), normal]
         } else {

@@ -168,7 +168,7 @@ pub fn applies(model: &Model) -> bool {
         && model
             .contacts
             .iter()
-            .any(|c| matches!(c.counterpart, Counterpart::Surface(_)))
+            .any(|c| matches!(c.counterpart, Counterpart::Surface { .. }))
 }
 
 fn state_color(state: ContactState) -> RGBColor {

@@ -2,10 +2,11 @@
 //! error names the file, the field path and the value.
 
 use super::{
-    BlockSection, Body, ChatterRemedy, ContactLaw, ContactMethodSection, LinkSection,
-    MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, TimeMethod, Vector,
+    BlockSection, Body, ChatterRemedy, ContactLaw, ContactMethodSection, ContactNormalSection,
+    LinkSection, MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, TimeMethod,
+    Vector,
 };
-use crate::contact::{Contact, Counterpart, DeformableSurface, RigidSurface};
+use crate::contact::{Contact, ContactNormal, Counterpart, DeformableSurface, RigidSurface};
 use crate::continuum::{PlaneKind, PlaneMaterial};
 use crate::error::{Error, Result};
 use crate::frame::FrameSection;
@@ -920,20 +921,36 @@ impl<'a> Builder<'a> {
             let mut nodes = Vec::new();
             for (k, name) in rc.nodes.iter().enumerate() {
                 let field = format!("{f}.nodes[{k}]");
-                nodes.extend(self.nodes_of(field, name)?.into_iter().map(|n| (k, n)));
+                match rc.normal {
+                    ContactNormalSection::Surface => nodes.extend(
+                        self.nodes_of(field, name)?
+                            .into_iter()
+                            .map(|n| (k, n, ContactNormal::Surface)),
+                    ),
+                    ContactNormalSection::Body => {
+                        for (n, e) in self.outward_normals(&field, name)? {
+                            self.facing(&format!("{f}.normal"), surface, n, e)?;
+                            nodes.push((k, n, ContactNormal::Body(e)));
+                        }
+                    }
+                }
             }
-            for (k, node) in nodes {
+            for (k, node, normal) in nodes {
                 let name = self.model.nodes[node].name.clone();
                 let friction = self.allowed_friction(node, friction);
                 let contact = Contact {
                     name: format!("{}.{name}", rc.name),
                     node,
-                    counterpart: Counterpart::Surface(surface),
+                    counterpart: Counterpart::Surface { surface, normal },
                     friction,
                 };
-                let gap = self.model.rigid_surfaces[surface]
-                    .frame_at(self.model.nodes[node].position, 0.0)
-                    .gap;
+                let position = self.model.nodes[node].position;
+                let rigid = &self.model.rigid_surfaces[surface];
+                let gap = match normal {
+                    ContactNormal::Surface => rigid.frame_at(position, 0.0),
+                    ContactNormal::Body(e) => rigid.body_frame_at(position, [0.0; 2], e, 0.0),
+                }
+                .gap;
                 if gap < -1e-12 * (1.0 + gap.abs()) {
                     return Err(self.err(
                         format!("{f}.nodes[{k}]"),
@@ -942,6 +959,79 @@ impl<'a> Builder<'a> {
                     ));
                 }
                 self.model.contacts.push(contact);
+            }
+        }
+        Ok(())
+    }
+
+    /// The body's outward unit normal at each node of the edge set `name`, for
+    /// body-normal contacts ([`ContactNormal::Body`]): the normalised sum of the
+    /// outward normals ((b - a)_y, -(b - a)_x) / |b - a| of the node's edges [a, b]
+    /// in the set (edge sets run with the body on their left).
+    fn outward_normals(&self, field: &str, name: &str) -> Result<Vec<(usize, [f64; 2])>> {
+        let edges = match self.edge_sets.get(name) {
+            Some(edges) if !edges.is_empty() => edges,
+            _ => {
+                return Err(self.err(
+                    field,
+                    format!("\"{name}\""),
+                    "is not an edge set: normal = \"body\" takes the body's outward normal from the edges of the listed sets (<block>.top, .bottom, .left, .right or a Gmsh line group)",
+                ))
+            }
+        };
+        let mut sums: Vec<(usize, [f64; 2])> = Vec::new();
+        for &[a, b] in edges {
+            let (pa, pb) = (self.model.nodes[a].position, self.model.nodes[b].position);
+            let d = [pb[0] - pa[0], pb[1] - pa[1]];
+            let len = d[0].hypot(d[1]);
+            for node in [a, b] {
+                let i = match sums.iter().position(|(n, _)| *n == node) {
+                    Some(i) => i,
+                    None => {
+                        sums.push((node, [0.0; 2]));
+                        sums.len() - 1
+                    }
+                };
+                sums[i].1[0] += d[1] / len;
+                sums[i].1[1] -= d[0] / len;
+            }
+        }
+        sums.into_iter()
+            .map(|(node, [x, y])| {
+                let norm = x.hypot(y);
+                if norm < 1e-9 {
+                    return Err(self.err(
+                        field,
+                        format!("\"{name}\""),
+                        &format!(
+                            "its edges at node '{}' are folded back on each other: no outward normal",
+                            self.model.nodes[node].name
+                        ),
+                    ));
+                }
+                Ok((node, [x / norm, y / norm]))
+            })
+            .collect()
+    }
+
+    /// Checks that every segment of the rigid surface faces a body-normal contact
+    /// node, n_s . n > 0 with n = -e, as its gap g_s / (n_s . n) needs
+    /// ([`RigidSurface::body_frame_at`]).
+    fn facing(&self, field: &str, surface: usize, node: usize, e: [f64; 2]) -> Result<()> {
+        let rigid = &self.model.rigid_surfaces[surface];
+        for (k, w) in rigid.points.windows(2).enumerate() {
+            let d = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
+            // n_s = (-d_y, d_x) / |d|, n = -e
+            let cos = (d[1] * e[0] - d[0] * e[1]) / d[0].hypot(d[1]);
+            if cos <= 0.0 {
+                return Err(self.err(
+                    field,
+                    "\"body\"",
+                    &format!(
+                        "segment {k} of the surface '{}' does not face node '{}' (n_s . n = {cos:.6}, body normal {e:?}): the small-slope linearisation needs every face to be a graph over the body's surface",
+                        rigid.name, self.model.nodes[node].name
+                    ),
+                ));
             }
         }
         Ok(())

@@ -356,6 +356,21 @@ pub struct RigidContactSection {
     pub nodes: Vec<String>,
     #[serde(default)]
     pub friction: f64,
+    /// The direction the contacts act along (see [`crate::contact::ContactNormal`]).
+    #[serde(default)]
+    pub normal: ContactNormalSection,
+}
+
+/// `normal` of a `[[rigid_contacts]]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactNormalSection {
+    /// The rigid face's normal, the gap from the current position.
+    #[default]
+    Surface,
+    /// The body's outward normal at the node, from the listed edge sets, the gap
+    /// from the undeformed position (small-slope linearisation).
+    Body,
 }
 
 /// Node-to-segment contacts against a deformable body's surface (an edge set of a

@@ -1,6 +1,7 @@
 //! Integration tests of the core crate (one binary, one module per subject).
 
 mod bar_impact;
+mod body_normal;
 mod cli;
 mod condense;
 mod contact_lcp;
