@@ -1,7 +1,7 @@
 //! `pqcontact-verification`: convergence studies of the paper's examples.
 
 use clap::{Parser, Subcommand};
-use pqcontact::scene::SceneFile;
+use pqcontact::scene::{ContactNormalSection, SceneFile};
 use pqcontact_verification::{bars, report, wedge};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -43,7 +43,9 @@ enum Command {
         out: Option<PathBuf>,
     },
     /// Quasi-static frictionless wedge: static contact solves at several times of a
-    /// punch scene, the load against P = E* a tan(theta) (pqp-method.md section 7).
+    /// punch scene with normal = "surface" and "body", the load against
+    /// P = E* a tan(theta) and the depth below the datums b = 10, 20 against the
+    /// half-plane's (pqp-method.md section 7).
     Wedge {
         /// Punch scene [default: scenes/punch_quasistatic.toml].
         scene: Option<PathBuf>,
@@ -128,15 +130,26 @@ fn wedge(
             .collect::<pqcontact::error::Result<_>>()?
     };
     let mut all = Vec::new();
-    for raw in &variants {
+    let mut summary = Vec::new();
+    for (raw, normal) in variants
+        .iter()
+        .flat_map(|r| [ContactNormalSection::Surface, ContactNormalSection::Body].map(|n| (r, n)))
+    {
+        let raw = &wedge::with_normal(raw, normal);
         let w = wedge::problem(raw)?;
         let points = wedge::study(raw, &file, times)?;
+        let label = format!("{normal:?}").to_lowercase();
+        summary.extend(
+            points
+                .iter()
+                .map(|p| (w.tan_theta, p.t, label.clone(), p.ratio)),
+        );
         if json {
-            all.push(serde_json::json!({ "tan_theta": w.tan_theta, "e_star": w.e_star, "points": points }));
+            all.push(serde_json::json!({ "tan_theta": w.tan_theta, "normal": label, "e_star": w.e_star, "points": points }));
             continue;
         }
         println!(
-            "## {file} (E* = {:.3}, tan(theta) = {})\n",
+            "## {file} (E* = {:.3}, tan(theta) = {}, normal = \"{label}\")\n",
             w.e_star, w.tan_theta
         );
         println!("| t | depth | P | a | last closed | first open | E* a tan(theta) | ratio | ratio (a = first open, last closed) | LCP residual |");
@@ -147,6 +160,20 @@ fn wedge(
                 p.t, p.depth, p.load, p.half_width, p.last_closed, p.first_open, p.exact_load,
                 p.ratio, p.ratio_bounds[0], p.ratio_bounds[1], p.residual
             );
+        }
+        println!();
+        println!(
+            "| t | b | depth below the surface at x = b | exact (half-plane, this a) | ratio |"
+        );
+        println!("|---|---|---|---|---|");
+        for p in &points {
+            for [b, fe, exact] in &p.datum {
+                println!(
+                    "| {} | {b} | {fe:.4} | {exact:.4} | {:.4} |",
+                    p.t,
+                    fe / exact
+                );
+            }
         }
         println!();
         if pressure {
@@ -169,6 +196,17 @@ fn wedge(
             "{}",
             serde_json::to_string_pretty(&all).expect("serialises")
         );
+        return Ok(());
+    }
+    println!("## P / (E* a tan(theta)), face normal against body normal\n");
+    println!("| tan(theta) | t | normal = \"surface\" | normal = \"body\" |");
+    println!("|---|---|---|---|");
+    for (s, t, label, face) in summary.iter().filter(|r| r.2 == "surface") {
+        let body = summary
+            .iter()
+            .find(|r| r.0 == *s && r.1 == *t && r.2 != *label)
+            .map_or(f64::NAN, |r| r.3);
+        println!("| {s} | {t} | {face:.4} | {body:.4} |");
     }
     Ok(())
 }

@@ -1,10 +1,11 @@
 //! The quasi-static frictionless wedge (pqp-method.md section 7, verification.md
 //! section 3): static contact solves of a half-model punch scene at several depths,
-//! the load P and contact half-width a against P = E* a tan(theta).
+//! the load P and contact half-width a against P = E* a tan(theta), and the depth
+//! below the deformed surface at the datums b against the half-plane's.
 
 use crate::exact::wedge::Wedge;
 use pqcontact::error::{Error, Result};
-use pqcontact::scene::{PlaneKindSection, Scene, SceneFile};
+use pqcontact::scene::{ContactNormalSection, PlaneKindSection, Scene, SceneFile};
 use pqcontact::static_contact::StaticContactSolver;
 use serde::Serialize;
 
@@ -34,7 +35,13 @@ pub struct WedgePoint {
     pub residual: f64,
     /// Closed nodes: (x, nodal vertical force / tributary length, p(x) exact).
     pub pressure: Vec<[f64; 3]>,
+    /// For each datum b of [`DATUMS`] within the contact surface: (b, depth below
+    /// the deformed surface at x = b, [`Wedge::datum_depth`] with a = `half_width`).
+    pub datum: Vec<[f64; 3]>,
 }
+
+/// Distances b from the axis of the depth datums of verification.md section 3.
+pub const DATUMS: [f64; 2] = [10.0, 20.0];
 
 /// The wedge problem of a punch scene: E* of its one block and the face slope next
 /// to the apex (the lowest point) of its one rigid surface.
@@ -99,6 +106,19 @@ pub fn with_slope(raw: &SceneFile, tan_theta: f64) -> Result<SceneFile> {
         *d = d.as_ref().map(|f| f.scaled(factor));
     }
     Ok(out)
+}
+
+/// The scene with every rigid contact acting along `normal`: the punch face's
+/// normal (the scene's default) or the body's, the small-slope (Signorini)
+/// kinematics the formula P = E* a tan(theta) solves ([`ContactNormal`]).
+///
+/// [`ContactNormal`]: pqcontact::contact::ContactNormal
+pub fn with_normal(raw: &SceneFile, normal: ContactNormalSection) -> SceneFile {
+    let mut out = raw.clone();
+    for c in &mut out.rigid_contacts {
+        c.normal = normal;
+    }
+    out
 }
 
 /// Contact half-width from the gaps g1 < g2 of the first two open nodes x1 < x2.
@@ -180,6 +200,23 @@ pub fn study(raw: &SceneFile, file: &str, times: &[f64]) -> Result<Vec<WedgePoin
         }
         let a = edge_from_gaps(xs[closed], gaps[closed], xs[closed + 1], gaps[closed + 1]);
         let load = 2.0 * vertical.iter().sum::<f64>();
+        // u_y of the contact nodes, linearly interpolated at each datum x = b
+        let u_y: Vec<f64> = order
+            .iter()
+            .map(|&(_, k)| {
+                let node = model.contacts[k].node;
+                model.dofs.dof(node, 1).map_or(0.0, |d| sol.u[d])
+            })
+            .collect();
+        let datum = DATUMS
+            .iter()
+            .filter_map(|&b| {
+                let i = xs.windows(2).position(|w| w[0] <= b && b <= w[1])?;
+                let f = (b - xs[i]) / (xs[i + 1] - xs[i]);
+                let u_b = (1.0 - f) * u_y[i] + f * u_y[i + 1];
+                Some([b, depth + u_b, wedge.datum_depth(a, b)])
+            })
+            .collect();
         let pressure = (0..closed)
             .map(|i| [xs[i], vertical[i] / tributary[i], wedge.pressure(a, xs[i])])
             .collect();
@@ -200,6 +237,7 @@ pub fn study(raw: &SceneFile, file: &str, times: &[f64]) -> Result<Vec<WedgePoin
             closed,
             residual: sol.residual,
             pressure,
+            datum,
         });
     }
     Ok(points)
