@@ -5,9 +5,10 @@
 //! With a diagonal (lumped) mass M, one step is
 //!   u_k+1 = u_k + dt v_k + dt^2/2 a_k,   v* = v_k + dt/2 a_k,
 //!   M a_k+1 = P_k+1 - K u_k+1 - C v* - B^T p(u_k+1),   v_k+1 = v* + dt/2 a_k+1,
-//! stable for dt <= (2/omega_max) (sqrt(1 + xi^2) - xi), omega_max^2 the largest
-//! eigenvalue of M^-1 (K + eps B^T B) with every contact closed and xi that mode's
-//! damping ratio ([`CentralDifference::critical_time_step`]).
+//! stable for dt <= (2/omega) (sqrt(1 + xi^2) - xi) over the modes (omega, xi) of
+//! M^-1 (K + eps B^T B) ([`sdof_critical_step`]): with every contact closed at the
+//! initial frames ([`CentralDifference::critical_time_step`]) or with the contacts
+//! closed during the run ([`CentralDifference::closed_critical_time_step`]).
 
 use crate::assembly::{half_quadratic_form, mul_add};
 use crate::contact::{ContactState, SparseRow};
@@ -15,6 +16,7 @@ use crate::error::{Error, Result};
 use crate::integrator::{ContactRecord, State, StepReport, Work};
 use crate::model::Model;
 use faer::Mat;
+use std::collections::HashMap;
 
 /// The explicit time loop.
 #[derive(Clone)]
@@ -35,6 +37,12 @@ pub struct CentralDifference {
     previous_load: Vec<f64>,
     work: Work,
     critical_dt: f64,
+    /// The smallest critical step over the closed sets met so far.
+    closed_critical_dt: f64,
+    /// Which contacts are closed (gap <= 0) at the current state.
+    closed: Vec<bool>,
+    /// The critical step per closed set met (cheap to revisit under chatter).
+    closed_steps: HashMap<Vec<bool>, f64>,
 }
 
 impl CentralDifference {
@@ -50,6 +58,9 @@ impl CentralDifference {
         let state = State::start(&model);
         let mut sim = Self {
             critical_dt: 0.0,
+            closed_critical_dt: f64::INFINITY,
+            closed: Vec::new(),
+            closed_steps: HashMap::new(),
             previous_load: model.load_vector(0.0),
             forces: vec![0.0; model.contacts.iter().map(|c| c.n_rows()).sum()],
             rows: Vec::new(),
@@ -65,7 +76,9 @@ impl CentralDifference {
         let u0 = sim.state.u.clone();
         let (records, forces, rows) = sim.contact_forces(&u0, &u0, 0.0, 0.0);
         (sim.forces, sim.records, sim.rows) = (forces, records, rows);
-        sim.critical_dt = sim.damped_critical_step();
+        sim.critical_dt = sim.damped_critical_step(&sim.rows);
+        let (records, rows) = (sim.records.clone(), sim.rows.clone());
+        sim.track_closed_set(&records, &rows);
         let v0 = sim.state.v.clone();
         sim.state.a = sim.acceleration(&u0, &v0, 0.0, &sim.forces, &sim.rows, &sim.state.a);
         Ok(sim)
@@ -87,6 +100,14 @@ impl CentralDifference {
     /// step, with the penalty springs of every contact active (xi = 0 undamped).
     pub fn critical_time_step(&self) -> f64 {
         self.critical_dt
+    }
+
+    /// The smallest estimated stability limit over the run so far with the penalty
+    /// springs of the contacts closed (gap <= 0) only, recomputed at the frames of
+    /// the step where the closed set first appears: the limit of the modes that
+    /// exist during the run. At least [`Self::critical_time_step`] up to frame changes.
+    pub fn closed_critical_time_step(&self) -> f64 {
+        self.closed_critical_dt
     }
 
     /// The report of the initial state.
@@ -132,6 +153,7 @@ impl CentralDifference {
             });
         }
         self.account_work(&u, &u_old, &v_star, t, &forces);
+        self.track_closed_set(&records, &rows);
         self.state = State { t, u, v, a };
         self.forces = forces;
         self.rows = rows;
@@ -248,6 +270,33 @@ impl CentralDifference {
         self.previous_load = load;
     }
 
+    /// Folds the closed set of `records` (B's `rows` at the same state) into
+    /// [`Self::closed_critical_time_step`], estimating each new closed set once.
+    fn track_closed_set(&mut self, records: &[ContactRecord], rows: &[SparseRow]) {
+        let closed: Vec<bool> = records.iter().map(|r| r.gap <= 0.0).collect();
+        if closed == self.closed {
+            return;
+        }
+        let dt = match self.closed_steps.get(&closed) {
+            Some(&dt) => dt,
+            None => {
+                let mut active = Vec::new();
+                let mut r = 0;
+                for (c, &is_closed) in self.model.contacts.iter().zip(&closed) {
+                    if is_closed {
+                        active.extend(rows[r..r + c.n_rows()].iter().cloned());
+                    }
+                    r += c.n_rows();
+                }
+                let dt = self.damped_critical_step(&active);
+                self.closed_steps.insert(closed.clone(), dt);
+                dt
+            }
+        };
+        self.closed_critical_dt = self.closed_critical_dt.min(dt);
+        self.closed = closed;
+    }
+
     fn report(&self, contacts: Vec<ContactRecord>) -> StepReport {
         StepReport::measure(
             &self.model,
@@ -259,18 +308,16 @@ impl CentralDifference {
         )
     }
 
-    /// The smallest critical step over the Lanczos Ritz pairs (omega^2, x) of
-    /// [`Self::modes`]: (2/omega) (sqrt(1 + xi^2) - xi), the stability limit of this
-    /// scheme (damping on the predicted velocity v*) for a mode omega with damping
-    /// ratio xi (Belytschko and Hughes 1983), xi = x^T M^-1/2 C M^-1/2 x / (2 omega)
-    /// (exact for modal damping, the Ritz vector's Rayleigh quotient otherwise).
-    /// Undamped, the highest mode gives it: 2/omega_max. Stiffness-proportional
-    /// damping makes xi grow with omega, so a heavily damped structural mode can
-    /// limit the step below a stiffer, lightly damped penalty mode.
-    fn damped_critical_step(&self) -> f64 {
+    /// The smallest [`sdof_critical_step`] over the Lanczos Ritz pairs (omega^2, x)
+    /// of [`Self::modes`] with the penalty `rows`, xi = x^T M^-1/2 C M^-1/2 x /
+    /// (2 omega) (exact for modal damping, the Ritz vector's Rayleigh quotient
+    /// otherwise). Undamped, the highest mode gives it: 2/omega_max.
+    /// Stiffness-proportional damping makes xi grow with omega, so a heavily damped
+    /// structural mode can limit the step below a stiffer, lightly damped penalty mode.
+    fn damped_critical_step(&self, rows: &[SparseRow]) -> f64 {
         let nf = self.model.n_free();
         let mut xs = vec![0.0; self.model.n_dofs()];
-        self.modes()
+        self.modes(rows)
             .into_iter()
             .filter(|(lambda, _)| *lambda > 0.0)
             .map(|(lambda, x)| {
@@ -279,19 +326,17 @@ impl CentralDifference {
                     xs[i] = x[i] * self.inv_mass[i].sqrt();
                 }
                 let xi = half_quadratic_form(self.model.damping.as_ref(), &xs) / omega;
-                2.0 / omega * ((1.0 + xi * xi).sqrt() - xi)
+                sdof_critical_step(omega, xi)
             })
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Ritz pairs (omega^2, unit x) of M^-1/2 (K + eps B^T B) M^-1/2 on the free dofs
-    /// (every contact closed, at the initial frames), by Lanczos with full
-    /// reorthogonalisation (at most 80 steps; the extreme eigenvalues converge
-    /// first).
-    fn modes(&self) -> Vec<(f64, Vec<f64>)> {
+    /// Ritz pairs (omega^2, unit x) of M^-1/2 (K + eps B^T B) M^-1/2 on the free dofs,
+    /// B the penalty `rows`, by Lanczos with full reorthogonalisation (at most 80
+    /// steps; the extreme eigenvalues converge first).
+    fn modes(&self, rows: &[SparseRow]) -> Vec<(f64, Vec<f64>)> {
         let nf = self.model.n_free();
         let scale: Vec<f64> = self.inv_mass.iter().map(|m| m.sqrt()).collect();
-        let rows = &self.rows;
         let apply = |x: &[f64]| -> Vec<f64> {
             let mut xs = vec![0.0; self.model.n_dofs()];
             for i in 0..nf {
@@ -309,6 +354,17 @@ impl CentralDifference {
         };
         ritz_pairs(nf, apply)
     }
+}
+
+/// The exact stability limit of one mode u'' + 2 xi omega u' + omega^2 u = 0 under
+/// this scheme: (2/omega) (sqrt(1 + xi^2) - xi) (Belytschko and Hughes 1983). The
+/// damping sees v*, the half-step velocity w_n = v_n + dt/2 a_n, so with (u_n, dt w_n)
+/// one step is the matrix [[1, 1], [-W^2, 1 - 2 xi W - W^2]], W = omega dt, of trace
+/// 2 - 2 xi W - W^2 and determinant 1 - 2 xi W. Its spectral radius is at most 1 iff
+/// |det| <= 1 and |trace| <= 1 + det, i.e. W^2 + 4 xi W <= 4 (then xi W < 1, the
+/// determinant condition holds too): W <= 2 (sqrt(1 + xi^2) - xi).
+pub fn sdof_critical_step(omega: f64, xi: f64) -> f64 {
+    2.0 / omega * ((1.0 + xi * xi).sqrt() - xi)
 }
 
 /// 1 / M_ii on the free dofs, or an error if M is not diagonal with positive entries

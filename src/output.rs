@@ -79,6 +79,15 @@ pub struct BodySummary {
     pub velocity: f64,
 }
 
+/// Central differences' estimated critical time steps (src/explicit.rs).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct CriticalSteps {
+    /// With every penalty contact closed at the initial frames.
+    pub all_closed: f64,
+    /// The smallest over the run of the step with the contacts closed at the time.
+    pub closed_during_run: f64,
+}
+
 /// Contents of `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -102,6 +111,9 @@ pub struct Summary {
     /// A warning of the method (e.g. dt above an explicit method's critical step).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub warning: Option<String>,
+    /// Central differences' estimated critical time steps; absent for the others.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical_time_step: Option<CriticalSteps>,
     pub wall_time_s: f64,
     pub contacts: Vec<ContactSummary>,
     pub energy: EnergySummaryJson,

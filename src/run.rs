@@ -23,11 +23,16 @@ pub fn simulate(
     let result = (|| -> Result<()> {
         let mut sim = scene.stepper()?;
         summary.warning = sim.warning();
+        summary.critical_time_step = sim.critical_steps();
         let report = sim.initial_report();
         summary.record(&report);
         on_step(sim.as_ref(), &report)?;
         for _ in 0..scene.steps() {
-            let report = sim.step()?;
+            let report = sim.step();
+            // the critical steps and the warning cover the closed sets met so far
+            summary.critical_time_step = sim.critical_steps();
+            summary.warning = sim.warning();
+            let report = report?;
             summary.record(&report);
             on_step(sim.as_ref(), &report)?;
         }
@@ -331,6 +336,7 @@ fn empty_summary(scene: &Scene) -> Summary {
             .and_then(|v| v.as_str().map(String::from))
             .unwrap_or_default(),
         warning: None,
+        critical_time_step: None,
         remedy: serde_json::to_value(scene.remedy)
             .ok()
             .and_then(|v| v.as_str().map(String::from))

@@ -9,6 +9,7 @@ use crate::explicit::CentralDifference;
 use crate::integrator::{Simulation, State, StepReport};
 use crate::model::Model;
 use crate::moreau_jean::MoreauJean;
+use crate::output::CriticalSteps;
 
 /// One time-stepping method on one model.
 pub trait Stepper {
@@ -21,8 +22,10 @@ pub trait Stepper {
     /// Contact operators built (condensation methods); 0 for explicit methods.
     fn operator_builds(&self) -> usize;
     /// A warning for the run's summary and the console (e.g. dt above the critical
-    /// step of an explicit method).
+    /// step of an explicit method), for the run so far.
     fn warning(&self) -> Option<String>;
+    /// An explicit method's estimated critical time steps; `None` for the implicit ones.
+    fn critical_steps(&self) -> Option<CriticalSteps>;
 }
 
 impl Stepper for Simulation {
@@ -44,6 +47,9 @@ impl Stepper for Simulation {
     fn warning(&self) -> Option<String> {
         None
     }
+    fn critical_steps(&self) -> Option<CriticalSteps> {
+        None
+    }
 }
 
 impl Stepper for CentralDifference {
@@ -63,11 +69,27 @@ impl Stepper for CentralDifference {
         0
     }
     fn warning(&self) -> Option<String> {
-        let (dt, crit) = (self.dt(), self.critical_time_step());
-        (dt > crit).then(|| {
-            format!(
-                "dt = {dt:.4e} exceeds the estimated critical time step {crit:.4e} of central differences (2/omega_max with every penalty contact closed): expect a blow-up"
-            )
+        let (dt, all, closed) = (
+            self.dt(),
+            self.critical_time_step(),
+            self.closed_critical_time_step(),
+        );
+        if dt > closed {
+            Some(format!(
+                "dt = {dt:.4e} exceeds the estimated critical time step {closed:.4e} of central differences with the penalty contacts closed so far: expect a blow-up while they stay closed"
+            ))
+        } else if dt > all {
+            Some(format!(
+                "dt = {dt:.4e} exceeds the estimated critical time step {all:.4e} of central differences with every penalty contact closed (the contacts closed so far allow {closed:.4e}): expect a blow-up if more close"
+            ))
+        } else {
+            None
+        }
+    }
+    fn critical_steps(&self) -> Option<CriticalSteps> {
+        Some(CriticalSteps {
+            all_closed: self.critical_time_step(),
+            closed_during_run: self.closed_critical_time_step(),
         })
     }
 }
@@ -89,6 +111,9 @@ impl Stepper for MoreauJean {
         MoreauJean::operator_builds(self)
     }
     fn warning(&self) -> Option<String> {
+        None
+    }
+    fn critical_steps(&self) -> Option<CriticalSteps> {
         None
     }
 }

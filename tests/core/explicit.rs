@@ -3,7 +3,7 @@
 //! order convergence to the implicit penalty solution.
 
 use crate::{floor_contact, repo_path, scene};
-use pqcontact::explicit::CentralDifference;
+use pqcontact::explicit::{sdof_critical_step, CentralDifference};
 use pqcontact::scene::Scene;
 
 /// A shipped bar scene with lumped mass and no chatter remedy.
@@ -174,5 +174,144 @@ fn needs_lumped_mass_and_warns_above_the_critical_step() {
             "dt = {dt}: {:?}",
             summary.warning
         );
+    }
+}
+
+/// Spectral radius of one step of the scheme on u'' + 2 xi omega u' + omega^2 u = 0
+/// (src/explicit.rs, [`sdof_critical_step`]): on (u_n, dt w_n), w_n the half-step
+/// velocity v* that the damping sees, [[1, 1], [-W^2, 1 - 2 xi W - W^2]], W = omega dt,
+/// its eigenvalues computed by faer.
+fn sdof_spectral_radius(omega: f64, xi: f64, dt: f64) -> f64 {
+    let w = omega * dt;
+    let a = faer::mat![[1.0, 1.0], [-w * w, 1.0 - 2.0 * xi * w - w * w]];
+    a.eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|z| z.re.hypot(z.im))
+        .fold(0.0, f64::max)
+}
+
+/// The one-mode limit (2/omega)(sqrt(1 + xi^2) - xi) is where the amplification
+/// matrix's spectral radius passes 1, from undamped to the H structure's xi = 19:
+/// at most 1 + 1e-12 (round-off of a unit-modulus pair) at 0.999 of it, above 1 + 1e-4
+/// at 1.001 of it (by the closed-form roots of trace and determinant: 1.094 undamped,
+/// 1.019, 1.0028, 1.0020 for xi = 0.1, 1, 19).
+#[test]
+fn sdof_critical_step_is_where_the_spectral_radius_passes_one() {
+    let omega = 3.0;
+    for xi in [0.0, 0.1, 1.0, 19.0] {
+        let dt = sdof_critical_step(omega, xi);
+        let below = sdof_spectral_radius(omega, xi, 0.999 * dt);
+        let above = sdof_spectral_radius(omega, xi, 1.001 * dt);
+        assert!(below <= 1.0 + 1e-12, "xi {xi}: {below}");
+        assert!(above > 1.0 + 1e-4, "xi {xi}: {above}");
+    }
+}
+
+/// Whether 20000 steps of size `dt` stay bounded: the largest energy over the second
+/// 10000 at most twice that over the first (a stable, possibly decaying motion
+/// repeats or shrinks; an unstable one grows by its radius^10000).
+fn bounded(model: &pqcontact::model::Model, dt: f64) -> bool {
+    let mut sim = CentralDifference::new(model.clone(), dt, 1.0).unwrap();
+    let mut max = [0.0f64; 2];
+    for k in 0..20_000 {
+        match sim.step() {
+            Ok(r) => max[k / 10_000] = max[k / 10_000].max(r.kinetic_energy + r.strain_energy),
+            Err(_) => return false,
+        }
+    }
+    max[1] <= 2.0 * max[0]
+}
+
+/// A point mass (m = 1) on a spring (k = 4) and a dashpot (c = 4 xi): omega = 2, so
+/// the estimate is the one-mode limit (to 1e-9; a one-dof Lanczos is exact), and a
+/// long run of the stepper from v0 = 1 stays bounded at 0.99 of it and not at 1.01
+/// for xi = 0, 0.5, 5.
+#[test]
+fn sdof_run_is_stable_up_to_the_one_mode_limit() {
+    for xi in [0.0, 0.5, 5.0] {
+        let s = scene(&format!(
+            r#"
+            dimension = 1
+            [time]
+            dt = 0.01
+            t_end = 1.0
+            [contact_method]
+            remedy = "none"
+            [[nodes]]
+            name = "m"
+            x = 0.0
+            velocity = 1.0
+            [[point_masses]]
+            node = "m"
+            mass = 1.0
+            [[springs]]
+            node1 = "m"
+            stiffness = 4.0
+            {}
+            "#,
+            if xi > 0.0 {
+                format!("[[dashpots]]\nnode1 = \"m\"\ndamping = {}", 4.0 * xi)
+            } else {
+                String::new()
+            }
+        ));
+        let limit = sdof_critical_step(2.0, xi);
+        let est = CentralDifference::new(s.model.clone(), 1e-3, 1.0)
+            .unwrap()
+            .critical_time_step();
+        assert!(
+            (est / limit - 1.0).abs() < 1e-9,
+            "xi {xi}: {est} vs {limit}"
+        );
+        assert!(bounded(&s.model, 0.99 * limit), "xi {xi}");
+        assert!(!bounded(&s.model, 1.01 * limit), "xi {xi}");
+    }
+}
+
+/// A unit mass dropped from 0.05 under its weight 10 onto a penalty floor (eps =
+/// 1e4): with every contact closed the estimate is 2 sqrt(m/eps) = 0.02 from the
+/// start; with the contacts closed during the run it has no mode (no estimate,
+/// infinite) until the mass lands at t = 0.1, then the same 0.02 (to 1e-9).
+#[test]
+fn closed_during_run_estimate_follows_the_closed_contacts() {
+    for (t_end, landed) in [("0.05", false), ("0.3", true)] {
+        let s = scene(
+            &(format!(
+                r#"
+            dimension = 2
+            [time]
+            dt = 0.001
+            t_end = {t_end}
+            method = "central_difference"
+            [contact_method]
+            remedy = "none"
+            law = "penalty"
+            penalty = 1e4
+            [[nodes]]
+            name = "block"
+            x = 0.0
+            y = 0.05
+            [[point_masses]]
+            node = "block"
+            mass = 1.0
+            [[loads]]
+            node = "block"
+            component = "y"
+            force = {{ kind = "constant", value = -10.0 }}
+            "#
+            ) + &floor_contact("block", 0.0)),
+        );
+        let (summary, err) = pqcontact::run::simulate(&s, |_, _| Ok(()));
+        assert!(err.is_none(), "{err:?}");
+        let c = summary
+            .critical_time_step
+            .expect("central differences report it");
+        assert!((c.all_closed - 0.02).abs() < 1e-9 * 0.02, "{c:?}");
+        if landed {
+            assert!((c.closed_during_run - 0.02).abs() < 1e-9 * 0.02, "{c:?}");
+        } else {
+            assert!(c.closed_during_run.is_infinite(), "{c:?}");
+        }
     }
 }
