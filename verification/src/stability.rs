@@ -4,9 +4,12 @@
 //! the largest stable dt; and the measured stability limit of the explicit method.
 
 use crate::methods::{self, Method, Setting};
+use pqcontact::assembly::half_quadratic_form;
 use pqcontact::error::{Error, Result};
+use pqcontact::output::Summary;
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
+use pqcontact::timefn::TimeFunction;
 use serde::Serialize;
 
 /// Courant numbers of the maps (dt over [`methods::courant_step`]): 3 per decade.
@@ -61,21 +64,34 @@ pub fn run_span(
     if steps > max_steps {
         return Outcome::NotRun { steps };
     }
+    match scene_over(raw, file, span, dt) {
+        Ok(scene) => run_scene(&scene, e_ref).0,
+        Err(o) => o,
+    }
+}
+
+/// `raw` over [0, `span`] at `dt`, without probes or VTK output.
+fn scene_over(
+    raw: &SceneFile,
+    file: &str,
+    span: f64,
+    dt: f64,
+) -> std::result::Result<Scene, Outcome> {
     let mut r = raw.clone();
     r.time.dt = dt;
     r.time.t_end = span;
     r.output.probes.clear();
     r.output.vtk_every = None;
-    let scene = match Scene::from_raw(r, file, "stability") {
-        Ok(s) => s,
-        Err(e) => {
-            return Outcome::Failed {
-                reason: e.to_string(),
-            }
-        }
-    };
+    Scene::from_raw(r, file, "stability").map_err(|e| Outcome::Failed {
+        reason: e.to_string(),
+    })
+}
+
+/// Runs `scene`; blow-up when the energy passes `BLOW_UP * e_ref`. Also returns the
+/// run's summary.
+fn run_scene(scene: &Scene, e_ref: f64) -> (Outcome, Summary) {
     let (mut blown, mut max_energy) = (None, 0.0f64);
-    let (summary, error) = simulate(&scene, |_, rep| {
+    let (summary, error) = simulate(scene, |_, rep| {
         let e = rep.kinetic_energy + rep.strain_energy;
         max_energy = max_energy.max(e);
         // a NaN energy is a blow-up too
@@ -85,7 +101,7 @@ pub fn run_span(
         }
         Ok(())
     });
-    match (blown, error) {
+    let outcome = match (blown, error) {
         (Some(t), _) => Outcome::BlowUp { t },
         (None, Some(Error::Numerical { time, .. })) => Outcome::BlowUp { t: time },
         (None, Some(e)) => Outcome::Failed {
@@ -99,7 +115,8 @@ pub fn run_span(
                 .fold(0.0, |m, c| m.max(c.max_penetration)),
             max_energy,
         },
-    }
+    };
+    (outcome, summary)
 }
 
 /// The reference energy E_ref: the largest kinetic + strain energy over the window
@@ -168,24 +185,64 @@ pub fn largest_stable(row: &[Outcome]) -> Option<f64> {
     best
 }
 
-/// Steps of the explicit limit's runs: the span is the window or this many
-/// estimated critical steps, whichever is shorter.
+/// Steps of the explicit limit's runs: the span is this many estimated critical
+/// steps (with every contact closed).
 pub const LIMIT_STEPS: usize = 4000;
 
-/// The explicit method's stability limit at penalty factor `factor`: the estimate,
-/// and the largest stable dt measured by bisection between 0.5 and 8 times it (12
-/// halvings: 0.2% of the estimate) over the span (see [`LIMIT_STEPS`]), the blow-up
-/// threshold relative to E_ref of a run at a quarter of the estimate over the span.
+/// Energy of the explicit limit's seed perturbation, relative to the largest energy
+/// of the unseeded run at a quarter of the estimate: 1e-12 (amplitudes 1e-6), so a
+/// mode must grow its energy 1e13 times to pass the blow-up threshold.
+pub const SEED: f64 = 1e-12;
+
+/// Penalty factors of the explicit limit (1e-9: contact-free).
+pub const LIMIT_FACTORS: [f64; 6] = [1e-9, 1.0, 1e2, 1e4, 1e6, 1e8];
+
+/// The second blow-up threshold of the explicit limit, relative to [`BLOW_UP`]: 100,
+/// i.e. 1000 E_ref.
+pub const FAR: f64 = 100.0;
+
+/// A measured limit is sharp when the two thresholds give it within 1%: an
+/// exponentially growing mode passes 10 and 1000 E_ref a few steps apart, so the
+/// two bisections (0.2% resolution each) agree; energy drift from contact chatter
+/// passes them at different dt.
+pub const SHARP: f64 = 0.01;
+
+/// The explicit method's stability limit at penalty factor `factor` (see
+/// [`explicit_limit`]).
 #[derive(Debug, Clone, Serialize)]
 pub struct ExplicitLimit {
     pub factor: f64,
     pub span: f64,
+    /// The estimate with every contact closed at the initial frames.
     pub estimated: f64,
+    /// The estimate with the contacts closed during the run at a quarter of
+    /// `estimated` (the smallest over the closed sets met).
+    pub estimated_closed: f64,
     pub measured: f64,
-    /// measured / estimated - 1.
+    /// The same with the blow-up at [`FAR`] x [`BLOW_UP`] E_ref.
+    pub measured_far: f64,
+    /// Whether `measured` and `measured_far` agree within [`SHARP`]: a stability
+    /// limit, not an energy drift.
+    pub sharp: bool,
+    /// measured / estimated_closed - 1.
     pub difference: f64,
+    /// The longest closed interval of a contact in the run at the measured limit,
+    /// in steps: how long a penalty mode had to grow.
+    pub longest_closed: usize,
 }
 
+/// The explicit method's measured stability limit against its estimates: the
+/// largest dt whose run over the span stays below the blow-up threshold, by
+/// bisection between 0.5 and 8 times `estimated_closed` (12 halvings: 0.2% of it),
+/// with the blow-up at [`BLOW_UP`] and at [`FAR`] x [`BLOW_UP`] E_ref ([`SHARP`]).
+/// Every run starts from the scene's initial state plus a seed velocity of energy
+/// [`SEED`] E_ref in every free dof (a fixed pattern), so every mode, including one
+/// the loading leaves exactly at rest (the H structure's axial beam modes), is
+/// present and grows if unstable; E_ref the largest energy of the unseeded run at a
+/// quarter of `estimated`. The span is [`LIMIT_STEPS`] x `estimated`; when it is
+/// longer than the setting's window, the prescribed motions of the rigid surfaces
+/// are held at their values at the window's end (a hold phase, so the punch's
+/// contacts stay closed).
 pub fn explicit_limit(
     raw: &SceneFile,
     file: &str,
@@ -194,28 +251,94 @@ pub fn explicit_limit(
 ) -> Result<ExplicitLimit> {
     let eps = factor * setting.stiffness;
     let estimated = methods::critical_time_step(raw, file, eps)?;
-    let r = Method::CentralDifference.apply(raw, eps);
-    let span = setting.window.min(LIMIT_STEPS as f64 * estimated);
-    let fine = run_span(&r, file, span, usize::MAX, 0.25 * estimated, f64::INFINITY);
-    let Outcome::Stable { max_energy, .. } = fine else {
-        return Err(Error::Model(format!(
-            "{file}: central differences at a quarter of the critical step: {fine:?}"
-        )));
+    let mut r = Method::CentralDifference.apply(raw, eps);
+    hold_after(&mut r, setting.window);
+    let span = LIMIT_STEPS as f64 * estimated;
+    let refuse = |o: Outcome| Error::Model(format!("{file}: central differences: {o:?}"));
+    let fine = scene_over(&r, file, span, 0.25 * estimated).map_err(refuse)?;
+    let (outcome, summary) = run_scene(&fine, f64::INFINITY);
+    let (Outcome::Stable { max_energy, .. }, Some(critical)) =
+        (&outcome, summary.critical_time_step)
+    else {
+        return Err(refuse(outcome));
     };
-    let (mut lo, mut hi) = (0.5 * estimated, 8.0 * estimated);
-    for _ in 0..12 {
-        let mid = 0.5 * (lo + hi);
-        if run_span(&r, file, span, usize::MAX, mid, max_energy).is_stable() {
-            lo = mid;
-        } else {
-            hi = mid;
+    let (e_ref, estimated_closed) = (*max_energy, critical.closed_during_run);
+    // the largest stable dt with the blow-up at BLOW_UP x `scale` x E_ref, and the
+    // longest closed interval of its run
+    let limit = |scale: f64| {
+        let (mut lo, mut hi) = (0.5 * estimated_closed, 8.0 * estimated_closed);
+        let mut longest = 0;
+        for _ in 0..12 {
+            let mid = 0.5 * (lo + hi);
+            let run = scene_over(&r, file, span, mid).map(|mut scene| {
+                seed(&mut scene, SEED * e_ref);
+                run_scene(&scene, scale * e_ref)
+            });
+            match run {
+                Ok((o, s)) if o.is_stable() => {
+                    lo = mid;
+                    longest = longest_closed_steps(&s, mid);
+                }
+                _ => hi = mid,
+            }
         }
-    }
+        (lo, longest)
+    };
+    let (measured, longest_closed) = limit(1.0);
+    let (measured_far, _) = limit(FAR);
     Ok(ExplicitLimit {
         factor,
         span,
         estimated,
-        measured: lo,
-        difference: lo / estimated - 1.0,
+        estimated_closed,
+        measured,
+        measured_far,
+        sharp: (measured_far / measured - 1.0).abs() <= SHARP,
+        difference: measured / estimated_closed - 1.0,
+        longest_closed,
     })
+}
+
+/// Every rigid surface's prescribed displacement held at its value at `t_hold`
+/// (linear from its value at 0 to there).
+fn hold_after(r: &mut SceneFile, t_hold: f64) {
+    for s in &mut r.rigid_surfaces {
+        for g in [&mut s.displacement_x, &mut s.displacement_y]
+            .into_iter()
+            .flatten()
+        {
+            *g = TimeFunction::Table {
+                t: vec![0.0, t_hold],
+                value: vec![g.value(0.0), g.value(t_hold)],
+            };
+        }
+    }
+}
+
+/// Adds to the initial velocity of every free dof i the seed c s_i, s_i = frac(0.618
+/// i) - 1/2 (a fixed pattern with a component in every mode), c such that its kinetic
+/// energy is `energy`.
+fn seed(scene: &mut Scene, energy: f64) {
+    let model = &mut scene.model;
+    let nf = model.n_free();
+    let mut s = vec![0.0; model.n_dofs()];
+    for (i, si) in s.iter_mut().enumerate().take(nf) {
+        *si = (0.618_034 * i as f64).fract() - 0.5;
+    }
+    let c = (energy / half_quadratic_form(model.mass.as_ref(), &s)).sqrt();
+    for (v, si) in model.v0.iter_mut().zip(&s) {
+        *v += c * si;
+    }
+}
+
+/// The longest closed interval of any contact of a run at `dt`, in steps.
+fn longest_closed_steps(summary: &Summary, dt: f64) -> usize {
+    let end = summary.steps_completed as f64 * dt;
+    summary
+        .contacts
+        .iter()
+        .flat_map(|c| &c.closed_intervals)
+        .map(|&(t0, t1)| ((t1.unwrap_or(end) - t0) / dt).round() as usize)
+        .max()
+        .unwrap_or(0)
 }

@@ -23,22 +23,33 @@ fn switches(o: &Outcome) -> usize {
     }
 }
 
-/// Where the critical mode exists through the whole run, the bisection measures the
-/// estimate: the contact-free limit of the bars (measured +0.2%) and of the punch
-/// (the punch penetrating freely: +7.1%, the limit blurred by the 0.03 s window of
-/// about 11 steps at the limit), and the bars with penalty factor 1, whose penalty
-/// mode is close to the mesh's (+2.7% with the bisection from [0.5, 8] x the estimate; +8.4% from [0.5, 2]: stability is not monotone in dt once contacts switch). Band: the acceptance's 10%. (With larger
-/// factors the contact opens before its mode can grow: measured 25-50% above.)
+/// The explicit method's measured stability limit (seeded runs, bisection to 0.2%,
+/// blow-up at 10 and 1000 E_ref) on every example and penalty factor of the study:
+/// where it is sharp (both thresholds within 1%: a growing mode decides) it agrees
+/// with the estimate for the contacts closed during the run within the acceptance's
+/// 10% (measured -2.0% to +2.2%; the bisection's 0.2% and the growth needed to pass
+/// 10 E_ref from the seed within the span leave far less). It is sharp exactly where
+/// the critical mode lasts: contact-free (factor 1e-9), the H structure at every
+/// factor (no bumper closes in the span), the punch held closed at factor 1; and not
+/// where penalty contacts chatter (the bars from factor 1, the punch from 1e2).
 #[test]
-fn explicit_limit_agrees_with_the_estimate() {
-    for (setting, factor) in [(BARS, 1e-9), (BARS, 1.0), (PUNCH, 1e-9)] {
+fn explicit_limit_agrees_with_the_estimate_where_it_is_sharp() {
+    for setting in [BARS, H_STRUCTURE, PUNCH] {
         let (raw, file) = scene(&setting);
-        let l = stability::explicit_limit(&raw, &file, &setting, factor).unwrap();
-        assert!(
-            l.difference.abs() < 0.1,
-            "{} factor {factor}: {l:?}",
-            setting.scene
-        );
+        for factor in stability::LIMIT_FACTORS {
+            let l = stability::explicit_limit(&raw, &file, &setting, factor).unwrap();
+            let lasting = factor < 1e-3
+                || setting.scene == H_STRUCTURE.scene
+                || (setting.scene == PUNCH.scene && factor < 1e2);
+            assert_eq!(l.sharp, lasting, "{} factor {factor}: {l:?}", setting.scene);
+            if l.sharp {
+                assert!(
+                    l.difference.abs() < 0.1,
+                    "{} factor {factor}: {l:?}",
+                    setting.scene
+                );
+            }
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use super::sections::{self, Method as WpMethod};
 use super::{sci, table, Context, Page};
 use crate::methods::{self, Method, Setting, BARS, H_STRUCTURE, PUNCH};
 use crate::observe::observe;
-use crate::stability::{self, Outcome, COURANTS, FACTORS};
+use crate::stability::{self, Outcome, COURANTS, FACTORS, LIMIT_FACTORS};
 use crate::{bars, fit, h_structure, punch};
 use pqcontact::error::Result;
 use pqcontact::scene::SceneFile;
@@ -18,9 +18,6 @@ pub const TABLE_FACTOR: f64 = 100.0;
 
 /// Work-precision runs that would take more steps are not run (reported).
 const WP_MAX_STEPS: usize = 200_000;
-
-/// Penalty factors of the explicit limit table (1e-9: contact-free).
-const LIMIT_FACTORS: [f64; 4] = [1e-9, 1.0, 1e2, 1e4];
 
 /// One run of the work-precision study.
 #[derive(Clone)]
@@ -312,18 +309,22 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
         limit_rows.push(vec![
             format!("{f:.0e}"),
             sci(l.estimated),
+            sci(l.estimated_closed),
             sci(l.measured),
+            sci(l.measured_far),
+            if l.sharp { "yes" } else { "no" }.into(),
             format!("{:+.1}%", 100.0 * l.difference),
+            l.longest_closed.to_string(),
             sci(l.span),
         ]);
         limits.push(l);
     }
     md += &format!(
-        "### Central differences: measured stability limit against the estimate\n\nEstimate: the smallest (2/omega)(sqrt(1 + xi^2) - xi) over the Lanczos modes of M^-1 (K + eps B^T B) with every contact closed (src/explicit.rs). Measured: bisection on dt between 0.5 and 8 times the estimate (the upper end means no blow-up below 8x), runs over the span (the window or {} estimated steps), blow-up at 10x the energy of a run at a quarter of the estimate.\n\n{}",
+        "### Central differences: measured stability limit against the estimate\n\nEstimates (src/explicit.rs): the smallest (2/omega)(sqrt(1 + xi^2) - xi) over the Lanczos modes of M^-1 (K + eps B^T B), the exact limit of one mode (omega, xi) under this scheme (damping on the half-step velocity v*; tests/core/explicit.rs checks it against the amplification matrix's spectral radius and a long run), with every contact closed at the initial frames (`all closed`) or with the contacts closed during a run at a quarter of that estimate, the smallest over the closed sets met (`closed in run`, summary.json `critical_time_step.closed_during_run`). Measured: the largest dt stable over the span, by bisection between 0.5 and 8 times the closed-in-run estimate (12 halvings: 0.2%); span {} all-closed estimated steps, the rigid punch held after the window; every run seeded with a velocity of energy 1e-12 E_ref in every free dof, so every mode is present; blow-up at 10 E_ref (`measured`) and at 1000 E_ref, E_ref the largest energy of the unseeded run at a quarter of the estimate. Sharp: the two agree within 1%, as they do when an exponentially growing mode decides (it passes both thresholds a few steps apart). Difference: measured / closed-in-run - 1. Longest closed: the longest closed interval of a contact in the run at the measured limit, in steps.\n\n{}",
         stability::LIMIT_STEPS,
-        table(&["penalty factor", "estimated", "measured", "difference", "span"], &limit_rows)
+        table(&["penalty factor", "estimated, all closed", "estimated, closed in run", "measured", "measured at 1000 E_ref", "sharp", "difference", "longest closed", "span"], &limit_rows)
     );
-    md += "The measurement is well defined, and agrees with the estimate, when the critical mode exists throughout the run: without contact stiffening (factor 1e-9) and, for the bars, at factor 1 where the penalty mode is close to the mesh's (tests: verification/tests/methods.rs, band 10%). At larger factors the estimate assumes every contact closed, but a penalty mode only grows while its contact is closed and the contact opens as it grows, so the measured limit lies above the estimate. The H structure's frames carry stiffness-proportional damping (xi about 19 in the highest beam mode): the undamped 2/omega_max is far too large (the run blows up at half of it), the damped Rayleigh-quotient estimate is conservative (the mode is not excited by the base motion and grows from round-off only over the span).\n\n";
+    md += "Where the measured limit is sharp it is the closed-in-run estimate within the 10% of the acceptance (tests: verification/tests/methods.rs): contact-free (factor 1e-9); the punch at factor 1, whose contacts the hold keeps closed for thousands of steps (the all-closed estimate also counts the top nodes that never close: the punch covers x < 6 of the 10 at the window's end); and the H structure at every factor, where no bumper closes in the span and the limit is the damped axial beam mode (xi about 19), which the horizontal base excitation leaves exactly at rest, so that only the seed shows it: unseeded, the runs stayed bounded up to 4.5 times the estimate. At factor 1e8 the all-closed estimate is the bumper's penalty mode, which does not exist in the span. Where it is not sharp, no contact stays closed: the undamped penalty oscillation after a closing is larger than the static penetration (their ratio grows like sqrt(factor)), so the contacts chatter, closed 1 to 9 steps at a time, and the energy drifts with the switching instead of growing in a mode. The blow-up dt then depends on the threshold (the two measured columns) and is no stability limit: it lies above or below the estimate; keep dt below the estimate or use an implicit method.\n\n";
 
     // the one table
     let table_limit = &limits[2];
@@ -412,7 +413,7 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
         "{}: central differences' stability limit measured {} against the estimate {} ({:+.1}%) without contact stiffening",
         ex.title,
         sci(limits[0].measured),
-        sci(limits[0].estimated),
+        sci(limits[0].estimated_closed),
         100.0 * limits[0].difference
     )];
     let data = json!({
