@@ -43,6 +43,8 @@ pub struct CentralDifference {
     closed: Vec<bool>,
     /// The critical step per closed set met (cheap to revisit under chatter).
     closed_steps: HashMap<Vec<bool>, f64>,
+    /// C = 0 (then a closed set's limit is at least that of any superset).
+    undamped: bool,
 }
 
 impl CentralDifference {
@@ -61,6 +63,7 @@ impl CentralDifference {
             closed_critical_dt: f64::INFINITY,
             closed: Vec::new(),
             closed_steps: HashMap::new(),
+            undamped: model.damping.val().iter().all(|&c| c == 0.0),
             previous_load: model.load_vector(0.0),
             forces: vec![0.0; model.contacts.iter().map(|c| c.n_rows()).sum()],
             rows: Vec::new(),
@@ -271,14 +274,21 @@ impl CentralDifference {
     }
 
     /// Folds the closed set of `records` (B's `rows` at the same state) into
-    /// [`Self::closed_critical_time_step`], estimating each new closed set once.
+    /// [`Self::closed_critical_time_step`], estimating each new closed set once
+    /// (without damping, only those not contained in a set already estimated).
     fn track_closed_set(&mut self, records: &[ContactRecord], rows: &[SparseRow]) {
         let closed: Vec<bool> = records.iter().map(|r| r.gap <= 0.0).collect();
         if closed == self.closed {
             return;
         }
+        let covered = |known: &Vec<bool>| known.iter().zip(&closed).all(|(&k, &c)| k || !c);
         let dt = match self.closed_steps.get(&closed) {
             Some(&dt) => dt,
+            // Undamped, a subset of an estimated set cannot lower the minimum: the
+            // springs eps B_S^T B_S only raise the eigenvalues (at the frames then).
+            None if self.undamped && self.closed_steps.keys().any(covered) => {
+                self.closed_critical_dt
+            }
             None => {
                 let mut active = Vec::new();
                 let mut r = 0;
