@@ -1,7 +1,8 @@
 //! `pqcontact lcp solve FILE`: reads an LCP (Siconos text or JSON) or a 2-D frictional
 //! contact problem (FC2D, GFC2D), solves it and reports (docs/lcp-format.md).
 
-use super::fc2d::{read_fc2d, read_gfc2d, Fc2d, Nsgs, MAX_LCP_DIM};
+use super::fc2d::{read_fc2d, read_gfc2d, Fc2d, Fc2dSolution, Nsgs, MAX_LCP_DIM};
+use super::fc2d_active_set::ActiveSet;
 use super::siconos::SiconosError;
 use super::{json, siconos, LcpMethod, LcpSolver, Robust};
 use crate::error::{Error, Result};
@@ -50,7 +51,10 @@ impl ProblemFormat {
 /// text, or JSON with `status`, `solver`, `z`, `w`, `iterations`, `residual` (and for friction
 /// problems `r`, `u`, `fc2d_residual`). For FC2D/GFC2D, `pgs` runs the block Gauss-Seidel
 /// [`Nsgs`] on the friction problem itself (the LCP has zero diagonal entries, so plain PGS
-/// does not apply); its `z` and `w` are r and u, and `residual` is the FC2D residual.
+/// does not apply); its `z` and `w` are r and u, and `residual` is the FC2D residual. The
+/// default on a friction problem whose LCP exceeds [`MAX_LCP_DIM`], or whose Lemke solution
+/// misses the friction tolerance, is the active-set solver [`ActiveSet`] (reported the same
+/// way, `solver` `active-set`, `iterations` = sweeps + Newton iterations).
 pub fn solve_file(
     path: &Path,
     format: ProblemFormat,
@@ -65,21 +69,19 @@ pub fn solve_file(
     };
     let method = solver.unwrap_or_else(|| LcpMethod::Robust(Robust::default()));
     if let (Some(p), LcpMethod::Pgs(_)) = (&fc2d, &method) {
-        let sol = Nsgs::default().solve(p);
-        let report = json!({
-            "problem": "fc2d",
-            "contacts": p.n_contacts(),
-            "solver": "nsgs",
-            "status": sol.status,
-            "iterations": sol.sweeps,
-            "residual": sol.residual,
-            "fc2d_residual": sol.residual,
-            "z": sol.r, "w": sol.u, "r": sol.r, "u": sol.u,
-        });
+        let report = friction_report(p, "nsgs", &Nsgs::default().solve(p));
         return Ok(render(&report, as_json));
     }
+    let robust = matches!(method, LcpMethod::Robust(_));
     let (m, q) = match (&fc2d, format) {
-        (Some(p), _) => p.to_lcp().ok_or_else(|| too_large(path, p))?,
+        (Some(p), _) => match p.to_lcp() {
+            Some(lcp) => lcp,
+            None if robust => {
+                let report = friction_report(p, "active-set", &ActiveSet::default().solve(p));
+                return Ok(render(&report, as_json));
+            }
+            None => return Err(too_large(path, p)),
+        },
         (None, ProblemFormat::Json) => json::read_lcp(path)?,
         (None, _) => siconos::read_lcp(path)?,
     };
@@ -109,6 +111,11 @@ pub fn solve_file(
     }
     if let Some(p) = &fc2d {
         let r = p.reaction(&sol.z);
+        if robust && p.residual(&r) > ActiveSet::default().tolerance {
+            let mut fallback = friction_report(p, "active-set", &ActiveSet::default().solve(p));
+            fallback["stages"] = report["stages"].take();
+            return Ok(render(&fallback, as_json));
+        }
         report["contacts"] = p.n_contacts().into();
         report["fc2d_residual"] = p.residual(&r).into();
         report["u"] = p.velocity(&r).into();
@@ -117,12 +124,26 @@ pub fn solve_file(
     Ok(render(&report, as_json))
 }
 
+/// The report of a friction-problem solver that works on r directly: `z` = r, `w` = u.
+fn friction_report(p: &Fc2d, solver: &str, sol: &Fc2dSolution) -> serde_json::Value {
+    json!({
+        "problem": "fc2d",
+        "contacts": p.n_contacts(),
+        "solver": solver,
+        "status": sol.status,
+        "iterations": sol.sweeps + sol.newton_iterations,
+        "residual": sol.residual,
+        "fc2d_residual": sol.residual,
+        "z": sol.r, "w": sol.u, "r": sol.r, "u": sol.u,
+    })
+}
+
 /// The error for a friction problem whose LCP would exceed [`MAX_LCP_DIM`].
 fn too_large(path: &Path, p: &Fc2d) -> Error {
     Error::Problem(SiconosError::Unsupported {
         path: path.to_path_buf(),
         message: format!(
-            "{} contacts give an LCP of size {} > {MAX_LCP_DIM}; use --solver pgs (block Gauss-Seidel on the friction problem)",
+            "{} contacts give an LCP of size {} > {MAX_LCP_DIM}; use --solver robust (active set on the friction problem) or pgs (block Gauss-Seidel)",
             p.n_contacts(),
             4 * p.n_contacts()
         ),

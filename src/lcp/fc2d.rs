@@ -42,8 +42,11 @@ pub struct Fc2dSolution {
     /// `Solved` if [`Fc2d::residual`] reached the tolerance, `MaxPivots` at the sweep limit,
     /// `NumericalFailure` on a non-finite iterate.
     pub status: LcpStatus,
-    /// Sweeps done.
+    /// Gauss-Seidel sweeps done.
     pub sweeps: usize,
+    /// Active-set Newton iterations done after the sweeps (0 for [`Nsgs`];
+    /// see [`super::fc2d_active_set::ActiveSet`]).
+    pub newton_iterations: usize,
     /// [`Fc2d::residual`] of r.
     pub residual: f64,
 }
@@ -75,6 +78,24 @@ impl Fc2d {
         self.mu.len()
     }
 
+    /// W by rows: `(column, value)` for the nonzeros of each row.
+    pub(crate) fn rows(&self) -> &[Vec<(usize, f64)>] {
+        &self.rows
+    }
+
+    /// Contact i's diagonal block `[W_nn, W_nt, W_tn, W_tt]`.
+    pub(crate) fn diagonal_block(&self, i: usize) -> [f64; 4] {
+        let get = |a: usize, b: usize| {
+            self.rows[a]
+                .iter()
+                .filter(|e| e.0 == b)
+                .map(|e| e.1)
+                .sum::<f64>()
+        };
+        let (n, t) = (2 * i, 2 * i + 1);
+        [get(n, n), get(n, t), get(t, n), get(t, t)]
+    }
+
     /// `u = W r + q`.
     pub fn velocity(&self, r: &[f64]) -> Vec<f64> {
         self.rows
@@ -88,8 +109,20 @@ impl Fc2d {
     /// the maximum over contacts of `max(-r_n, 0)/R`, `max(|r_t| - mu r_n, 0)/R`,
     /// `max(-u_n, 0)/U`, `|r_n u_n|/(R U)`, `|u_t| (mu r_n - |r_t|)/(R U)` (no slip inside the
     /// cone) and `max(r_t u_t, 0)/(R U)` (friction opposes slip), with `u = W r + q`,
-    /// `R = max(|r|_inf, 1e-300)` and `U = max(|q|_inf, |W|_inf |r|_inf, 1e-300)`.
+    /// `R = max(|r|_inf, 1e-300)` and `U = max(|q|_inf, |W|_inf |r|_inf, 1e-300)`; infinite if
+    /// any term is not finite.
     pub fn residual(&self, r: &[f64]) -> f64 {
+        let errs = self.contact_residuals(r);
+        if errs.iter().all(|e| e.is_finite()) {
+            errs.into_iter().fold(0.0, f64::max)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Each contact's share of [`Fc2d::residual`] (the same terms and scales; NaN if r or u
+    /// is not finite).
+    pub(crate) fn contact_residuals(&self, r: &[f64]) -> Vec<f64> {
         let u = self.velocity(r);
         let inf = |v: &[f64]| v.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
         let w_norm = self.rows.iter().fold(0.0_f64, |acc, row| {
@@ -97,22 +130,26 @@ impl Fc2d {
         });
         let rs = inf(r).max(1e-300);
         let us = inf(&self.q).max(w_norm * inf(r)).max(1e-300);
-        let mut err = 0.0_f64;
-        for (i, &mu) in self.mu.iter().enumerate() {
-            let (rn, rt, un, ut) = (r[2 * i], r[2 * i + 1], u[2 * i], u[2 * i + 1]);
-            err = err
-                .max((-rn).max(0.0) / rs)
-                .max((rt.abs() - mu * rn).max(0.0) / rs)
-                .max((-un).max(0.0) / us)
-                .max((rn * un).abs() / (rs * us))
-                .max(ut.abs() * (mu * rn - rt.abs()).max(0.0) / (rs * us))
-                .max((rt * ut).max(0.0) / (rs * us));
-        }
-        if err.is_finite() {
-            err
-        } else {
-            f64::INFINITY
-        }
+        self.mu
+            .iter()
+            .enumerate()
+            .map(|(i, &mu)| {
+                let (rn, rt, un, ut) = (r[2 * i], r[2 * i + 1], u[2 * i], u[2 * i + 1]);
+                let terms = [
+                    (-rn).max(0.0) / rs,
+                    (rt.abs() - mu * rn).max(0.0) / rs,
+                    (-un).max(0.0) / us,
+                    (rn * un).abs() / (rs * us),
+                    ut.abs() * (mu * rn - rt.abs()).max(0.0) / (rs * us),
+                    (rt * ut).max(0.0) / (rs * us),
+                ];
+                if terms.iter().all(|t| t.is_finite()) {
+                    terms.into_iter().fold(0.0, f64::max)
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect()
     }
 
     /// The equivalent LCP `w = M z + q_lcp` (n = 4 nc), with per contact
@@ -170,7 +207,7 @@ impl Fc2d {
 
 /// Non-smooth (block) Gauss-Seidel on an [`Fc2d`]: sweeps the contacts in order, solving each
 /// contact's 2 x 2 Coulomb problem `u_i = W_ii r_i + b_i` exactly with the other reactions
-/// fixed (`b_i = q_i + sum_{j != i} W_ij r_j`), from r = 0. The local problem is solved by
+/// fixed (`b_i = q_i + sum_{j != i} W_ij r_j`), from r = 0 or a given r. The local problem is solved by
 /// cases: `r_i = 0` if `b_n >= 0`; else sticking `r_i = -W_ii^-1 b_i` if it lies in the cone;
 /// else sliding `r_t = -s mu r_n`, `u_n = 0`, with `s = sign(u_t)` consistent; if no case
 /// applies (singular W_ii), r_i is left unchanged.
@@ -195,21 +232,13 @@ impl Default for Nsgs {
 impl Nsgs {
     /// Solves the problem (see the type doc).
     pub fn solve(&self, p: &Fc2d) -> Fc2dSolution {
+        self.solve_from(p, vec![0.0; 2 * p.n_contacts()])
+    }
+
+    /// The same sweeps from the reactions `r` (2 nc values) instead of 0.
+    pub fn solve_from(&self, p: &Fc2d, mut r: Vec<f64>) -> Fc2dSolution {
         let nc = p.n_contacts();
-        let mut r = vec![0.0; 2 * nc];
-        let diag: Vec<[f64; 4]> = (0..nc)
-            .map(|i| {
-                let get = |a: usize, b: usize| {
-                    p.rows[a]
-                        .iter()
-                        .filter(|e| e.0 == b)
-                        .map(|e| e.1)
-                        .sum::<f64>()
-                };
-                let (n, t) = (2 * i, 2 * i + 1);
-                [get(n, n), get(n, t), get(t, n), get(t, t)]
-            })
-            .collect();
+        let diag: Vec<[f64; 4]> = (0..nc).map(|i| p.diagonal_block(i)).collect();
         let (mut status, mut sweeps, mut residual) = (LcpStatus::MaxPivots, 0, p.residual(&r));
         if residual <= self.tolerance {
             status = LcpStatus::Solved;
@@ -244,6 +273,7 @@ impl Nsgs {
             r,
             status,
             sweeps,
+            newton_iterations: 0,
             residual,
         }
     }

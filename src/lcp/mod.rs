@@ -9,12 +9,14 @@
 //! ([`Pgs`]), a convex QP for symmetric M ([`QpSolver`]), [`LemkeHowson`], [`Enumeration`],
 //! and the default chain [`Robust`]; [`LcpMethod`] picks one by name. [`siconos`] and [`json`]
 //! read and write LCP files (verification.md section 6), [`fc2d`] reads 2-D frictional contact
-//! problems and converts them to LCPs.
+//! problems and converts them to LCPs, [`fc2d_active_set`] solves them directly when the LCP is
+//! too large for dense Lemke.
 
 mod basis;
 pub mod cli;
 mod enumeration;
 pub mod fc2d;
+pub mod fc2d_active_set;
 pub mod json;
 mod lemke;
 mod lemke_howson;

@@ -5,6 +5,7 @@
 
 use faer::{Mat, MatRef};
 use pqcontact::lcp::fc2d::{read_fc2d, read_gfc2d, Fc2d, Nsgs};
+use pqcontact::lcp::fc2d_active_set::ActiveSet;
 use pqcontact::lcp::{
     complementarity_residual, json, siconos, LcpSolver, LcpStatus, Lemke, LemkeHowson, Pgs,
     QpSolver, Robust,
@@ -117,7 +118,8 @@ fn fc2d_single_contact_by_hand() {
 }
 
 /// The FC2D and GFC2D files up to 230 contacts: the robust LCP solve (Lemke) of the converted
-/// problem has LCP and friction residuals <= 1e-10, and so does the block Gauss-Seidel.
+/// problem has LCP and friction residuals <= 1e-10, and so do the block Gauss-Seidel and the
+/// active-set solver.
 /// (FrictionContactProblem00237/00727 and granular 00667 take 8-43 s in a release build:
 /// `fc2d_large_files`, ignored by default.)
 #[test]
@@ -138,6 +140,9 @@ fn fc2d_files_solved_by_lemke_and_nsgs() {
     }
 }
 
+/// The larger FC2D files, the same checks; the two granular files beyond the dense LCP
+/// limit (2020 and 7002 contacts), where Gauss-Seidel stalls above 1e-10, by the active-set
+/// solver alone.
 #[test]
 #[ignore = "8-43 s each in a release build"]
 fn fc2d_large_files() {
@@ -147,6 +152,17 @@ fn fc2d_large_files() {
         "fc2d_granularflowonwall_00667_00000.dat",
     ] {
         check_fc2d(name);
+    }
+    for name in [
+        "fc2d_granularflowonwall_02020_00213.dat",
+        "fc2d_granularflowonwall_07002_00801.dat",
+    ] {
+        let p = read_fc2d(&siconos("fc2d", name)).expect("reads");
+        assert!(p.to_lcp().is_none(), "{name} is beyond the dense LCP");
+        let sol = ActiveSet::default().solve(&p);
+        assert_eq!(sol.status, LcpStatus::Solved, "{name}");
+        let fc = p.residual(&sol.r);
+        assert!(fc <= ACCEPT, "{name}: friction residual {fc:e}");
     }
 }
 
@@ -167,6 +183,78 @@ fn check_fc2d(name: &str) {
     let nsgs = Nsgs::default().solve(&p);
     assert_eq!(nsgs.status, LcpStatus::Solved, "{name}");
     assert!(nsgs.residual <= ACCEPT, "{name}");
+    let active = ActiveSet::default().solve(&p);
+    assert_eq!(active.status, LcpStatus::Solved, "{name}");
+    assert!(p.residual(&active.r) <= ACCEPT, "{name}");
+}
+
+/// Random FC2D problems with nc <= 4 contacts, W = L L^T + delta I (|L_ij| <= 1/2,
+/// delta in [1/2, 1], so W is SPD with condition number <= 1 + 8 / 4 / (1/2) = 5) and
+/// mu <= 0.3 (small friction: the solution is unique): the active-set iterations alone
+/// (no Gauss-Seidel warm start or restart) satisfy Coulomb's law to 1e-10 and give Lemke's
+/// u within 1e-8 U (the residual bound 1e-10 times cond(W) <= 5, with margin), U the
+/// velocity scale of [`Fc2d::residual`].
+#[test]
+fn proptest_active_set_matches_lemke() {
+    let strategy = (1usize..=4).prop_flat_map(|nc| {
+        (
+            prop::collection::vec(-0.5f64..0.5, 4 * nc * nc),
+            prop::collection::vec(-1.0f64..1.0, 2 * nc),
+            prop::collection::vec(0.0f64..0.3, nc),
+            0.5f64..1.0,
+        )
+    });
+    let mut runner = proptest::test_runner::TestRunner::new(proptest::test_runner::Config {
+        cases: 200,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(6),
+        ..Default::default()
+    });
+    let newton_only = ActiveSet {
+        warm_sweeps: 0,
+        restart_sweeps: 0,
+        ..ActiveSet::default()
+    };
+    runner
+        .run(&strategy, |(l, q, mu, delta)| {
+            let n = q.len();
+            let mut entries = Vec::new();
+            for i in 0..n {
+                for j in 0..n {
+                    let v = (0..n).map(|k| l[i * n + k] * l[j * n + k]).sum::<f64>()
+                        + if i == j { delta } else { 0.0 };
+                    entries.push((i, j, v));
+                }
+            }
+            let p = Fc2d::new(&entries, q.clone(), mu);
+            let sol = newton_only.solve(&p);
+            prop_assert_eq!(sol.status, LcpStatus::Solved);
+            prop_assert!(p.residual(&sol.r) <= ACCEPT);
+            let (m, lq) = p.to_lcp().expect("small");
+            let lemke = Lemke::default().solve(m.as_ref(), &lq);
+            prop_assert_eq!(lemke.status, LcpStatus::Solved);
+            let u_lemke = p.velocity(&p.reaction(&lemke.z));
+            let w_norm = (0..n)
+                .map(|i| {
+                    entries[i * n..(i + 1) * n]
+                        .iter()
+                        .map(|e| e.2.abs())
+                        .sum::<f64>()
+                })
+                .fold(0.0, f64::max);
+            let r_norm = sol.r.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+            let u_scale = q.iter().fold(w_norm * r_norm, |a, x| a.max(x.abs()));
+            for (a, b) in sol.u.iter().zip(&u_lemke) {
+                prop_assert!(
+                    (a - b).abs() <= 1e-8 * u_scale,
+                    "{:?} vs {:?}",
+                    sol.u,
+                    u_lemke
+                );
+            }
+            Ok(())
+        })
+        .expect("the active set agrees with Lemke");
 }
 
 /// Random symmetric positive definite M = L L^T + delta I (n <= 8) and q: the LCP has a unique
