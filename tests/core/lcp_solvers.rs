@@ -142,9 +142,9 @@ fn fc2d_files_solved_by_lemke_and_nsgs() {
 
 /// The larger FC2D files, the same checks; the two granular files beyond the dense LCP
 /// limit (2020 and 7002 contacts), where Gauss-Seidel stalls above 1e-10, by the active-set
-/// solver alone.
+/// solver alone, directly and as the default of `pqcontact lcp solve`.
 #[test]
-#[ignore = "8-43 s each in a release build"]
+#[ignore = "35-46 s in a release build"]
 fn fc2d_large_files() {
     for name in [
         "FrictionContactProblem00237.dat",
@@ -163,6 +163,11 @@ fn fc2d_large_files() {
         assert_eq!(sol.status, LcpStatus::Solved, "{name}");
         let fc = p.residual(&sol.r);
         assert!(fc <= ACCEPT, "{name}: friction residual {fc:e}");
+        let path = siconos("fc2d", name);
+        let v = solve_json(&["lcp", "solve", path.to_str().unwrap(), "--json"]);
+        assert_eq!(v["status"], "solved", "{name}");
+        assert_eq!(v["solver"], "active-set", "{name}");
+        assert!(v["fc2d_residual"].as_f64().unwrap() <= ACCEPT, "{name}");
     }
 }
 
