@@ -49,10 +49,10 @@ pub struct ActiveSet {
     pub regularisation: f64,
     /// Iterated-Tikhonov corrections per Newton iteration (one LU factorisation each).
     pub refinements: usize,
-    /// How many of the worst violating contacts are tried in another piece when the
-    /// classification stalls.
+    /// How many of the worst violating contacts get every combination of pieces when
+    /// neither the Newton step nor the repair lowers the residual.
     pub max_switched: usize,
-    /// Gauss-Seidel sweeps from the best iterate when neither Newton nor switching improves.
+    /// Gauss-Seidel sweeps from the current iterate when no step lowers the residual.
     pub restart_sweeps: usize,
     /// Block-pivoting passes after a Newton step that does not improve.
     pub repair_passes: usize,
@@ -172,8 +172,9 @@ impl ActiveSet {
         None
     }
 
-    /// The best classified solution (smallest residual) among those where one of the
-    /// `max_switched` worst violating contacts of r takes another piece.
+    /// The best classified solution (smallest residual) over every assignment of pieces to
+    /// the `max_switched` worst violating contacts of r, the others keeping `states`
+    /// (`4^max_switched - 1` solves).
     fn switch_violators(&self, p: &Fc2d, states: &[ContactState], r: &[f64]) -> Option<Vec<f64>> {
         let errs = p.contact_residuals(r);
         let mut violators: Vec<usize> = (0..errs.len())
@@ -209,8 +210,11 @@ impl ActiveSet {
         best.map(|b| b.1)
     }
 
-    /// The reactions of the classified linear system (module doc), from `r0`; `None` if the
-    /// LU factorisation fails or the result is not finite.
+    /// The reactions of the classified linear system (module doc), from `r0`: the rows
+    /// `u_a = (W r + q)_a = 0` of the stick and slip contacts in the unknowns x (stick:
+    /// `(r_n, r_t)`, slip: `r_n` with `r_t = -s mu r_n`, open: none), solved by `refinements`
+    /// corrections `(A + delta I) dx = -u_eq`. `None` if the LU factorisation fails or the
+    /// result is not finite.
     fn solve_states(&self, p: &Fc2d, states: &[ContactState], r0: &[f64]) -> Option<Vec<f64>> {
         // Unknown (and equation) offset of each contact: stick 2, slip 1, open 0.
         let mut offset = Vec::with_capacity(states.len());
