@@ -59,17 +59,27 @@ pub fn mul_add(a: SparseColMatRef<'_, usize, f64>, x: &[f64], alpha: f64, y: &mu
             continue;
         }
         let s = alpha * xj;
-        for k in col_ptr[j]..col_ptr[j + 1] {
-            y[row_idx[k]] += val[k] * s;
+        let range = col_ptr[j]..col_ptr[j + 1];
+        for (&i, &v) in row_idx[range.clone()].iter().zip(&val[range]) {
+            y[i] += v * s;
         }
     }
 }
 
 /// Quadratic form `x^T A x / 2` (kinetic or strain energy).
 pub fn half_quadratic_form(a: SparseColMatRef<'_, usize, f64>, x: &[f64]) -> f64 {
-    let mut ax = vec![0.0; x.len()];
-    mul_add(a, x, 1.0, &mut ax);
-    0.5 * ax.iter().zip(x).map(|(p, q)| p * q).sum::<f64>()
+    let sym = a.symbolic();
+    let (col_ptr, row_idx, val) = (sym.col_ptr(), sym.row_idx(), a.val());
+    let column = |j: usize| -> f64 {
+        let range = col_ptr[j]..col_ptr[j + 1];
+        (row_idx[range.clone()].iter().zip(&val[range]))
+            .map(|(&i, &v)| v * x[i])
+            .sum()
+    };
+    0.5 * (x.iter().enumerate())
+        .filter(|&(_, &xj)| xj != 0.0)
+        .map(|(j, &xj)| xj * column(j))
+        .sum::<f64>()
 }
 
 /// The free-free block `A[..n, ..n]` of a square sparse matrix.

@@ -82,13 +82,15 @@ impl Condensation {
     /// prescribed dofs; writes du_f into `du[..n_free]`.
     pub fn free_increment(&self, rbar: &[f64], du: &mut [f64]) {
         let nf = self.n_free;
-        let mut rhs = rbar.to_vec();
         if du.len() > nf {
+            let mut rhs = rbar.to_vec();
             let mut du_p = du.to_vec();
             du_p[..nf].fill(0.0);
             mul_add(self.k0.as_ref(), &du_p, -1.0, &mut rhs);
+            du[..nf].copy_from_slice(&rhs[..nf]);
+        } else {
+            du[..nf].copy_from_slice(&rbar[..nf]);
         }
-        du[..nf].copy_from_slice(&rhs[..nf]);
         self.factor
             .solve_in_place(MatMut::from_column_major_slice_mut(&mut du[..nf], nf, 1));
     }

@@ -122,8 +122,8 @@ impl NearestSegment {
     fn frame(&self, master: Vec<(usize, f64)>) -> Frame {
         let [nx, ny] = self.normal;
         Frame {
-            normal: vec![nx, ny],
-            tangent: vec![ny, -nx],
+            normal: [nx, ny],
+            tangent: [ny, -nx],
             gap: self.gap,
             master,
         }
@@ -165,9 +165,10 @@ fn nearest_segment(
 /// A contact's local frame and gap in one configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
-    pub normal: Vec<f64>,
-    /// tau = (n_y, -n_x) (pqp-method.md section 1).
-    pub tangent: Vec<f64>,
+    /// n, with a zero second component in a 1-D (axial) model.
+    pub normal: [f64; 2],
+    /// tau = (n_y, -n_x) (pqp-method.md section 1); zero in a 1-D model.
+    pub tangent: [f64; 2],
     /// Positive when open.
     pub gap: f64,
     /// Body 1's deformable nodes and shape functions N^(1) at the contact point,
@@ -180,17 +181,16 @@ pub struct Frame {
 /// absent from one row counts as 0): frames that differ only by round-off (a
 /// segment tilted by 1e-17) need no new contact operator.
 pub fn rows_agree(a: &[SparseRow], b: &[SparseRow], tol: f64) -> bool {
+    let coefficient = |row: &SparseRow, dof: usize| -> f64 {
+        row.iter()
+            .filter(|&&(d, _)| d == dof)
+            .map(|&(_, c)| c)
+            .sum()
+    };
     a.len() == b.len()
         && a.iter().zip(b).all(|(ra, rb)| {
-            let mut diff: Vec<(usize, f64)> = Vec::new();
-            let signed = ra.iter().map(|&(d, c)| (d, c));
-            for (dof, c) in signed.chain(rb.iter().map(|&(d, c)| (d, -c))) {
-                match diff.iter_mut().find(|(d, _)| *d == dof) {
-                    Some((_, v)) => *v += c,
-                    None => diff.push((dof, c)),
-                }
-            }
-            diff.iter().all(|(_, v)| v.abs() <= tol)
+            (ra.iter().chain(rb))
+                .all(|&(dof, _)| (coefficient(ra, dof) - coefficient(rb, dof)).abs() <= tol)
         })
 }
 
@@ -297,12 +297,13 @@ impl Contact {
                         .enumerate()
                         .map(|(c, n)| n * (disp(self.node, c) - disp(*node, c)))
                         .sum::<f64>();
-                let tangent = match normal.as_slice() {
-                    [nx, ny] => vec![*ny, -*nx],
-                    _ => vec![0.0; normal.len()],
+                let (normal, tangent) = match *normal.as_slice() {
+                    [nx, ny] => ([nx, ny], [ny, -nx]),
+                    [n] => ([n, 0.0], [0.0; 2]),
+                    _ => unreachable!("the scene builder checks one or two components"),
                 };
                 Frame {
-                    normal: normal.clone(),
+                    normal,
                     tangent,
                     gap,
                     master: vec![(*node, 1.0)],
@@ -334,7 +335,7 @@ impl Contact {
     /// delta_hat = {-tau . dd, delta - n . dd} for the counterpart's prescribed
     /// increment dd (pqp-method.md section 5), the tangent entry only with friction.
     pub fn delta_hat(&self, frame: &Frame, motion: [f64; 2]) -> Vec<f64> {
-        let along = |v: &[f64]| v.iter().zip(motion).map(|(a, b)| a * b).sum::<f64>();
+        let along = |v: &[f64; 2]| v[0] * motion[0] + v[1] * motion[1];
         let normal = frame.gap - along(&frame.normal);
         if self.is_frictional() {
             vec![-along(&frame.tangent), normal]
@@ -348,8 +349,8 @@ impl Contact {
     /// d . (u_2 - sum_a N_a u_a), e.g. n . (u_s - (1 - xi) u_a - xi u_b) for a
     /// segment; fixed dofs, zero shape functions and rigid counterparts drop out.
     pub fn rows(&self, dofs: &DofMap, frame: &Frame) -> ContactRows {
-        let row = |dir: &[f64]| -> SparseRow {
-            let mut r = SparseRow::new();
+        let row = |dir: &[f64; 2]| -> SparseRow {
+            let mut r = SparseRow::with_capacity(2 * (frame.master.len() + 1));
             for (c, &d) in dir.iter().enumerate() {
                 if d == 0.0 {
                     continue;

@@ -3,7 +3,7 @@
 
 use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
-use crate::contact::{rows_agree, Contact, ContactState, Frame, SparseRow};
+use crate::contact::{rows_agree, Contact, ContactRows, ContactState, Frame, SparseRow};
 use crate::contact_lcp::{Block, ContactLcp, RestrictedCache};
 use crate::error::{Error, Result};
 use crate::lcp::{CoveringVector, LcpMethod, LcpSolver, LcpStatus, Lemke, Robust};
@@ -513,10 +513,14 @@ impl Simulation {
                     .map(|i| v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i])
                     .collect();
                 mul_add(self.model.mass.as_ref(), &inertia, 1.0, &mut rbar);
-                let viscous: Vec<f64> = (0..n)
-                    .map(|i| (gamma / beta - 1.0) * v[i] + dt * (0.5 * gamma / beta - 1.0) * a[i])
-                    .collect();
-                mul_add(self.model.damping.as_ref(), &viscous, 1.0, &mut rbar);
+                if !self.model.damping.val().is_empty() {
+                    let viscous: Vec<f64> = (0..n)
+                        .map(|i| {
+                            (gamma / beta - 1.0) * v[i] + dt * (0.5 * gamma / beta - 1.0) * a[i]
+                        })
+                        .collect();
+                    mul_add(self.model.damping.as_ref(), &viscous, 1.0, &mut rbar);
+                }
                 let start = Instant::now();
                 self.condensation.free_increment(&rbar, &mut du);
                 self.clock(start, |t| &mut t.free_increment);
@@ -658,45 +662,38 @@ impl Simulation {
         self.work.external += (0..nf)
             .map(|i| du[i] * 0.5 * (load[i] + self.previous_load[i]))
             .sum::<f64>();
-        let v_mid: Vec<f64> = if stabilized {
-            du.iter().map(|d| d / dt).collect()
-        } else {
-            v_old
-                .iter()
-                .zip(&self.state.v)
-                .map(|(a, b)| 0.5 * (a + b))
-                .collect()
-        };
-        let mut cv = vec![0.0; du.len()];
-        mul_add(self.model.damping.as_ref(), &v_mid, 1.0, &mut cv);
-        self.work.dissipated += dot(du, &cv);
-
-        let forces: Vec<f64> = self
-            .model
-            .contacts
-            .iter()
-            .zip(records)
-            .flat_map(|(c, r)| {
-                c.is_frictional()
-                    .then_some(r.tangential_force)
-                    .into_iter()
-                    .chain(std::iter::once(r.normal_force))
-            })
-            .collect();
-        if forces.is_empty() {
+        if !self.model.damping.val().is_empty() {
+            let v_mid: Vec<f64> = if stabilized {
+                du.iter().map(|d| d / dt).collect()
+            } else {
+                v_old
+                    .iter()
+                    .zip(&self.state.v)
+                    .map(|(a, b)| 0.5 * (a + b))
+                    .collect()
+            };
+            let mut cv = vec![0.0; du.len()];
+            mul_add(self.model.damping.as_ref(), &v_mid, 1.0, &mut cv);
+            self.work.dissipated += dot(du, &cv);
+        }
+        if records.is_empty() {
             return;
         }
-        let bdu = self.operator.contact_strain(du, &vec![0.0; forces.len()]);
-        let mean: Vec<f64> = if stabilized {
-            forces.clone()
-        } else {
-            forces
-                .iter()
-                .zip(&self.previous_forces)
-                .map(|(p, q)| 0.5 * (p + q))
-                .collect()
-        };
-        self.work.contact -= dot(&bdu, &mean);
+        // (B du)^T p_mean row by row; p_k replaces p_k-1 in `previous_forces`
+        let rows = self.operator.rows();
+        let (mut r, mut contact_work) = (0, 0.0);
+        for (c, record) in self.model.contacts.iter().zip(records) {
+            let tangent = c.is_frictional().then_some(record.tangential_force);
+            for p in tangent.into_iter().chain([record.normal_force]) {
+                let bdu: f64 = rows[r].iter().map(|&(i, b)| b * du[i]).sum();
+                let previous = &mut self.previous_forces[r];
+                let mean = if stabilized { p } else { 0.5 * (p + *previous) };
+                contact_work += bdu * mean;
+                *previous = p;
+                r += 1;
+            }
+        }
+        self.work.contact -= contact_work;
         if stabilized {
             let jump: Vec<f64> = v_start.iter().zip(v_old).map(|(a, b)| a - b).collect();
             let dv: Vec<f64> = self.state.v.iter().zip(v_old).map(|(a, b)| a - b).collect();
@@ -704,7 +701,6 @@ impl Simulation {
             mul_add(self.model.mass.as_ref(), &dv, 1.0, &mut m_dv);
             self.work.contact -= dot(&jump, &m_dv);
         }
-        self.previous_forces = forces;
     }
 
     /// Increment vector with the prescribed dofs' increments to time `t`, zeros elsewhere.
@@ -960,12 +956,12 @@ pub(crate) fn contact_rows(model: &Model, u: &[f64], t: f64) -> (Vec<SparseRow>,
         .iter()
         .map(|c| c.frame(model, u, t))
         .collect();
-    let rows = model
-        .contacts
-        .iter()
-        .zip(&frames)
-        .flat_map(|(c, f)| c.rows(&model.dofs, f).iter().cloned().collect::<Vec<_>>())
-        .collect();
+    let mut rows = Vec::with_capacity(2 * frames.len());
+    for (c, f) in model.contacts.iter().zip(&frames) {
+        let ContactRows { tangent, normal } = c.rows(&model.dofs, f);
+        rows.extend(tangent);
+        rows.push(normal);
+    }
     (rows, frames)
 }
 
