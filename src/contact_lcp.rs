@@ -12,12 +12,13 @@
 //! repeats; C only grows, so it ends after at most one pass per contact. Its cost is
 //! that of the LCP of the contacts near the surface, not of all candidates. Each LCP
 //! of C first tries the complementary basis of the previous step (z_j basic where
-//! lambda_j > 0 then: [`solve_on_basis`]) and runs Lemke only if that basis does not
-//! give a solution. The restricted operators (W_CC's factor, W_CC^-1 G_C^T, M_C) are
+//! lambda_j > 0 then; a contact that carried no force enters closed and sticking, all
+//! its multipliers nonbasic), exchanges the variables of wrong sign from it a few
+//! times ([`solve_by_exchanges`]) and runs Lemke only if that gives no solution. The restricted operators (W_CC's factor, W_CC^-1 G_C^T, M_C) are
 //! kept in a [`RestrictedCache`] and reused while C and W stay the same, so a step
 //! with an unchanged contact set costs O(l^2) dense work here.
 
-use crate::lcp::{solve_on_basis, LcpSolution, LcpStatus, Lemke};
+use crate::lcp::{solve_by_exchanges, LcpSolution, LcpStatus, Lemke};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 use std::cell::RefCell;
@@ -51,6 +52,11 @@ struct Restricted {
 /// At most this many contact sets are kept (two LCPs per step in the
 /// contact-stabilised scheme, each with its own W).
 const CACHED_SETS: usize = 4;
+
+/// Bases tried by [`solve_by_exchanges`] before Lemke: a contact closing or a
+/// stick/slip change is one exchange from the previous basis, and each basis costs
+/// one LU of its basic block, less than Lemke's final LU of the whole basis.
+const EXCHANGE_BASES: usize = 4;
 
 /// Shape of one contact in B and in lambda: 2 rows (tangent, normal) and 3
 /// multipliers with friction, 1 row and 1 multiplier without; the normal row and
@@ -105,8 +111,10 @@ pub struct ContactLcp<'a> {
 impl ContactLcp<'_> {
     /// Solves the LCP on the contacts that carry force, starting from the contacts
     /// marked in `guess` and those whose free normal strain is negative (see the module
-    /// documentation), trying first the basis with z_j basic where `basis[j]` (one
-    /// entry per multiplier). A failed Lemke solve is returned as the error.
+    /// documentation), starting the exchanges from the basis with z_j basic where
+    /// `basis[j]` (one entry per multiplier) for the contacts in `guess`, all
+    /// multipliers nonbasic for the others. A failed Lemke solve is returned as the
+    /// error.
     pub fn solve(
         &self,
         s_free: &[f64],
@@ -126,6 +134,14 @@ impl ContactLcp<'_> {
         let mut carrying: Vec<bool> = (0..blocks.len())
             .map(|c| guess[c] || s_free[normal(c)] < 0.0)
             .collect();
+        // the previous step's basis; a contact that carried no force enters closed
+        // and sticking (all its multipliers nonbasic)
+        let start: Vec<bool> = (0..blocks.len())
+            .flat_map(|c| {
+                let from = mult0[c];
+                (from..from + blocks[c].multipliers()).map(move |j| guess[c] && basis[j])
+            })
+            .collect();
         let mut pivots = 0;
         loop {
             let (mut rows, mut mults) = (Vec::new(), Vec::new());
@@ -138,7 +154,7 @@ impl ContactLcp<'_> {
             let (lambda_c, p_c, residual) = if rows.is_empty() {
                 (Vec::new(), Vec::new(), 0.0)
             } else {
-                let (sol, p_c) = self.restricted_lcp(&rows, &mults, s_free, basis)?;
+                let (sol, p_c) = self.restricted_lcp(&rows, &mults, s_free, &start)?;
                 pivots += sol.pivots;
                 (sol.z, p_c, sol.residual)
             };
@@ -186,7 +202,7 @@ impl ContactLcp<'_> {
     }
 
     /// The LCP of the rows `rows` and multipliers `mults` with W_CC in place of W,
-    /// solved on the basis `basis` or else by Lemke: returns its solution and
+    /// solved by exchanges from the basis `basis` or else by Lemke: returns its solution and
     /// p_C = W_CC^-1 (s_free_C - G_C^T lambda_C).
     fn restricted_lcp(
         &self,
@@ -228,11 +244,12 @@ impl ContactLcp<'_> {
             .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
             .collect();
         let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
-        let sol = solve_on_basis(m_c.as_ref(), &q_c, &basis_c).unwrap_or_else(|| {
-            let mut lemke_c = lemke.clone();
-            lemke_c.covering = lemke.covering.restricted(mults);
-            lemke_c.solve(m_c.as_ref(), &q_c)
-        });
+        let sol =
+            solve_by_exchanges(m_c.as_ref(), &q_c, &basis_c, EXCHANGE_BASES).unwrap_or_else(|| {
+                let mut lemke_c = lemke.clone();
+                lemke_c.covering = lemke.covering.restricted(mults);
+                lemke_c.solve(m_c.as_ref(), &q_c)
+            });
         if sol.status != LcpStatus::Solved {
             return Err(sol);
         }

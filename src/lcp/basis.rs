@@ -1,5 +1,6 @@
 //! The LCP solution of a given complementary basis (pqp-method.md section 4): the
-//! warm start of the contact LCP from the previous step's basis.
+//! warm start of the contact LCP from the previous step's basis, and block principal
+//! pivoting from it when the contact set or the stick/slip pattern changed.
 
 use super::{complementarity_residual, LcpSolution, LcpStatus};
 use faer::linalg::solvers::Solve;
@@ -18,6 +19,45 @@ use faer::{Mat, MatRef};
 /// # Panics
 /// If M is not n x n with n = `q.len()` = `basic.len()`.
 pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<LcpSolution> {
+    let (z, w) = basic_point(m, q, basic);
+    accept(m, q, basic, z, w)
+}
+
+/// Block principal pivoting from the basis `basic` (Judice and Pires 1994): solves on
+/// the basis ([`solve_on_basis`]); while some basic z_j < 0 or nonbasic w_i < 0,
+/// exchanges all of them at once (z_j leaves, z_i enters) and solves again, on at
+/// most `bases` bases in all. Returns the first accepted solution, or `None` (no
+/// basis tried was that of a solution, or one with the right signs was rejected as
+/// numerically singular). The exchanges can cycle on matrices that are not P, so
+/// the caller falls back to Lemke on `None`.
+///
+/// # Panics
+/// If M is not n x n with n = `q.len()` = `basic.len()`.
+pub fn solve_by_exchanges(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    bases: usize,
+) -> Option<LcpSolution> {
+    let mut basic = basic.to_vec();
+    for _ in 0..bases {
+        let (z, w) = basic_point(m, q, &basic);
+        let infeasible: Vec<usize> = (0..q.len())
+            .filter(|&i| if basic[i] { z[i] < 0.0 } else { w[i] < 0.0 })
+            .collect();
+        if infeasible.is_empty() {
+            return accept(m, q, &basic, z, w);
+        }
+        for i in infeasible {
+            basic[i] = !basic[i];
+        }
+    }
+    None
+}
+
+/// The basic point of the complementary basis: z_J = -M_JJ^-1 q_J, z = 0 off J,
+/// w = M z + q off J and w_J = 0.
+fn basic_point(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> (Vec<f64>, Vec<f64>) {
     let n = q.len();
     assert!(m.nrows() == n && m.ncols() == n && basic.len() == n);
     let j: Vec<usize> = (0..n).filter(|&i| basic[i]).collect();
@@ -40,9 +80,23 @@ pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<L
             }
         })
         .collect();
+    (z, w)
+}
+
+/// The basic point (z, w) as a solution if z >= 0, w >= 0 and both its
+/// [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative to
+/// max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`].
+fn accept(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    z: Vec<f64>,
+    w: Vec<f64>,
+) -> Option<LcpSolution> {
     if !z.iter().chain(&w).all(|&x| x >= 0.0) {
         return None;
     }
+    let j: Vec<usize> = (0..q.len()).filter(|&i| basic[i]).collect();
     let q_scale = q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()));
     let equation = j
         .iter()

@@ -4,7 +4,8 @@
 //! M = A W^-1 G^T and q = -A W^-1 (B du_free + delta); pqp-method.md section 2 gives the element
 //! form. M is non-symmetric for mu > 0 and singular (columns 1 and 2 of each contact are
 //! opposite), so the problem is solved by Lemke's method with a lexicographic ratio test
-//! ([`Lemke`]); [`solve_on_basis`] checks a known complementary basis (a warm start).
+//! ([`Lemke`]); [`solve_on_basis`] checks a known complementary basis (a warm start), and
+//! [`solve_by_exchanges`] moves on from it by block principal pivoting.
 //! Other solvers share the [`LcpSolver`] interface: projected Gauss-Seidel
 //! ([`Pgs`]), a convex QP for symmetric M ([`QpSolver`]), [`LemkeHowson`], [`Enumeration`],
 //! and the default chain [`Robust`]; [`LcpMethod`] picks one by name. [`siconos`] and [`json`]
@@ -24,7 +25,7 @@ mod robust;
 pub mod siconos;
 mod solver;
 
-pub use basis::solve_on_basis;
+pub use basis::{solve_by_exchanges, solve_on_basis};
 pub use enumeration::Enumeration;
 pub use lemke::{CoveringVector, Lemke};
 pub use lemke_howson::LemkeHowson;

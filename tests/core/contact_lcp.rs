@@ -6,7 +6,9 @@ use crate::lcp::{enumerate_solutions, inf_dist, inf_norm};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
 use pqcontact::contact_lcp::{Block, ContactLcp, ContactSolution};
-use pqcontact::lcp::{complementarity_residual, solve_on_basis, CoveringVector, LcpStatus, Lemke};
+use pqcontact::lcp::{
+    complementarity_residual, solve_by_exchanges, solve_on_basis, CoveringVector, LcpStatus, Lemke,
+};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestCaseError, TestRunner};
 use std::cell::Cell;
@@ -324,5 +326,74 @@ fn proptest_solve_on_basis_matches_cold_lemke() {
         "random bases: {} accepted, {} declined",
         accepted.get(),
         declined.get()
+    );
+}
+
+/// Block principal pivoting [`solve_by_exchanges`] on the P-matrix LCPs of
+/// [`proptest_solve_on_basis_matches_cold_lemke`] (unique solution), from a random
+/// basis and from the solution's own basis with one variable exchanged (a contact
+/// closing, or a stick/slip change, in the time step). With one basis it must agree
+/// with [`solve_on_basis`]; any solution it returns must be cold Lemke's (within
+/// 1e-9 of its scale, the acceptance residual); from the one-off bases, where
+/// [`solve_on_basis`] declines, the exchanges must find the solution in some draws,
+/// and from random bases they must both succeed and decline in some.
+#[test]
+fn proptest_solve_by_exchanges_matches_cold_lemke() {
+    let strategy = (1usize..=12).prop_flat_map(|n| {
+        (
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec(-1.0..1.0f64, n),
+            prop::collection::vec(any::<bool>(), n),
+            0..n,
+        )
+    });
+    let (rescued, random_solved, random_declined) =
+        (Cell::new(0u32), Cell::new(0u32), Cell::new(0u32));
+    let mut runner = TestRunner::new(config(
+        256,
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/solve_by_exchanges.txt"
+        ),
+    ));
+    let result = runner.run(&strategy, |(l, skew, q, random, flip)| {
+        let n = q.len();
+        let spd = delassus(&l, n);
+        let m = Mat::from_fn(n, n, |i, j| spd[(i, j)] + skew[i * n + j] - skew[j * n + i]);
+        let cold = Lemke::default().solve(m.as_ref(), &q);
+        prop_assert_eq!(cold.status, LcpStatus::Solved);
+        let matches = |s: &pqcontact::lcp::LcpSolution| {
+            s.residual <= 1e-9 && inf_dist(&s.z, &cold.z) <= 1e-9 * inf_norm(&cold.z).max(1.0)
+        };
+        let one = solve_by_exchanges(m.as_ref(), &q, &random, 1);
+        let plain = solve_on_basis(m.as_ref(), &q, &random);
+        prop_assert_eq!(one.as_ref().map(|s| s.z.clone()), plain.map(|s| s.z));
+        match solve_by_exchanges(m.as_ref(), &q, &random, 4) {
+            Some(s) => {
+                prop_assert!(matches(&s), "a random start gave another solution");
+                random_solved.set(random_solved.get() + 1);
+            }
+            None => random_declined.set(random_declined.get() + 1),
+        }
+        let mut off: Vec<bool> = cold.z.iter().map(|&z| z > 0.0).collect();
+        off[flip] = !off[flip];
+        if solve_on_basis(m.as_ref(), &q, &off).is_none() {
+            if let Some(s) = solve_by_exchanges(m.as_ref(), &q, &off, 4) {
+                prop_assert!(matches(&s), "a one-off start gave another solution");
+                rescued.set(rescued.get() + 1);
+            }
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(
+        rescued.get() > 0 && random_solved.get() > 0 && random_declined.get() > 0,
+        "one-off bases rescued {}, random bases solved {}, declined {}",
+        rescued.get(),
+        random_solved.get(),
+        random_declined.get()
     );
 }
