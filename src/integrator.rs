@@ -1,7 +1,7 @@
 //! Newmark time stepping in the total (residual) form with penalty-free PQP contact
 //! (pqp-method.md sections 3 and 4).
 
-use crate::assembly::{half_quadratic_form, mul_add, TripletAssembler};
+use crate::assembly::{half_quadratic_form, mul_add, SparseMatrix, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::{rows_agree, Contact, ContactRows, ContactState, Frame, SparseRow};
 use crate::contact_lcp::{Block, ContactLcp, RestrictedCache};
@@ -219,7 +219,14 @@ pub struct Simulation {
     lcp_cache: RefCell<RestrictedCache>,
     /// K u of the current state (the residual's and the strain energy's product).
     ku: Vec<f64>,
+    /// M's diagonal when M is diagonal and C = 0: the Newmark step's K du is then read
+    /// off its solved system ([`Self::stiffness_increment`]).
+    lumped_undamped: Option<Vec<f64>>,
 }
+
+/// Every this many steps K u is recomputed from u rather than updated by K du, which
+/// bounds the round-off the updates accumulate.
+const KU_REFRESH: usize = 64;
 
 impl Simulation {
     /// Builds K0bar = M/(beta dt^2) + gamma C/(beta dt) + K, factors it, condenses
@@ -308,6 +315,11 @@ impl Simulation {
         let n_multipliers = a.nrows();
         let mut ku = vec![0.0; model.n_dofs()];
         mul_add(model.stiffness.as_ref(), &state.u, 1.0, &mut ku);
+        let lumped_undamped = if model.damping.val().iter().all(|&c| c == 0.0) {
+            diagonal(&model.mass)
+        } else {
+            None
+        };
         Ok(Self {
             model,
             newmark,
@@ -330,6 +342,7 @@ impl Simulation {
             gap_tol,
             work: Work::default(),
             ku,
+            lumped_undamped,
         })
     }
 
@@ -504,6 +517,7 @@ impl Simulation {
         let mut du = self.prescribed_increment(t);
         // velocity the step starts from: v_k, or the projected predictor's d_pred/dt
         let mut v_start = v_old.clone();
+        let mut kdu = None;
         let (mut records, lcp) = match &self.predictor {
             None => {
                 let State { v, a, .. } = &self.state;
@@ -532,6 +546,7 @@ impl Simulation {
                     step,
                     t,
                 )?;
+                kdu = self.stiffness_increment(&rbar, &du, &out.0, step);
                 let c_u = 1.0 / (beta * dt * dt);
                 let State { v, a, .. } = &mut self.state;
                 for i in 0..n {
@@ -599,13 +614,18 @@ impl Simulation {
         for (u, d) in self.state.u.iter_mut().zip(&du) {
             *u += d;
         }
-        self.ku.fill(0.0);
-        mul_add(
-            self.model.stiffness.as_ref(),
-            &self.state.u,
-            1.0,
-            &mut self.ku,
-        );
+        match kdu {
+            Some(kdu) => self.ku.iter_mut().zip(kdu).for_each(|(k, d)| *k += d),
+            None => {
+                self.ku.fill(0.0);
+                mul_add(
+                    self.model.stiffness.as_ref(),
+                    &self.state.u,
+                    1.0,
+                    &mut self.ku,
+                );
+            }
+        }
         let State { u, v, .. } = &self.state;
         if !u.iter().chain(v.iter()).all(|x| x.is_finite()) {
             return Err(Error::Numerical {
@@ -621,6 +641,54 @@ impl Simulation {
             rec.gap = c.frame(&self.model, &self.state.u, t).gap;
         }
         Ok(self.report(records, lcp))
+    }
+
+    /// K du of a Newmark step without an O(nnz K) product, when M is diagonal and C = 0
+    /// (pqp-method.md section 4): the solved system K0bar du = rbar - B^T p holds on the
+    /// free rows with K0bar = M/(beta dt^2) + K, so
+    /// (K du)_f = rbar_f - (B^T p)_f - M_ff du_f/(beta dt^2); a prescribed row is K's
+    /// column times du (K is symmetric). `None` (K u from u) otherwise and every
+    /// [`KU_REFRESH`] steps.
+    fn stiffness_increment(
+        &self,
+        rbar: &[f64],
+        du: &[f64],
+        records: &[ContactRecord],
+        step: usize,
+    ) -> Option<Vec<f64>> {
+        let m = self.lumped_undamped.as_ref()?;
+        if step.is_multiple_of(KU_REFRESH) {
+            return None;
+        }
+        let Newmark { beta, .. } = self.newmark;
+        let c_m = 1.0 / (beta * self.dt * self.dt);
+        let nf = self.model.n_free();
+        let k = self.model.stiffness.as_ref();
+        let (col_ptr, row_idx, val) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
+        let mut kdu: Vec<f64> = (0..du.len())
+            .map(|i| {
+                if i < nf {
+                    rbar[i] - c_m * m[i] * du[i]
+                } else {
+                    let range = col_ptr[i]..col_ptr[i + 1];
+                    (row_idx[range.clone()].iter().zip(&val[range]))
+                        .map(|(&j, &v)| v * du[j])
+                        .sum()
+                }
+            })
+            .collect();
+        let rows = self.operator.rows();
+        let mut r = 0;
+        for (c, record) in self.model.contacts.iter().zip(records) {
+            let tangent = c.is_frictional().then_some(record.tangential_force);
+            for p in tangent.into_iter().chain([record.normal_force]) {
+                for &(d, b) in rows[r].iter().filter(|&&(d, _)| d < nf) {
+                    kdu[d] -= b * p;
+                }
+                r += 1;
+            }
+        }
+        Some(kdu)
     }
 
     /// Penalty contact carries the tangential force: its trial value p_t,k + eps s_t
@@ -1066,4 +1134,19 @@ pub(crate) fn lcp_failure(
         what,
         hint: hint.into(),
     }
+}
+
+/// The diagonal of `m` if it has no off-diagonal entries (a lumped mass).
+fn diagonal(m: &SparseMatrix) -> Option<Vec<f64>> {
+    let (col_ptr, row_idx, val) = (m.symbolic().col_ptr(), m.symbolic().row_idx(), m.val());
+    let mut d = vec![0.0; m.ncols()];
+    for (j, dj) in d.iter_mut().enumerate() {
+        for k in col_ptr[j]..col_ptr[j + 1] {
+            if row_idx[k] != j {
+                return None;
+            }
+            *dj += val[k];
+        }
+    }
+    Some(d)
 }

@@ -112,3 +112,25 @@ fn deformed_shapes_figure() {
     let uy = sim.state().u[scene.model.dofs.dof(apex, 1).unwrap()];
     assert!((uy + 3.0).abs() < 1e-12, "apex u_y {uy}");
 }
+
+/// With a lumped mass and no damping the step updates K u by the K du of its solved
+/// system (src/integrator.rs `stiffness_increment`) instead of a product with K: over
+/// 63 updated steps the strain energy it reports stays u^T K u / 2 from the state
+/// to 1e-12 relative (round-off of the solves: about 1e-15 a step), and so at the
+/// 64th step, which recomputes K u.
+#[test]
+fn updated_stiffness_product_matches_direct() {
+    let scene = shipped("punch_friction");
+    let mut sim = scene.simulation().unwrap();
+    for step in 1..=64 {
+        let report = sim.step().unwrap();
+        let u = &sim.state().u;
+        let direct = pqcontact::assembly::half_quadratic_form(scene.model.stiffness.as_ref(), u);
+        let rel = (report.strain_energy - direct).abs() / direct;
+        assert!(
+            rel < 1e-12,
+            "step {step}: {} vs {direct} ({rel:e})",
+            report.strain_energy
+        );
+    }
+}
