@@ -111,7 +111,8 @@ fn per_step(sim: &Simulation, iters: u64, part: Option<fn(&StepTimes) -> Duratio
 }
 
 /// The punch at growing meshes (10x10 up to 224x224 Q4, about 10^5 dofs): set-up,
-/// one forward/back substitution with the factor of K0bar, the mean of steps 1-10
+/// one forward/back substitution with the factor of K0bar (cache-hot, and after
+/// flushing the caches), the mean of steps 1-10
 /// and 51-60 (of 60) and of their parts (free increment, LCP, recovery; the contact
 /// rows of the punch never change, so no operator is rebuilt), and one build of the
 /// contact operator.
@@ -138,6 +139,24 @@ fn punch_scale(c: &mut Criterion) {
                 let mut du = vec![0.0; dofs];
                 sim.condensation().free_increment(black_box(&rhs), &mut du);
                 black_box(du)
+            })
+        });
+        // the same solve after 64 MB of other data have passed through the caches,
+        // as in a step, where the recovery streams columns of X between two solves
+        let mut flush = vec![0u8; 64 << 20];
+        group.bench_function(name("one solve, cold cache"), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for k in 0..iters {
+                    flush.iter_mut().for_each(|x| *x = x.wrapping_add(k as u8));
+                    black_box(&flush);
+                    let mut du = vec![0.0; dofs];
+                    let start = Instant::now();
+                    sim.condensation().free_increment(black_box(&rhs), &mut du);
+                    total += start.elapsed();
+                    black_box(du);
+                }
+                total
             })
         });
         // the first steps (few contacts closed) and the last ones (60% of the top)

@@ -324,7 +324,7 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
         limits.push(l);
     }
     md += &format!(
-        "### Central differences: measured stability limit against the estimate\n\nHow it is measured and read: the section of that name at the top of the page.\n\n{}",
+        "### Central differences: measured stability limit against the estimate\n\nHow it is measured and read: [Central differences: how the stability limit is measured](#central-differences-how-the-stability-limit-is-measured), at the top of the page.\n\n{}",
         table(&["penalty factor", "estimated, all closed", "estimated, closed in run", "measured", "measured at 1000 E_ref", "sharp", "difference", "longest closed", "span"], &limit_rows)
     );
 
