@@ -2,7 +2,7 @@
 //! ContactNormal::Body): the small-slope kinematics of pqp-method.md section 7,
 //! against the default face-normal kinematics of section 5.
 
-use crate::scene;
+use crate::{plate_block, scene};
 use pqcontact::contact::{Contact, ContactNormal, Counterpart, RigidSurface};
 use pqcontact::scene::Scene;
 use pqcontact::static_contact::StaticContactSolver;
@@ -15,42 +15,10 @@ const SLOPE: f64 = 0.5;
 /// y, left in x) under a rigid plate y = 1.02 + SLOPE x moving down at 0.01 per
 /// second, its contacts on the nodes `nodes` with `normal`.
 fn block(nodes: &str, normal: &str) -> String {
-    format!(
-        r#"
-dimension = 2
-[time]
-dt = 0.1
-t_end = 1.0
-[[materials]]
-name = "m"
-youngs_modulus = 1000.0
-poisson = 0.3
-density = 1.0
-[[blocks]]
-name = "b"
-origin = [0.0, 0.0]
-size = [2.0, 1.0]
-nx = 4
-ny = 2
-material = "m"
-[[supports]]
-node = "b.bottom"
-components = ["y"]
-[[supports]]
-node = "b.left"
-components = ["x"]
-[[rigid_surfaces]]
-name = "plate"
-points = [[3.0, {}], [-1.0, {}]]
-displacement_y = {{ kind = "linear", rate = -0.01 }}
-[[rigid_contacts]]
-name = "plate"
-surface = "plate"
-nodes = [{nodes}]
-normal = "{normal}"
-"#,
+    plate_block(
         1.02 + 3.0 * SLOPE,
         1.02 - SLOPE,
+        &format!("nodes = [{nodes}]\nnormal = \"{normal}\""),
     )
 }
 

@@ -62,3 +62,44 @@ pub fn floor_contact(node: &str, friction: f64) -> String {
 pub fn scene(text: &str) -> Scene {
     Scene::from_toml(text, "test.toml", "test").expect("test scene is valid")
 }
+
+/// A 2 x 1 plane-strain block (E = 1000, nu = 0.3, 4 x 2 Q4) on rollers (bottom held
+/// in y, left in x) under a rigid plate through (3, `y_right`) and (-1, `y_left`)
+/// moving down at 0.01 per second, dt = 0.1 to t = 1, with one rigid contact entry
+/// `plate` whose remaining keys (nodes, friction, normal) are `contact_keys`.
+pub fn plate_block(y_right: f64, y_left: f64, contact_keys: &str) -> String {
+    format!(
+        r#"
+dimension = 2
+[time]
+dt = 0.1
+t_end = 1.0
+[[materials]]
+name = "m"
+youngs_modulus = 1000.0
+poisson = 0.3
+density = 1.0
+[[blocks]]
+name = "b"
+origin = [0.0, 0.0]
+size = [2.0, 1.0]
+nx = 4
+ny = 2
+material = "m"
+[[supports]]
+node = "b.bottom"
+components = ["y"]
+[[supports]]
+node = "b.left"
+components = ["x"]
+[[rigid_surfaces]]
+name = "plate"
+points = [[3.0, {y_right}], [-1.0, {y_left}]]
+displacement_y = {{ kind = "linear", rate = -0.01 }}
+[[rigid_contacts]]
+name = "plate"
+surface = "plate"
+{contact_keys}
+"#
+    )
+}

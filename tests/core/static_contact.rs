@@ -1,46 +1,16 @@
 //! Static frictionless contact (the quasi-static limit of the PQP step) against
 //! hand solutions.
 
-use crate::scene;
+use crate::{plate_block, scene};
 use pqcontact::static_contact::StaticContactSolver;
 
 /// A 2 x 1 plane-strain block (E = 1000, nu = 0.3) on rollers (bottom held in y, left
 /// in x) under a flat rigid surface at height `top` moving down at 0.01 per second.
 fn block(top: f64, friction: f64) -> String {
-    format!(
-        r#"
-dimension = 2
-[time]
-dt = 0.1
-t_end = 1.0
-[[materials]]
-name = "m"
-youngs_modulus = 1000.0
-poisson = 0.3
-density = 1.0
-[[blocks]]
-name = "b"
-origin = [0.0, 0.0]
-size = [2.0, 1.0]
-nx = 4
-ny = 2
-material = "m"
-[[supports]]
-node = "b.bottom"
-components = ["y"]
-[[supports]]
-node = "b.left"
-components = ["x"]
-[[rigid_surfaces]]
-name = "plate"
-points = [[3.0, {top}], [-1.0, {top}]]
-displacement_y = {{ kind = "linear", rate = -0.01 }}
-[[rigid_contacts]]
-name = "plate"
-surface = "plate"
-nodes = ["b.top"]
-friction = {friction}
-"#
+    plate_block(
+        top,
+        top,
+        &format!("nodes = [\"b.top\"]\nfriction = {friction}"),
     )
 }
 
