@@ -12,7 +12,7 @@
 //! (verification.md section 6). In floating point this needs entries that are zero in exact
 //! arithmetic to be exactly zero: see `SNAP_TOL`.
 
-use super::{complementarity_residual, LcpSolution, LcpStatus};
+use super::{complementarity_residual, solution_from_z, LcpSolution, LcpStatus};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
@@ -159,13 +159,13 @@ impl Lemke {
         let finite_input = q.iter().all(|x| x.is_finite())
             && (0..n).all(|j| (0..n).all(|i| m[(i, j)].is_finite()));
         if !finite_input {
-            return from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
+            return solution_from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
         }
         if q.iter().all(|&qi| qi >= 0.0) {
-            return from_z(m, q, vec![0.0; n], LcpStatus::Solved, 0);
+            return solution_from_z(m, q, vec![0.0; n], LcpStatus::Solved, 0);
         }
         let Some(d) = self.covering.vector(m, q) else {
-            return from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
+            return solution_from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
         };
         let max_pivots = if self.max_pivots == 0 {
             50 * n + 100
@@ -208,7 +208,7 @@ impl Lemke {
 
         if !matches!(status, LcpStatus::Solved | LcpStatus::RayTermination) {
             let (z, _) = t.split(&t.qbar);
-            return from_z(m, q, z, status, pivots);
+            return solution_from_z(m, q, z, status, pivots);
         }
         // Complementary basis (z0 left), or a secondary ray: the basic point with z0 dropped is
         // complementary in both cases, and at a ray it solves the LCP iff z0 = 0 there (this
@@ -233,7 +233,7 @@ impl Lemke {
             }
         } else if status == LcpStatus::RayTermination {
             let (z, _) = t.split(&t.qbar);
-            from_z(m, q, z, status, pivots)
+            solution_from_z(m, q, z, status, pivots)
         } else {
             LcpSolution {
                 z,
@@ -243,27 +243,6 @@ impl Lemke {
                 residual,
             }
         }
-    }
-}
-
-/// Solution record for z with w = M z + q.
-fn from_z(
-    m: MatRef<'_, f64>,
-    q: &[f64],
-    z: Vec<f64>,
-    status: LcpStatus,
-    pivots: usize,
-) -> LcpSolution {
-    let w: Vec<f64> = (0..q.len())
-        .map(|i| q[i] + (0..q.len()).map(|j| m[(i, j)] * z[j]).sum::<f64>())
-        .collect();
-    let residual = complementarity_residual(m, q, &z, &w);
-    LcpSolution {
-        z,
-        w,
-        status,
-        pivots,
-        residual,
     }
 }
 
