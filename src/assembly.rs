@@ -66,6 +66,25 @@ pub fn mul_add(a: SparseColMatRef<'_, usize, f64>, x: &[f64], alpha: f64, y: &mu
     }
 }
 
+/// The diagonal of the leading `n` x `n` block of `a` if that block has no nonzero
+/// off-diagonal entry (a lumped mass), else `None`.
+pub fn diagonal_block(a: SparseColMatRef<'_, usize, f64>, n: usize) -> Option<Vec<f64>> {
+    let sym = a.symbolic();
+    let (col_ptr, row_idx, val) = (sym.col_ptr(), sym.row_idx(), a.val());
+    let mut d = vec![0.0; n];
+    for (j, dj) in d.iter_mut().enumerate() {
+        for k in col_ptr[j]..col_ptr[j + 1] {
+            let i = row_idx[k];
+            if i == j {
+                *dj += val[k];
+            } else if i < n && val[k] != 0.0 {
+                return None;
+            }
+        }
+    }
+    Some(d)
+}
+
 /// Quadratic form `x^T A x / 2` (kinetic or strain energy).
 pub fn half_quadratic_form(a: SparseColMatRef<'_, usize, f64>, x: &[f64]) -> f64 {
     let sym = a.symbolic();

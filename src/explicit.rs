@@ -10,7 +10,7 @@
 //! initial frames ([`CentralDifference::critical_time_step`]) or with the contacts
 //! closed during the run ([`CentralDifference::closed_critical_time_step`]).
 
-use crate::assembly::{half_quadratic_form, mul_add};
+use crate::assembly::{diagonal_block, half_quadratic_form, mul_add};
 use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
 use crate::integrator::{ContactRecord, State, StepReport, Work};
@@ -63,7 +63,7 @@ impl CentralDifference {
             closed_critical_dt: f64::INFINITY,
             closed: Vec::new(),
             closed_steps: HashMap::new(),
-            undamped: model.damping.val().iter().all(|&c| c == 0.0),
+            undamped: model.is_undamped(),
             previous_load: model.load_vector(0.0),
             forces: vec![0.0; model.contacts.iter().map(|c| c.n_rows()).sum()],
             rows: Vec::new(),
@@ -381,21 +381,15 @@ pub fn sdof_critical_step(omega: f64, xi: f64) -> f64 {
 /// there.
 fn diagonal_inverse(model: &Model) -> Result<Vec<f64>> {
     let nf = model.n_free();
-    let m = &model.mass;
-    let s = m.symbolic();
-    let mut inv = vec![0.0; nf];
-    for (j, inv_j) in inv.iter_mut().enumerate() {
-        for k in s.col_ptr()[j]..s.col_ptr()[j + 1] {
-            let (i, v) = (s.row_idx()[k], m.val()[k]);
-            if i == j {
-                *inv_j = 1.0 / v;
-            } else if i < nf && v != 0.0 {
-                return Err(Error::Model(
-                    "central differences need a diagonal (lumped) mass matrix: use mass = \"lumped\" on every element".into(),
-                ));
-            }
-        }
-        if !(inv_j.is_finite() && *inv_j > 0.0) {
+    let diagonal = diagonal_block(model.mass.as_ref(), nf).ok_or_else(|| {
+        Error::Model(
+            "central differences need a diagonal (lumped) mass matrix: use mass = \"lumped\" on every element".into(),
+        )
+    })?;
+    let mut inv = Vec::with_capacity(nf);
+    for (j, m) in diagonal.into_iter().enumerate() {
+        let inv_j = 1.0 / m;
+        if !(inv_j.is_finite() && inv_j > 0.0) {
             let (node, c) = model.dof_owner(j);
             return Err(Error::Model(format!(
                 "central differences need mass at every free dof; node {} ({}) has none (point masses, or remedy = \"none\" instead of mass_redistribution)",
@@ -403,6 +397,7 @@ fn diagonal_inverse(model: &Model) -> Result<Vec<f64>> {
                 crate::model::component_name(c)
             )));
         }
+        inv.push(inv_j);
     }
     Ok(inv)
 }

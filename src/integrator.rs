@@ -1,7 +1,7 @@
 //! Newmark time stepping in the total (residual) form with penalty-free PQP contact
 //! (pqp-method.md sections 3 and 4).
 
-use crate::assembly::{half_quadratic_form, mul_add, SparseMatrix, TripletAssembler};
+use crate::assembly::{diagonal_block, half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::{rows_agree, Contact, ContactRows, ContactState, Frame, SparseRow};
 use crate::contact_lcp::{Block, ContactLcp, RestrictedCache};
@@ -315,8 +315,8 @@ impl Simulation {
         let n_multipliers = a.nrows();
         let mut ku = vec![0.0; model.n_dofs()];
         mul_add(model.stiffness.as_ref(), &state.u, 1.0, &mut ku);
-        let lumped_undamped = if model.damping.val().iter().all(|&c| c == 0.0) {
-            diagonal(&model.mass)
+        let lumped_undamped = if model.is_undamped() {
+            diagonal_block(model.mass.as_ref(), model.n_dofs())
         } else {
             None
         };
@@ -527,7 +527,7 @@ impl Simulation {
                     .map(|i| v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i])
                     .collect();
                 mul_add(self.model.mass.as_ref(), &inertia, 1.0, &mut rbar);
-                if !self.model.damping.val().is_empty() {
+                if !self.model.is_undamped() {
                     let viscous: Vec<f64> = (0..n)
                         .map(|i| {
                             (gamma / beta - 1.0) * v[i] + dt * (0.5 * gamma / beta - 1.0) * a[i]
@@ -730,7 +730,7 @@ impl Simulation {
         self.work.external += (0..nf)
             .map(|i| du[i] * 0.5 * (load[i] + self.previous_load[i]))
             .sum::<f64>();
-        if !self.model.damping.val().is_empty() {
+        if !self.model.is_undamped() {
             let v_mid: Vec<f64> = if stabilized {
                 du.iter().map(|d| d / dt).collect()
             } else {
@@ -1134,19 +1134,4 @@ pub(crate) fn lcp_failure(
         what,
         hint: hint.into(),
     }
-}
-
-/// The diagonal of `m` if it has no off-diagonal entries (a lumped mass).
-fn diagonal(m: &SparseMatrix) -> Option<Vec<f64>> {
-    let (col_ptr, row_idx, val) = (m.symbolic().col_ptr(), m.symbolic().row_idx(), m.val());
-    let mut d = vec![0.0; m.ncols()];
-    for (j, dj) in d.iter_mut().enumerate() {
-        for k in col_ptr[j]..col_ptr[j + 1] {
-            if row_idx[k] != j {
-                return None;
-            }
-            *dj += val[k];
-        }
-    }
-    Some(d)
 }

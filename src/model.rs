@@ -488,6 +488,11 @@ impl ModelBuilder {
 }
 
 impl Model {
+    /// C has no nonzero entry (the damping products can be skipped).
+    pub fn is_undamped(&self) -> bool {
+        self.damping.val().iter().all(|&c| c == 0.0)
+    }
+
     /// External load P(t) on the numbered dofs: nodal loads plus the base
     /// excitation's effective load -M r a_g(t).
     pub fn load_vector(&self, t: f64) -> Vec<f64> {
