@@ -24,6 +24,17 @@ pub struct Observation {
     pub wall_time_s: f64,
 }
 
+impl Observation {
+    /// `values` (one per sample) against the sample times: a chart's curve.
+    pub fn against_time(&self, values: &[f64]) -> Vec<(f64, f64)> {
+        self.times
+            .iter()
+            .copied()
+            .zip(values.iter().copied())
+            .collect()
+    }
+}
+
 /// What a study records at each step: one value per quantity.
 pub type Probe = Box<dyn FnMut(&dyn Stepper, &StepReport) -> Vec<f64>>;
 

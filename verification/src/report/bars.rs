@@ -117,12 +117,7 @@ fn figure(
     for (q, node) in ["bar1.end", "bar2.start"].iter().enumerate() {
         series.push(Series {
             name: format!("{node} (PQP)"),
-            points: o
-                .times
-                .iter()
-                .zip(&o.histories[q])
-                .map(|(&t, &u)| (t, u))
-                .collect(),
+            points: o.against_time(&o.histories[q]),
         });
     }
     let fine: Vec<f64> = (0..=800)

@@ -237,23 +237,12 @@ fn zoom(
         .take(2)
         .map(|(dt, o)| Series {
             name: format!("dt = {dt:e}"),
-            points: o
-                .times
-                .iter()
-                .copied()
-                .zip(o.histories[0].iter().copied())
-                .collect(),
+            points: o.against_time(&o.histories[0]),
         })
         .collect();
     series.push(Series {
         name: "Richardson reference".into(),
-        points: levels[0]
-            .1
-            .times
-            .iter()
-            .copied()
-            .zip(reference.iter().copied())
-            .collect(),
+        points: levels[0].1.against_time(reference),
     });
     line_chart(
         &ctx.figure("h_structure_mass_window.svg"),

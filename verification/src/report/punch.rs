@@ -27,12 +27,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
         let o = observe(&with_dt(&raw, raw.time.dt), &file, raw.time.dt, &probe)?;
         forces.push(Series {
             name: format!("{label}, PQP"),
-            points: o
-                .times
-                .iter()
-                .copied()
-                .zip(o.histories[0].iter().copied())
-                .collect(),
+            points: o.against_time(&o.histories[0]),
         });
         let (pen_raw, pen_file) = ctx.scene(&format!("references/scenes/{golden}.toml"))?;
         let pen = observe(&pen_raw, &pen_file, pen_raw.time.dt, &probe)?;
@@ -42,12 +37,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
                 "{label}, scikit-fem penalty eps = {:.0e}",
                 pen_raw.contact_method.penalty.unwrap_or(f64::NAN)
             ),
-            points: pen
-                .times
-                .iter()
-                .copied()
-                .zip(reference.iter().copied())
-                .collect(),
+            points: pen.against_time(&reference),
         });
         let agreement =
             fit::max_difference(&pen.histories[0], &reference) / fit::max_abs(&reference);
