@@ -1,18 +1,21 @@
 //! Static condensation onto the contact dofs (pqp-method.md section 4).
 //!
-//! [`Condensation`] factors K0bar once and keeps its Schur complement on the
-//! candidate contact dofs c: X = K0bar_ff^-1 E_c and S = E_c^T X (E_c selects the
-//! dofs). [`ContactOperator`] is built from it for one set of contact rows B (whose
-//! frames may change from step to step): W = B_c S B_c^T (B_c has a few entries per
-//! row, so W costs O(n_rows^2)) and its Cholesky factor, at the cost of dense work of
-//! the size of the contact set only. The LCP matrix M = A W^-1 G^T of all rows is
-//! formed on demand; the time step solves the LCP of the contacts that carry force
-//! ([`crate::contact_lcp`]) and recovers du from the columns of X under them.
+//! [`Condensation`] factors K0bar_ff = P^T L L^T P once ([`Factor`]) and keeps, for
+//! the candidate contact dofs c, the sparse columns Y = L^-1 P E_c (E_c selects the
+//! dofs) and the Schur complement S = E_c^T K0bar_ff^-1 E_c = Y^T Y.
+//! [`ContactOperator`] is built from it for one set of contact rows B (whose frames
+//! may change from step to step): W = B_c S B_c^T (B_c has a few entries per row, so
+//! W costs O(n_rows^2)) and its Cholesky factor, at the cost of dense work of the
+//! size of the contact set only. The LCP matrix M = A W^-1 G^T of all rows is formed
+//! on demand. A time step costs one forward and one back substitution: the forward
+//! one gives du^free on the contact dofs (Y^T z, [`Condensation::forward`]), the
+//! contact forces correct z by Y B_c^T p ([`ContactOperator::apply_forces`]), and
+//! the back one gives the whole corrected increment ([`Condensation::back`]).
 
-use crate::assembly::{free_block, mul_add, SparseMatrix};
+use crate::assembly::{free_block, SparseMatrix};
 use crate::contact::SparseRow;
+use crate::factor::{Factor, SparseColumns};
 use faer::linalg::solvers::{Llt as DenseLlt, Solve};
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::{Mat, MatMut, Side};
 use std::collections::HashMap;
 
@@ -33,13 +36,23 @@ pub struct Condensation {
     /// Full K0bar over all numbered dofs (its free-prescribed block moves prescribed
     /// increments to the right-hand side).
     k0: SparseMatrix,
-    factor: Llt<usize, f64>,
-    /// Position of each candidate free dof in `x` and `s`.
+    factor: Factor,
+    /// The candidate free dofs, ascending; column k of `y` and row k of `s` is
+    /// `dofs[k]`.
+    dofs: Vec<usize>,
+    /// Position of each candidate free dof in `dofs`.
     index: HashMap<usize, usize>,
-    /// X = K0bar_ff^-1 E_c (n_free x n_c).
-    x: Mat<f64>,
-    /// S = E_c^T K0bar_ff^-1 E_c (n_c x n_c).
+    /// Y = L^-1 P E_c (n_free x n_c, sparse: nonzero on the elimination-tree
+    /// ancestors of each contact dof only).
+    y: SparseColumns,
+    /// S = E_c^T K0bar_ff^-1 E_c = Y^T Y (n_c x n_c).
     s: Mat<f64>,
+}
+
+/// A free increment between its forward and its back substitution:
+/// z = L^-1 P (Rbar_f - K0bar_fp du_p), in the factor's ordering.
+pub struct FreeIncrement {
+    z: Vec<f64>,
 }
 
 impl Condensation {
@@ -52,47 +65,87 @@ impl Condensation {
         candidates: &[usize],
     ) -> Result<Self, CondenseError> {
         let k0_ff = free_block(&k0, n_free);
-        let symbolic = SymbolicLlt::try_new(k0_ff.symbolic(), Side::Lower)
-            .map_err(|_| CondenseError::NotPositiveDefinite)?;
-        let factor = Llt::try_new_with_symbolic(symbolic, k0_ff.as_ref(), Side::Lower)
-            .map_err(|_| CondenseError::NotPositiveDefinite)?;
+        let factor = Factor::new(k0_ff.as_ref()).ok_or(CondenseError::NotPositiveDefinite)?;
         let mut dofs: Vec<usize> = candidates.iter().copied().filter(|&d| d < n_free).collect();
         dofs.sort_unstable();
         dofs.dedup();
-        let nc = dofs.len();
-        let mut x = Mat::<f64>::zeros(n_free, nc);
-        for (k, &d) in dofs.iter().enumerate() {
-            x[(d, k)] = 1.0;
-        }
-        factor.solve_in_place(x.as_mut());
-        let s = Mat::from_fn(nc, nc, |i, j| 0.5 * (x[(dofs[i], j)] + x[(dofs[j], i)]));
+        let y = factor.unit_forward_columns(&dofs);
+        let s = gram(&y, n_free);
         let index = dofs.iter().enumerate().map(|(k, &d)| (d, k)).collect();
         Ok(Self {
             n_free,
             k0,
             factor,
+            dofs,
             index,
-            x,
+            y,
             s,
         })
+    }
+
+    /// The factor of K0bar_ff.
+    pub fn factor(&self) -> &Factor {
+        &self.factor
+    }
+
+    /// Stored entries of Y = L^-1 P E_c, the per-step traffic of the contact dofs.
+    pub fn contact_columns_nnz(&self) -> usize {
+        self.y.nnz()
     }
 
     /// Unconstrained increment on the free dofs, pqp-method.md section 4 step 1:
     /// K0bar_ff du_f = Rbar_f - K0bar_fp du_p, with `du` holding du_p on the
     /// prescribed dofs; writes du_f into `du[..n_free]`.
     pub fn free_increment(&self, rbar: &[f64], du: &mut [f64]) {
+        let inc = self.forward(rbar, du);
+        self.back(inc, du);
+    }
+
+    /// The first half of step 1 (pqp-method.md section 4): the forward substitution
+    /// z = L^-1 P (Rbar_f - K0bar_fp du_p), and du^free on the candidate dofs,
+    /// du_c = Y_c^T z, written into `du` (the other free entries are NaN until
+    /// [`Self::back`]; the prescribed ones hold du_p).
+    pub fn forward(&self, rbar: &[f64], du: &mut [f64]) -> FreeIncrement {
         let nf = self.n_free;
-        if du.len() > nf {
-            let mut rhs = rbar.to_vec();
-            let mut du_p = du.to_vec();
-            du_p[..nf].fill(0.0);
-            mul_add(self.k0.as_ref(), &du_p, -1.0, &mut rhs);
-            du[..nf].copy_from_slice(&rhs[..nf]);
-        } else {
-            du[..nf].copy_from_slice(&rbar[..nf]);
+        let mut rhs = rbar[..nf].to_vec();
+        let k = self.k0.as_ref();
+        let (col_ptr, row_idx, val) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
+        for (j, &du_p) in du.iter().enumerate().skip(nf).filter(|(_, &d)| d != 0.0) {
+            for e in col_ptr[j]..col_ptr[j + 1] {
+                if row_idx[e] < nf {
+                    rhs[row_idx[e]] -= val[e] * du_p;
+                }
+            }
         }
+        let mut z = vec![0.0; nf];
+        self.factor.permute(&rhs, &mut z);
         self.factor
-            .solve_in_place(MatMut::from_column_major_slice_mut(&mut du[..nf], nf, 1));
+            .forward(MatMut::from_column_major_slice_mut(&mut z, nf, 1));
+        du[..nf].fill(f64::NAN);
+        for (k, &d) in self.dofs.iter().enumerate() {
+            let (rows, values) = self.y.col(k);
+            du[d] = rows.iter().zip(values).map(|(&i, &v)| v * z[i]).sum();
+        }
+        FreeIncrement { z }
+    }
+
+    /// The free increment of a zero right-hand side and zero du_p (z = 0), for a
+    /// correction alone.
+    pub fn zero_increment(&self) -> FreeIncrement {
+        FreeIncrement {
+            z: vec![0.0; self.n_free],
+        }
+    }
+
+    /// The second half: the back substitution du_f = P^T L^-T z (pqp-method.md
+    /// section 4, recovery: with z corrected by the contact forces, du_f =
+    /// du_f^free - X B^T p in one solve).
+    pub fn back(&self, inc: FreeIncrement, du: &mut [f64]) {
+        let nf = self.n_free;
+        let mut z = inc.z;
+        self.factor
+            .back(MatMut::from_column_major_slice_mut(&mut z, nf, 1));
+        self.factor.unpermute(&z, &mut du[..nf]);
     }
 
     /// The operator of the contact rows `rows` (over all numbered dofs; their free
@@ -163,17 +216,35 @@ impl Condensation {
         })
     }
 
-    /// du_f -= X y for y over the candidate dofs (the recovery's X B_c^T p), from
-    /// the columns of X where y is nonzero only.
-    fn subtract_x(&self, y: &[f64], du: &mut [f64]) {
-        let du = &mut du[..self.n_free];
+    /// z -= Y y for y over the candidate dofs (the recovery's correction for
+    /// E_c y = B_c^T p), from the columns of Y where y is nonzero only.
+    fn subtract_y(&self, y: &[f64], inc: &mut FreeIncrement) {
         for (k, &yk) in y.iter().enumerate().filter(|(_, &yk)| yk != 0.0) {
-            let xk = self.x.col(k).try_as_col_major().expect("contiguous column");
-            for (d, x) in du.iter_mut().zip(xk.as_slice()) {
-                *d -= x * yk;
+            let (rows, values) = self.y.col(k);
+            for (&i, &v) in rows.iter().zip(values) {
+                inc.z[i] -= v * yk;
             }
         }
     }
+}
+
+/// G = Y^T Y for sparse columns of length `n` (dense, symmetric).
+fn gram(y: &SparseColumns, n: usize) -> Mat<f64> {
+    let nc = y.ncols();
+    let mut g = Mat::zeros(nc, nc);
+    let mut dense = vec![0.0; n];
+    for k in 0..nc {
+        let (rows, values) = y.col(k);
+        rows.iter().zip(values).for_each(|(&i, &v)| dense[i] = v);
+        for l in 0..=k {
+            let (rl, vl) = y.col(l);
+            let d: f64 = rl.iter().zip(vl).map(|(&i, &v)| v * dense[i]).sum();
+            g[(k, l)] = d;
+            g[(l, k)] = d;
+        }
+        rows.iter().for_each(|&i| dense[i] = 0.0);
+    }
+    g
 }
 
 /// W and its Cholesky factor for one set of contact rows (pqp-method.md section 4).
@@ -181,7 +252,7 @@ impl Condensation {
 pub struct ContactOperator {
     /// B over all numbered dofs, one row per contact row.
     rows: Vec<SparseRow>,
-    /// B on the candidate dofs: (position in X, coefficient) per row.
+    /// B on the candidate dofs: (position in the candidates, coefficient) per row.
     b: Vec<Vec<(usize, f64)>>,
     /// The Delassus operator W = B_c S B_c^T (n_rows x n_rows).
     w: Mat<f64>,
@@ -243,16 +314,20 @@ impl ContactOperator {
     }
 
     /// Contact forces p = W^-1 (s_free - G^T lambda), and the corrected increment
-    /// du_f = du_f^free - X B_c^T p (pqp-method.md section 4, recovery).
+    /// du_f = du_f^free - X B_c^T p (pqp-method.md section 4, recovery), from the
+    /// free increment `inc` of `du` ([`Condensation::forward`]), whose back
+    /// substitution it completes.
     pub fn recover(
         &self,
         condensation: &Condensation,
+        mut inc: FreeIncrement,
         s_free: &[f64],
         lambda: &[f64],
         du: &mut [f64],
     ) -> Vec<f64> {
         let p = self.forces(s_free, lambda);
-        self.apply_forces(condensation, &p, du);
+        self.apply_forces(condensation, &p, &mut inc);
+        condensation.back(inc, du);
         p
     }
 
@@ -263,16 +338,18 @@ impl ContactOperator {
         (0..p.nrows()).map(|i| p[(i, 0)]).collect()
     }
 
-    /// du_f -= X B_c^T p for the contact forces `p` (pqp-method.md section 4,
-    /// recovery), at the cost of the columns of X under the rows with p != 0.
-    pub fn apply_forces(&self, condensation: &Condensation, p: &[f64], du: &mut [f64]) {
+    /// The recovery's correction for the contact forces `p` before the back
+    /// substitution: z -= Y B_c^T p, since du_f = K0bar_ff^-1 (Rbar_f - B_f^T p)
+    /// (pqp-method.md section 4, recovery); the columns of Y under the rows with
+    /// p != 0 only.
+    pub fn apply_forces(&self, condensation: &Condensation, p: &[f64], inc: &mut FreeIncrement) {
         let mut y = vec![0.0; condensation.s.nrows()];
         for (row, &pr) in self.b.iter().zip(p).filter(|(_, &pr)| pr != 0.0) {
             for &(k, coef) in row {
                 y[k] += coef * pr;
             }
         }
-        condensation.subtract_x(&y, du);
+        condensation.subtract_y(&y, inc);
     }
 }
 

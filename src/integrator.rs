@@ -2,7 +2,7 @@
 //! (pqp-method.md sections 3 and 4).
 
 use crate::assembly::{diagonal_block, half_quadratic_form, mul_add, TripletAssembler};
-use crate::condense::{Condensation, CondenseError, ContactOperator};
+use crate::condense::{Condensation, CondenseError, ContactOperator, FreeIncrement};
 use crate::contact::{rows_agree, Contact, ContactRows, ContactState, Frame, SparseRow};
 use crate::contact_lcp::{Block, ContactLcp, RestrictedCache};
 use crate::error::{Error, Result};
@@ -176,7 +176,8 @@ pub struct StepTimes {
     pub free_increment: Duration,
     /// Forming and solving the contact LCPs ([`ContactLcp::solve`]).
     pub lcp: Duration,
-    /// du_f -= X B_c^T p ([`ContactOperator::apply_forces`]).
+    /// The correction z -= Y B_c^T p of the free increment for the contact forces
+    /// ([`ContactOperator::apply_forces`]).
     pub recovery: Duration,
 }
 
@@ -536,11 +537,12 @@ impl Simulation {
                     mul_add(self.model.damping.as_ref(), &viscous, 1.0, &mut rbar);
                 }
                 let start = Instant::now();
-                self.condensation.free_increment(&rbar, &mut du);
+                let free = self.condensation.forward(&rbar, &mut du);
                 self.clock(start, |t| &mut t.free_increment);
                 let out = self.solve_contacts(
                     &self.condensation,
                     &self.operator,
+                    free,
                     &delta_hat,
                     &mut du,
                     step,
@@ -563,9 +565,17 @@ impl Simulation {
                 let mut rbar = vec![0.0; n];
                 mul_add(self.model.mass.as_ref(), &self.state.v, dt, &mut rbar);
                 let start = Instant::now();
-                predictor.free_increment(&rbar, &mut d_pred);
+                let free = predictor.forward(&rbar, &mut d_pred);
                 self.clock(start, |t| &mut t.free_increment);
-                self.solve_contacts(predictor, predictor_op, &delta_hat, &mut d_pred, step, t)?;
+                self.solve_contacts(
+                    predictor,
+                    predictor_op,
+                    free,
+                    &delta_hat,
+                    &mut d_pred,
+                    step,
+                    t,
+                )?;
                 // trapezoidal step from the predictor:
                 // (4M/dt^2 + 2C/dt + K) du = P_k+1 + P_k - 2 K u + 4/dt^2 M d_pred - B^T p
                 let mut rbar: Vec<f64> = load
@@ -583,11 +593,12 @@ impl Simulation {
                     &mut rbar,
                 );
                 let start = Instant::now();
-                self.condensation.free_increment(&rbar, &mut du);
+                let free = self.condensation.forward(&rbar, &mut du);
                 self.clock(start, |t| &mut t.free_increment);
                 let (mut records, lcp) = self.solve_contacts(
                     &self.condensation,
                     &self.operator,
+                    free,
                     &delta_hat,
                     &mut du,
                     step,
@@ -784,18 +795,28 @@ impl Simulation {
     /// s = B du + delta_hat (delta_hat = {-tau . dd, delta_k-1 - n . dd} per contact,
     /// dd the counterpart's prescribed increment), the LCP on the contacts that carry
     /// force ([`ContactLcp::solve`], starting from those that carried force in the
-    /// previous step), then p and du = du_free - X B_c^T p. Returns the contact
-    /// records (gap not yet filled).
+    /// previous step), then p and du = du_free - X B_c^T p: the free increment
+    /// `free` of `du` is known on the contact dofs only until its back substitution
+    /// here, after the correction for p ([`ContactOperator::apply_forces`]). Returns
+    /// the contact records (gap not yet filled).
+    #[allow(clippy::too_many_arguments)]
     fn solve_contacts(
         &self,
         condensation: &Condensation,
         operator: &ContactOperator,
+        mut free: FreeIncrement,
         delta_hat: &[f64],
         du: &mut [f64],
         step: usize,
         t: f64,
     ) -> Result<(Vec<ContactRecord>, Option<LcpRecord>)> {
+        let back = |free, du: &mut [f64]| {
+            let start = Instant::now();
+            condensation.back(free, du);
+            self.clock(start, |t| &mut t.free_increment);
+        };
         if operator.n_rows() == 0 {
+            back(free, du);
             return Ok((Vec::new(), None));
         }
         let start = Instant::now();
@@ -858,8 +879,9 @@ impl Simulation {
         };
         self.clock(start, |t| &mut t.lcp);
         let start = Instant::now();
-        operator.apply_forces(condensation, &p, du);
+        operator.apply_forces(condensation, &p, &mut free);
         self.clock(start, |t| &mut t.recovery);
+        back(free, du);
         let mut records = Vec::with_capacity(contacts.len());
         let (mut zi, mut pi) = (0, 0);
         for c in contacts {
@@ -1002,7 +1024,14 @@ fn resting_contact_forces(
     if sol.status != LcpStatus::Solved {
         return Err(lcp_failure(0, 0.0, sol.status, sol.pivots, sol.residual));
     }
-    let p = op.recover(&cond, &s, &sol.z, &mut state.a);
+    // a_free came from `initial_state`: the correction -M^-1 B^T p is the back
+    // substitution of -Y B_c^T p alone
+    let p = op.forces(&s, &sol.z);
+    let mut correction = cond.zero_increment();
+    op.apply_forces(&cond, &p, &mut correction);
+    let mut da = vec![0.0; state.a.len()];
+    cond.back(correction, &mut da);
+    (state.a.iter_mut().zip(&da).take(model.n_free())).for_each(|(a, d)| *a += d);
     for (k, &r) in resting.iter().enumerate() {
         p0[r] = p[k];
     }

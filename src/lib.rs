@@ -12,6 +12,7 @@ pub mod continuum;
 pub mod element;
 pub mod error;
 pub mod explicit;
+pub mod factor;
 pub mod frame;
 pub mod integrator;
 pub mod lcp;

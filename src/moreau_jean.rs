@@ -141,7 +141,7 @@ impl MoreauJean {
         for (d, f) in &self.model.prescribed {
             dv[*d] = f.derivative(t) - v[*d];
         }
-        self.condensation.free_increment(&r, &mut dv);
+        let mut free = Some(self.condensation.forward(&r, &mut dv));
 
         // active set: predicted gap g_k + (h/2) U_n,k closed
         let (rows, frames) = contact_rows(&self.model, u, t - h);
@@ -191,7 +191,8 @@ impl MoreauJean {
             if sol.status != LcpStatus::Solved {
                 return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
             }
-            let p = op.recover(&self.condensation, &s_free, &sol.z, &mut v_new);
+            let inc = free.take().expect("one recovery");
+            let p = op.recover(&self.condensation, inc, &s_free, &sol.z, &mut dv);
             let (mut zi, mut pi) = (0, 0);
             for &k in &active {
                 let c = &self.model.contacts[k];
@@ -206,6 +207,10 @@ impl MoreauJean {
                 residual: sol.residual,
             });
         }
+        if let Some(inc) = free {
+            self.condensation.back(inc, &mut dv);
+        }
+        (v_new.iter_mut().zip(&self.state.v).zip(&dv)).for_each(|((n, a), b)| *n = a + b);
         for (d, f) in &self.model.prescribed {
             v_new[*d] = f.derivative(t);
         }

@@ -95,9 +95,9 @@ impl<'a> StaticContactSolver<'a> {
         for (d, f) in &model.prescribed {
             u[*d] = f.value(t);
         }
-        self.condensation
-            .free_increment(&model.load_vector(t), &mut u);
+        let free = self.condensation.forward(&model.load_vector(t), &mut u);
         if n == 0 {
+            self.condensation.back(free, &mut u);
             return Ok(StaticSolution {
                 u,
                 contacts: Vec::new(),
@@ -116,7 +116,7 @@ impl<'a> StaticContactSolver<'a> {
                 sol.status, sol.pivots, sol.residual
             )));
         }
-        let p = operator.recover(&self.condensation, &s_free, &sol.z, &mut u);
+        let p = operator.recover(&self.condensation, free, &s_free, &sol.z, &mut u);
         let contacts = model
             .contacts
             .iter()

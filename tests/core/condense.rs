@@ -61,11 +61,11 @@ proptest! {
         let op = cond.operator(rows.clone(), a.clone(), a).unwrap();
         let mut du = vec![0.0; 8];
         du[7] = du_p;
-        cond.free_increment(&rbar, &mut du);
+        let free = cond.forward(&rbar, &mut du);
         let delta_hat = [gap, 0.0];
         let s_free = op.contact_strain(&du, &delta_hat);
         let lam = [lambda[0], 0.0];
-        let p = op.recover(&cond, &s_free, &lam, &mut du);
+        let p = op.recover(&cond, free, &s_free, &lam, &mut du);
         let kd = dense(&k0);
         for r in 0..nf {
             let lhs: f64 = (0..8).map(|c| kd[(r, c)] * du[c]).sum();
@@ -116,4 +116,95 @@ fn dependent_rows_are_an_error() {
     assert!(cond
         .operator(vec![row.clone(), row], eye.clone(), eye)
         .is_err());
+}
+
+/// A plate-like SPD matrix on an m x m grid of nodes with two dofs each: a mass
+/// term and springs to the eight neighbours coupling both components (the block
+/// [[s, s/3], [s/3, s]] per pair), the sparsity of a Q4 mesh's K0bar.
+fn plate(m: usize) -> SparseColMat<usize, f64> {
+    let id = |i: usize, j: usize, c: usize| 2 * (i * m + j) + c;
+    let mut t = Vec::new();
+    let mut e = 0usize;
+    for i in 0..m {
+        for j in 0..m {
+            t.extend((0..2).map(|c| Triplet::new(id(i, j, c), id(i, j, c), 0.5)));
+            for (di, dj) in [(0, 1), (1, -1), (1, 0), (1, 1)] {
+                let (a, b) = (i as isize + di, j as isize + dj);
+                if a < 0 || b < 0 || a >= m as isize || b >= m as isize {
+                    continue;
+                }
+                let (a, b) = (a as usize, b as usize);
+                let s = 1.0 + ((e * 7919) % 13) as f64 / 13.0;
+                e += 1;
+                for (c, d) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                    let v = if c == d { s } else { s / 3.0 };
+                    let (p, q) = (id(i, j, c), id(a, b, d));
+                    let (pt, qt) = (id(i, j, d), id(a, b, c));
+                    t.extend([
+                        Triplet::new(p, pt, v),
+                        Triplet::new(q, qt, v),
+                        Triplet::new(p, q, -v),
+                        Triplet::new(q, p, -v),
+                    ]);
+                }
+            }
+        }
+    }
+    let n = 2 * m * m;
+    SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
+}
+
+/// The split solve (pqp-method.md section 4; src/factor.rs) on a small (simplicial)
+/// and a large (supernodal) factor, against faer's own sparse Cholesky solve:
+/// - forward + back solves K x = r to 1e-12 relative residual;
+/// - the forward half alone gives x on the candidate dofs (Y^T z) to 1e-12;
+/// - S = Y^T Y equals E_c^T K^-1 E_c to 1e-12;
+/// - Y is sparse (the elimination-tree ancestors only): under 30% of n x n_c on
+///   the 60 x 60 grid.
+#[test]
+fn split_solve_matches_the_sparse_cholesky_solve() {
+    use faer::linalg::solvers::Solve;
+    use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+    for m in [4usize, 60] {
+        let k = plate(m);
+        let n = k.nrows();
+        let r: Vec<f64> = (0..n)
+            .map(|i| ((i * 31) % 17) as f64 / 17.0 - 0.4)
+            .collect();
+        // the top row of nodes, both components
+        let candidates: Vec<usize> = (2 * (m - 1) * m..n).collect();
+        let cond = Condensation::new(k.clone(), n, &candidates).unwrap();
+        assert_eq!(cond.factor().is_supernodal(), m == 60, "m = {m}");
+        let symbolic = SymbolicLlt::try_new(k.symbolic(), faer::Side::Lower).unwrap();
+        let reference =
+            Llt::try_new_with_symbolic(symbolic, k.as_ref(), faer::Side::Lower).unwrap();
+        let x = reference.solve(Mat::from_fn(n, 1, |i, _| r[i]));
+        let scale = (0..n).map(|i| x[(i, 0)].abs()).fold(0.0, f64::max);
+        let mut du = vec![0.0; n];
+        let free = cond.forward(&r, &mut du);
+        for &c in &candidates {
+            assert!(
+                (du[c] - x[(c, 0)]).abs() < 1e-12 * scale,
+                "m = {m}, dof {c}"
+            );
+        }
+        cond.back(free, &mut du);
+        let kdu = &k * Mat::from_fn(n, 1, |i, _| du[i]);
+        let residual = (0..n)
+            .map(|i| (kdu[(i, 0)] - r[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(residual < 1e-12, "m = {m}: residual {residual:e}");
+        let nc = candidates.len();
+        let e = Mat::from_fn(n, nc, |i, k| f64::from(u8::from(i == candidates[k])));
+        let s_exact = e.transpose() * reference.solve(&e);
+        let eye = Mat::from_fn(nc, nc, |i, j| f64::from(u8::from(i == j)));
+        let rows: Vec<Vec<(usize, f64)>> = candidates.iter().map(|&c| vec![(c, 1.0)]).collect();
+        let w = cond.operator(rows, eye.clone(), eye).unwrap();
+        let err = (w.delassus() - &s_exact).norm_max() / s_exact.norm_max();
+        assert!(err < 1e-12, "m = {m}: S error {err:e}");
+        if m == 60 {
+            let fill = cond.contact_columns_nnz() as f64 / (n * nc) as f64;
+            assert!(fill < 0.3, "Y fill {fill}");
+        }
+    }
 }

@@ -1,0 +1,251 @@
+//! The sparse Cholesky factor of K0bar_ff with its two triangular substitutions
+//! apart: K0bar_ff = P^T L L^T P (P the fill-reducing permutation).
+//!
+//! The time step needs the free increment only on the contact dofs before the LCP,
+//! and the whole of it only after: so it runs the forward substitution z = L^-1 P r,
+//! reads the contact dofs off z with the sparse columns Y = L^-1 P E_c, corrects
+//! z -= Y y for the contact forces, and finishes with one back substitution
+//! (pqp-method.md section 4, "Algorithm per step", steps 1 and 4 in one solve).
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::sparse::linalg::cholesky::supernodal::{SupernodalLltRef, SymbolicSupernodalCholesky};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, SymbolicCholesky, SymbolicCholeskyRaw,
+};
+use faer::sparse::linalg::triangular_solve as sparse_triangular;
+use faer::sparse::SparseColMatRef;
+use faer::{get_global_parallelism, Accum, Conj, Mat, MatMut, Par, Side};
+use std::sync::Arc;
+
+/// K0bar_ff = P^T L L^T P, factored once.
+#[derive(Clone)]
+pub struct Factor {
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    /// The values of L, in the layout of `symbolic`.
+    values: Vec<f64>,
+}
+
+/// Sparse columns in the factor's ordering: column k holds
+/// `rows[ptr[k]..ptr[k + 1]]` and `values[ptr[k]..ptr[k + 1]]`.
+#[derive(Clone, Debug, Default)]
+pub struct SparseColumns {
+    pub ptr: Vec<usize>,
+    pub rows: Vec<usize>,
+    pub values: Vec<f64>,
+}
+
+impl SparseColumns {
+    /// Column k as (rows, values).
+    pub fn col(&self, k: usize) -> (&[usize], &[f64]) {
+        let range = self.ptr[k]..self.ptr[k + 1];
+        (&self.rows[range.clone()], &self.values[range])
+    }
+
+    pub fn ncols(&self) -> usize {
+        self.ptr.len() - 1
+    }
+
+    /// Stored entries.
+    pub fn nnz(&self) -> usize {
+        self.rows.len()
+    }
+}
+
+impl Factor {
+    /// Factors the symmetric positive definite `a` from its lower triangle; `None`
+    /// when it is not numerically positive definite.
+    pub fn new(a: SparseColMatRef<'_, usize, f64>) -> Option<Self> {
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .ok()?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let par = get_global_parallelism();
+        let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a,
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut MemBuffer::new(scratch)),
+                Default::default(),
+            )
+            .ok()?;
+        Some(Self {
+            symbolic: Arc::new(symbolic),
+            values,
+        })
+    }
+
+    pub fn n(&self) -> usize {
+        self.symbolic.nrows()
+    }
+
+    /// Whether faer chose its supernodal (blocked) layout rather than the simplicial
+    /// one (it does for larger, denser factors).
+    pub fn is_supernodal(&self) -> bool {
+        matches!(self.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_))
+    }
+
+    /// Stored entries of L.
+    pub fn nnz(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Position of the original index `i` in the factor's ordering (P e_i = e_pos).
+    pub fn position(&self, i: usize) -> usize {
+        match self.symbolic.perm() {
+            Some(perm) => perm.arrays().1[i],
+            None => i,
+        }
+    }
+
+    /// z = P r (z_i = r_fwd(i)).
+    pub fn permute(&self, r: &[f64], z: &mut [f64]) {
+        match self.symbolic.perm() {
+            Some(perm) => (z.iter_mut().zip(perm.arrays().0)).for_each(|(z, &f)| *z = r[f]),
+            None => z.copy_from_slice(r),
+        }
+    }
+
+    /// r = P^T z.
+    pub fn unpermute(&self, z: &[f64], r: &mut [f64]) {
+        match self.symbolic.perm() {
+            Some(perm) => (r.iter_mut().zip(perm.arrays().1)).for_each(|(r, &i)| *r = z[i]),
+            None => r.copy_from_slice(z),
+        }
+    }
+
+    /// z <- L^-1 z, in the factor's ordering.
+    pub fn forward(&self, z: MatMut<'_, f64>) {
+        let par = get_global_parallelism();
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let l = SparseColMatRef::new(s.factor(), &self.values);
+                sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, z, par);
+            }
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let l = supernodal_ref(s, &self.values);
+                let mut buf = stack(s, z.ncols(), par);
+                l.l_solve_with_conj(Conj::No, z, par, MemStack::new(&mut buf));
+            }
+        }
+    }
+
+    /// z <- L^-T z, in the factor's ordering.
+    pub fn back(&self, z: MatMut<'_, f64>) {
+        let par = get_global_parallelism();
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let l = SparseColMatRef::new(s.factor(), &self.values);
+                sparse_triangular::solve_lower_triangular_transpose_in_place(l, Conj::No, z, par);
+            }
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let l = supernodal_ref(s, &self.values);
+                let mut buf = stack(s, z.ncols(), par);
+                l.l_transpose_solve_with_conj(Conj::No, z, par, MemStack::new(&mut buf));
+            }
+        }
+    }
+
+    /// x <- A^-1 x (one forward and one back substitution).
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        let mut z = vec![0.0; x.len()];
+        self.permute(x, &mut z);
+        let n = z.len();
+        self.forward(MatMut::from_column_major_slice_mut(&mut z, n, 1));
+        self.back(MatMut::from_column_major_slice_mut(&mut z, n, 1));
+        self.unpermute(&z, x);
+    }
+
+    /// The columns L^-1 P e_i for the original indices `dofs`, sparse: each is
+    /// nonzero on the ancestors of pos(i) in the elimination tree only, so the
+    /// forward substitutions skip the supernodes where a block of columns is still
+    /// zero, and exact zeros are not stored.
+    pub fn unit_forward_columns(&self, dofs: &[usize]) -> SparseColumns {
+        const BLOCK: usize = 32;
+        let n = self.n();
+        let mut out = SparseColumns {
+            ptr: vec![0],
+            ..Default::default()
+        };
+        for block in dofs.chunks(BLOCK) {
+            let mut x = Mat::<f64>::zeros(n, block.len());
+            for (k, &d) in block.iter().enumerate() {
+                x[(self.position(d), k)] = 1.0;
+            }
+            match self.symbolic.raw() {
+                SymbolicCholeskyRaw::Simplicial(_) => self.forward(x.as_mut()),
+                SymbolicCholeskyRaw::Supernodal(s) => self.forward_from_zero(s, x.as_mut()),
+            }
+            for k in 0..block.len() {
+                let col = x.col(k).try_as_col_major().expect("contiguous column");
+                for (i, &v) in col
+                    .as_slice()
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| **v != 0.0)
+                {
+                    out.rows.push(i);
+                    out.values.push(v);
+                }
+                out.ptr.push(out.rows.len());
+            }
+        }
+        out
+    }
+
+    /// x <- L^-1 x supernode by supernode, skipping those whose block of x is zero
+    /// (they add nothing below them).
+    fn forward_from_zero(&self, s: &SymbolicSupernodalCholesky<usize>, mut x: MatMut<'_, f64>) {
+        let l = supernodal_ref(s, &self.values);
+        let k = x.ncols();
+        for sn in 0..s.n_supernodes() {
+            let node = l.supernode(sn);
+            let ls = node.val();
+            let size = ls.ncols();
+            let start = node.start();
+            let top = x.rb().subrows(start, size);
+            if (0..k).all(|j| top.col(j).iter().all(|&v| v == 0.0)) {
+                continue;
+            }
+            let (l_top, l_bot) = ls.split_at_row(size);
+            let mut x_top = x.rb_mut().subrows_mut(start, size);
+            solve_lower_triangular_in_place(l_top, x_top.rb_mut(), Par::Seq);
+            let mut tmp = Mat::<f64>::zeros(node.pattern().len(), k);
+            matmul(
+                tmp.as_mut(),
+                Accum::Replace,
+                l_bot,
+                x_top.rb(),
+                1.0,
+                Par::Seq,
+            );
+            for j in 0..k {
+                for (idx, &i) in node.pattern().iter().enumerate() {
+                    x[(i, j)] -= tmp[(idx, j)];
+                }
+            }
+        }
+    }
+}
+
+/// Workspace of a supernodal substitution with `ncols` right-hand sides.
+fn stack(s: &SymbolicSupernodalCholesky<usize>, ncols: usize, par: Par) -> MemBuffer {
+    MemBuffer::new(s.solve_in_place_scratch::<f64>(ncols, par))
+}
+
+fn supernodal_ref<'a>(
+    s: &'a SymbolicSupernodalCholesky<usize>,
+    values: &'a [f64],
+) -> SupernodalLltRef<'a, usize, f64> {
+    SupernodalLltRef::new(s, values)
+}
