@@ -18,7 +18,7 @@
 //! kept in a [`RestrictedCache`] and reused while C and W stay the same, so a step
 //! with an unchanged contact set costs O(l^2) dense work here.
 
-use crate::lcp::{solve_by_exchanges, LcpSolution, LcpStatus, Lemke};
+use crate::lcp::{solve_by_exchanges, BasisFactor, LcpSolution, LcpStatus, Lemke};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 use std::cell::RefCell;
@@ -37,7 +37,8 @@ impl RestrictedCache {
     }
 }
 
-/// W_CC = L L^T, W_CC^-1 G_C^T, the nonzeros of A_C per multiplier, and M_C.
+/// W_CC = L L^T, W_CC^-1 G_C^T, the nonzeros of A_C per multiplier, M_C, and the
+/// LU of M_C's block on the last basis solved.
 #[derive(Clone)]
 struct Restricted {
     w_id: usize,
@@ -47,6 +48,7 @@ struct Restricted {
     winv_gt: Mat<f64>,
     a_c: Vec<Vec<(usize, f64)>>,
     m_c: Mat<f64>,
+    basis: Option<BasisFactor>,
 }
 
 /// At most this many contact sets are kept (two LCPs per step in the
@@ -220,7 +222,7 @@ impl ContactLcp<'_> {
             .iter()
             .position(|e| e.w_id == w_id && e.rows == rows && e.mults == mults);
         let entry = match position {
-            Some(i) => &cache.entries[i],
+            Some(i) => &mut cache.entries[i],
             None => {
                 let Some(built) = self.restricted(rows, mults) else {
                     return Err(LcpSolution {
@@ -235,17 +237,18 @@ impl ContactLcp<'_> {
                     cache.entries.remove(0);
                 }
                 cache.entries.push(built);
-                cache.entries.last().expect("just pushed")
+                cache.entries.last_mut().expect("just pushed")
             }
         };
         let (llt, winv_gt, a_c, m_c) = (&entry.llt, &entry.winv_gt, &entry.a_c, &entry.m_c);
+        let factor = &mut entry.basis;
         let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
         let q_c: Vec<f64> = (a_c.iter())
             .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
             .collect();
         let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
-        let sol =
-            solve_by_exchanges(m_c.as_ref(), &q_c, &basis_c, EXCHANGE_BASES).unwrap_or_else(|| {
+        let sol = solve_by_exchanges(m_c.as_ref(), &q_c, &basis_c, EXCHANGE_BASES, factor)
+            .unwrap_or_else(|| {
                 let mut lemke_c = lemke.clone();
                 lemke_c.covering = lemke.covering.restricted(mults);
                 lemke_c.solve(m_c.as_ref(), &q_c)
@@ -299,6 +302,7 @@ impl ContactLcp<'_> {
             winv_gt,
             a_c,
             m_c,
+            basis: None,
         })
     }
 }

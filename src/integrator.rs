@@ -220,9 +220,13 @@ pub struct Simulation {
     lcp_cache: RefCell<RestrictedCache>,
     /// K u of the current state (the residual's and the strain energy's product).
     ku: Vec<f64>,
-    /// M's diagonal when M is diagonal and C = 0: the Newmark step's K du is then read
-    /// off its solved system ([`Self::stiffness_increment`]).
-    lumped_undamped: Option<Vec<f64>>,
+    /// M's diagonal when M is diagonal (lumped): M x and x^T M x are then O(n)
+    /// loops, and when also C = 0 the Newmark step's K du is read off its solved
+    /// system ([`Self::stiffness_increment`]).
+    lumped_mass: Option<Vec<f64>>,
+    /// The contact frames in the current configuration (u at t), evaluated once per
+    /// step: for the gaps it reports and the rows of the next step.
+    frames: Vec<Frame>,
 }
 
 /// Every this many steps K u is recomputed from u rather than updated by K du, which
@@ -316,11 +320,8 @@ impl Simulation {
         let n_multipliers = a.nrows();
         let mut ku = vec![0.0; model.n_dofs()];
         mul_add(model.stiffness.as_ref(), &state.u, 1.0, &mut ku);
-        let lumped_undamped = if model.is_undamped() {
-            diagonal_block(model.mass.as_ref(), model.n_dofs())
-        } else {
-            None
-        };
+        let lumped_mass = diagonal_block(model.mass.as_ref(), model.n_dofs());
+        let frames = contact_rows(&model, &state.u, 0.0).1;
         Ok(Self {
             model,
             newmark,
@@ -343,7 +344,8 @@ impl Simulation {
             gap_tol,
             work: Work::default(),
             ku,
-            lumped_undamped,
+            lumped_mass,
+            frames,
         })
     }
 
@@ -467,7 +469,8 @@ impl Simulation {
             .model
             .contacts
             .iter()
-            .map(|c| {
+            .zip(&self.frames)
+            .map(|(c, f)| {
                 let p = &self.previous_forces[row..row + c.n_rows()];
                 row += c.n_rows();
                 let (tangential_force, normal_force) = match p {
@@ -475,7 +478,7 @@ impl Simulation {
                     [n] => (0.0, *n),
                     _ => unreachable!("one or two rows per contact"),
                 };
-                let gap = c.frame(&self.model, &self.state.u, 0.0).gap;
+                let gap = f.gap;
                 let state = if gap > self.gap_tol {
                     ContactState::Open
                 } else if c.is_frictional() {
@@ -504,13 +507,13 @@ impl Simulation {
         let t = step as f64 * dt;
         let n = self.model.n_dofs();
         let v_old = self.state.v.clone();
-        let (rows, frames) = contact_rows(&self.model, &self.state.u, t - dt);
+        let rows = rows_of(&self.model, &self.frames);
         self.update_operators(rows, step, t)?;
         let mut delta_hat: Vec<f64> = self
             .model
             .contacts
             .iter()
-            .zip(&frames)
+            .zip(&self.frames)
             .flat_map(|(c, f)| c.delta_hat(f, c.counterpart_motion(&self.model, t - dt, t)))
             .collect();
         self.carry_tangential_penalty(&mut delta_hat);
@@ -524,10 +527,16 @@ impl Simulation {
                 let State { v, a, .. } = &self.state;
                 let mut rbar = load.clone();
                 rbar.iter_mut().zip(&self.ku).for_each(|(r, k)| *r -= k);
-                let inertia: Vec<f64> = (0..n)
-                    .map(|i| v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i])
-                    .collect();
-                mul_add(self.model.mass.as_ref(), &inertia, 1.0, &mut rbar);
+                let inertia = |i: usize| v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i];
+                match &self.lumped_mass {
+                    Some(m) => {
+                        (rbar.iter_mut().enumerate()).for_each(|(i, r)| *r += m[i] * inertia(i))
+                    }
+                    None => {
+                        let inertia: Vec<f64> = (0..n).map(inertia).collect();
+                        mul_add(self.model.mass.as_ref(), &inertia, 1.0, &mut rbar);
+                    }
+                }
                 if !self.model.is_undamped() {
                     let viscous: Vec<f64> = (0..n)
                         .map(|i| {
@@ -648,8 +657,9 @@ impl Simulation {
         }
         self.state.t = t;
         self.step = step;
-        for (rec, c) in records.iter_mut().zip(&self.model.contacts) {
-            rec.gap = c.frame(&self.model, &self.state.u, t).gap;
+        self.frames = contact_rows(&self.model, &self.state.u, t).1;
+        for (rec, f) in records.iter_mut().zip(&self.frames) {
+            rec.gap = f.gap;
         }
         Ok(self.report(records, lcp))
     }
@@ -667,8 +677,8 @@ impl Simulation {
         records: &[ContactRecord],
         step: usize,
     ) -> Option<Vec<f64>> {
-        let m = self.lumped_undamped.as_ref()?;
-        if step.is_multiple_of(KU_REFRESH) {
+        let m = self.lumped_mass.as_ref()?;
+        if !self.model.is_undamped() || step.is_multiple_of(KU_REFRESH) {
             return None;
         }
         let Newmark { beta, .. } = self.newmark;
@@ -914,7 +924,14 @@ impl Simulation {
             t: self.state.t,
             contacts,
             lcp,
-            kinetic_energy: half_quadratic_form(self.model.mass.as_ref(), &self.state.v),
+            kinetic_energy: match &self.lumped_mass {
+                Some(m) => {
+                    0.5 * (m.iter().zip(&self.state.v))
+                        .map(|(m, v)| m * v * v)
+                        .sum::<f64>()
+                }
+                None => half_quadratic_form(self.model.mass.as_ref(), &self.state.v),
+            },
             strain_energy: 0.5 * dot(&self.ku, &self.state.u),
             work: self.work,
         }
@@ -1053,13 +1070,18 @@ pub(crate) fn contact_rows(model: &Model, u: &[f64], t: f64) -> (Vec<SparseRow>,
         .iter()
         .map(|c| c.frame(model, u, t))
         .collect();
+    (rows_of(model, &frames), frames)
+}
+
+/// Rows of B for every contact in its frame (pqp-method.md section 1).
+fn rows_of(model: &Model, frames: &[Frame]) -> Vec<SparseRow> {
     let mut rows = Vec::with_capacity(2 * frames.len());
-    for (c, f) in model.contacts.iter().zip(&frames) {
+    for (c, f) in model.contacts.iter().zip(frames) {
         let ContactRows { tangent, normal } = c.rows(&model.dofs, f);
         rows.extend(tangent);
         rows.push(normal);
     }
-    (rows, frames)
+    rows
 }
 
 /// Sum of scaled sparse matrices of size `n`.

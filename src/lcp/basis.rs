@@ -3,8 +3,17 @@
 //! pivoting from it when the contact set or the stick/slip pattern changed.
 
 use super::{complementarity_residual, LcpSolution, LcpStatus};
-use faer::linalg::solvers::Solve;
+use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{Mat, MatRef};
+
+/// The LU factor of M_JJ for one basis J, kept for the next right-hand side on the
+/// same M and basis (a step whose contact set and stick/slip pattern did not change:
+/// O(|J|^2) work instead of O(|J|^3)).
+#[derive(Clone)]
+pub struct BasisFactor {
+    basic: Vec<bool>,
+    lu: PartialPivLu<f64>,
+}
 
 /// Solves w = M z + q on the complementary basis with z_J basic for J = {j :
 /// `basic[j]`} and w basic elsewhere: M_JJ z_J = -q_J, z = 0 off J, w = M z + q off
@@ -19,7 +28,7 @@ use faer::{Mat, MatRef};
 /// # Panics
 /// If M is not n x n with n = `q.len()` = `basic.len()`.
 pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<LcpSolution> {
-    let (z, w) = basic_point(m, q, basic);
+    let (z, w) = basic_point(m, q, basic, &mut None);
     accept(m, q, basic, z, w)
 }
 
@@ -29,7 +38,8 @@ pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<L
 /// most `bases` bases in all. Returns the first accepted solution, or `None` (no
 /// basis tried was that of a solution, or one with the right signs was rejected as
 /// numerically singular). The exchanges can cycle on matrices that are not P, so
-/// the caller falls back to Lemke on `None`.
+/// the caller falls back to Lemke on `None`. `factor` holds the LU of the last basis
+/// factored on this M (reused when a basis tried is that one; replaced otherwise).
 ///
 /// # Panics
 /// If M is not n x n with n = `q.len()` = `basic.len()`.
@@ -38,10 +48,11 @@ pub fn solve_by_exchanges(
     q: &[f64],
     basic: &[bool],
     bases: usize,
+    factor: &mut Option<BasisFactor>,
 ) -> Option<LcpSolution> {
     let mut basic = basic.to_vec();
     for _ in 0..bases {
-        let (z, w) = basic_point(m, q, &basic);
+        let (z, w) = basic_point(m, q, &basic, factor);
         let infeasible: Vec<usize> = (0..q.len())
             .filter(|&i| if basic[i] { z[i] < 0.0 } else { w[i] < 0.0 })
             .collect();
@@ -56,17 +67,28 @@ pub fn solve_by_exchanges(
 }
 
 /// The basic point of the complementary basis: z_J = -M_JJ^-1 q_J, z = 0 off J,
-/// w = M z + q off J and w_J = 0.
-fn basic_point(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> (Vec<f64>, Vec<f64>) {
+/// w = M z + q off J and w_J = 0; M_JJ's LU from `factor` if it is that of this
+/// basis, else computed and left in `factor`.
+fn basic_point(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    factor: &mut Option<BasisFactor>,
+) -> (Vec<f64>, Vec<f64>) {
     let n = q.len();
     assert!(m.nrows() == n && m.ncols() == n && basic.len() == n);
     let j: Vec<usize> = (0..n).filter(|&i| basic[i]).collect();
     let mut z = vec![0.0; n];
     if !j.is_empty() {
-        let m_jj = Mat::from_fn(j.len(), j.len(), |a, b| m[(j[a], j[b])]);
-        let z_j = m_jj
-            .partial_piv_lu()
-            .solve(Mat::from_fn(j.len(), 1, |a, _| -q[j[a]]));
+        if factor.as_ref().is_none_or(|f| f.basic != basic) {
+            let m_jj = Mat::from_fn(j.len(), j.len(), |a, b| m[(j[a], j[b])]);
+            *factor = Some(BasisFactor {
+                basic: basic.to_vec(),
+                lu: m_jj.partial_piv_lu(),
+            });
+        }
+        let lu = &factor.as_ref().expect("just factored").lu;
+        let z_j = lu.solve(Mat::from_fn(j.len(), 1, |a, _| -q[j[a]]));
         for (a, &i) in j.iter().enumerate() {
             z[i] = z_j[(a, 0)];
         }

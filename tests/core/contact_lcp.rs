@@ -336,7 +336,9 @@ fn proptest_solve_on_basis_matches_cold_lemke() {
 /// with [`solve_on_basis`]; any solution it returns must be cold Lemke's (within
 /// 1e-9 of its scale, the acceptance residual); from the one-off bases, where
 /// [`solve_on_basis`] declines, the exchanges must find the solution in some draws,
-/// and from random bases they must both succeed and decline in some.
+/// and from random bases they must both succeed and decline in some. The LU kept
+/// from a solve ([`pqcontact::lcp::BasisFactor`]) is that of the solution's basis:
+/// solving 2q from that basis with it must give 2z to 1e-12 of its scale.
 #[test]
 fn proptest_solve_by_exchanges_matches_cold_lemke() {
     let strategy = (1usize..=12).prop_flat_map(|n| {
@@ -366,10 +368,10 @@ fn proptest_solve_by_exchanges_matches_cold_lemke() {
         let matches = |s: &pqcontact::lcp::LcpSolution| {
             s.residual <= 1e-9 && inf_dist(&s.z, &cold.z) <= 1e-9 * inf_norm(&cold.z).max(1.0)
         };
-        let one = solve_by_exchanges(m.as_ref(), &q, &random, 1);
+        let one = solve_by_exchanges(m.as_ref(), &q, &random, 1, &mut None);
         let plain = solve_on_basis(m.as_ref(), &q, &random);
         prop_assert_eq!(one.as_ref().map(|s| s.z.clone()), plain.map(|s| s.z));
-        match solve_by_exchanges(m.as_ref(), &q, &random, 4) {
+        match solve_by_exchanges(m.as_ref(), &q, &random, 4, &mut None) {
             Some(s) => {
                 prop_assert!(matches(&s), "a random start gave another solution");
                 random_solved.set(random_solved.get() + 1);
@@ -379,9 +381,16 @@ fn proptest_solve_by_exchanges_matches_cold_lemke() {
         let mut off: Vec<bool> = cold.z.iter().map(|&z| z > 0.0).collect();
         off[flip] = !off[flip];
         if solve_on_basis(m.as_ref(), &q, &off).is_none() {
-            if let Some(s) = solve_by_exchanges(m.as_ref(), &q, &off, 4) {
+            let mut factor = None;
+            if let Some(s) = solve_by_exchanges(m.as_ref(), &q, &off, 4, &mut factor) {
                 prop_assert!(matches(&s), "a one-off start gave another solution");
                 rescued.set(rescued.get() + 1);
+                let own: Vec<bool> = s.z.iter().map(|&z| z > 0.0).collect();
+                let q2: Vec<f64> = q.iter().map(|x| 2.0 * x).collect();
+                let again = solve_by_exchanges(m.as_ref(), &q2, &own, 1, &mut factor);
+                let again = again.expect("the solution's basis solves 2q");
+                let doubled: Vec<f64> = s.z.iter().map(|z| 2.0 * z).collect();
+                prop_assert!(inf_dist(&again.z, &doubled) <= 1e-12 * inf_norm(&doubled).max(1.0));
             }
         }
         Ok(())
