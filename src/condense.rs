@@ -107,18 +107,17 @@ impl Condensation {
     /// [`Self::back`]; the prescribed ones hold du_p).
     pub fn forward(&self, rbar: &[f64], du: &mut [f64]) -> FreeIncrement {
         let nf = self.n_free;
-        let mut rhs = rbar[..nf].to_vec();
+        let mut z = vec![0.0; nf];
+        self.factor.permute(&rbar[..nf], &mut z);
         let k = self.k0.as_ref();
         let (col_ptr, row_idx, val) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
         for (j, &du_p) in du.iter().enumerate().skip(nf).filter(|(_, &d)| d != 0.0) {
             for e in col_ptr[j]..col_ptr[j + 1] {
                 if row_idx[e] < nf {
-                    rhs[row_idx[e]] -= val[e] * du_p;
+                    z[self.factor.position(row_idx[e])] -= val[e] * du_p;
                 }
             }
         }
-        let mut z = vec![0.0; nf];
-        self.factor.permute(&rhs, &mut z);
         self.factor
             .forward(MatMut::from_column_major_slice_mut(&mut z, nf, 1));
         du[..nf].fill(f64::NAN);

@@ -221,6 +221,23 @@ pub struct Frame {
     pub master: Vec<(usize, f64)>,
 }
 
+/// Whether two sets of frames give rows of B that agree to `2 tol` in every
+/// coefficient: n, tau and body 1's shape functions within `tol` each (a
+/// coefficient is a component of n or tau times a shape function in [0, 1]), the
+/// same nodes. A shortcut past [`rows_agree`] that builds no rows.
+pub fn frames_agree(a: &[Frame], b: &[Frame], tol: f64) -> bool {
+    let close =
+        |x: &[f64; 2], y: &[f64; 2]| (x[0] - y[0]).abs() <= tol && (x[1] - y[1]).abs() <= tol;
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(fa, fb)| {
+            close(&fa.normal, &fb.normal)
+                && close(&fa.tangent, &fb.tangent)
+                && fa.master.len() == fb.master.len()
+                && (fa.master.iter().zip(&fb.master))
+                    .all(|(&(na, wa), &(nb, wb))| na == nb && (wa - wb).abs() <= tol)
+        })
+}
+
 /// Whether two sets of rows of B agree to `tol` in every coefficient (an entry
 /// absent from one row counts as 0): frames that differ only by round-off (a
 /// segment tilted by 1e-17) need no new contact operator.
@@ -391,14 +408,11 @@ impl Contact {
     /// delta_hat = {-tau . dd, delta - m . dd} for the counterpart's prescribed
     /// increment dd (pqp-method.md section 5; m = n except for body-normal frames,
     /// [`Frame::motion_normal`]), the tangent entry only with friction.
-    pub fn delta_hat(&self, frame: &Frame, motion: [f64; 2]) -> Vec<f64> {
+    pub fn delta_hat(&self, frame: &Frame, motion: [f64; 2]) -> impl Iterator<Item = f64> {
         let along = |v: &[f64; 2]| v[0] * motion[0] + v[1] * motion[1];
         let normal = frame.gap - along(&frame.motion_normal);
-        if self.is_frictional() {
-            vec![-along(&frame.tangent), normal]
-        } else {
-            vec![normal]
-        }
+        let tangent = self.is_frictional().then(|| -along(&frame.tangent));
+        tangent.into_iter().chain([normal])
     }
 
     /// B^e = R^e [-N^(1) N^(2)] in `frame` (pqp-method.md section 1): with body 1's

@@ -3,7 +3,9 @@
 
 use crate::assembly::{diagonal_block, half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator, FreeIncrement};
-use crate::contact::{rows_agree, Contact, ContactRows, ContactState, Frame, SparseRow};
+use crate::contact::{
+    frames_agree, rows_agree, Contact, ContactRows, ContactState, Frame, SparseRow,
+};
 use crate::contact_lcp::{Block, ContactLcp, RestrictedCache};
 use crate::error::{Error, Result};
 use crate::lcp::{CoveringVector, LcpMethod, LcpSolver, LcpStatus, Lemke, Robust};
@@ -227,6 +229,8 @@ pub struct Simulation {
     /// The contact frames in the current configuration (u at t), evaluated once per
     /// step: for the gaps it reports and the rows of the next step.
     frames: Vec<Frame>,
+    /// The frames the contact operator was built from.
+    operator_frames: Vec<Frame>,
 }
 
 /// Every this many steps K u is recomputed from u rather than updated by K du, which
@@ -321,7 +325,7 @@ impl Simulation {
         let mut ku = vec![0.0; model.n_dofs()];
         mul_add(model.stiffness.as_ref(), &state.u, 1.0, &mut ku);
         let lumped_mass = diagonal_block(model.mass.as_ref(), model.n_dofs());
-        let frames = contact_rows(&model, &state.u, 0.0).1;
+        let frames = frames_of(&model, &state.u, 0.0);
         Ok(Self {
             model,
             newmark,
@@ -345,6 +349,7 @@ impl Simulation {
             work: Work::default(),
             ku,
             lumped_mass,
+            operator_frames: frames.clone(),
             frames,
         })
     }
@@ -434,9 +439,15 @@ impl Simulation {
         self.times.set(times);
     }
 
-    /// Rebuilds the contact operators if `rows` differ from the current ones beyond
-    /// round-off (1e-12 in a coefficient: n, tau and shape functions are O(1)).
-    fn update_operators(&mut self, rows: Vec<SparseRow>, step: usize, t: f64) -> Result<()> {
+    /// Rebuilds the contact operators if the rows of the current frames differ from
+    /// the operator's beyond round-off (1e-12 in a coefficient: n, tau and shape
+    /// functions are O(1)); frames within 5e-13 of the operator's give such rows
+    /// without building them ([`frames_agree`]).
+    fn update_operators(&mut self, step: usize, t: f64) -> Result<()> {
+        if frames_agree(&self.frames, &self.operator_frames, 5e-13) {
+            return Ok(());
+        }
+        let rows = rows_of(&self.model, &self.frames);
         if rows_agree(&rows, self.operator.rows(), 1e-12) {
             return Ok(());
         }
@@ -457,6 +468,7 @@ impl Simulation {
             *op = c.operator(rows, a.clone(), g.clone()).map_err(fail)?;
         }
         self.operator_builds += 1;
+        self.operator_frames = self.frames.clone();
         self.lcp_cache.borrow_mut().clear();
         Ok(())
     }
@@ -506,9 +518,10 @@ impl Simulation {
         let step = self.step + 1;
         let t = step as f64 * dt;
         let n = self.model.n_dofs();
-        let v_old = self.state.v.clone();
-        let rows = rows_of(&self.model, &self.frames);
-        self.update_operators(rows, step, t)?;
+        // v_k, kept for the work of damping and of the stabilised scheme's jump
+        let stabilized = self.predictor.is_some();
+        let v_old = (stabilized || !self.model.is_undamped()).then(|| self.state.v.clone());
+        self.update_operators(step, t)?;
         let mut delta_hat: Vec<f64> = self
             .model
             .contacts
@@ -519,15 +532,17 @@ impl Simulation {
         self.carry_tangential_penalty(&mut delta_hat);
         let load = self.model.load_vector(t);
         let mut du = self.prescribed_increment(t);
-        // velocity the step starts from: v_k, or the projected predictor's d_pred/dt
-        let mut v_start = v_old.clone();
-        let mut kdu = None;
+        // the projected predictor's velocity d_pred/dt (contact-stabilised scheme)
+        let mut v_start = Vec::new();
+        // the Newmark step's right-hand side, for K du ([`Self::update_stiffness_product`])
+        let mut newmark_rbar = None;
         let (mut records, lcp) = match &self.predictor {
             None => {
                 let State { v, a, .. } = &self.state;
                 let mut rbar = load.clone();
                 rbar.iter_mut().zip(&self.ku).for_each(|(r, k)| *r -= k);
-                let inertia = |i: usize| v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i];
+                let (c_v, c_a) = (1.0 / (beta * dt), 0.5 / beta - 1.0);
+                let inertia = |i: usize| c_v * v[i] + c_a * a[i];
                 match &self.lumped_mass {
                     Some(m) => {
                         (rbar.iter_mut().enumerate()).for_each(|(i, r)| *r += m[i] * inertia(i))
@@ -557,11 +572,11 @@ impl Simulation {
                     step,
                     t,
                 )?;
-                kdu = self.stiffness_increment(&rbar, &du, &out.0, step);
-                let c_u = 1.0 / (beta * dt * dt);
+                newmark_rbar = Some(rbar);
+                let (c_u, c_v, c_a) = (1.0 / (beta * dt * dt), 1.0 / (beta * dt), 0.5 / beta - 1.0);
                 let State { v, a, .. } = &mut self.state;
                 for i in 0..n {
-                    let a_new = c_u * du[i] - v[i] / (beta * dt) - (0.5 / beta - 1.0) * a[i];
+                    let a_new = c_u * du[i] - c_v * v[i] - c_a * a[i];
                     v[i] += dt * ((1.0 - gamma) * a[i] + gamma * a_new);
                     a[i] = a_new;
                 }
@@ -619,9 +634,9 @@ impl Simulation {
                     r.normal_force *= 0.5;
                     r.tangential_force *= 0.5;
                 }
+                v_start = d_pred.iter().map(|d| d / dt).collect();
                 let State { v, a, .. } = &mut self.state;
                 for i in 0..n {
-                    v_start[i] = d_pred[i] / dt;
                     let v_new = v[i] + 2.0 / dt * (du[i] - d_pred[i]);
                     a[i] = 2.0 * (v_new - v[i]) / dt - a[i];
                     v[i] = v_new;
@@ -629,23 +644,12 @@ impl Simulation {
                 (records, lcp)
             }
         };
-        self.account_work(&du, &v_old, &v_start, &load, &records);
+        self.account_work(&du, v_old.as_deref(), &v_start, &load, &records);
         self.previous_load = load;
         for (u, d) in self.state.u.iter_mut().zip(&du) {
             *u += d;
         }
-        match kdu {
-            Some(kdu) => self.ku.iter_mut().zip(kdu).for_each(|(k, d)| *k += d),
-            None => {
-                self.ku.fill(0.0);
-                mul_add(
-                    self.model.stiffness.as_ref(),
-                    &self.state.u,
-                    1.0,
-                    &mut self.ku,
-                );
-            }
-        }
+        self.update_stiffness_product(newmark_rbar.as_deref(), &du, &records, step);
         let State { u, v, .. } = &self.state;
         if !u.iter().chain(v.iter()).all(|x| x.is_finite()) {
             return Err(Error::Numerical {
@@ -657,59 +661,62 @@ impl Simulation {
         }
         self.state.t = t;
         self.step = step;
-        self.frames = contact_rows(&self.model, &self.state.u, t).1;
+        self.frames = frames_of(&self.model, &self.state.u, t);
         for (rec, f) in records.iter_mut().zip(&self.frames) {
             rec.gap = f.gap;
         }
         Ok(self.report(records, lcp))
     }
 
-    /// K du of a Newmark step without an O(nnz K) product, when M is diagonal and C = 0
-    /// (pqp-method.md section 4): the solved system K0bar du = rbar - B^T p holds on the
-    /// free rows with K0bar = M/(beta dt^2) + K, so
-    /// (K du)_f = rbar_f - (B^T p)_f - M_ff du_f/(beta dt^2); a prescribed row is K's
-    /// column times du (K is symmetric). `None` (K u from u) otherwise and every
-    /// [`KU_REFRESH`] steps.
-    fn stiffness_increment(
-        &self,
-        rbar: &[f64],
+    /// K u of the updated state. With M diagonal and C = 0, a Newmark step's K du
+    /// needs no O(nnz K) product (pqp-method.md section 4): the solved system
+    /// K0bar du = rbar - B^T p holds on the free rows with K0bar = M/(beta dt^2) + K,
+    /// so (K du)_f = rbar_f - (B^T p)_f - M_ff du_f/(beta dt^2); a prescribed row is
+    /// K's column times du (K is symmetric). Otherwise (`rbar` is `None` for the
+    /// contact-stabilised step), and every [`KU_REFRESH`] steps, K u is formed from u.
+    fn update_stiffness_product(
+        &mut self,
+        rbar: Option<&[f64]>,
         du: &[f64],
         records: &[ContactRecord],
         step: usize,
-    ) -> Option<Vec<f64>> {
-        let m = self.lumped_mass.as_ref()?;
-        if !self.model.is_undamped() || step.is_multiple_of(KU_REFRESH) {
-            return None;
-        }
+    ) {
+        let k = self.model.stiffness.as_ref();
+        let (Some(m), Some(rbar), true, false) = (
+            &self.lumped_mass,
+            rbar,
+            self.model.is_undamped(),
+            step.is_multiple_of(KU_REFRESH),
+        ) else {
+            self.ku.fill(0.0);
+            mul_add(k, &self.state.u, 1.0, &mut self.ku);
+            return;
+        };
         let Newmark { beta, .. } = self.newmark;
         let c_m = 1.0 / (beta * self.dt * self.dt);
         let nf = self.model.n_free();
-        let k = self.model.stiffness.as_ref();
         let (col_ptr, row_idx, val) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
-        let mut kdu: Vec<f64> = (0..du.len())
-            .map(|i| {
-                if i < nf {
-                    rbar[i] - c_m * m[i] * du[i]
-                } else {
-                    let range = col_ptr[i]..col_ptr[i + 1];
-                    (row_idx[range.clone()].iter().zip(&val[range]))
-                        .map(|(&j, &v)| v * du[j])
-                        .sum()
-                }
-            })
-            .collect();
+        for (i, ku) in self.ku.iter_mut().enumerate() {
+            *ku += if i < nf {
+                rbar[i] - c_m * m[i] * du[i]
+            } else {
+                let range = col_ptr[i]..col_ptr[i + 1];
+                (row_idx[range.clone()].iter().zip(&val[range]))
+                    .map(|(&j, &v)| v * du[j])
+                    .sum()
+            };
+        }
         let rows = self.operator.rows();
         let mut r = 0;
         for (c, record) in self.model.contacts.iter().zip(records) {
             let tangent = c.is_frictional().then_some(record.tangential_force);
             for p in tangent.into_iter().chain([record.normal_force]) {
                 for &(d, b) in rows[r].iter().filter(|&&(d, _)| d < nf) {
-                    kdu[d] -= b * p;
+                    self.ku[d] -= b * p;
                 }
                 r += 1;
             }
         }
-        Some(kdu)
     }
 
     /// Penalty contact carries the tangential force: its trial value p_t,k + eps s_t
@@ -736,11 +743,12 @@ impl Simulation {
     /// du = (dt/2)(v_k + v_k+1) + dt (v* - v_k): dissipation du^T C du / dt and contact
     /// work -(B du)^T p - (v* - v_k)^T M (v_k+1 - v_k), where v* = d_pred/dt is the
     /// projected predictor's velocity (`v_start`). Both close the energy balance
-    /// exactly for beta = 1/4, gamma = 1/2.
+    /// exactly for beta = 1/4, gamma = 1/2. `v_old` (v_k) is needed with damping or
+    /// the stabilised scheme only.
     fn account_work(
         &mut self,
         du: &[f64],
-        v_old: &[f64],
+        v_old: Option<&[f64]>,
         v_start: &[f64],
         load: &[f64],
         records: &[ContactRecord],
@@ -756,6 +764,7 @@ impl Simulation {
                 du.iter().map(|d| d / dt).collect()
             } else {
                 v_old
+                    .expect("v_k is kept with damping")
                     .iter()
                     .zip(&self.state.v)
                     .map(|(a, b)| 0.5 * (a + b))
@@ -784,6 +793,7 @@ impl Simulation {
         }
         self.work.contact -= contact_work;
         if stabilized {
+            let v_old = v_old.expect("v_k is kept for the stabilised scheme");
             let jump: Vec<f64> = v_start.iter().zip(v_old).map(|(a, b)| a - b).collect();
             let dv: Vec<f64> = self.state.v.iter().zip(v_old).map(|(a, b)| a - b).collect();
             let mut m_dv = vec![0.0; dv.len()];
@@ -1065,12 +1075,17 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// Rows of B for every contact in the configuration `u` at time `t`, and the frames.
 pub(crate) fn contact_rows(model: &Model, u: &[f64], t: f64) -> (Vec<SparseRow>, Vec<Frame>) {
-    let frames: Vec<Frame> = model
+    let frames = frames_of(model, u, t);
+    (rows_of(model, &frames), frames)
+}
+
+/// The frame of every contact in the configuration `u` at time `t`.
+fn frames_of(model: &Model, u: &[f64], t: f64) -> Vec<Frame> {
+    model
         .contacts
         .iter()
         .map(|c| c.frame(model, u, t))
-        .collect();
-    (rows_of(model, &frames), frames)
+        .collect()
 }
 
 /// Rows of B for every contact in its frame (pqp-method.md section 1).

@@ -155,7 +155,6 @@ impl MoreauJean {
             let motion = c.counterpart_motion(&self.model, t - h, t);
             let wk: Vec<f64> = c
                 .delta_hat(f, motion)
-                .iter()
                 .enumerate()
                 .map(|(i, d)| {
                     // delta_hat minus the gap is -n . dd (and -tau . dd): over h, the

@@ -77,7 +77,10 @@ fn body_normal_gap_update_follows_the_translated_face() {
     let (x0, u, e) = ([0.5, 1.0], [0.0, -0.1], [0.0, 1.0]);
     let start = plate(0.3, -0.2).body_frame_at(x0, u, e, 0.0);
     assert!((start.gap - 0.35).abs() < 1e-15, "{}", start.gap);
-    let updated = contact.delta_hat(&start, [0.3, -0.2])[0];
+    let updated = contact
+        .delta_hat(&start, [0.3, -0.2])
+        .next()
+        .expect("one row");
     let end = plate(0.3, -0.2).body_frame_at(x0, u, e, 1.0).gap;
     assert!(
         (updated - (0.35 - SLOPE * 0.3 - 0.2)).abs() < 1e-15,

@@ -332,3 +332,50 @@ fn blocks_impact_like_two_bars() {
         assert!((a - b).abs() <= 1e-10 * peak, "step {k}: {a} vs {b}");
     }
 }
+
+/// The operator-rebuild shortcut [`frames_agree`] is sound: frames of the shipped
+/// two-block scene (node-to-segment, shape functions 1 - xi, xi) perturbed by up to
+/// 5e-13 in n, tau and the shape functions agree, and their rows of B agree to the
+/// rebuild tolerance 1e-12 ([`rows_agree`]); a perturbation of 1e-9 is seen.
+#[test]
+fn agreeing_frames_give_agreeing_rows() {
+    use pqcontact::contact::{frames_agree, rows_agree};
+    use proptest::prelude::*;
+    let scene = shipped("two_blocks");
+    let model = &scene.model;
+    let u = vec![0.0; model.n_dofs()];
+    let frames: Vec<_> = model
+        .contacts
+        .iter()
+        .map(|c| c.frame(model, &u, 0.0))
+        .collect();
+    let rows = |frames: &[pqcontact::contact::Frame]| -> Vec<Vec<(usize, f64)>> {
+        (model.contacts.iter().zip(frames))
+            .flat_map(|(c, f)| c.rows(&model.dofs, f).iter().cloned().collect::<Vec<_>>())
+            .collect()
+    };
+    assert!(
+        frames.iter().any(|f| f.master.len() == 2),
+        "node-to-segment frames"
+    );
+    let mut runner = proptest::test_runner::TestRunner::default();
+    let eps = proptest::collection::vec(-5e-13..5e-13f64, 8);
+    runner
+        .run(&(eps, 0..frames.len()), |(e, k)| {
+            let mut near = frames.clone();
+            for f in &mut near {
+                f.normal = [f.normal[0] + e[0], f.normal[1] + e[1]];
+                f.tangent = [f.tangent[0] + e[2], f.tangent[1] + e[3]];
+                for (i, m) in f.master.iter_mut().enumerate() {
+                    m.1 += e[4 + i];
+                }
+            }
+            prop_assert!(frames_agree(&frames, &near, 5e-13));
+            prop_assert!(rows_agree(&rows(&frames), &rows(&near), 1e-12));
+            let mut far = frames.clone();
+            far[k].normal[1] += 1e-9;
+            prop_assert!(!frames_agree(&frames, &far, 5e-13));
+            Ok(())
+        })
+        .unwrap();
+}
