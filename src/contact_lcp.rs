@@ -242,7 +242,8 @@ impl ContactLcp<'_> {
         };
         let (llt, winv_gt, a_c, m_c) = (&entry.llt, &entry.winv_gt, &entry.a_c, &entry.m_c);
         let factor = &mut entry.basis;
-        let winv_s = llt.solve(Mat::from_fn(k, 1, |i, _| s_free[rows[i]]));
+        let mut winv_s = Mat::from_fn(k, 1, |i, _| s_free[rows[i]]);
+        llt.solve_in_place(winv_s.as_mut());
         let q_c: Vec<f64> = (a_c.iter())
             .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
             .collect();
@@ -256,9 +257,10 @@ impl ContactLcp<'_> {
         if sol.status != LcpStatus::Solved {
             return Err(sol);
         }
-        let lambda = Mat::from_fn(l, 1, |i, _| sol.z[i]);
-        let p_c = &winv_s - winv_gt * &lambda;
-        Ok((sol, (0..k).map(|i| p_c[(i, 0)]).collect()))
+        let p_c = (0..k)
+            .map(|i| winv_s[(i, 0)] - (0..l).map(|j| winv_gt[(i, j)] * sol.z[j]).sum::<f64>())
+            .collect();
+        Ok((sol, p_c))
     }
 
     /// The restricted operators of the rows `rows` and multipliers `mults` (`None` if

@@ -53,14 +53,16 @@ pub fn solve_by_exchanges(
     let mut basic = basic.to_vec();
     for _ in 0..bases {
         let (z, w) = basic_point(m, q, &basic, factor);
-        let infeasible: Vec<usize> = (0..q.len())
-            .filter(|&i| if basic[i] { z[i] < 0.0 } else { w[i] < 0.0 })
-            .collect();
-        if infeasible.is_empty() {
-            return accept(m, q, &basic, z, w);
+        // every variable of wrong sign is exchanged at once (z and w are this basis's)
+        let mut exchanged = false;
+        for (i, b) in basic.iter_mut().enumerate() {
+            if (*b && z[i] < 0.0) || (!*b && w[i] < 0.0) {
+                *b = !*b;
+                exchanged = true;
+            }
         }
-        for i in infeasible {
-            basic[i] = !basic[i];
+        if !exchanged {
+            return accept(m, q, &basic, z, w);
         }
     }
     None
@@ -88,7 +90,8 @@ fn basic_point(
             });
         }
         let lu = &factor.as_ref().expect("just factored").lu;
-        let z_j = lu.solve(Mat::from_fn(j.len(), 1, |a, _| -q[j[a]]));
+        let mut z_j = Mat::from_fn(j.len(), 1, |a, _| -q[j[a]]);
+        lu.solve_in_place(z_j.as_mut());
         for (a, &i) in j.iter().enumerate() {
             z[i] = z_j[(a, 0)];
         }
