@@ -133,16 +133,16 @@ fn punch_scale(c: &mut Criterion) {
         group.bench_function(name("setup"), |b| {
             b.iter(|| black_box(new_simulation(black_box(&scene))))
         });
-        let rhs = vec![1.0; dofs];
+        let factor = sim.condensation().factor();
+        let rhs = vec![1.0; factor.n()];
         group.bench_function(name("one solve"), |b| {
             b.iter(|| {
-                let mut du = vec![0.0; dofs];
-                sim.condensation().free_increment(black_box(&rhs), &mut du);
-                black_box(du)
+                let mut x = black_box(&rhs).clone();
+                factor.solve_in_place(&mut x);
+                black_box(x)
             })
         });
-        // the same solve after 64 MB of other data have passed through the caches,
-        // as in a step, where the recovery streams columns of X between two solves
+        // the same solve after 64 MB of other data have passed through the caches
         let mut flush = vec![0u8; 64 << 20];
         group.bench_function(name("one solve, cold cache"), |b| {
             b.iter_custom(|iters| {
@@ -150,11 +150,11 @@ fn punch_scale(c: &mut Criterion) {
                 for k in 0..iters {
                     flush.iter_mut().for_each(|x| *x = x.wrapping_add(k as u8));
                     black_box(&flush);
-                    let mut du = vec![0.0; dofs];
+                    let mut x = black_box(&rhs).clone();
                     let start = Instant::now();
-                    sim.condensation().free_increment(black_box(&rhs), &mut du);
+                    factor.solve_in_place(&mut x);
                     total += start.elapsed();
-                    black_box(du);
+                    black_box(x);
                 }
                 total
             })

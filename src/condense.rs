@@ -88,6 +88,11 @@ impl Condensation {
         &self.factor
     }
 
+    /// The candidate contact dofs (the columns of Y).
+    pub fn contact_dofs(&self) -> usize {
+        self.dofs.len()
+    }
+
     /// Stored entries of Y = L^-1 P E_c, the per-step traffic of the contact dofs.
     pub fn contact_columns_nnz(&self) -> usize {
         self.y.nnz()

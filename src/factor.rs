@@ -124,9 +124,11 @@ impl Factor {
         }
     }
 
-    /// z <- L^-1 z, in the factor's ordering.
+    /// z <- L^-1 z, in the factor's ordering. Sequential: a substitution with a few
+    /// right-hand sides is bound by reading L, and waking threads for each
+    /// supernode between two steps' work costs more than it gains.
     pub fn forward(&self, z: MatMut<'_, f64>) {
-        let par = get_global_parallelism();
+        let par = Par::Seq;
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
@@ -140,9 +142,9 @@ impl Factor {
         }
     }
 
-    /// z <- L^-T z, in the factor's ordering.
+    /// z <- L^-T z, in the factor's ordering (sequential, as [`Self::forward`]).
     pub fn back(&self, z: MatMut<'_, f64>) {
-        let par = get_global_parallelism();
+        let par = Par::Seq;
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);

@@ -12,5 +12,6 @@ pub mod observe;
 pub mod penalty_limit;
 pub mod punch;
 pub mod report;
+pub mod scale;
 pub mod stability;
 pub mod wedge;

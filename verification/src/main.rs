@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use pqcontact::scene::{ContactNormalSection, SceneFile};
-use pqcontact_verification::{bars, report, wedge};
+use pqcontact_verification::{bars, report, scale, wedge};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -63,6 +63,23 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Cost per step at scale: a punch scene at n x n elements, its mean step over a
+    /// whole run (and over the last 10 steps) against one cache-hot forward/back
+    /// substitution with the factor of K0bar, and the step's parts. Wall-clock times
+    /// of one run per mesh; 707 gives 10^6 dofs (about 4 GB, a minute or two).
+    Scale {
+        /// Punch scene with one block [default: scenes/punch_friction.toml].
+        scene: Option<PathBuf>,
+        /// Elements along each side of the block, one run each.
+        #[arg(long, value_delimiter = ',', default_value = "10,40,100,224")]
+        n: Vec<usize>,
+        /// Solves timed per mesh (the fastest is reported).
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        /// Print JSON instead of Markdown.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -94,7 +111,58 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             pressure,
             json,
         } => wedge(scene, &times, &tan_theta, pressure, json),
+        Command::Scale {
+            scene,
+            n,
+            repeats,
+            json,
+        } => scale_study(scene, &n, repeats, json),
     }
+}
+
+fn scale_study(
+    scene: Option<PathBuf>,
+    sizes: &[usize],
+    repeats: usize,
+    json: bool,
+) -> pqcontact::error::Result<()> {
+    let path = scene.unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/punch_friction.toml")
+    });
+    let file = path.display().to_string();
+    let raw = load(&path)?;
+    if !json {
+        println!("## {file}: cost per step at scale (wall clock, one run per mesh)\n");
+        println!("| n x n | dofs | contact dofs | nnz(L) | nnz(Y) | setup | one solve | runs | mean step | step / solve | last 10 steps | / solve | free increment | LCP | recovery |");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    }
+    let mut points = Vec::new();
+    for &n in sizes {
+        let p = scale::measure(&raw, &file, n, repeats)?;
+        if !json {
+            let ms = |s: f64| {
+                if s < 1e-3 {
+                    format!("{:.2} us", s * 1e6)
+                } else {
+                    format!("{:.3} ms", s * 1e3)
+                }
+            };
+            println!(
+                "| {n} x {n} | {} | {} | {} | {} | {:.2} s | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} | {} |",
+                p.dofs, p.contact_dofs, p.factor_nnz, p.contact_columns_nnz, p.setup_s,
+                ms(p.solve_s), p.runs, ms(p.step_s), p.ratio, ms(p.late_step_s), p.late_ratio,
+                ms(p.free_increment_s), ms(p.lcp_s), ms(p.recovery_s)
+            );
+        }
+        points.push(p);
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&points).expect("serialises")
+        );
+    }
+    Ok(())
 }
 
 fn or_shipped(scenes: Vec<PathBuf>) -> Vec<PathBuf> {

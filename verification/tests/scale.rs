@@ -1,0 +1,48 @@
+//! The scale study (`pqcontact-verification scale`) on the shipped punch at two
+//! meshes: what it counts is checked exactly, what it times only for consistency
+//! (timings belong to `cargo bench` and to the study's own output, not to tests).
+
+use pqcontact::scene::SceneFile;
+use pqcontact_verification::scale;
+
+fn shipped() -> (SceneFile, String) {
+    let path = format!(
+        "{}/../scenes/punch_friction.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).expect("shipped scene");
+    (SceneFile::parse(&text, &path).expect("parses"), path)
+}
+
+/// At 10 x 10 and 20 x 20 Q4 with the bottom fixed and the symmetry plane held in
+/// x: 2 (n + 1) n - n dofs; the top's n + 1 nodes are the candidates, less the
+/// symmetry node's x (2 n + 1 contact dofs). Y = L^-1 P E_c is sparse (under half
+/// of n_dofs x n_c), the parts of a step add up to less than the step, and every
+/// time is positive and finite.
+#[test]
+fn counts_and_consistent_times() {
+    let (raw, file) = shipped();
+    for n in [10usize, 20] {
+        let p = scale::measure(&raw, &file, n, 3).expect("runs");
+        assert_eq!(p.dofs, 2 * (n + 1) * n - n, "n = {n}");
+        assert_eq!(p.contact_dofs, 2 * n + 1, "n = {n}");
+        assert!(p.contact_columns_nnz * 2 < p.dofs * p.contact_dofs, "{p:?}");
+        assert_eq!(p.steps, 60);
+        for t in [p.setup_s, p.solve_s, p.step_s, p.late_step_s] {
+            assert!(t.is_finite() && t > 0.0, "{p:?}");
+        }
+        let parts = p.free_increment_s + p.lcp_s + p.recovery_s;
+        assert!(parts > 0.0 && parts < p.step_s, "{p:?}");
+        assert!((p.ratio - p.step_s / p.solve_s).abs() < 1e-12 * p.ratio);
+    }
+}
+
+/// A scene with two blocks is refused by name, not refined silently.
+#[test]
+fn two_blocks_are_refused() {
+    let path = format!("{}/../scenes/two_blocks.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("shipped scene");
+    let raw = SceneFile::parse(&text, &path).expect("parses");
+    let err = scale::measure(&raw, &path, 4, 1).expect_err("two blocks");
+    assert!(err.to_string().contains("exactly one block"), "{err}");
+}
