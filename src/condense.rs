@@ -98,16 +98,10 @@ impl Condensation {
         self.y.nnz()
     }
 
-    /// Unconstrained increment on the free dofs, pqp-method.md section 4 step 1:
-    /// K0bar_ff du_f = Rbar_f - K0bar_fp du_p, with `du` holding du_p on the
-    /// prescribed dofs; writes du_f into `du[..n_free]`.
-    pub fn free_increment(&self, rbar: &[f64], du: &mut [f64]) {
-        let inc = self.forward(rbar, du);
-        self.back(inc, du);
-    }
-
-    /// The first half of step 1 (pqp-method.md section 4): the forward substitution
-    /// z = L^-1 P (Rbar_f - K0bar_fp du_p), and du^free on the candidate dofs,
+    /// The first half of step 1 (pqp-method.md section 4), the unconstrained
+    /// increment K0bar_ff du_f = Rbar_f - K0bar_fp du_p with `du` holding du_p on the
+    /// prescribed dofs: the forward substitution z = L^-1 P (Rbar_f - K0bar_fp du_p),
+    /// and du^free on the candidate dofs,
     /// du_c = Y_c^T z, written into `du` (the other free entries are NaN until
     /// [`Self::back`]; the prescribed ones hold du_p).
     pub fn forward(&self, rbar: &[f64], du: &mut [f64]) -> FreeIncrement {
