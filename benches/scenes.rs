@@ -91,12 +91,22 @@ fn modal_scale(c: &mut Criterion) {
     group.finish();
 }
 
-/// Mean time per step over the 10 steps after `sim`, `iters` times over: of the whole
-/// step, or of the part `part` of [`StepTimes`].
-fn per_step(sim: &Simulation, iters: u64, part: Option<fn(&StepTimes) -> Duration>) -> Duration {
+/// Mean time per step over the 10 steps after the first `skip` of a copy of `sim`,
+/// `iters` times over: of the whole step, or of the part `part` of [`StepTimes`].
+/// The skipped steps run untimed in the same copy, so the timed ones find the
+/// caches and the allocator as a run leaves them.
+fn per_step(
+    sim: &Simulation,
+    skip: usize,
+    iters: u64,
+    part: Option<fn(&StepTimes) -> Duration>,
+) -> Duration {
     let mut total = Duration::ZERO;
     for _ in 0..iters {
         let mut s = sim.clone();
+        for _ in 0..skip {
+            s.step().expect("step");
+        }
         let before = s.times();
         let start = Instant::now();
         for _ in 0..10 {
@@ -160,22 +170,18 @@ fn punch_scale(c: &mut Criterion) {
             })
         });
         // the first steps (few contacts closed) and the last ones (60% of the top)
-        let mut late = sim.clone();
-        for _ in 0..50 {
-            late.step().expect("step");
-        }
-        for (steps, from) in [("1-10", &sim), ("51-60", &late)] {
+        for (steps, skip) in [("1-10", 0), ("51-60", 50)] {
             group.bench_function(name(&format!("step {steps}")), |b| {
-                b.iter_custom(|iters| per_step(from, iters, None))
+                b.iter_custom(|iters| per_step(&sim, skip, iters, None))
             });
             group.bench_function(name(&format!("free increment {steps}")), |b| {
-                b.iter_custom(|iters| per_step(from, iters, Some(|t| t.free_increment)))
+                b.iter_custom(|iters| per_step(&sim, skip, iters, Some(|t| t.free_increment)))
             });
             group.bench_function(name(&format!("LCP {steps}")), |b| {
-                b.iter_custom(|iters| per_step(from, iters, Some(|t| t.lcp)))
+                b.iter_custom(|iters| per_step(&sim, skip, iters, Some(|t| t.lcp)))
             });
             group.bench_function(name(&format!("recovery {steps}")), |b| {
-                b.iter_custom(|iters| per_step(from, iters, Some(|t| t.recovery)))
+                b.iter_custom(|iters| per_step(&sim, skip, iters, Some(|t| t.recovery)))
             });
         }
         // a whole run, as `pqcontact run` steps it: 60 steps in sequence, setup not timed
