@@ -73,7 +73,7 @@ enum Command {
         /// Elements along each side of the block, one run each.
         #[arg(long, value_delimiter = ',', default_value = "10,40,100,224")]
         n: Vec<usize>,
-        /// Solves timed per mesh (the fastest is reported).
+        /// Solves timed per mesh at least (and 50 ms of them; the median is reported).
         #[arg(long, default_value_t = 5)]
         repeats: usize,
         /// Print JSON instead of Markdown.
@@ -126,13 +126,9 @@ fn scale_study(
     repeats: usize,
     json: bool,
 ) -> pqcontact::error::Result<()> {
-    let path = scene.unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/punch_friction.toml")
-    });
-    let file = path.display().to_string();
-    let raw = load(&path)?;
+    let (file, raw) = load_or(scene, "punch_friction")?;
     if !json {
-        println!("## {file}: cost per step at scale (wall clock, one run per mesh)\n");
+        println!("## {file}: cost per step at scale (wall clock; meshes set up in under 1 s are run until 0.5 s of stepping)\n");
         println!("| n x n | dofs | contact dofs | nnz(L) | nnz(Y) | setup | one solve | runs | mean step | step / solve | last 10 steps | / solve | free increment | LCP | recovery |");
         println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
@@ -184,11 +180,7 @@ fn wedge(
     pressure: bool,
     json: bool,
 ) -> pqcontact::error::Result<()> {
-    let path = scene.unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/punch_quasistatic.toml")
-    });
-    let file = path.display().to_string();
-    let raw = load(&path)?;
+    let (file, raw) = load_or(scene, "punch_quasistatic")?;
     let variants = if slopes.is_empty() {
         vec![raw]
     } else {
@@ -277,6 +269,14 @@ fn wedge(
         println!("| {s} | {t} | {face:.4} | {body:.4} |");
     }
     Ok(())
+}
+
+/// The scene file `scene`, or the shipped scenes/`shipped`.toml: its name and contents.
+fn load_or(scene: Option<PathBuf>, shipped: &str) -> pqcontact::error::Result<(String, SceneFile)> {
+    let path = scene.unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../scenes/{shipped}.toml"))
+    });
+    Ok((path.display().to_string(), load(&path)?))
 }
 
 fn load(path: &std::path::Path) -> pqcontact::error::Result<SceneFile> {

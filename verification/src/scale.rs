@@ -25,7 +25,8 @@ pub struct ScalePoint {
     pub contact_columns_nnz: usize,
     /// Assembly, factorisation and condensation.
     pub setup_s: f64,
-    /// The fastest of `repeats` forward/back substitutions (cache-hot).
+    /// The median of at least `repeats` forward/back substitutions, and of 50 ms of
+    /// them (cache-hot).
     pub solve_s: f64,
     pub steps: usize,
     /// Whole runs timed (from copies of the set-up simulation, for meshes set up in
@@ -57,7 +58,7 @@ pub fn refined(raw: &SceneFile, n: usize) -> Result<SceneFile> {
     Ok(raw)
 }
 
-/// Builds the scene `raw` at n x n elements and runs it, timing `repeats` solves.
+/// Builds the scene `raw` at n x n elements, times its solves and runs it.
 pub fn measure(raw: &SceneFile, file: &str, n: usize, repeats: usize) -> Result<ScalePoint> {
     let scene = Scene::from_raw(refined(raw, n)?, file, "scale")?;
     let start = Instant::now();
@@ -66,16 +67,18 @@ pub fn measure(raw: &SceneFile, file: &str, n: usize, repeats: usize) -> Result<
     let condensation = sim.condensation();
     let factor = condensation.factor();
     let rhs = vec![1.0; factor.n()];
-    let solve_s = (0..repeats.max(1))
-        .map(|_| {
-            let mut x = rhs.clone();
-            let start = Instant::now();
-            factor.solve_in_place(&mut x);
-            start.elapsed()
-        })
-        .min()
-        .expect("one solve at least")
-        .as_secs_f64();
+    // at least `repeats` solves and 50 ms of them; the median
+    let mut solves = Vec::new();
+    while solves.len() < repeats.max(1)
+        || solves.iter().sum::<Duration>() < Duration::from_millis(50)
+    {
+        let mut x = rhs.clone();
+        let start = Instant::now();
+        factor.solve_in_place(&mut x);
+        solves.push(start.elapsed());
+    }
+    solves.sort_unstable();
+    let solve_s = solves[solves.len() / 2].as_secs_f64();
     let (contact_dofs, factor_nnz, contact_columns_nnz) = (
         condensation.contact_dofs(),
         factor.nnz(),
