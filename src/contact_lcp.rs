@@ -124,7 +124,10 @@ impl ContactLcp<'_> {
         basis: &[bool],
     ) -> Result<ContactSolution, LcpSolution> {
         let blocks = self.blocks;
-        let (mut row0, mut mult0) = (Vec::new(), Vec::new());
+        let (mut row0, mut mult0) = (
+            Vec::with_capacity(blocks.len()),
+            Vec::with_capacity(blocks.len()),
+        );
         let (mut r, mut m) = (0, 0);
         for b in blocks {
             row0.push(r);
@@ -138,15 +141,13 @@ impl ContactLcp<'_> {
             .collect();
         // the previous step's basis; a contact that carried no force enters closed
         // and sticking (all its multipliers nonbasic)
-        let start: Vec<bool> = (0..blocks.len())
-            .flat_map(|c| {
-                let from = mult0[c];
-                (from..from + blocks[c].multipliers()).map(move |j| guess[c] && basis[j])
-            })
-            .collect();
+        let mut start = basis.to_vec();
+        for (c, b) in blocks.iter().enumerate().filter(|&(c, _)| !guess[c]) {
+            start[mult0[c]..mult0[c] + b.multipliers()].fill(false);
+        }
         let mut pivots = 0;
         loop {
-            let (mut rows, mut mults) = (Vec::new(), Vec::new());
+            let (mut rows, mut mults) = (Vec::with_capacity(r), Vec::with_capacity(m));
             for (c, b) in blocks.iter().enumerate() {
                 if carrying[c] {
                     rows.extend(row0[c]..row0[c] + b.n_rows());
