@@ -115,10 +115,32 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub critical_time_step: Option<CriticalSteps>,
     pub wall_time_s: f64,
+    /// Where the steps' wall time went (Newmark schemes): the forward and back
+    /// substitutions, the contact LCPs, the correction for the contact forces.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_time_parts: Option<WallTimeParts>,
     pub contacts: Vec<ContactSummary>,
     pub energy: EnergySummaryJson,
     pub lcp: LcpSummary,
     pub bodies: Vec<BodySummary>,
+}
+
+/// The parts of [`crate::integrator::StepTimes`] in seconds, summed over the run.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct WallTimeParts {
+    pub free_increment_s: f64,
+    pub lcp_s: f64,
+    pub recovery_s: f64,
+}
+
+impl From<crate::integrator::StepTimes> for WallTimeParts {
+    fn from(t: crate::integrator::StepTimes) -> Self {
+        Self {
+            free_increment_s: t.free_increment.as_secs_f64(),
+            lcp_s: t.lcp.as_secs_f64(),
+            recovery_s: t.recovery.as_secs_f64(),
+        }
+    }
 }
 
 /// Energy as written (`final` is a Rust keyword): kinetic + strain energy, and the

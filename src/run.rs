@@ -32,6 +32,7 @@ pub fn simulate(
             // the critical steps and the warning cover the closed sets met so far
             summary.critical_time_step = sim.critical_steps();
             summary.warning = sim.warning();
+            summary.wall_time_parts = sim.step_times().map(Into::into);
             let report = report?;
             summary.record(&report);
             on_step(sim.as_ref(), &report)?;
@@ -343,6 +344,7 @@ fn empty_summary(scene: &Scene) -> Summary {
             .unwrap_or_default(),
         penalty: scene.penalty,
         wall_time_s: 0.0,
+        wall_time_parts: None,
         contacts: scene
             .model
             .contacts

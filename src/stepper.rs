@@ -6,7 +6,7 @@
 
 use crate::error::Result;
 use crate::explicit::CentralDifference;
-use crate::integrator::{Simulation, State, StepReport};
+use crate::integrator::{Simulation, State, StepReport, StepTimes};
 use crate::model::Model;
 use crate::moreau_jean::MoreauJean;
 use crate::output::CriticalSteps;
@@ -26,6 +26,11 @@ pub trait Stepper {
     fn warning(&self) -> Option<String>;
     /// An explicit method's estimated critical time steps; `None` for the implicit ones.
     fn critical_steps(&self) -> Option<CriticalSteps>;
+    /// Wall time spent so far in the parts of the steps (Newmark schemes); `None`
+    /// where the method does not time them.
+    fn step_times(&self) -> Option<StepTimes> {
+        None
+    }
 }
 
 impl Stepper for Simulation {
@@ -49,6 +54,9 @@ impl Stepper for Simulation {
     }
     fn critical_steps(&self) -> Option<CriticalSteps> {
         None
+    }
+    fn step_times(&self) -> Option<StepTimes> {
+        Some(Simulation::times(self))
     }
 }
 

@@ -39,6 +39,13 @@ fn run_writes_history_and_summary() {
     for key in ["wall_time_s", "dt"] {
         assert!(summary[key].is_number(), "{key}");
     }
+    // the parts of the steps' time are inside the run's wall time
+    let parts = &summary["wall_time_parts"];
+    let part_sum: f64 = ["free_increment_s", "lcp_s", "recovery_s"]
+        .iter()
+        .map(|k| parts[k].as_f64().expect(k))
+        .sum();
+    assert!(part_sum > 0.0 && part_sum < summary["wall_time_s"].as_f64().unwrap());
     let c = &summary["contacts"][0];
     assert_eq!(c["name"], "interface");
     assert!(c["closed_intervals"].is_array() && c["switches"].is_number());

@@ -12,7 +12,7 @@ use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
 use serde_json::Value;
 
-/// Rounds every number in `v` (see the module doc) and removes `wall_time_s`.
+/// Rounds every number in `v` (see the module doc) and removes the wall times.
 fn stable(v: &mut Value) {
     match v {
         Value::Number(n) if n.is_f64() => {
@@ -29,6 +29,7 @@ fn stable(v: &mut Value) {
         Value::Array(a) => a.iter_mut().for_each(stable),
         Value::Object(o) => {
             o.remove("wall_time_s");
+            o.remove("wall_time_parts");
             o.values_mut().for_each(stable);
         }
         _ => {}

@@ -335,8 +335,9 @@ fn blocks_impact_like_two_bars() {
 
 /// The operator-rebuild shortcut [`frames_agree`] is sound: frames of the shipped
 /// two-block scene (node-to-segment, shape functions 1 - xi, xi) perturbed by up to
-/// 5e-13 in n, tau and the shape functions agree, and their rows of B agree to the
-/// rebuild tolerance 1e-12 ([`rows_agree`]); a perturbation of 1e-9 is seen.
+/// 4.9e-13 in n, tau and the shape functions (inside the tolerance 5e-13 with room
+/// for the rounding of x + e) agree, and their rows of B agree to the rebuild
+/// tolerance 1e-12 ([`rows_agree`]); a perturbation of 1e-9 is seen.
 #[test]
 fn agreeing_frames_give_agreeing_rows() {
     use pqcontact::contact::{frames_agree, rows_agree};
@@ -359,7 +360,7 @@ fn agreeing_frames_give_agreeing_rows() {
         "node-to-segment frames"
     );
     let mut runner = proptest::test_runner::TestRunner::default();
-    let eps = proptest::collection::vec(-5e-13..5e-13f64, 8);
+    let eps = proptest::collection::vec(-4.9e-13..4.9e-13f64, 8);
     runner
         .run(&(eps, 0..frames.len()), |(e, k)| {
             let mut near = frames.clone();
