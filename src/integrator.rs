@@ -539,19 +539,20 @@ impl Simulation {
         let (mut records, lcp) = match &self.predictor {
             None => {
                 let State { v, a, .. } = &self.state;
-                let mut rbar = load.clone();
-                rbar.iter_mut().zip(&self.ku).for_each(|(r, k)| *r -= k);
                 let (c_v, c_a) = (1.0 / (beta * dt), 0.5 / beta - 1.0);
                 let inertia = |i: usize| c_v * v[i] + c_a * a[i];
-                match &self.lumped_mass {
-                    Some(m) => {
-                        (rbar.iter_mut().enumerate()).for_each(|(i, r)| *r += m[i] * inertia(i))
-                    }
+                // Rbar = P - K u + M (v/(beta dt) + (1/(2 beta) - 1) a) [+ C (...)]
+                let mut rbar: Vec<f64> = match &self.lumped_mass {
+                    Some(m) => (load.iter().zip(&self.ku).zip(m).zip(v.iter().zip(a)))
+                        .map(|(((p, k), m), (v, a))| p - k + m * (c_v * v + c_a * a))
+                        .collect(),
                     None => {
+                        let mut rbar: Vec<f64> = (0..n).map(|i| load[i] - self.ku[i]).collect();
                         let inertia: Vec<f64> = (0..n).map(inertia).collect();
                         mul_add(self.model.mass.as_ref(), &inertia, 1.0, &mut rbar);
+                        rbar
                     }
-                }
+                };
                 if !self.model.is_undamped() {
                     let viscous: Vec<f64> = (0..n)
                         .map(|i| {
@@ -575,10 +576,10 @@ impl Simulation {
                 newmark_rbar = Some(rbar);
                 let (c_u, c_v, c_a) = (1.0 / (beta * dt * dt), 1.0 / (beta * dt), 0.5 / beta - 1.0);
                 let State { v, a, .. } = &mut self.state;
-                for i in 0..n {
-                    let a_new = c_u * du[i] - c_v * v[i] - c_a * a[i];
-                    v[i] += dt * ((1.0 - gamma) * a[i] + gamma * a_new);
-                    a[i] = a_new;
+                for ((v, a), d) in v.iter_mut().zip(a.iter_mut()).zip(&du) {
+                    let a_new = c_u * d - c_v * *v - c_a * *a;
+                    *v += dt * ((1.0 - gamma) * *a + gamma * a_new);
+                    *a = a_new;
                 }
                 out
             }
@@ -696,15 +697,15 @@ impl Simulation {
         let c_m = 1.0 / (beta * self.dt * self.dt);
         let nf = self.model.n_free();
         let (col_ptr, row_idx, val) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
-        for (i, ku) in self.ku.iter_mut().enumerate() {
-            *ku += if i < nf {
-                rbar[i] - c_m * m[i] * du[i]
-            } else {
-                let range = col_ptr[i]..col_ptr[i + 1];
-                (row_idx[range.clone()].iter().zip(&val[range]))
-                    .map(|(&j, &v)| v * du[j])
-                    .sum()
-            };
+        let (free, prescribed) = self.ku.split_at_mut(nf);
+        for (((ku, r), m), d) in free.iter_mut().zip(rbar).zip(m).zip(du) {
+            *ku += r - c_m * m * d;
+        }
+        for (i, ku) in (nf..).zip(prescribed) {
+            let range = col_ptr[i]..col_ptr[i + 1];
+            *ku += (row_idx[range.clone()].iter().zip(&val[range]))
+                .map(|(&j, &v)| v * du[j])
+                .sum::<f64>();
         }
         let rows = self.operator.rows();
         let mut r = 0;
@@ -756,9 +757,12 @@ impl Simulation {
         let dt = self.dt;
         let stabilized = self.predictor.is_some();
         let nf = self.model.n_free();
-        self.work.external += (0..nf)
-            .map(|i| du[i] * 0.5 * (load[i] + self.previous_load[i]))
-            .sum::<f64>();
+        self.work.external += (du[..nf]
+            .iter()
+            .zip(&load[..nf])
+            .zip(&self.previous_load[..nf]))
+        .map(|((d, p), q)| d * 0.5 * (p + q))
+        .sum::<f64>();
         if !self.model.is_undamped() {
             let v_mid: Vec<f64> = if stabilized {
                 du.iter().map(|d| d / dt).collect()
