@@ -2,7 +2,7 @@
 //! estimated critical time step against the measured stability limit, and second
 //! order convergence to the implicit penalty solution.
 
-use crate::{floor_contact, repo_path, scene};
+use crate::{block_on_floor, repo_path, scene};
 use pqcontact::explicit::{sdof_critical_step, CentralDifference};
 use pqcontact::scene::Scene;
 
@@ -76,19 +76,8 @@ fn critical_step_of_a_resting_contact() {
         remedy = "none"
         law = "penalty"
         penalty = 1e4
-        [[nodes]]
-        name = "block"
-        x = 0.0
-        y = 0.0
-        [[point_masses]]
-        node = "block"
-        mass = 1.0
-        [[loads]]
-        node = "block"
-        component = "y"
-        force = { kind = "constant", value = -10.0 }
         "#,
-            &floor_contact("block", 0.0),
+            &block_on_floor(0.0, 0.0, 0.0, -10.0, 0.0),
         ]
         .concat(),
     );
@@ -288,19 +277,8 @@ fn closed_during_run_estimate_follows_the_closed_contacts() {
             remedy = "none"
             law = "penalty"
             penalty = 1e4
-            [[nodes]]
-            name = "block"
-            x = 0.0
-            y = 0.05
-            [[point_masses]]
-            node = "block"
-            mass = 1.0
-            [[loads]]
-            node = "block"
-            component = "y"
-            force = {{ kind = "constant", value = -10.0 }}
             "#
-            ) + &floor_contact("block", 0.0)),
+            ) + &block_on_floor(0.05, 0.0, 0.0, -10.0, 0.0)),
         );
         let (summary, err) = pqcontact::run::simulate(&s, |_, _| Ok(()));
         assert!(err.is_none(), "{err:?}");

@@ -2,7 +2,7 @@
 //! the friction table of pqp-method.md section 4 and a block sliding to rest
 //! (verification.md section 4), with the contact-stabilised scheme.
 
-use crate::{floor_contact, scene};
+use crate::{block_on_floor, scene};
 use pqcontact::contact::ContactState;
 use pqcontact::integrator::Simulation;
 
@@ -24,24 +24,8 @@ fn block_with(fx: f64, fy: f64, v0: f64, remedy: &str) -> Simulation {
         t_end = 1.0
         [contact_method]
         remedy = "{remedy}"
-        [[nodes]]
-        name = "block"
-        x = 0.0
-        y = 0.0
-        velocity = [{v0}, 0.0]
-        [[point_masses]]
-        node = "block"
-        mass = 1.0
-        [[loads]]
-        node = "block"
-        component = "y"
-        force = {{ kind = "constant", value = {fy} }}
-        [[loads]]
-        node = "block"
-        component = "x"
-        force = {{ kind = "constant", value = {fx} }}
         "#
-        ) + &floor_contact("block", 0.3)),
+        ) + &block_on_floor(0.0, v0, fx, fy, 0.3)),
     );
     s.simulation().unwrap()
 }

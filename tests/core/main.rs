@@ -58,6 +58,36 @@ pub fn floor_contact(node: &str, friction: f64) -> String {
     )
 }
 
+/// A unit point mass "block" at (0, `y`) with initial velocity (`vx`, 0) under the
+/// constant loads `fy` (and `fx`, written only when nonzero), on the rigid floor of
+/// [`floor_contact`] with Coulomb coefficient `friction`: the body of the
+/// point-mass tests (they add the time, method and contact-law sections).
+pub fn block_on_floor(y: f64, vx: f64, fx: f64, fy: f64, friction: f64) -> String {
+    let x_load = if fx == 0.0 {
+        String::new()
+    } else {
+        format!(
+            "[[loads]]\nnode = \"block\"\ncomponent = \"x\"\nforce = {{ kind = \"constant\", value = {fx:?} }}\n"
+        )
+    };
+    format!(
+        r#"
+        [[nodes]]
+        name = "block"
+        x = 0.0
+        y = {y:?}
+        velocity = [{vx:?}, 0.0]
+        [[point_masses]]
+        node = "block"
+        mass = 1.0
+        [[loads]]
+        node = "block"
+        component = "y"
+        force = {{ kind = "constant", value = {fy:?} }}
+{x_load}"#
+    ) + &floor_contact("block", friction)
+}
+
 /// Parses scene text (named "test.toml" in messages).
 pub fn scene(text: &str) -> Scene {
     Scene::from_toml(text, "test.toml", "test").expect("test scene is valid")

@@ -1,7 +1,7 @@
 //! Moreau-Jean velocity-impulse time stepping (src/moreau_jean.rs): the bar impact
 //! against the exact solution, Coulomb sliding to rest, and Newton's impact law.
 
-use crate::{floor_contact, repo_path, scene};
+use crate::{block_on_floor, floor_contact, repo_path, scene};
 use pqcontact::contact::ContactState;
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
@@ -73,20 +73,8 @@ fn sliding_block_stops_where_coulomb_says() {
         method = "moreau_jean"
         [contact_method]
         remedy = "none"
-        [[nodes]]
-        name = "block"
-        x = 0.0
-        y = 0.0
-        velocity = [2.0, 0.0]
-        [[point_masses]]
-        node = "block"
-        mass = 1.0
-        [[loads]]
-        node = "block"
-        component = "y"
-        force = { kind = "constant", value = -10.0 }
         "#,
-            &floor_contact("block", 0.3),
+            &block_on_floor(0.0, 2.0, 0.0, -10.0, 0.3),
         ]
         .concat(),
     );

@@ -2,7 +2,7 @@
 //! to static equilibrium, and the limit eps -> infinity, which is the PQP solution
 //! (pqp-method.md section 4: the penalty adds the compliance 1/eps to W).
 
-use crate::{floor_contact, scene, shipped};
+use crate::{block_on_floor, scene, shipped};
 use pqcontact::contact::ContactState;
 use pqcontact::integrator::{Scheme, Simulation};
 use pqcontact::scene::Scene;
@@ -23,23 +23,8 @@ fn block(fx: f64, eps: f64, alpha: f64) -> Simulation {
         penalty = {eps}
         [damping]
         rayleigh_alpha = {alpha}
-        [[nodes]]
-        name = "block"
-        x = 0.0
-        y = 0.0
-        [[point_masses]]
-        node = "block"
-        mass = 1.0
-        [[loads]]
-        node = "block"
-        component = "y"
-        force = {{ kind = "constant", value = -10.0 }}
-        [[loads]]
-        node = "block"
-        component = "x"
-        force = {{ kind = "constant", value = {fx} }}
         "#
-        ) + &floor_contact("block", 0.3)),
+        ) + &block_on_floor(0.0, 0.0, fx, -10.0, 0.3)),
     )
     .simulation()
     .unwrap()
