@@ -539,7 +539,7 @@ impl Simulation {
         let (mut records, lcp) = match &self.predictor {
             None => {
                 let State { v, a, .. } = &self.state;
-                let (c_v, c_a) = (1.0 / (beta * dt), 0.5 / beta - 1.0);
+                let (c_u, c_v, c_a) = (1.0 / (beta * dt * dt), 1.0 / (beta * dt), 0.5 / beta - 1.0);
                 let inertia = |i: usize| c_v * v[i] + c_a * a[i];
                 // Rbar = P - K u + M (v/(beta dt) + (1/(2 beta) - 1) a) [+ C (...)]
                 let mut rbar: Vec<f64> = match &self.lumped_mass {
@@ -574,7 +574,6 @@ impl Simulation {
                     t,
                 )?;
                 newmark_rbar = Some(rbar);
-                let (c_u, c_v, c_a) = (1.0 / (beta * dt * dt), 1.0 / (beta * dt), 0.5 / beta - 1.0);
                 let State { v, a, .. } = &mut self.state;
                 for ((v, a), d) in v.iter_mut().zip(a.iter_mut()).zip(&du) {
                     let a_new = c_u * d - c_v * *v - c_a * *a;
@@ -707,15 +706,10 @@ impl Simulation {
                 .map(|(&j, &v)| v * du[j])
                 .sum::<f64>();
         }
-        let rows = self.operator.rows();
-        let mut r = 0;
-        for (c, record) in self.model.contacts.iter().zip(records) {
-            let tangent = c.is_frictional().then_some(record.tangential_force);
-            for p in tangent.into_iter().chain([record.normal_force]) {
-                for &(d, b) in rows[r].iter().filter(|&&(d, _)| d < nf) {
-                    self.ku[d] -= b * p;
-                }
-                r += 1;
+        let forces = row_forces(&self.model.contacts, records);
+        for (row, p) in self.operator.rows().iter().zip(forces) {
+            for &(d, b) in row.iter().filter(|&&(d, _)| d < nf) {
+                self.ku[d] -= b * p;
             }
         }
     }
@@ -782,18 +776,15 @@ impl Simulation {
             return;
         }
         // (B du)^T p_mean row by row; p_k replaces p_k-1 in `previous_forces`
-        let rows = self.operator.rows();
-        let (mut r, mut contact_work) = (0, 0.0);
-        for (c, record) in self.model.contacts.iter().zip(records) {
-            let tangent = c.is_frictional().then_some(record.tangential_force);
-            for p in tangent.into_iter().chain([record.normal_force]) {
-                let bdu: f64 = rows[r].iter().map(|&(i, b)| b * du[i]).sum();
-                let previous = &mut self.previous_forces[r];
-                let mean = if stabilized { p } else { 0.5 * (p + *previous) };
-                contact_work += bdu * mean;
-                *previous = p;
-                r += 1;
-            }
+        let mut contact_work = 0.0;
+        let forces = row_forces(&self.model.contacts, records);
+        for ((row, p), previous) in
+            (self.operator.rows().iter().zip(forces)).zip(self.previous_forces.iter_mut())
+        {
+            let bdu: f64 = row.iter().map(|&(i, b)| b * du[i]).sum();
+            let mean = if stabilized { p } else { 0.5 * (p + *previous) };
+            contact_work += bdu * mean;
+            *previous = p;
         }
         self.work.contact -= contact_work;
         if stabilized {
@@ -1075,6 +1066,18 @@ fn mass_not_spd() -> Error {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The force p of each row of B in the order of the rows (tangent, then normal, per
+/// contact), from the contacts' records of a step.
+fn row_forces<'a>(
+    contacts: &'a [Contact],
+    records: &'a [ContactRecord],
+) -> impl Iterator<Item = f64> + 'a {
+    contacts.iter().zip(records).flat_map(|(c, r)| {
+        let tangent = c.is_frictional().then_some(r.tangential_force);
+        tangent.into_iter().chain([r.normal_force])
+    })
 }
 
 /// Rows of B for every contact in the configuration `u` at time `t`, and the frames.
