@@ -17,7 +17,6 @@ use crate::contact::SparseRow;
 use crate::factor::{Factor, SparseColumns};
 use faer::linalg::solvers::{Llt as DenseLlt, Solve};
 use faer::{Mat, MatMut, Side};
-use std::collections::HashMap;
 
 /// Why a condensation could not be built.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,8 +39,6 @@ pub struct Condensation {
     /// The candidate free dofs, ascending; column k of `y` and row k of `s` is
     /// `dofs[k]`.
     dofs: Vec<usize>,
-    /// Position of each candidate free dof in `dofs`.
-    index: HashMap<usize, usize>,
     /// Y = L^-1 P E_c (n_free x n_c, sparse: nonzero on the elimination-tree
     /// ancestors of each contact dof only).
     y: SparseColumns,
@@ -71,13 +68,11 @@ impl Condensation {
         dofs.dedup();
         let y = factor.unit_forward_columns(&dofs);
         let s = gram(&y, n_free);
-        let index = dofs.iter().enumerate().map(|(k, &d)| (d, k)).collect();
         Ok(Self {
             n_free,
             k0,
             factor,
             dofs,
-            index,
             y,
             s,
         })
@@ -175,7 +170,10 @@ impl Condensation {
             .map(|row| {
                 (row.iter())
                     .filter(|&&(dof, _)| dof < self.n_free)
-                    .map(|&(dof, coef)| (self.index[&dof], coef))
+                    .map(|&(dof, coef)| {
+                        let k = self.dofs.binary_search(&dof).expect("a candidate dof");
+                        (k, coef)
+                    })
                     .collect()
             })
             .collect();
