@@ -105,7 +105,7 @@ def check(scene, model, hist, names):
     out = {"momentum_drift_relative": float(drift),
            "energy_identity_error": float(model.energy_error)}
     if len({b["material"] for b in scene["bars"]}) == 1:
-        # identical bars exchange their velocities (pqp-method.md section 6): bar 2 ends
+        # identical bars exchange their velocities (docs/method.md section 6): bar 2 ends
         # with all the momentum; penalty and dispersion leave a few percent in bar 1
         # (measured 1.4% at eps = EA/h, 2.4% at 100 EA/h); 95% catches coupling or sign
         # errors, which would leave about half or more in bar 1

@@ -1,5 +1,5 @@
 """Contact frames, rows of B and delta_hat as src/contact.rs computes them
-(pqp-method.md sections 1 and 5), over the free dofs of a reference model."""
+(docs/method.md sections 1 and 5), over the free dofs of a reference model."""
 
 import math
 

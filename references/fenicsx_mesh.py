@@ -1,7 +1,7 @@
 """DOLFINx helpers shared by the FEniCSx reference scripts: dense matrices of forms
 and the map from DOLFINx's dof order to pqcontact's node order (by coordinates)."""
 
-import dolfinx_solver  # noqa: F401  (loads libmpi before dolfinx; verification.md section 5)
+import dolfinx_solver  # noqa: F401  (loads libmpi before dolfinx; docs/verification.md section 5)
 import numpy as np
 from mpi4py import MPI  # noqa: F401
 

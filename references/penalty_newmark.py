@@ -4,7 +4,7 @@ The same equations as pqcontact, solved differently: pqcontact condenses onto th
 contact dofs and solves an LCP by Lemke; this module iterates on the active set of
 the full (free-dof) system until the contact states no longer change.
 
-One step t_k -> t_k+1 (pqp-method.md section 3, total form):
+One step t_k -> t_k+1 (docs/method.md section 3, total form):
 
     (K0bar + B^T D B) du = Rbar - B^T c,   K0bar = M/(beta dt^2) + gamma C/(beta dt) + K,
     Rbar = P_k+1 - K u_k + M [v_k/(beta dt) + (1/(2 beta) - 1) a_k]
@@ -163,7 +163,7 @@ class PenaltyNewmark:
 
     @staticmethod
     def contact_force(lins, p_t, p_n):
-        """Nodal contact forces f_c = -B^T p (pqp-method.md section 1)."""
+        """Nodal contact forces f_c = -B^T p (docs/method.md section 1)."""
         fc = np.zeros_like(lins[0].b_n) if lins else 0.0
         for lin, pt, pn in zip(lins, p_t, p_n):
             fc = fc - pn * lin.b_n

@@ -66,7 +66,7 @@ def assemble(x, E, A, rho, mass):
 
 
 def condensed_run(model, u0, v0, steps):
-    """The same steps by condensation on the single contact (pqp-method.md section 4
+    """The same steps by condensation on the single contact (docs/method.md section 4
     with W -> W + 1/eps): du = du_free - X p, p = min(0, s_free)/(W + 1/eps)."""
     (c,) = model.contacts
     b = c.row

@@ -1,4 +1,4 @@
-//! Static condensation onto the contact dofs (pqp-method.md section 4).
+//! Static condensation onto the contact dofs (docs/method.md section 4).
 //!
 //! [`Condensation`] factors K0bar_ff = P^T L L^T P once ([`Factor`]) and keeps, for
 //! the candidate contact dofs c, the sparse columns Y = L^-1 P E_c (E_c selects the
@@ -93,7 +93,7 @@ impl Condensation {
         self.y.nnz()
     }
 
-    /// The first half of step 1 (pqp-method.md section 4), the unconstrained
+    /// The first half of step 1 (docs/method.md section 4), the unconstrained
     /// increment K0bar_ff du_f = Rbar_f - K0bar_fp du_p with `du` holding du_p on the
     /// prescribed dofs: the forward substitution z = L^-1 P (Rbar_f - K0bar_fp du_p),
     /// and du^free on the candidate dofs,
@@ -130,7 +130,7 @@ impl Condensation {
         }
     }
 
-    /// The second half: the back substitution du_f = P^T L^-T z (pqp-method.md
+    /// The second half: the back substitution du_f = P^T L^-T z (docs/method.md
     /// section 4, recovery: with z corrected by the contact forces, du_f =
     /// du_f^free - X B^T p in one solve).
     pub fn back(&self, inc: FreeIncrement, du: &mut [f64]) {
@@ -153,7 +153,7 @@ impl Condensation {
     }
 
     /// The operator of penalty contact with stiffness 1/`compliance` per row:
-    /// W + compliance I in place of W (pqp-method.md section 4, p_k =
+    /// W + compliance I in place of W (docs/method.md section 4, p_k =
     /// (W + E^-1 I)^-1 (B du_free + delta_hat - G^T lambda); docs/penalty.md).
     /// A zero compliance is the hard (PQP) constraint.
     pub fn penalty_operator(
@@ -243,7 +243,7 @@ fn gram(y: &SparseColumns, n: usize) -> Mat<f64> {
     g
 }
 
-/// W and its Cholesky factor for one set of contact rows (pqp-method.md section 4).
+/// W and its Cholesky factor for one set of contact rows (docs/method.md section 4).
 #[derive(Clone)]
 pub struct ContactOperator {
     /// B over all numbered dofs, one row per contact row.
@@ -260,7 +260,7 @@ pub struct ContactOperator {
 }
 
 impl ContactOperator {
-    /// The LCP matrix M = A W^-1 G^T (pqp-method.md section 4, boxed equation),
+    /// The LCP matrix M = A W^-1 G^T (docs/method.md section 4, boxed equation),
     /// formed on demand (n_lambda x n_lambda).
     pub fn lcp_matrix(&self) -> Mat<f64> {
         &self.a * self.w_inv_times(self.g.transpose())
@@ -274,7 +274,7 @@ impl ContactOperator {
         }
     }
 
-    /// The Delassus operator W = B_c S B_c^T (pqp-method.md section 4).
+    /// The Delassus operator W = B_c S B_c^T (docs/method.md section 4).
     pub fn delassus(&self) -> faer::MatRef<'_, f64> {
         self.w.as_ref()
     }
@@ -294,7 +294,7 @@ impl ContactOperator {
     }
 
     /// Relative displacement of the contact rows for an increment:
-    /// s = B du + delta_hat (pqp-method.md section 1, contact "strain" of eq. 9).
+    /// s = B du + delta_hat (docs/method.md section 1, contact "strain" of eq. 9).
     pub fn contact_strain(&self, du: &[f64], delta_hat: &[f64]) -> Vec<f64> {
         self.rows
             .iter()
@@ -303,14 +303,14 @@ impl ContactOperator {
             .collect()
     }
 
-    /// q = -A W^-1 s_free (pqp-method.md section 4, boxed equation).
+    /// q = -A W^-1 s_free (docs/method.md section 4, boxed equation).
     pub fn lcp_vector(&self, s_free: &[f64]) -> Vec<f64> {
         let q = -(&self.a * self.w_inv_times(col(s_free).as_ref()));
         (0..q.nrows()).map(|i| q[(i, 0)]).collect()
     }
 
     /// Contact forces p = W^-1 (s_free - G^T lambda), and the corrected increment
-    /// du_f = du_f^free - X B_c^T p (pqp-method.md section 4, recovery), from the
+    /// du_f = du_f^free - X B_c^T p (docs/method.md section 4, recovery), from the
     /// free increment `inc` of `du` ([`Condensation::forward`]), whose back
     /// substitution it completes.
     pub fn recover(
@@ -327,7 +327,7 @@ impl ContactOperator {
         p
     }
 
-    /// Contact forces p = W^-1 (s_free - G^T lambda) (pqp-method.md section 4).
+    /// Contact forces p = W^-1 (s_free - G^T lambda) (docs/method.md section 4).
     pub fn forces(&self, s_free: &[f64], lambda: &[f64]) -> Vec<f64> {
         let rhs = col(s_free) - self.g.transpose() * col(lambda);
         let p = self.w_inv_times(rhs.as_ref());
@@ -336,7 +336,7 @@ impl ContactOperator {
 
     /// The recovery's correction for the contact forces `p` before the back
     /// substitution: z -= Y B_c^T p, since du_f = K0bar_ff^-1 (Rbar_f - B_f^T p)
-    /// (pqp-method.md section 4, recovery); the columns of Y under the rows with
+    /// (docs/method.md section 4, recovery); the columns of Y under the rows with
     /// p != 0 only.
     pub fn apply_forces(&self, condensation: &Condensation, p: &[f64], inc: &mut FreeIncrement) {
         let mut y = vec![0.0; condensation.s.nrows()];

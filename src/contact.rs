@@ -1,7 +1,7 @@
 //! Contact elements, node-to-node, node-to-rigid-surface and node-to-segment on a
 //! deformable body's surface: frames and gaps,
 //! kinematics B^e, the friction law's A and G blocks, and the per-step state
-//! (pqp-method.md sections 1, 2, 4 and 5).
+//! (docs/method.md sections 1, 2, 4 and 5).
 
 use crate::model::{DofMap, Model};
 use crate::timefn::TimeFunction;
@@ -12,7 +12,7 @@ pub type SparseRow = Vec<(usize, f64)>;
 
 /// A unilateral contact of a node (body 2) against body 1: another node, a rigid
 /// surface or a deformable body's surface. The normal points from body 1 into
-/// body 2 (pqp-method.md section 1).
+/// body 2 (docs/method.md section 1).
 #[derive(Debug, Clone)]
 pub struct Contact {
     pub name: String,
@@ -34,14 +34,14 @@ pub enum Counterpart {
         normal: Vec<f64>,
         initial_gap: f64,
     },
-    /// A rigid surface of [`Model::rigid_surfaces`] (pqp-method.md section 5), with
+    /// A rigid surface of [`Model::rigid_surfaces`] (docs/method.md section 5), with
     /// the direction the contact acts along.
     Surface {
         surface: usize,
         normal: ContactNormal,
     },
     /// A deformable body's surface of [`Model::deformable_surfaces`]
-    /// (node-to-segment, pqp-method.md sections 1 and 5).
+    /// (node-to-segment, docs/method.md sections 1 and 5).
     Deformable(usize),
 }
 
@@ -49,10 +49,10 @@ pub enum Counterpart {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ContactNormal {
     /// The rigid face's normal n_s at the point nearest to the node's current
-    /// position, the gap the distance to that face (pqp-method.md section 5).
+    /// position, the gap the distance to that face (docs/method.md section 5).
     Surface,
     /// The small-slope (Signorini) linearisation of the half-space solutions such
-    /// as the wedge formula (pqp-method.md section 7): n = -e, fixed, e the
+    /// as the wedge formula (docs/method.md section 7): n = -e, fixed, e the
     /// deformable body's outward unit normal at the node, and the gap the distance
     /// along e from the node's undeformed position X to the face nearest to X,
     /// minus e . u. It assumes small slopes: the face is a graph over the body's
@@ -89,7 +89,7 @@ impl RigidSurface {
     /// time `t`: n = -e, tau = (n_y, -n_x), and with g_s = n_s . (x0 - a) the
     /// distance of x0 from the line of the face nearest to x0, the gap along e
     /// delta = g_s / (n_s . n) + n . u. A translation dd of the surface changes it by
-    /// -(n_s / (n_s . n)) . dd (pqp-method.md sections 5 and 7).
+    /// -(n_s / (n_s . n)) . dd (docs/method.md sections 5 and 7).
     pub fn body_frame_at(&self, x0: [f64; 2], u: [f64; 2], e: [f64; 2], t: f64) -> Frame {
         let face = self.closest(x0, self.offset(t));
         let n = [-e[0], -e[1]];
@@ -137,7 +137,7 @@ impl DeformableSurface {
     /// Frame of the segment nearest to the point `x`, the nodes at `position(node)`
     /// (x = X + u): n, tau and the gap from that segment, and body 1's shape
     /// functions N^(1) = {(a, 1 - xi), (b, xi)} at the nearest point
-    /// (pqp-method.md sections 1 and 5).
+    /// (docs/method.md sections 1 and 5).
     pub fn frame_at(&self, x: [f64; 2], position: impl Fn(usize) -> [f64; 2]) -> Frame {
         let segments = self
             .segments
@@ -208,7 +208,7 @@ fn nearest_segment(
 pub struct Frame {
     /// n, with a zero second component in a 1-D (axial) model.
     pub normal: [f64; 2],
-    /// tau = (n_y, -n_x) (pqp-method.md section 1); zero in a 1-D model.
+    /// tau = (n_y, -n_x) (docs/method.md section 1); zero in a 1-D model.
     pub tangent: [f64; 2],
     /// Positive when open.
     pub gap: f64,
@@ -217,7 +217,7 @@ pub struct Frame {
     pub motion_normal: [f64; 2],
     /// Body 1's deformable nodes and shape functions N^(1) at the contact point,
     /// `(node, weight)`: the node of a pair (weight 1), a segment's ends (1 - xi, xi),
-    /// none for a rigid surface (pqp-method.md section 1).
+    /// none for a rigid surface (docs/method.md section 1).
     pub master: Vec<(usize, f64)>,
 }
 
@@ -255,7 +255,7 @@ pub fn rows_agree(a: &[SparseRow], b: &[SparseRow], tol: f64) -> bool {
         })
 }
 
-/// The contact's rows of B (pqp-method.md section 1): `Delta s = B^e Delta u`.
+/// The contact's rows of B (docs/method.md section 1): `Delta s = B^e Delta u`.
 #[derive(Debug, Clone)]
 pub struct ContactRows {
     /// Tangential row tau . (u2 - u1), present only for Coulomb contacts.
@@ -338,7 +338,7 @@ impl Contact {
     /// node pairs delta = delta_0 + n . (u2 - u1); surfaces the nearest segment's
     /// frame and delta = n . (x - a), x = X + u, with a rigid segment displaced by
     /// d(t) and a deformable one in its current configuration X + u, so that
-    /// delta = n . (x_2 - x_1(xi)) (pqp-method.md sections 1 and 5).
+    /// delta = n . (x_2 - x_1(xi)) (docs/method.md sections 1 and 5).
     pub fn frame(&self, model: &Model, u: &[f64], t: f64) -> Frame {
         let dofs = &model.dofs;
         let disp = |node: usize, c: usize| dofs.dof(node, c).map_or(0.0, |i| u[i]);
@@ -406,7 +406,7 @@ impl Contact {
     }
 
     /// delta_hat = {-tau . dd, delta - m . dd} for the counterpart's prescribed
-    /// increment dd (pqp-method.md section 5; m = n except for body-normal frames,
+    /// increment dd (docs/method.md section 5; m = n except for body-normal frames,
     /// [`Frame::motion_normal`]), the tangent entry only with friction.
     pub fn delta_hat(&self, frame: &Frame, motion: [f64; 2]) -> impl Iterator<Item = f64> {
         let along = |v: &[f64; 2]| v[0] * motion[0] + v[1] * motion[1];
@@ -415,7 +415,7 @@ impl Contact {
         tangent.into_iter().chain([normal])
     }
 
-    /// B^e = R^e [-N^(1) N^(2)] in `frame` (pqp-method.md section 1): with body 1's
+    /// B^e = R^e [-N^(1) N^(2)] in `frame` (docs/method.md section 1): with body 1's
     /// shape functions `frame.master`, the row along d is
     /// d . (u_2 - sum_a N_a u_a), e.g. n . (u_s - (1 - xi) u_a - xi u_b) for a
     /// segment; fixed dofs, zero shape functions and rigid counterparts drop out.
@@ -444,7 +444,7 @@ impl Contact {
         }
     }
 
-    /// Appends this contact's blocks of A and G (pqp-method.md section 2) as dense
+    /// Appends this contact's blocks of A and G (docs/method.md section 2) as dense
     /// rows over its own `rows().len()` columns: with friction
     /// A = [[1, mu], [-1, mu], [0, 1]], G = [[1, 0], [-1, 0], [0, 1]]; without, A = G = [1].
     pub fn law_blocks(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {

@@ -1,5 +1,5 @@
 //! The step's contact LCP solved on the contacts that carry force only
-//! (pqp-method.md section 4, boxed equation and recovery).
+//! (docs/method.md section 4, boxed equation and recovery).
 //!
 //! With W the Delassus operator, the forces p = W^-1 (s_free - G^T lambda) vanish on
 //! every open contact. If the contacts outside a set C carry no force (p_E = 0), the

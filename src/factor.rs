@@ -5,7 +5,7 @@
 //! and the whole of it only after: so it runs the forward substitution z = L^-1 P r,
 //! reads the contact dofs off z with the sparse columns Y = L^-1 P E_c, corrects
 //! z -= Y y for the contact forces, and finishes with one back substitution
-//! (pqp-method.md section 4, "Algorithm per step", steps 1 and 4 in one solve).
+//! (docs/method.md section 4, "Algorithm per step", steps 1 and 4 in one solve).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;

@@ -1,5 +1,5 @@
 //! Newmark time stepping in the total (residual) form with penalty-free PQP contact
-//! (pqp-method.md sections 3 and 4).
+//! (docs/method.md sections 3 and 4).
 
 use crate::assembly::{diagonal_block, half_quadratic_form, mul_add, TripletAssembler};
 use crate::condense::{Condensation, CondenseError, ContactOperator, FreeIncrement};
@@ -15,7 +15,7 @@ use serde::Deserialize;
 use std::cell::{Cell, RefCell};
 use std::time::{Duration, Instant};
 
-/// Newmark parameters (pqp-method.md section 3).
+/// Newmark parameters (docs/method.md section 3).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Newmark {
@@ -43,7 +43,7 @@ impl Default for Newmark {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Scheme {
     /// Newmark with the contact force at t_k in the equation of motion
-    /// (pqp-method.md sections 3-4).
+    /// (docs/method.md sections 3-4).
     #[default]
     Newmark,
     /// Contact-stabilised Newmark (Deuflhard, Krause, Ertel 2008): an M-orthogonal
@@ -101,7 +101,7 @@ impl State {
 /// One contact after a step.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactRecord {
-    /// p_n, negative in compression (pqp-method.md section 1).
+    /// p_n, negative in compression (docs/method.md section 1).
     pub normal_force: f64,
     /// p_tau (zero for frictionless contacts).
     pub tangential_force: f64,
@@ -510,7 +510,7 @@ impl Simulation {
         self.report(contacts, None)
     }
 
-    /// Advances one step: Rbar in total form (pqp-method.md section 3), the free
+    /// Advances one step: Rbar in total form (docs/method.md section 3), the free
     /// increment, the LCP w = M z + q, recovery, then the Newmark update.
     pub fn step(&mut self) -> Result<StepReport> {
         let Newmark { beta, gamma } = self.newmark;
@@ -669,7 +669,7 @@ impl Simulation {
     }
 
     /// K u of the updated state. With M diagonal and C = 0, a Newmark step's K du
-    /// needs no O(nnz K) product (pqp-method.md section 4): the solved system
+    /// needs no O(nnz K) product (docs/method.md section 4): the solved system
     /// K0bar du = rbar - B^T p holds on the free rows with K0bar = M/(beta dt^2) + K,
     /// so (K du)_f = rbar_f - (B^T p)_f - M_ff du_f/(beta dt^2); a prescribed row is
     /// K's column times du (K is symmetric). Otherwise (`rbar` is `None` for the
@@ -806,7 +806,7 @@ impl Simulation {
         du
     }
 
-    /// Corrects the free increment `du` for contact (pqp-method.md section 4 steps 2-4):
+    /// Corrects the free increment `du` for contact (docs/method.md section 4 steps 2-4):
     /// s = B du + delta_hat (delta_hat = {-tau . dd, delta_k-1 - n . dd} per contact,
     /// dd the counterpart's prescribed increment), the LCP on the contacts that carry
     /// force ([`ContactLcp::solve`], starting from those that carried force in the
@@ -995,7 +995,7 @@ fn initial_state(model: &Model) -> Result<State> {
 
 /// Contact forces at t = 0 for the contacts resting at rest (zero gap, zero relative
 /// velocity), and the accelerations they imply: the acceleration-level LCP on M,
-/// w = M_lcp z + q with s = B a_free (pqp-method.md section 4 with K0bar -> M and
+/// w = M_lcp z + q with s = B a_free (docs/method.md section 4 with K0bar -> M and
 /// delta_hat = 0), so a0 = a_free - M^-1 B^T p0. Newmark averages p_k with p_k-1,
 /// so starting a resting contact from p0 = 0 makes its force alternate between 0 and
 /// twice its value. Returns p0 per contact row (zeros where a contact is open,
@@ -1095,7 +1095,7 @@ fn frames_of(model: &Model, u: &[f64], t: f64) -> Vec<Frame> {
         .collect()
 }
 
-/// Rows of B for every contact in its frame (pqp-method.md section 1).
+/// Rows of B for every contact in its frame (docs/method.md section 1).
 fn rows_of(model: &Model, frames: &[Frame]) -> Vec<SparseRow> {
     let mut rows = Vec::with_capacity(2 * frames.len());
     for (c, f) in model.contacts.iter().zip(frames) {

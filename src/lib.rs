@@ -1,7 +1,7 @@
 //! pqcontact: dynamic contact with Coulomb friction by the parametric quadratic
 //! programming (PQP) method. Finite elements in space, Newmark in time, and at each
 //! step a linear complementarity problem on the contact dofs only, obtained by
-//! static condensation in the penalty-free limit (docs: `../shared/docs/pqp-method.md`,
+//! static condensation in the penalty-free limit (docs: `docs/method.md`,
 //! mirrored by the section references in each module).
 
 pub mod assembly;

@@ -1,5 +1,5 @@
 //! The discrete model: nodes and their dofs, elements, loads, supports and contacts,
-//! assembled into sparse M, C, K (pqp-method.md section 3).
+//! assembled into sparse M, C, K (docs/method.md section 3).
 
 use crate::assembly::{SparseMatrix, TripletAssembler};
 use crate::contact::{Contact, DeformableSurface, RigidSurface};
@@ -94,7 +94,7 @@ impl PlaneElement {
         self.nodes.iter().map(|&n| nodes[n].position).collect()
     }
 
-    /// Element stiffness (pqp-method.md section 3's K^e): Q4 with 2x2 Gauss or T3.
+    /// Element stiffness (docs/method.md section 3's K^e): Q4 with 2x2 Gauss or T3.
     pub fn stiffness(&self, nodes: &[Node]) -> Result<LocalMatrix, ElementError> {
         let xy = self.coordinates(nodes);
         match xy.as_slice() {
@@ -201,7 +201,7 @@ pub struct ModelBuilder {
     pub deformable_surfaces: Vec<DeformableSurface>,
     /// Rayleigh damping C = alpha M + beta K.
     pub rayleigh: (f64, f64),
-    /// Remove the mass of contact nodes (pqp-method.md section 8).
+    /// Remove the mass of contact nodes (docs/method.md section 8).
     pub mass_redistribution: bool,
     pub base_excitation: Option<BaseExcitation>,
 }
@@ -510,7 +510,7 @@ impl Model {
     }
 
     /// Every translational dof of every node a contact involves (body 1's surface
-    /// nodes included): the candidates of the condensation (pqp-method.md section 4),
+    /// nodes included): the candidates of the condensation (docs/method.md section 4),
     /// since frames and pairings may turn from step to step.
     pub fn contact_candidate_dofs(&self) -> Vec<usize> {
         self.contacts

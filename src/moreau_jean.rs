@@ -9,7 +9,7 @@
 //! where p are the contact impulses over the step of the contacts whose predicted gap
 //! g_k + (h/2) U_n,k is closed. Their relative velocities U = B v_k+1 + w (w from the
 //! counterpart's motion) obey Newton's impact law with restitution e and Coulomb's law
-//! at velocity level: the LCP of pqp-method.md section 4 with W = B Mhat^-1 B^T and
+//! at velocity level: the LCP of docs/method.md section 4 with W = B Mhat^-1 B^T and
 //! s_free = B v_free + w + {0, e U_n,k} in place of the displacement increments.
 
 use crate::assembly::mul_add;

@@ -1,7 +1,7 @@
 //! Linear static solution with frictionless contact: the quasi-static limit of the
-//! PQP step (pqp-method.md section 4 with K0bar -> K and the increment taken from
+//! PQP step (docs/method.md section 4 with K0bar -> K and the increment taken from
 //! u = 0), used to check contact against static exact solutions such as the wedge
-//! of pqp-method.md section 7.
+//! of docs/method.md section 7.
 
 use crate::condense::{Condensation, CondenseError};
 use crate::contact::Frame;
@@ -13,7 +13,7 @@ use faer::Mat;
 /// One contact of a static solution.
 #[derive(Debug, Clone)]
 pub struct StaticContact {
-    /// p_n, negative in compression (pqp-method.md section 1): the force on the
+    /// p_n, negative in compression (docs/method.md section 1): the force on the
     /// contact node is -n p_n.
     pub normal_force: f64,
     /// Frame in the undeformed configuration with the counterpart at time t (its
@@ -66,7 +66,7 @@ impl<'a> StaticContactSolver<'a> {
     ///
     /// with B and delta_0 the contact rows and gaps in the undeformed configuration
     /// (counterparts at their position at `t`). Condensing K onto the contact dofs,
-    /// W = B K_ff^-1 B^T, gives the LCP of pqp-method.md section 4 with A = G = I:
+    /// W = B K_ff^-1 B^T, gives the LCP of docs/method.md section 4 with A = G = I:
     /// lambda = s >= 0, M = W^-1, q = -W^-1 s_free, s_free = B u_free + delta_0 with
     /// u_free the solution without contact; then p = W^-1 (s_free - lambda) and
     /// u = u_free - K_ff^-1 B^T p. The gap is linearised at u = 0, which is exact for

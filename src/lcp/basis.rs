@@ -1,4 +1,4 @@
-//! The LCP solution of a given complementary basis (pqp-method.md section 4): the
+//! The LCP solution of a given complementary basis (docs/method.md section 4): the
 //! warm start of the contact LCP from the previous step's basis, and block principal
 //! pivoting from it when the contact set or the stick/slip pattern changed.
 

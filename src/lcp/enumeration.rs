@@ -1,4 +1,4 @@
-//! Complementary basis enumeration for tiny LCPs (pqp-method.md section 4): the exhaustive
+//! Complementary basis enumeration for tiny LCPs (docs/method.md section 4): the exhaustive
 //! last resort of [`super::Robust`], and a proof that no solution with a nonsingular
 //! complementary basis exists when it finds none.
 

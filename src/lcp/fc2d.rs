@@ -1,6 +1,6 @@
 //! 2-D frictional contact problems in Siconos' FC2D (local) and GFC2D (global) formats
-//! (../shared/peer-data/siconos/README.md), their conversion to an LCP, their own residual,
-//! and a block Gauss-Seidel solver (pqp-method.md section 4; verification.md section 6).
+//! (references/siconos/README.md), their conversion to an LCP, their own residual,
+//! and a block Gauss-Seidel solver (docs/method.md section 4; docs/verification.md section 6).
 //!
 //! Problem: for each contact i, with the local velocity `u_i = (u_n, u_t) = (W r + q)_i` and
 //! reaction `r_i = (r_n, r_t)` (normal first), Coulomb's law with coefficient `mu_i`:

@@ -1,5 +1,5 @@
-//! Active-set (semismooth Newton) solver for an [`Fc2d`] problem (pqp-method.md section 4;
-//! verification.md section 6), for problems too large for the dense LCP or where the block
+//! Active-set (semismooth Newton) solver for an [`Fc2d`] problem (docs/method.md section 4;
+//! docs/verification.md section 6), for problems too large for the dense LCP or where the block
 //! Gauss-Seidel [`Nsgs`] stalls.
 //!
 //! Coulomb's law in 2-D is piecewise linear: once every contact is classified as

@@ -1,5 +1,5 @@
 //! Lemke's complementary pivoting method with a lexicographic minimum-ratio test
-//! (pqp-method.md section 4: "Use Lemke complementary pivoting ... use lexicographic
+//! (docs/method.md section 4: "Use Lemke complementary pivoting ... use lexicographic
 //! tie-breaking"; section 8: degenerate Lemke).
 //!
 //! The augmented system is `I w - M z - d z0 = q` with the artificial variable `z0` and the
@@ -9,7 +9,7 @@
 //! nothing. Rows of `[B^-1 q | B^-1]` stay lexicographically positive, which in exact
 //! arithmetic rules out cycling on degenerate problems such as the PQP friction LCP (columns 1
 //! and 2 of each contact are opposite, so M is singular) and Kostreva's examples
-//! (verification.md section 6). In floating point this needs entries that are zero in exact
+//! (docs/verification.md section 6). In floating point this needs entries that are zero in exact
 //! arithmetic to be exactly zero: see `SNAP_TOL`.
 
 use super::{complementarity_residual, solution_from_z, LcpSolution, LcpStatus};
@@ -43,7 +43,7 @@ pub enum CoveringVector {
     /// User supplied. It must have n entries, all finite and > 0; otherwise
     /// [`Lemke::solve`] returns [`LcpStatus::NumericalFailure`] without pivoting.
     ///
-    /// For the PQP friction LCP (rows `f_1, f_2, f_3` per contact, pqp-method.md sections 2
+    /// For the PQP friction LCP (rows `f_1, f_2, f_3` per contact, docs/method.md sections 2
     /// and 4) use `d = (1 + mu, 1 + mu, 1)` per contact. Because `A_1 + A_2 = 2 mu A_3`, every
     /// point of the augmented system has `w_1 + w_2 - 2 mu w_3 = (d_1 + d_2 - 2 mu d_3) z0`; with ones and
     /// `mu > 1` the factor is negative, `w_2` can leave while `lambda_1` is basic, and
@@ -92,7 +92,7 @@ impl CoveringVector {
     }
 }
 
-/// Lemke's method for `w = M z + q, z >= 0, w >= 0, z^T w = 0` (pqp-method.md section 4).
+/// Lemke's method for `w = M z + q, z >= 0, w >= 0, z^T w = 0` (docs/method.md section 4).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lemke {
     /// Covering vector of the artificial variable.

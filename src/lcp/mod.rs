@@ -1,7 +1,7 @@
-//! Linear complementarity problems w = M z + q, z >= 0, w >= 0, z^T w = 0 (pqp-method.md section 4).
+//! Linear complementarity problems w = M z + q, z >= 0, w >= 0, z^T w = 0 (docs/method.md section 4).
 //!
 //! In the PQP method z = lambda (plastic multipliers), w = nu (slack of the yield functions),
-//! M = A W^-1 G^T and q = -A W^-1 (B du_free + delta); pqp-method.md section 2 gives the element
+//! M = A W^-1 G^T and q = -A W^-1 (B du_free + delta); docs/method.md section 2 gives the element
 //! form. M is non-symmetric for mu > 0 and singular (columns 1 and 2 of each contact are
 //! opposite), so the problem is solved by Lemke's method with a lexicographic ratio test
 //! ([`Lemke`]); [`solve_on_basis`] checks a known complementary basis (a warm start), and
@@ -9,7 +9,7 @@
 //! Other solvers share the [`LcpSolver`] interface: projected Gauss-Seidel
 //! ([`Pgs`]), a convex QP for symmetric M ([`QpSolver`]), [`LemkeHowson`], [`Enumeration`],
 //! and the default chain [`Robust`]; [`LcpMethod`] picks one by name. [`siconos`] and [`json`]
-//! read and write LCP files (verification.md section 6), [`fc2d`] reads 2-D frictional contact
+//! read and write LCP files (docs/verification.md section 6), [`fc2d`] reads 2-D frictional contact
 //! problems and converts them to LCPs, [`fc2d_active_set`] solves them directly when the LCP is
 //! too large for dense Lemke.
 
@@ -46,7 +46,7 @@ pub enum LcpStatus {
     /// solver's acceptance tolerance.
     Solved,
     /// The entering column had no positive pivot (secondary ray) and the point reached is not a
-    /// solution. For Lemke this proves nothing in general (pqp-method.md section 4: report it
+    /// solution. For Lemke this proves nothing in general (docs/method.md section 4: report it
     /// as failure), but for copositive-plus M (e.g. mu = 0 in the PQP LCP) it proves that no
     /// solution exists.
     RayTermination,

@@ -1,5 +1,5 @@
 //! Projected Gauss-Seidel with successive over-relaxation (PSOR) for the LCP
-//! (pqp-method.md section 4; Cryer 1971): an iterative alternative to Lemke's method for
+//! (docs/method.md section 4; Cryer 1971): an iterative alternative to Lemke's method for
 //! symmetric positive (semi)definite M, e.g. the PQP LCP with mu = 0.
 
 use super::{

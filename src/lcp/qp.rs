@@ -1,6 +1,6 @@
 //! The LCP with symmetric positive semidefinite M as a convex QP, solved by the interior-point
 //! solver Clarabel: an independent cross-check of the pivoting solvers for mu = 0, where the
-//! PQP LCP matrix is symmetric (pqp-method.md sections 2 and 4).
+//! PQP LCP matrix is symmetric (docs/method.md sections 2 and 4).
 //!
 //! `min 1/2 z^T M z + q^T z  subject to  z >= 0` has the KKT conditions `M z + q = w`,
 //! `w >= 0`, `z >= 0`, `z^T w = 0`, i.e. exactly LCP(M, q), w being the multiplier of z >= 0.

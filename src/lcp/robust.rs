@@ -1,4 +1,4 @@
-//! The default LCP solver: Lemke's method first, then fallbacks (pqp-method.md section 4),
+//! The default LCP solver: Lemke's method first, then fallbacks (docs/method.md section 4),
 //! each result accepted only by its own complementarity residual.
 
 use super::{CoveringVector, Enumeration, LcpSolution, LcpSolver, LcpStatus, Lemke, LemkeHowson};

@@ -1,5 +1,5 @@
-//! Reader for the Siconos LCP test files (../shared/peer-data/siconos/README.md, used by
-//! verification.md section 6).
+//! Reader for the Siconos LCP test files (references/siconos/README.md, used by
+//! docs/verification.md section 6).
 //!
 //! Format (whitespace separated): `n`, storage type, `size0`, `size1`, the matrix, then the `n`
 //! values of q; anything after q is a comment.

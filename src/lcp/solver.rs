@@ -1,4 +1,4 @@
-//! One interface for every LCP solver (pqp-method.md section 4): [`LcpSolver`], and
+//! One interface for every LCP solver (docs/method.md section 4): [`LcpSolver`], and
 //! [`LcpMethod`], the solver picked by name on the command line and in a scene's `[lcp]`.
 
 use super::{Enumeration, LcpSolution, Lemke, LemkeHowson, Pgs, QpSolver, Robust};

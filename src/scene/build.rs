@@ -1039,7 +1039,7 @@ impl<'a> Builder<'a> {
 
     /// The friction coefficient a contact node may carry: a node held in a direction
     /// (a symmetry plane) keeps only the normal row, frictionless, since B must keep
-    /// full row rank (pqp-method.md section 5).
+    /// full row rank (docs/method.md section 5).
     fn allowed_friction(&self, node: usize, friction: f64) -> f64 {
         let held = (0..self.dim).any(|c| {
             self.model.fixed.contains(&(node, c))
@@ -1056,7 +1056,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    /// Node-to-segment contacts against deformable surfaces (pqp-method.md sections 1
+    /// Node-to-segment contacts against deformable surfaces (docs/method.md sections 1
     /// and 5): the surface is a block's edge set, reversed so that body 2 lies on the
     /// left of each segment as for rigid surfaces.
     fn surface_contacts(&mut self, raw: &SceneFile) -> Result<()> {

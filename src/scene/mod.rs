@@ -119,7 +119,7 @@ pub enum TimeMethod {
     MoreauJean,
 }
 
-/// Remedy for contact chatter (pqp-method.md section 8).
+/// Remedy for contact chatter (docs/method.md section 8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ChatterRemedy {
@@ -147,7 +147,7 @@ impl ChatterRemedy {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ContactLaw {
-    /// The penalty-free PQP constraint (pqp-method.md section 4).
+    /// The penalty-free PQP constraint (docs/method.md section 4).
     #[default]
     Pqp,
     /// Penalty springs of stiffness `penalty` per contact row (docs/penalty.md).

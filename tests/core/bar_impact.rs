@@ -1,5 +1,5 @@
 //! The paper's two-bar impact at its discretisation (40 elements per bar,
-//! dt = 0.005), against the exact solution of pqp-method.md section 6.
+//! dt = 0.005), against the exact solution of docs/method.md section 6.
 
 use crate::shipped;
 use pqcontact::output::Summary;
@@ -67,7 +67,7 @@ fn identical_bars_release_at_two_l_over_c() {
 /// weak compression on (0.2, 2/7) is lost to dispersion for a short spell; the shipped
 /// scene's contact-stabilised scheme keeps it to two closed intervals (issue
 /// acceptance: at most two), the last t_open within 2% of 2/7, bar velocities within
-/// 2% of v0 of the exact rigid velocities 0.01142 / 0.08858 (pqp-method.md section 6;
+/// 2% of v0 of the exact rigid velocities 0.01142 / 0.08858 (docs/method.md section 6;
 /// measured 1.2%), no penetration, and the scheme never gains energy (measured -0.5%).
 #[test]
 fn dissimilar_bars_release_near_two_sevenths() {
@@ -105,7 +105,7 @@ fn dissimilar_bars_release_near_two_sevenths() {
 }
 
 /// Plain trapezoidal Newmark with lumped mass and a hard constraint chatters and
-/// gains energy (verification.md section 1): many switches, kinetic energy after
+/// gains energy (docs/verification.md section 1): many switches, kinetic energy after
 /// release well above the initial value (measured +46%); still no penetration.
 #[test]
 fn plain_newmark_chatters() {

@@ -1,5 +1,5 @@
 //! Node-to-rigid-surface contact with `normal = "body"` (src/contact.rs,
-//! ContactNormal::Body): the small-slope kinematics of pqp-method.md section 7,
+//! ContactNormal::Body): the small-slope kinematics of docs/method.md section 7,
 //! against the default face-normal kinematics of section 5.
 
 use crate::{plate_block, scene};

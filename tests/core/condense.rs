@@ -1,4 +1,4 @@
-//! Static condensation (pqp-method.md section 4) checked against the full system.
+//! Static condensation (docs/method.md section 4) checked against the full system.
 
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
@@ -82,7 +82,7 @@ proptest! {
 }
 
 /// M = A W^-1 G^T for one frictionless row between two single-dof bodies of
-/// stiffness ka, kb: W = 1/ka + 1/kb, M = ka kb / (ka + kb) (pqp-method.md section 4).
+/// stiffness ka, kb: W = 1/ka + 1/kb, M = ka kb / (ka + kb) (docs/method.md section 4).
 #[test]
 fn lcp_matrix_of_two_bodies() {
     let (ka, kb) = (3.0, 5.0);
@@ -154,7 +154,7 @@ fn plate(m: usize) -> SparseColMat<usize, f64> {
     SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
 }
 
-/// The split solve (pqp-method.md section 4; src/factor.rs) on a small (simplicial)
+/// The split solve (docs/method.md section 4; src/factor.rs) on a small (simplicial)
 /// and a large (supernodal) factor, against faer's own sparse Cholesky solve:
 /// - forward + back solves K x = r to 1e-12 relative residual;
 /// - the forward half alone gives x on the candidate dofs (Y^T z) to 1e-12;

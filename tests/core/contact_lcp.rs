@@ -1,5 +1,5 @@
 //! The contact LCP solved on the contacts that carry force (src/contact_lcp.rs,
-//! pqp-method.md section 4) and the warm start from a basis (src/lcp/basis.rs)
+//! docs/method.md section 4) and the warm start from a basis (src/lcp/basis.rs)
 //! against cold Lemke on the full LCP.
 
 use crate::lcp::{enumerate_solutions, inf_dist, inf_norm};

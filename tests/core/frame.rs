@@ -14,7 +14,7 @@ const STEEL: FrameSection = FrameSection {
     density: 7850.0,
 };
 
-/// H-structure beams of verification.md section 2 (in, lb, s).
+/// H-structure beams of docs/verification.md section 2 (in, lb, s).
 const H_BEAM: FrameSection = FrameSection {
     youngs_modulus: 1.03e7,
     area: 0.015,
@@ -374,7 +374,7 @@ fn lumped_mass_bending_frequencies_are_low_and_converge_at_second_order() {
 
 #[test]
 fn h_structure_beam_frequencies() {
-    // verification.md section 2, read as a clamped-clamped beam of L = 3.95 in:
+    // docs/verification.md section 2, read as a clamped-clamped beam of L = 3.95 in:
     // measured f1 = 234.13 Hz, f2 = 645.40 Hz (Table 2's beam pair: 240.2, 629.7 Hz).
     let length = 3.95;
     let (omega, axial) = bending_frequencies(&H_BEAM, length, 20, 0.0, true, MassKind::Consistent);

@@ -1,6 +1,6 @@
 //! Node-to-rigid-surface contact with Coulomb friction through the whole time loop:
-//! the friction table of pqp-method.md section 4 and a block sliding to rest
-//! (verification.md section 4), with the contact-stabilised scheme.
+//! the friction table of docs/method.md section 4 and a block sliding to rest
+//! (docs/verification.md section 4), with the contact-stabilised scheme.
 
 use crate::{block_on_floor, scene};
 use pqcontact::contact::ContactState;
@@ -91,7 +91,7 @@ fn lift_off() {
 }
 
 /// A block launched at v0 = 1 decelerates at mu g = 3 and stops after
-/// v0^2 / (2 mu g) = 1/6 at t = 1/3 (verification.md section 4); at dt = 0.01 the
+/// v0^2 / (2 mu g) = 1/6 at t = 1/3 (docs/verification.md section 4); at dt = 0.01 the
 /// stopping step falls inside a step, so the rest position is within
 /// (dt v_stop)/2 = 5e-5 of 1/6, and the block then sticks.
 #[test]

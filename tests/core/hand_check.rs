@@ -1,9 +1,9 @@
-//! The hand checks of pqp-method.md section 4 (1-D special case).
+//! The hand checks of docs/method.md section 4 (1-D special case).
 
 use crate::scene;
 
 /// Two one-element bars, E = A = L = rho = 1 (nodal masses 1/2), v0 = 1 on bar 1,
-/// zero gap, dt = 0.1, beta = 1/4, plain Newmark. pqp-method.md section 4 works the
+/// zero gap, dt = 0.1, beta = 1/4, plain Newmark. docs/method.md section 4 works the
 /// first step by hand: Kbar = [[201, -1], [-1, 201]] per bar, M = 100.497512,
 /// q = 10.0497512, p_n = -10.0497512, du1 = {0.0997512, 0.05},
 /// du2 = {0.05, 0.0002488}, g = 0. The printed values are rounded to 7 decimals, so

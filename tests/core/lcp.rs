@@ -1,5 +1,5 @@
 //! Tests of the LCP module: Lemke's method, the residual and the Siconos reader
-//! (pqp-method.md sections 2, 4 and 8; verification.md section 6).
+//! (docs/method.md sections 2, 4 and 8; docs/verification.md section 6).
 
 use faer::{Mat, MatRef};
 use pqcontact::lcp::siconos::{read_lcp, SiconosError};
@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 const SICONOS_LCP: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/peer-data/siconos/lcp"
+    "/references/siconos/lcp"
 );
 
 // ---------------------------------------------------------------------------------------------
@@ -123,7 +123,7 @@ fn inverse(a: MatRef<'_, f64>) -> Mat<f64> {
     Mat::from_fn(n, n, |i, j| cols[j][i])
 }
 
-/// The PQP friction LCP of pqp-method.md section 4 for `nc` contacts:
+/// The PQP friction LCP of docs/method.md section 4 for `nc` contacts:
 /// `M = A W^-1 G^T`, `q = -A W^-1 r` with A = blockdiag([[1, mu], [-1, mu], [0, 1]]) and
 /// G = blockdiag([[1, 0], [-1, 0], [0, 1]]); `r = B du_free + delta` (2 nc values).
 /// Returns (M, q, W^-1, G).
@@ -156,7 +156,7 @@ fn friction_lcp(
 }
 
 /// Contact forces `p = W^-1 (r - G^T lambda)` and plastic increments `G^T lambda`
-/// (slip `lambda1 - lambda2` and opening `lambda3` per contact), pqp-method.md section 4.
+/// (slip `lambda1 - lambda2` and opening `lambda3` per contact), docs/method.md section 4.
 fn recover(
     w_inv: MatRef<'_, f64>,
     g: MatRef<'_, f64>,
@@ -225,7 +225,7 @@ fn one_dimensional_closed_form() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 2. Friction hand checks of pqp-method.md section 4
+// 2. Friction hand checks of docs/method.md section 4
 // ---------------------------------------------------------------------------------------------
 
 /// Point mass m = 1 resting on a rigid floor (n = +y from floor into the mass, tau = +x), one
@@ -309,7 +309,7 @@ fn friction_table_point_mass_on_rigid_floor() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 3. Kostreva's cycling examples (verification.md section 6)
+// 3. Kostreva's cycling examples (docs/verification.md section 6)
 // ---------------------------------------------------------------------------------------------
 
 #[test]
@@ -639,7 +639,7 @@ fn proptest_p_matrices_match_enumeration() {
     }
 }
 
-/// The PQP friction LCP (pqp-method.md section 4) with 1..=3 contacts, random SPD W, random r,
+/// The PQP friction LCP (docs/method.md section 4) with 1..=3 contacts, random SPD W, random r,
 /// mu in [0, 0.5]; a quarter of the entries of r and of the mu values are exactly 0, which makes
 /// ratio ties (degenerate pivots) common. It is degenerate (columns 1 and 2 of each contact are opposite), so lambda is
 /// not unique, but p = W^-1 (r - G^T lambda) and G^T lambda = (lambda1 - lambda2, lambda3) are

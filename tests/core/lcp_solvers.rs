@@ -1,7 +1,7 @@
 //! The LCP solver interface: PGS, the Clarabel QP, Lemke-Howson, enumeration and the robust
 //! default on the Siconos LCP and 2-D friction collections; LCP files in JSON and Siconos
-//! text; `pqcontact lcp solve` and `run --export-lcp` (pqp-method.md section 4;
-//! verification.md section 6).
+//! text; `pqcontact lcp solve` and `run --export-lcp` (docs/method.md section 4;
+//! docs/verification.md section 6).
 
 use faer::{Mat, MatRef};
 use pqcontact::lcp::fc2d::{read_fc2d, read_gfc2d, Fc2d, Nsgs};
@@ -14,7 +14,7 @@ use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SICONOS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/peer-data/siconos");
+const SICONOS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/references/siconos");
 
 /// The acceptance tolerance of the issue: relative complementarity residual below 1e-10.
 const ACCEPT: f64 = 1e-10;

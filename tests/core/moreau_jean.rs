@@ -58,7 +58,7 @@ fn bar_impact_against_the_exact_solution() {
 
 /// A point mass on a floor (weight 10, mu = 0.3) pushed off at v0 = 2 slides with
 /// deceleration mu g = 3 and stops at t = v0/(mu g) = 2/3 after v0^2/(2 mu g) = 2/3
-/// (verification.md section 4). Moreau-Jean's impulses are exact for constant
+/// (docs/verification.md section 4). Moreau-Jean's impulses are exact for constant
 /// forces, so the stop is found within one step (h = 0.01), the distance within
 /// h v0, and the block then sticks with p_t = 0.
 #[test]

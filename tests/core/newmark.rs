@@ -1,4 +1,4 @@
-//! Newmark in total form (pqp-method.md section 3) on problems with exact discrete
+//! Newmark in total form (docs/method.md section 3) on problems with exact discrete
 //! solutions.
 
 use crate::scene;

@@ -1,6 +1,6 @@
 //! Penalty contact (docs/penalty.md): hand-checked steps, the tangential force carried
 //! to static equilibrium, and the limit eps -> infinity, which is the PQP solution
-//! (pqp-method.md section 4: the penalty adds the compliance 1/eps to W).
+//! (docs/method.md section 4: the penalty adds the compliance 1/eps to W).
 
 use crate::{block_on_floor, scene, shipped};
 use pqcontact::contact::ContactState;

@@ -1,4 +1,4 @@
-//! Deformable-deformable contact, node-to-segment (pqp-method.md sections 1 and 5):
+//! Deformable-deformable contact, node-to-segment (docs/method.md sections 1 and 5):
 //! two stacked plane-strain blocks, statically compressed and colliding.
 
 use crate::{scene, shipped};
@@ -257,7 +257,7 @@ fn mean_vy(sim: &dyn pqcontact::stepper::Stepper, range: std::ops::Range<usize>)
 }
 
 /// The shipped two-block impact: uniaxial strain with c = 100 and L = 10, the 1-D
-/// two-bar impact of pqp-method.md section 6 (exact release at 2L/c = 0.2, velocities
+/// two-bar impact of docs/method.md section 6 (exact release at 2L/c = 0.2, velocities
 /// exchanged). Tolerances as for the bars (bar_impact.rs): every interface contact
 /// has one closed interval from t = 0, its t_open within one dt of 0.2, no
 /// penetration beyond 1e-12; final block velocities within 2% of v0 (upper at rest,

@@ -1,4 +1,4 @@
-//! The two-bar impact against its exact solution (pqp-method.md section 6): one run
+//! The two-bar impact against its exact solution (docs/method.md section 6): one run
 //! at a chosen mesh and time step, and refinement studies at a fixed Courant number.
 
 use crate::exact::bar_impact::{Bar, BarImpact, ExactSolution};

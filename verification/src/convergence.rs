@@ -1,5 +1,5 @@
 //! Refinement in dt or in h against a Richardson-extrapolated finest level, for the
-//! examples without an exact solution (verification.md sections 2-3).
+//! examples without an exact solution (docs/verification.md sections 2-3).
 
 use crate::fit;
 use crate::observe::{observe, Observation, ProbeFactory};

@@ -1,4 +1,4 @@
-//! Fitted convergence rates and Richardson extrapolation (verification.md: observed
+//! Fitted convergence rates and Richardson extrapolation (docs/verification.md: observed
 //! orders of the convergence studies).
 
 /// Least-squares slope of ln(y) against ln(x): the observed order p of y ~ C x^p.

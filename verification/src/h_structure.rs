@@ -1,6 +1,6 @@
 //! The H structure (paper Fig. 5-7, Table 2): what its studies observe and how a
 //! scene is refined. Without an exact dynamic answer, refinement is measured against
-//! a Richardson-extrapolated finest level (verification.md section 2).
+//! a Richardson-extrapolated finest level (docs/verification.md section 2).
 
 use crate::convergence::{against_richardson, run_levels, Refinement};
 use crate::observe::{Observation, Probe};

@@ -1,4 +1,4 @@
-//! LCP solver robustness (issue 6, item 4; pqp-method.md section 4, verification.md
+//! LCP solver robustness (issue 6, item 4; docs/method.md section 4, docs/verification.md
 //! section 6): every solver of src/lcp on the per-step LCPs exported from the shipped
 //! scenes and on the Siconos test collections, counted per source as solved, failed
 //! (by status, and for PGS by the structural reason) or not applicable.
@@ -423,13 +423,13 @@ fn file_name(p: &Path) -> String {
         .unwrap_or_default()
 }
 
-/// The Siconos data folder next to the repository.
+/// The Siconos data folder of the repository (references/siconos/README.md).
 pub fn siconos_dir(root: &Path) -> PathBuf {
     root.join(SICONOS)
 }
 
 /// [`siconos_dir`] relative to the repository root.
-const SICONOS: &str = "../shared/peer-data/siconos";
+const SICONOS: &str = "references/siconos";
 
 /// A folder under [`siconos_dir`] as written from the repository root.
 fn shown(dir: &Path) -> String {

@@ -1,5 +1,5 @@
 //! pqcontact-verification: the paper's examples against exact solutions, with
-//! convergence studies (verification.md).
+//! convergence studies (docs/verification.md).
 
 pub mod bars;
 pub mod convergence;

@@ -45,7 +45,7 @@ enum Command {
     /// Quasi-static frictionless wedge: static contact solves at several times of a
     /// punch scene with normal = "surface" and "body", the load against
     /// P = E* a tan(theta) and the depth below the datums b = 10, 20 against the
-    /// half-plane's (pqp-method.md section 7).
+    /// half-plane's (docs/method.md section 7).
     Wedge {
         /// Punch scene [default: scenes/punch_quasistatic.toml].
         scene: Option<PathBuf>,

@@ -12,7 +12,7 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// PQP with plain trapezoidal Newmark (pqp-method.md sections 3-4).
+    /// PQP with plain trapezoidal Newmark (docs/method.md sections 3-4).
     PqpPlain,
     /// PQP with the contact nodes' mass moved to their neighbours (section 8).
     PqpMassRedistribution,

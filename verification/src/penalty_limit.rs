@@ -1,4 +1,4 @@
-//! The penalty limit (docs/penalty.md; pqp-method.md section 4): the penalty law adds
+//! The penalty limit (docs/penalty.md; docs/method.md section 4): the penalty law adds
 //! the compliance 1/eps to W, so as eps grows the penalty run tends to the PQP run of
 //! the same scene, dt and remedy, with an error of order 1/eps once both make the
 //! same open/close decisions.

@@ -1,6 +1,6 @@
 //! The rigid triangular punch (paper Figs. 8-10, Table 3): what its studies observe
 //! and how a scene is refined (against a Richardson-extrapolated finest level:
-//! there is no exact dynamic answer, verification.md section 3).
+//! there is no exact dynamic answer, docs/verification.md section 3).
 
 use crate::convergence::{against_richardson, run_levels, Refinement};
 use crate::observe::Probe;

@@ -1,4 +1,4 @@
-//! The quasi-static frictionless wedge (pqp-method.md section 7, verification.md
+//! The quasi-static frictionless wedge (docs/method.md section 7, docs/verification.md
 //! section 3): static contact solves of a half-model punch scene at several depths,
 //! the load P and contact half-width a against P = E* a tan(theta), and the depth
 //! below the deformed surface at the datums b against the half-plane's.
@@ -40,7 +40,7 @@ pub struct WedgePoint {
     pub datum: Vec<[f64; 3]>,
 }
 
-/// Distances b from the axis of the depth datums of verification.md section 3.
+/// Distances b from the axis of the depth datums of docs/verification.md section 3.
 pub const DATUMS: [f64; 2] = [10.0, 20.0];
 
 /// The wedge problem of a punch scene: E* of its one block and the face slope next

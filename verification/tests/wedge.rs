@@ -1,5 +1,5 @@
-//! The quasi-static frictionless wedge against P = E* a tan(theta) (pqp-method.md
-//! section 7, verification.md section 3): static contact solves of
+//! The quasi-static frictionless wedge against P = E* a tan(theta) (docs/method.md
+//! section 7, docs/verification.md section 3): static contact solves of
 //! scenes/punch_quasistatic.toml (half model of a 100 x 100 block, 120 x 120 Q4
 //! graded by 1.04 towards the apex, smallest element 0.0365) at t = 1, 2, 3, where
 //! a = 0.5 to 2 (domain / a >= 50), with the punch face's normal (the model) and
@@ -140,7 +140,7 @@ fn body_normal_load_matches_the_wedge_formula_at_the_shipped_slope() {
     }
 }
 
-/// The depth datum (verification.md section 3): with the body-normal kinematics
+/// The depth datum (docs/verification.md section 3): with the body-normal kinematics
 /// the depth of the apex below the deformed surface at x = b = 10 and 20 matches
 /// the half-plane's (2/(pi E*)) int p ln((b^2 - s^2)/s^2) ds at the computed a
 /// within 2% (measured 0.9921 to 0.9991 at t = 1, 2, 3: lowest at b = 20, where

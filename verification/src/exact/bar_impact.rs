@@ -1,5 +1,5 @@
 //! Exact solution of the longitudinal impact of two elastic bars by the method of
-//! characteristics (pqp-method.md section 6, verification.md sections 1 and 4).
+//! characteristics (docs/method.md section 6, docs/verification.md sections 1 and 4).
 //!
 //! Bar 1 occupies `[-L1, 0]`, bar 2 `[0, L2]`, same area `A`, free far ends, stress-free and
 //! touching at `t = 0` with uniform velocities `v1 > v2`. Stress `sigma` is positive in tension.
@@ -216,7 +216,7 @@ fn check_positive(name: &str, value: f64) -> Result<(), String> {
 impl BarImpact {
     /// Validates the data (positive finite `L`, `E`, `rho`, `A`; finite velocities with
     /// `left.velocity > right.velocity`; finite `t_end >= 0`) and runs the characteristics
-    /// recursion of pqp-method.md section 6 up to `t_end`. `Err` names the offending field.
+    /// recursion of docs/method.md section 6 up to `t_end`. `Err` names the offending field.
     pub fn solve(&self, t_end: f64) -> Result<ExactSolution, String> {
         check_positive("area", self.area)?;
         for (side, bar) in [("left", &self.left), ("right", &self.right)] {
@@ -414,7 +414,7 @@ impl ExactSolution {
         )
     }
 
-    /// Normal force `A sigma(0, t)`, compression negative (pqp-method.md section 1: `p_n < 0`);
+    /// Normal force `A sigma(0, t)`, compression negative (docs/method.md section 1: `p_n < 0`);
     /// zero while separated; at a breakpoint the mean of the one-sided limits.
     /// `NaN` outside `[0, t_end]`.
     pub fn contact_force(&self, t: f64) -> f64 {
@@ -526,7 +526,7 @@ mod tests {
         }
     }
 
-    /// Paper data (verification.md section 1): L = 10, E = 100, rho = 0.01, v0 = 0.1; bar 1's E.
+    /// Paper data (docs/verification.md section 1): L = 10, E = 100, rho = 0.01, v0 = 0.1; bar 1's E.
     fn paper(e1: f64) -> BarImpact {
         impact(bar(10.0, e1, 0.01, 0.1), bar(10.0, 100.0, 0.01, 0.0))
     }
@@ -648,7 +648,7 @@ mod tests {
         close(s.displacement(2, 0.0, 0.4), u2, 1e-12, "field u2(0.4)");
     }
 
-    /// pqp-method.md section 6, strengthened: with `T_s < T_l`, contact ends at `T_s` if
+    /// docs/method.md section 6, strengthened: with `T_s < T_l`, contact ends at `T_s` if
     /// `Z_s < Z_l`, otherwise at `T_l` (for any `T_l / T_s`); while `t < T_l` the stress on
     /// `[n T_s, (n+1) T_s)` is `sigma0 r^n`, `r = (Z_s - Z_l)/(Z_s + Z_l)`.
     #[test]
@@ -824,7 +824,7 @@ mod tests {
         }
     }
 
-    /// verification.md section 4: against a rigid wall the contact lasts 2L/c with force
+    /// docs/verification.md section 4: against a rigid wall the contact lasts 2L/c with force
     /// `-Z A v0` and the bar rebounds at `-v0`.
     #[test]
     fn rigid_wall_limit() {

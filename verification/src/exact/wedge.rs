@@ -1,5 +1,5 @@
 //! A rigid 2-D wedge pressed into an elastic half-plane, frictionless, small slopes
-//! (pqp-method.md section 7; Johnson-type solution). The wedge faces make the angle
+//! (docs/method.md section 7; Johnson-type solution). The wedge faces make the angle
 //! theta with the undeformed surface; the contact is |x| < a.
 //!
 //! **Finite slopes.** The solver puts the frictionless force along the face normal,
@@ -53,7 +53,7 @@ impl Wedge {
     }
 
     /// Depth of the apex below the deformed surface at |x| = b > a, the depth datum
-    /// of pqp-method.md section 7: with the half-plane surface displacement
+    /// of docs/method.md section 7: with the half-plane surface displacement
     /// w(x) = -(2/(pi E*)) int p(s) ln|x - s| ds + C,
     /// delta_b = w(0) - w(b) = (2/(pi E*)) int_0^a p(s) ln((b^2 - s^2)/s^2) ds
     /// = (2 tan(theta)/pi^2) int_0^inf v ln((b^2 - s^2)/s^2) a sech(v) tanh(v) dv,
@@ -122,7 +122,7 @@ mod tests {
         assert!((exact / log - 1.0).abs() < 1e-4, "{exact} vs {log}");
     }
 
-    /// verification.md section 3's sink-in numbers at depth 3, tan(theta) = 0.5:
+    /// docs/verification.md section 3's sink-in numbers at depth 3, tan(theta) = 0.5:
     /// P = 1878.8 for the datum b = 10 and 1372.9 for b = 20, i.e. a = P/(E* tan)
     /// = 3.4194 and 2.4986; the exact datum depth at those a is 3 to the 5 digits
     /// of the loads (2e-4).
