@@ -73,7 +73,7 @@ pub fn axial_link(k: f64, e: &[f64]) -> LocalMatrix {
 /// With `massless_node = Some(i)` the mass is redistributed away from local node `i`
 /// (the contact node) onto the other one, keeping the element's total mass: the
 /// mass-redistribution remedy for contact chatter (Khenous, Laborde, Renard 2008;
-/// docs/method.md section 8). Node `i`'s rows and columns are then zero.
+/// docs/method.md section 5.6). Node `i`'s rows and columns are then zero.
 pub fn bar_mass(m: f64, dim: usize, kind: MassKind, massless_node: Option<usize>) -> LocalMatrix {
     let mut out = LocalMatrix::zeros(2 * dim);
     let nodal = match (massless_node, kind) {

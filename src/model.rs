@@ -201,7 +201,7 @@ pub struct ModelBuilder {
     pub deformable_surfaces: Vec<DeformableSurface>,
     /// Rayleigh damping C = alpha M + beta K.
     pub rayleigh: (f64, f64),
-    /// Remove the mass of contact nodes (docs/method.md section 8).
+    /// Remove the mass of contact nodes (docs/method.md section 5.6).
     pub mass_redistribution: bool,
     pub base_excitation: Option<BaseExcitation>,
 }

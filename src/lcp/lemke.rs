@@ -1,6 +1,6 @@
 //! Lemke's complementary pivoting method with a lexicographic minimum-ratio test
-//! (docs/method.md section 4: "Use Lemke complementary pivoting ... use lexicographic
-//! tie-breaking"; section 8: degenerate Lemke).
+//! (docs/method.md section 4.5: the friction LCP is non-symmetric and degenerate, so
+//! complementary pivoting with lexicographic tie-breaking; section 8: degenerate Lemke).
 //!
 //! The augmented system is `I w - M z - d z0 = q` with the artificial variable `z0` and the
 //! covering vector `d > 0`. The tableau is kept in revised form: the explicit inverse `B^-1` of
