@@ -28,6 +28,13 @@ pub enum Error {
         what: String,
         hint: String,
     },
+    /// The run was stopped by a signal between two steps.
+    #[error("interrupted by {} after step {step}, t = {time}", signal_name(*signal))]
+    Interrupted {
+        signal: usize,
+        step: usize,
+        time: f64,
+    },
     /// An LCP or friction problem file is malformed or unsupported.
     #[error("{0}")]
     Problem(#[from] crate::lcp::siconos::SiconosError),
@@ -46,6 +53,15 @@ impl Error {
             path: path.into(),
             source,
         }
+    }
+}
+
+/// "SIGINT", "SIGTERM" or "signal N".
+fn signal_name(signal: usize) -> String {
+    match signal {
+        2 => "SIGINT".into(),
+        15 => "SIGTERM".into(),
+        n => format!("signal {n}"),
     }
 }
 

@@ -144,17 +144,6 @@ impl CentralDifference {
         for (d, f) in &self.model.prescribed {
             v[*d] = f.derivative(t);
         }
-        if !u.iter().chain(&v).all(|x| x.is_finite()) {
-            return Err(Error::Numerical {
-                step,
-                time: t,
-                what: "the displacement or velocity is not finite (blow-up)".into(),
-                hint: format!(
-                    "central differences are stable for dt <= {:.4e} (estimated; dt = {dt:.4e}): reduce dt or the penalty stiffness",
-                    self.critical_dt
-                ),
-            });
-        }
         self.account_work(&u, &u_old, &v_star, t, &forces);
         self.track_closed_set(&records, &rows);
         self.state = State { t, u, v, a };

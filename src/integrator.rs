@@ -379,6 +379,27 @@ impl Simulation {
         self.operator_builds
     }
 
+    /// What to try when the run diverges: a smaller dt and, for parameters that
+    /// make Newmark only conditionally stable (beta < gamma/2, docs/method.md
+    /// section 3), the unconditionally stable range.
+    pub fn divergence_hint(&self) -> String {
+        let Newmark { beta, gamma } = self.newmark;
+        let penalty = if self.compliance > 0.0 {
+            ", or a smaller penalty stiffness"
+        } else {
+            ""
+        };
+        if beta < 0.5 * gamma {
+            format!(
+                "reduce dt, or take gamma >= 1/2 and beta >= gamma/2 = {:.4} (unconditionally stable; beta = (gamma + 1/2)^2/4 = {:.4} damps the highest modes most): beta = {beta}, gamma = {gamma} is stable only for small dt{penalty}",
+                0.5 * gamma,
+                (gamma + 0.5).powi(2) / 4.0
+            )
+        } else {
+            format!("reduce dt; check masses, stiffnesses and loads for extreme values{penalty}")
+        }
+    }
+
     /// Solves the per-step LCPs with `method` instead of Lemke; Lemke (alone or as the
     /// first stage of [`Robust`]) gets the friction covering vector.
     pub fn with_lcp_solver(mut self, method: LcpMethod) -> Self {
@@ -650,15 +671,6 @@ impl Simulation {
             *u += d;
         }
         self.update_stiffness_product(newmark_rbar.as_deref(), &du, &records, step);
-        let State { u, v, .. } = &self.state;
-        if !u.iter().chain(v.iter()).all(|x| x.is_finite()) {
-            return Err(Error::Numerical {
-                step,
-                time: t,
-                what: "the displacement or velocity is not finite (blow-up)".into(),
-                hint: "reduce dt; check masses, stiffnesses and loads for extreme values".into(),
-            });
-        }
         self.state.t = t;
         self.step = step;
         self.frames = frames_of(&self.model, &self.state.u, t);

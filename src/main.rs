@@ -3,8 +3,11 @@
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pqcontact::scene::Scene;
+use signal_hook::consts::{SIGINT, SIGTERM};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicUsize;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 #[derive(Parser)]
@@ -23,7 +26,9 @@ enum Command {
     Run {
         /// Scene file (TOML).
         scene: PathBuf,
-        /// Output folder [default: results/<scene name>/].
+        /// Output folder [default: results/<scene name made safe>/]. It receives the
+        /// run's files only if the run completes; a failed or interrupted run writes
+        /// <out>.failed/ or <out>.interrupted/ and leaves <out> as it was.
         #[arg(long)]
         out: Option<PathBuf>,
         /// No progress bar.
@@ -107,7 +112,13 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            match e {
+                // 128 + the signal, as a shell reports a process the signal ended
+                pqcontact::error::Error::Interrupted { signal, .. } => {
+                    ExitCode::from(128 + signal as u8)
+                }
+                _ => ExitCode::FAILURE,
+            }
         }
     }
 }
@@ -154,7 +165,13 @@ fn run(
         std::fs::create_dir_all(dir).map_err(|e| pqcontact::error::Error::io(dir, e))?;
     }
     scene.lcp_export = export_lcp;
-    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&scene.name));
+    let out = out.unwrap_or_else(|| pqcontact::run_folder::default_out_dir(&scene.name));
+    let stop = Arc::new(AtomicUsize::new(0));
+    for signal in [SIGINT, SIGTERM] {
+        // the run stops between two steps with the signal's number in `stop`
+        signal_hook::flag::register_usize(signal, Arc::clone(&stop), signal as usize)
+            .map_err(|e| pqcontact::error::Error::io("signal handler", e))?;
+    }
     let bar =
         ProgressBar::with_draw_target(Some(scene.steps() as u64), ProgressDrawTarget::hidden());
     bar.set_style(
@@ -164,17 +181,36 @@ fn run(
     );
     let start = Instant::now();
     let mut shown = false;
-    let result = pqcontact::run::run_to_dir(&scene, &dir, |step, _| {
-        if !quiet && !shown && start.elapsed() > Duration::from_secs(1) {
-            bar.set_draw_target(ProgressDrawTarget::stderr());
-            shown = true;
-        }
-        bar.set_position(step as u64);
-    });
+    let result = pqcontact::run::run_to_dir(
+        &scene,
+        &out,
+        |step, _| {
+            if !quiet && !shown && start.elapsed() > Duration::from_secs(1) {
+                bar.set_draw_target(ProgressDrawTarget::stderr());
+                shown = true;
+            }
+            bar.set_position(step as u64);
+        },
+        &stop,
+    );
     bar.finish_and_clear();
-    let summary = result?;
+    let run = result?;
+    let summary = &run.summary;
     if let Some(w) = &summary.warning {
         eprintln!("warning: {w}");
+    }
+    if let Some(e) = run.error {
+        if !quiet {
+            eprintln!(
+                "{}: {} of {} steps; wrote {} ({} is left as it was)",
+                summary.scene,
+                summary.steps_completed,
+                summary.steps,
+                run.dir.display(),
+                out.display()
+            );
+        }
+        return Err(e);
     }
     if !quiet {
         eprintln!(
@@ -183,7 +219,7 @@ fn run(
             summary.steps,
             summary.dofs,
             summary.wall_time_s,
-            dir.display()
+            run.dir.display()
         );
     }
     Ok(())

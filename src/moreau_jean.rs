@@ -220,14 +220,6 @@ impl MoreauJean {
         for (d, f) in &self.model.prescribed {
             u_new[*d] = f.value(t);
         }
-        if !u_new.iter().chain(&v_new).all(|x| x.is_finite()) {
-            return Err(Error::Numerical {
-                step,
-                time: t,
-                what: "the displacement or velocity is not finite (blow-up)".into(),
-                hint: "reduce dt; check masses, stiffnesses and loads for extreme values".into(),
-            });
-        }
         let du: Vec<f64> = u_new
             .iter()
             .zip(&self.state.u)

@@ -1,6 +1,7 @@
 //! Run outputs: `history.csv` (one row per written step) and `summary.json`.
-//! A run writes `history.csv.part` and renames it on success; a failed run leaves
-//! `history.incomplete.csv` and a summary with `"status": "failed"`.
+//! A run writes `history.csv.part` and renames it on success; a failed or
+//! interrupted run leaves `history.incomplete.csv` (whole lines only: the run stops
+//! between steps) and a summary with `"status": "failed"` or `"interrupted"`.
 
 use crate::contact::ContactState;
 use crate::error::{Error, Result};
@@ -209,15 +210,9 @@ pub struct HistoryWriter {
 }
 
 impl HistoryWriter {
-    /// Opens `dir/history.csv.part` and writes the header, removing stale
-    /// `history.csv` / `history.incomplete.csv` from an earlier run.
+    /// Opens `dir/history.csv.part` (`dir` is a run's fresh folder,
+    /// [`crate::run_folder`]) and writes the header.
     pub fn create(dir: &Path, header: &[String]) -> Result<Self> {
-        for old in ["history.csv", "history.incomplete.csv"] {
-            let p = dir.join(old);
-            if p.exists() {
-                std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
-            }
-        }
         let part = dir.join("history.csv.part");
         let file = File::create(&part).map_err(|e| Error::io(&part, e))?;
         let mut out = csv::Writer::from_writer(BufWriter::new(file));

@@ -2,13 +2,16 @@
 //! [`crate::output`].
 
 use crate::contact::ContactState;
-use crate::error::Result;
+use crate::divergence::Guard;
+use crate::error::{Error, Result};
 use crate::integrator::StepReport;
 use crate::output::{fmt_f64, ContactSummary, HistoryWriter, Summary};
 use crate::plot::Series;
+use crate::run_folder::{Ending, RunFolder};
 use crate::scene::Scene;
 use crate::stepper::Stepper;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Runs `scene` to its end time, calling `on_step` after the initial state and after
@@ -25,6 +28,8 @@ pub fn simulate(
         summary.warning = sim.warning();
         summary.critical_time_step = sim.critical_steps();
         let report = sim.initial_report();
+        let mut guard = Guard::new(sim.model(), sim.state(), &report);
+        guard.check(sim.model(), sim.state(), &report, String::new)?;
         summary.record(&report);
         on_step(sim.as_ref(), &report)?;
         for _ in 0..scene.steps() {
@@ -34,6 +39,7 @@ pub fn simulate(
             summary.warning = sim.warning();
             summary.wall_time_parts = sim.step_times().map(Into::into);
             let report = report?;
+            guard.check(sim.model(), sim.state(), &report, || sim.divergence_hint())?;
             summary.record(&report);
             on_step(sim.as_ref(), &report)?;
         }
@@ -43,24 +49,59 @@ pub fn simulate(
     })();
     summary.wall_time_s = start.elapsed().as_secs_f64();
     let error = result.err();
-    summary.status = if error.is_none() {
-        "complete"
-    } else {
-        "failed"
+    summary.status = match error {
+        None => "complete",
+        Some(Error::Interrupted { .. }) => "interrupted",
+        Some(_) => "failed",
     }
     .into();
     summary.error = error.as_ref().map(|e| e.to_string());
     (summary, error)
 }
 
-/// Runs `scene` and writes `history.csv` (if enabled) and `summary.json` into `dir`.
-/// `progress(step, steps)` is called after each step.
+/// A run's files and how it ended.
+pub struct RunOutput {
+    pub summary: Summary,
+    /// Where the files are: `--out` if complete, else the marked folder beside it
+    /// ([`crate::run_folder`]).
+    pub dir: PathBuf,
+    /// What stopped the run, if it did not complete.
+    pub error: Option<Error>,
+}
+
+/// Runs `scene` and puts its files (`history.csv` if enabled, `summary.json`, the
+/// plots and VTK files) in `out` or, if the run fails or is interrupted, in the
+/// marked folder beside it ([`crate::run_folder`]). `progress(step, steps)` is
+/// called after each step; a nonzero `stop` (a signal number) stops the run between
+/// two steps. An `Err` is an output folder that cannot be written.
 pub fn run_to_dir(
+    scene: &Scene,
+    out: &Path,
+    progress: impl FnMut(usize, usize),
+    stop: &AtomicUsize,
+) -> Result<RunOutput> {
+    let folder = RunFolder::create(out)?;
+    let (summary, error) = write_run(scene, folder.path(), progress, stop)?;
+    let ending = match error {
+        None => Ending::Complete,
+        Some(Error::Interrupted { .. }) => Ending::Interrupted,
+        Some(_) => Ending::Failed,
+    };
+    let dir = folder.finish(ending)?;
+    Ok(RunOutput {
+        summary,
+        dir,
+        error,
+    })
+}
+
+/// Runs `scene` writing its files into the fresh folder `dir`.
+fn write_run(
     scene: &Scene,
     dir: &Path,
     mut progress: impl FnMut(usize, usize),
-) -> Result<Summary> {
-    std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))?;
+    stop: &AtomicUsize,
+) -> Result<(Summary, Option<Error>)> {
     let summary_path = dir.join("summary.json");
     let mut pending = empty_summary(scene);
     pending.status = "running".into();
@@ -114,7 +155,14 @@ pub fn run_to_dir(
             v.record(sim, report)?;
         }
         progress(report.step, steps);
-        Ok(())
+        match stop.load(Ordering::Relaxed) {
+            0 => Ok(()),
+            signal => Err(Error::Interrupted {
+                signal,
+                step: report.step,
+                time: report.t,
+            }),
+        }
     });
     if let Some(h) = history {
         h.finish(error.is_none())?;
@@ -150,10 +198,7 @@ pub fn run_to_dir(
         v.finish()?;
     }
     summary.write(&summary_path)?;
-    match error {
-        None => Ok(summary),
-        Some(e) => Err(e),
-    }
+    Ok((summary, error))
 }
 
 /// Empty curves for history.svg: the x displacement of each probe, and the base's.

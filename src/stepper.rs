@@ -26,6 +26,9 @@ pub trait Stepper {
     fn warning(&self) -> Option<String>;
     /// An explicit method's estimated critical time steps; `None` for the implicit ones.
     fn critical_steps(&self) -> Option<CriticalSteps>;
+    /// What to try when the run diverges ([`crate::divergence`]): the method's
+    /// stability condition.
+    fn divergence_hint(&self) -> String;
     /// Wall time spent so far in the parts of the steps (Newmark schemes); `None`
     /// where the method does not time them.
     fn step_times(&self) -> Option<StepTimes> {
@@ -57,6 +60,9 @@ impl Stepper for Simulation {
     }
     fn step_times(&self) -> Option<StepTimes> {
         Some(Simulation::times(self))
+    }
+    fn divergence_hint(&self) -> String {
+        Simulation::divergence_hint(self)
     }
 }
 
@@ -100,6 +106,17 @@ impl Stepper for CentralDifference {
             closed_during_run: self.closed_critical_time_step(),
         })
     }
+    fn divergence_hint(&self) -> String {
+        let (dt, all, closed) = (
+            self.dt(),
+            self.critical_time_step(),
+            self.closed_critical_time_step(),
+        );
+        format!(
+            "take dt below the estimated critical time step of central differences, {:.4e} with the contacts closed so far ({all:.4e} with every contact closed; dt = {dt:.4e}), or a smaller penalty stiffness",
+            closed.min(all)
+        )
+    }
 }
 
 impl Stepper for MoreauJean {
@@ -123,5 +140,8 @@ impl Stepper for MoreauJean {
     }
     fn critical_steps(&self) -> Option<CriticalSteps> {
         None
+    }
+    fn divergence_hint(&self) -> String {
+        "reduce dt; check masses, stiffnesses, loads and the restitution for extreme values".into()
     }
 }

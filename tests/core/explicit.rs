@@ -205,8 +205,11 @@ fn bounded(model: &pqcontact::model::Model, dt: f64) -> bool {
     let mut max = [0.0f64; 2];
     for k in 0..20_000 {
         match sim.step() {
-            Ok(r) => max[k / 10_000] = max[k / 10_000].max(r.kinetic_energy + r.strain_energy),
-            Err(_) => return false,
+            // the run loop's divergence guard is not here: an overflow is unbounded
+            Ok(r) if (r.kinetic_energy + r.strain_energy).is_finite() => {
+                max[k / 10_000] = max[k / 10_000].max(r.kinetic_energy + r.strain_energy)
+            }
+            _ => return false,
         }
     }
     max[1] <= 2.0 * max[0]

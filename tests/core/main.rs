@@ -7,6 +7,7 @@ mod condense;
 mod contact_lcp;
 mod continuum;
 mod explicit;
+mod faults;
 mod frame;
 mod friction;
 mod golden;

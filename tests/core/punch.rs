@@ -96,7 +96,7 @@ fn symmetry_node_is_frictionless() {
 fn deformed_shapes_figure() {
     let dir = std::env::temp_dir().join(format!("pqcontact-fig9-{}", std::process::id()));
     let scene = shipped("punch_friction");
-    pqcontact::run::run_to_dir(&scene, &dir, |_, _| ()).unwrap();
+    pqcontact::run::run_to_dir(&scene, &dir, |_, _| (), &Default::default()).unwrap();
     let svg = std::fs::read_to_string(dir.join("deformed.svg")).unwrap();
     for t in ["t = 0.0100", "t = 0.0200", "t = 0.0300"] {
         assert!(svg.contains(t), "{t}");

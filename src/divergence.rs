@@ -1,0 +1,219 @@
+//! Divergence detection, the same for every time-stepping method: the run loop
+//! ([`crate::run::simulate`]) checks the initial state and every step with one
+//! [`Guard`], and a diverged run ends as `"status": "failed"` with the step, the
+//! time, the quantity and the method's advice
+//! ([`crate::stepper::Stepper::divergence_hint`]).
+//!
+//! Two tests (docs/scene-format.md, "Divergence"):
+//! - every value of u, v, a, the contact forces, the energies and the work is finite;
+//! - the total energy E = kinetic + strain stays at most [`ENERGY_BOUND`] times the
+//!   energy the run was given, E_in = E_0 + max |W_ext| + max |W_drive| + [`ENERGY_FLOOR`]
+//!   (maxima over the steps so far), W_drive the work of the prescribed motions: of
+//!   the reactions at prescribed dofs and of the contact forces along the moving rigid
+//!   surfaces' displacement. Wherever the balance E - E_0 = W_ext + W_drive - D -
+//!   (impact and friction losses) holds, E <= E_in; the schemes close it to
+//!   round-off or within a factor below 2 (plain Newmark's chatter), so a run past
+//!   the bound gained energy that nothing put in. The contact work on the bodies is
+//!   not counted: in a blow-up it swings with the energy itself (penalty springs
+//!   store and return it), while W_drive grows only with the forces, like sqrt(E).
+
+use crate::error::{Error, Result};
+use crate::integrator::{State, StepReport};
+use crate::model::{component_name, Model};
+use faer::sparse::SparseColMatRef;
+
+/// How many times the energy input E_in the total energy may reach.
+pub const ENERGY_BOUND: f64 = 1e6;
+
+/// Added to E_in so that a run from rest without loads divides by no zero (its
+/// energy stays exactly zero).
+pub const ENERGY_FLOOR: f64 = 1e-300;
+
+/// The energy input of a run so far (see the module doc).
+#[derive(Debug, Clone)]
+pub struct Guard {
+    initial_energy: f64,
+    /// max |W_ext| so far.
+    external: f64,
+    /// W_drive: sum du_p (r_p,k + r_p,k-1)/2 over the prescribed dofs p, with the
+    /// reaction r = M a + C v + K u - P, plus -sum (p_k + p_k-1)/2 . (tau, m) dd over
+    /// the contacts with a rigid surface moved by dd; and its largest magnitude.
+    drive: f64,
+    drive_max: f64,
+    /// (u_p, r_p) of the prescribed dofs at the previous check.
+    previous: Vec<(f64, f64)>,
+    /// The time and (p_t, p_n) per contact at the previous check.
+    previous_forces: (f64, Vec<(f64, f64)>),
+}
+
+impl Guard {
+    /// A guard whose initial energy is that of `report`, the run's step 0.
+    pub fn new(model: &Model, state: &State, report: &StepReport) -> Self {
+        Self {
+            initial_energy: report.kinetic_energy + report.strain_energy,
+            external: 0.0,
+            drive: 0.0,
+            drive_max: 0.0,
+            previous: prescribed_reactions(model, state),
+            previous_forces: (report.t, forces(report)),
+        }
+    }
+
+    /// Checks `report` and the `state` it reports (the initial state at step 0):
+    /// every value finite and E <= [`ENERGY_BOUND`] E_in. The error's advice is
+    /// `hint()` after a step and a check of the scene's values at step 0.
+    pub fn check(
+        &mut self,
+        model: &Model,
+        state: &State,
+        report: &StepReport,
+        hint: impl FnOnce() -> String,
+    ) -> Result<()> {
+        self.add_work(model, state, report);
+        let Some(what) = non_finite(model, state, report).or_else(|| self.excess(report)) else {
+            return Ok(());
+        };
+        Err(Error::Numerical {
+            step: report.step,
+            time: report.t,
+            what,
+            hint: if report.step == 0 {
+                "check the initial velocities, masses, stiffnesses and loads for extreme values"
+                    .into()
+            } else {
+                hint()
+            },
+        })
+    }
+
+    /// Folds the step's work into the maxima of E_in.
+    fn add_work(&mut self, model: &Model, state: &State, report: &StepReport) {
+        let reactions = prescribed_reactions(model, state);
+        self.drive += (reactions.iter().zip(&self.previous))
+            .map(|(&(u, r), &(u0, r0))| (u - u0) * 0.5 * (r + r0))
+            .sum::<f64>();
+        self.previous = reactions;
+        let now = forces(report);
+        let (t0, before) = &self.previous_forces;
+        for ((c, &(pt, pn)), &(pt0, pn0)) in model.contacts.iter().zip(&now).zip(before) {
+            let dd = c.counterpart_motion(model, *t0, report.t);
+            if dd == [0.0; 2] {
+                continue;
+            }
+            let f = c.frame(model, &state.u, report.t);
+            let along = |v: [f64; 2]| v[0] * dd[0] + v[1] * dd[1];
+            self.drive -=
+                0.5 * ((pn + pn0) * along(f.motion_normal) + (pt + pt0) * along(f.tangent));
+        }
+        self.previous_forces = (report.t, now);
+        self.drive_max = self.drive_max.max(self.drive.abs());
+        self.external = self.external.max(report.work.external.abs());
+    }
+
+    /// The message when E exceeds [`ENERGY_BOUND`] E_in.
+    fn excess(&self, report: &StepReport) -> Option<String> {
+        let input = self.initial_energy + self.external + self.drive_max + ENERGY_FLOOR;
+        let e = report.kinetic_energy + report.strain_energy;
+        let name = if report.kinetic_energy >= report.strain_energy {
+            "kinetic"
+        } else {
+            "strain"
+        };
+        let largest = report.kinetic_energy.max(report.strain_energy);
+        (e > ENERGY_BOUND * input).then(|| {
+            format!(
+                "the run diverged: {name} energy {largest:.3e} (total {e:.3e}) exceeds {ENERGY_BOUND:.0e} x (initial energy {:.3e} + external work {:.3e} + work of prescribed motions {:.3e})",
+                self.initial_energy, self.external, self.drive_max,
+            )
+        })
+    }
+}
+
+/// (p_t, p_n) per contact of `report`.
+fn forces(report: &StepReport) -> Vec<(f64, f64)> {
+    (report.contacts.iter())
+        .map(|c| (c.tangential_force, c.normal_force))
+        .collect()
+}
+
+/// (u_p, r_p) for each prescribed dof p: r = M a + C v + K u - P on its row.
+fn prescribed_reactions(model: &Model, state: &State) -> Vec<(f64, f64)> {
+    if model.prescribed.is_empty() {
+        return Vec::new();
+    }
+    let load = model.load_vector(state.t);
+    model
+        .prescribed
+        .iter()
+        .map(|&(p, _)| {
+            let r = row_dot(model.mass.as_ref(), p, &state.a)
+                + row_dot(model.damping.as_ref(), p, &state.v)
+                + row_dot(model.stiffness.as_ref(), p, &state.u)
+                - load[p];
+            (state.u[p], r)
+        })
+        .collect()
+}
+
+/// Row `p` of the symmetric `a` (its column `p`) times `x`.
+fn row_dot(a: SparseColMatRef<'_, usize, f64>, p: usize, x: &[f64]) -> f64 {
+    let range = a.symbolic().col_ptr()[p]..a.symbolic().col_ptr()[p + 1];
+    (a.symbolic().row_idx()[range.clone()]
+        .iter()
+        .zip(&a.val()[range]))
+    .map(|(&i, &v)| v * x[i])
+    .sum()
+}
+
+/// The first value of the state or the report that is not finite, described.
+fn non_finite(model: &Model, state: &State, report: &StepReport) -> Option<String> {
+    for (what, values) in [
+        ("displacement", &state.u),
+        ("velocity", &state.v),
+        ("acceleration", &state.a),
+    ] {
+        if let Some((d, x)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Some(format!("the {what} is {x} at {}", dof_name(model, d)));
+        }
+    }
+    for (c, r) in model.contacts.iter().zip(&report.contacts) {
+        for (what, x) in [
+            ("normal force", r.normal_force),
+            ("tangential force", r.tangential_force),
+            ("gap", r.gap),
+        ] {
+            if !x.is_finite() {
+                return Some(format!("the {what} of contact \"{}\" is {x}", c.name));
+            }
+        }
+    }
+    let w = report.work;
+    [
+        ("kinetic energy", report.kinetic_energy),
+        ("strain energy", report.strain_energy),
+        ("external work", w.external),
+        ("dissipated energy", w.dissipated),
+        ("contact work", w.contact),
+    ]
+    .into_iter()
+    .find(|(_, x)| !x.is_finite())
+    .map(|(what, x)| format!("the {what} is {x}"))
+}
+
+/// "node \"bar1.end\" x" for dof `d`.
+fn dof_name(model: &Model, d: usize) -> String {
+    (0..model.nodes.len())
+        .find_map(|n| {
+            let slot = model
+                .dofs
+                .all_node_dofs(n)
+                .iter()
+                .position(|&x| x == Some(d))?;
+            Some(format!(
+                "node \"{}\" {}",
+                model.nodes[n].name,
+                component_name(slot)
+            ))
+        })
+        .unwrap_or_else(|| format!("dof {d}"))
+}
