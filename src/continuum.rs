@@ -42,7 +42,7 @@ impl PlaneMaterial {
             ("thickness", self.thickness),
         ] {
             if !(value.is_finite() && value > 0.0) {
-                return Err((field, format!("{value} must be positive and finite")));
+                return Err((field, format!("{value}: must be positive and finite")));
             }
         }
         let nu = self.poisson;
@@ -55,7 +55,7 @@ impl PlaneMaterial {
                 PlaneKind::PlaneStrain => "-1 < nu < 0.5 in plane strain (0.5 is incompressible)",
                 PlaneKind::PlaneStress => "-1 < nu <= 0.5 in plane stress",
             };
-            return Err(("poisson", format!("{nu} outside {range}")));
+            return Err(("poisson", format!("{nu}: outside {range}")));
         }
         Ok(())
     }

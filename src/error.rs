@@ -31,6 +31,13 @@ pub enum Error {
     /// An LCP or friction problem file is malformed or unsupported.
     #[error("{0}")]
     Problem(#[from] crate::lcp::siconos::SiconosError),
+    /// A command-line argument is out of range for the input it applies to.
+    #[error("{argument} {value}: {reason}")]
+    Argument {
+        argument: String,
+        value: String,
+        reason: String,
+    },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -47,6 +54,25 @@ impl Error {
             source,
         }
     }
+}
+
+/// `text` with every control character (newline, NUL, ESC, ...) written as an
+/// escape (`\n`, `\0`, `\u{1b}`), so that a message that quotes input stays one
+/// line and never sends raw bytes to a terminal.
+pub fn printable(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return text.into();
+    }
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect::<String>()
+        .into()
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -16,6 +16,7 @@ pub mod factor;
 pub mod frame;
 pub mod integrator;
 pub mod lcp;
+pub mod limits;
 pub mod mesh;
 pub mod modal;
 pub mod model;

@@ -13,6 +13,10 @@ use std::time::{Duration, Instant};
     about = "Dynamic contact with Coulomb friction by the PQP method"
 )]
 struct Cli {
+    /// Lift the size limits on scenes (dofs, elements, steps, history values) and on
+    /// input files (docs/scene-format.md, "Size limits").
+    #[arg(long, global = true)]
+    allow_large: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -59,6 +63,10 @@ enum Command {
 #[derive(Subcommand)]
 enum LcpCommand {
     /// Solve an LCP (Siconos text or JSON) or a 2-D friction problem (Siconos FC2D, GFC2D).
+    ///
+    /// Exit codes: 0 solved; 1 bad input or an I/O error; 2 a usage error; 3 ray
+    /// termination; 4 the pivot, sweep or iteration limit (max_pivots); 5 numerical
+    /// failure. The report is printed whatever the status.
     Solve {
         /// Problem file.
         file: PathBuf,
@@ -75,7 +83,11 @@ enum LcpCommand {
 }
 
 fn main() -> ExitCode {
-    let result = match Cli::parse().command {
+    let cli = Cli::parse();
+    if cli.allow_large {
+        pqcontact::limits::allow_large();
+    }
+    let result = match cli.command {
         Command::Run {
             scene,
             out,
@@ -96,20 +108,36 @@ fn main() -> ExitCode {
                     format,
                     json,
                 },
-        } => pqcontact::lcp::cli::solve_file(&file, format, solver, json).map(|report| {
-            print!("{report}");
-            if !report.ends_with('\n') {
-                println!();
-            }
-        }),
+        } => match pqcontact::lcp::cli::solve_file(&file, format, solver, json) {
+            Ok(outcome) => return lcp_outcome(&file, &outcome),
+            Err(e) => Err(e),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", pqcontact::error::printable(&e.to_string()));
             ExitCode::FAILURE
         }
     }
+}
+
+/// Prints the report of `lcp solve` and exits with the code of its status.
+fn lcp_outcome(file: &std::path::Path, outcome: &pqcontact::lcp::cli::Outcome) -> ExitCode {
+    print!("{}", outcome.report);
+    if !outcome.report.ends_with('\n') {
+        println!();
+    }
+    let code = pqcontact::lcp::cli::exit_code(outcome.status);
+    if code != 0 {
+        let status = serde_json::to_value(outcome.status).expect("serialises");
+        eprintln!(
+            "error: {}: not solved: the solver ended with status {} (exit code {code})",
+            pqcontact::error::printable(&file.display().to_string()),
+            status.as_str().unwrap_or_default()
+        );
+    }
+    ExitCode::from(code)
 }
 
 fn modes(

@@ -283,8 +283,12 @@ fn cell_defect(points: &[[f64; 2]]) -> Option<String> {
 ///   `$PhysicalNames` or, unnamed, "point 3", "curve 5", "surface 1". A 1-D group
 ///   also becomes an edge set of its line elements, each oriented like the cell
 ///   that owns it. Groups of one name but different dimensions share their sets.
+///
+/// The file must be a regular file within [`crate::limits::Limits::mesh_bytes`];
+/// every number must be finite.
 pub fn read_gmsh(path: &Path) -> Result<Mesh, MeshError> {
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+    let limit = crate::limits::Limits::current().mesh_bytes;
+    let bytes = crate::limits::read_file(path, "mesh", limit).map_err(|source| MeshError::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -461,6 +465,18 @@ impl RawMsh {
     }
 }
 
+/// A word of the file as quoted in a message: control characters escaped, at most
+/// 40 characters (a binary file can hold a "word" of megabytes).
+fn shown(word: &[u8]) -> String {
+    let text = String::from_utf8_lossy(word);
+    let text = crate::error::printable(&text);
+    let mut out: String = text.chars().take(40).collect();
+    if out.len() < text.len() {
+        out.push_str("...");
+    }
+    out
+}
+
 /// Byte order of a binary MSH file.
 #[derive(Clone, Copy)]
 enum Endian {
@@ -502,9 +518,10 @@ impl<'a> Reader<'a> {
             }
             Some(_) => format!("byte {}", self.pos),
         };
+        let message = format!("{place} (in {}): {message}", shown(self.section.as_bytes()));
         MeshError::Format {
             path: self.path.to_path_buf(),
-            message: format!("{place} (in {}): {message}", self.section),
+            message: crate::error::printable(&message).into_owned(),
         }
     }
 
@@ -539,10 +556,10 @@ impl<'a> Reader<'a> {
         let word = self
             .word()
             .ok_or_else(|| self.error(format!("file ends where {what} was expected")))?;
-        let word = String::from_utf8_lossy(word);
-        word.parse().map_err(|_| {
+        let text = String::from_utf8_lossy(word);
+        text.parse().map_err(|_| {
             self.pos = start;
-            self.error(format!("expected {what}, found '{word}'"))
+            self.error(format!("expected {what}, found '{}'", shown(word)))
         })
     }
 
@@ -597,12 +614,19 @@ impl<'a> Reader<'a> {
             .ok_or_else(|| self.error(format!("{what} = {n} is larger than the file")))
     }
 
+    /// A finite real.
     fn real(&mut self, what: &str) -> Result<f64, MeshError> {
-        match self.binary {
-            None => self.text(what),
-            Some(Endian::Little) => Ok(f64::from_le_bytes(self.raw(what)?)),
-            Some(Endian::Big) => Ok(f64::from_be_bytes(self.raw(what)?)),
+        let start = self.pos;
+        let v = match self.binary {
+            None => self.text(what)?,
+            Some(Endian::Little) => f64::from_le_bytes(self.raw(what)?),
+            Some(Endian::Big) => f64::from_be_bytes(self.raw(what)?),
+        };
+        if !v.is_finite() {
+            self.pos = start;
+            return Err(self.error(format!("{what} is {v}: must be finite")));
         }
+        Ok(v)
     }
 
     fn expect(&mut self, word: &str) -> Result<(), MeshError> {
@@ -611,9 +635,8 @@ impl<'a> Reader<'a> {
         match self.word() {
             Some(w) if w == word.as_bytes() => Ok(()),
             found => {
-                let found = found.map_or("the end of the file".into(), |w| {
-                    format!("'{}'", String::from_utf8_lossy(w))
-                });
+                let found =
+                    found.map_or("the end of the file".into(), |w| format!("'{}'", shown(w)));
                 self.pos = start;
                 Err(self.error(format!("expected {word}, found {found}")))
             }
@@ -631,7 +654,7 @@ impl<'a> Reader<'a> {
         while let Some(word) = self.word() {
             let name = String::from_utf8_lossy(word).into_owned();
             if !name.starts_with('$') {
-                return Err(self.error(format!("expected a section name, found '{name}'")));
+                return Err(self.error(format!("expected a section name, found '{}'", shown(word))));
             }
             self.section = name.clone();
             if self.binary.is_some() {
@@ -649,7 +672,9 @@ impl<'a> Reader<'a> {
                         .position(|w| w == end.as_bytes());
                     match found {
                         Some(offset) => self.pos += offset,
-                        None => return Err(self.error(format!("no {}", &end[1..]))),
+                        None => {
+                            return Err(self.error(format!("no {}", shown(end[1..].as_bytes()))))
+                        }
                     }
                 }
             }
@@ -664,8 +689,9 @@ impl<'a> Reader<'a> {
         let version: String = self.text("the MSH version")?;
         if version != "4.1" {
             return Err(self.error(format!(
-                "MSH version {version}; only version 4.1 is read: convert with \
+                "MSH version {}; only version 4.1 is read: convert with \
                  `gmsh {} -save -format msh41 -o new.msh`",
+                shown(version.as_bytes()),
                 self.path.display()
             )));
         }

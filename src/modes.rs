@@ -3,22 +3,54 @@
 
 use crate::assembly::free_block;
 use crate::error::{Error, Result};
-use crate::modal::{lowest_modes, ModalSettings, Modes};
+use crate::modal::{lowest_modes, ModalError, ModalSettings, Modes};
 use crate::model::{component_name, Model};
 use std::io::Write;
 use std::path::Path;
 
 /// The `count` lowest modes of `model` on its free dofs (fixed and prescribed dofs
-/// held at zero, contacts open).
+/// held at zero, contacts open). A count of 0, or more than the model's finite modes
+/// (its free dofs with mass), is an error that says which count works.
 pub fn model_modes(model: &Model, count: usize) -> Result<Modes> {
     let nf = model.n_free();
     let k = free_block(&model.stiffness, nf);
     let m = free_block(&model.mass, nf);
+    if count == 0 {
+        return Err(count_error(count, "must be at least 1"));
+    }
+    let massive = (0..nf)
+        .filter(|&j| m.as_ref().val_of_col(j).iter().any(|&v| v != 0.0))
+        .count();
+    if count > massive {
+        return Err(too_few(count, massive));
+    }
     let settings = ModalSettings {
         count,
         ..ModalSettings::default()
     };
-    lowest_modes(k.as_ref(), m.as_ref(), &settings).map_err(|e| Error::Model(e.to_string()))
+    lowest_modes(k.as_ref(), m.as_ref(), &settings).map_err(|e| match e {
+        ModalError::TooFewDofs { dofs, requested } => too_few(requested, dofs),
+        other => Error::Model(other.to_string()),
+    })
+}
+
+/// The error for `--count` above the `finite` modes the model has.
+fn too_few(count: usize, finite: usize) -> Error {
+    let reason = match finite {
+        0 => "the model has no free dof with mass, so no finite mode".to_string(),
+        _ => format!(
+            "the model has only {finite} finite modes (free dofs with mass): use --count {finite} or fewer"
+        ),
+    };
+    count_error(count, &reason)
+}
+
+fn count_error(count: usize, reason: &str) -> Error {
+    Error::Argument {
+        argument: "modes --count".into(),
+        value: count.to_string(),
+        reason: reason.into(),
+    }
 }
 
 /// Writes the mode shapes as CSV: `node,dof,mode_1,...` with one row per free dof.

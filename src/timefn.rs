@@ -143,27 +143,60 @@ impl TimeFunction {
         }
     }
 
-    /// Checks the parameters; returns the name of the bad field and why.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    /// Checks the parameters; returns the bad field (`frequency`, `value[2]`), its
+    /// value and why. Every number must be finite.
+    pub fn validate(&self) -> Result<(), (String, String, String)> {
+        let bad = |field: String, value: String, reason: &str| Err((field, value, reason.into()));
+        let numbers: Vec<(String, f64)> = match self {
+            Self::Constant { value } => vec![("value".into(), *value)],
+            Self::Linear { value, rate } => vec![("value".into(), *value), ("rate".into(), *rate)],
+            Self::Sine {
+                amplitude,
+                frequency,
+                phase,
+            } => vec![
+                ("amplitude".into(), *amplitude),
+                ("frequency".into(), *frequency),
+                ("phase".into(), *phase),
+            ],
+            Self::Table { t, value } => {
+                let entries = |name: &str, v: &[f64]| -> Vec<(String, f64)> {
+                    v.iter()
+                        .enumerate()
+                        .map(|(i, x)| (format!("{name}[{i}]"), *x))
+                        .collect()
+                };
+                [entries("t", t), entries("value", value)].concat()
+            }
+        };
+        if let Some((field, v)) = numbers.into_iter().find(|(_, v)| !v.is_finite()) {
+            return bad(field, v.to_string(), "must be finite");
+        }
         match self {
-            Self::Sine { frequency, .. } if !(*frequency > 0.0 && frequency.is_finite()) => Err((
-                "frequency",
-                format!("{frequency}: must be positive and finite"),
-            )),
-            Self::Table { t, value } if t.len() != value.len() || t.is_empty() => Err((
-                "value",
-                format!(
-                    "{} values for {} times: need as many values as times, at least one",
-                    value.len(),
+            Self::Sine { frequency, .. } if *frequency <= 0.0 => bad(
+                "frequency".into(),
+                frequency.to_string(),
+                "must be positive",
+            ),
+            Self::Table { t, value } if t.len() != value.len() || t.is_empty() => bad(
+                "value".into(),
+                format!("{} values", value.len()),
+                &format!(
+                    "{} times: need as many values as times, at least one",
                     t.len()
                 ),
-            )),
-            Self::Table { t, .. }
-                if t.windows(2)
-                    .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) =>
-            {
-                Err(("t", format!("{t:?}: times must be strictly increasing")))
-            }
+            ),
+            Self::Table { t, .. } => match t.windows(2).position(|w| w[1] <= w[0]) {
+                Some(i) => bad(
+                    format!("t[{}]", i + 1),
+                    t[i + 1].to_string(),
+                    &format!(
+                        "not after t[{i}] = {}: times must be strictly increasing",
+                        t[i]
+                    ),
+                ),
+                None => Ok(()),
+            },
             _ => Ok(()),
         }
     }

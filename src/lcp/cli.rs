@@ -4,7 +4,7 @@
 use super::fc2d::{read_fc2d, read_gfc2d, Fc2d, Fc2dSolution, Nsgs, MAX_LCP_DIM};
 use super::fc2d_active_set::ActiveSet;
 use super::siconos::SiconosError;
-use super::{json, siconos, LcpMethod, LcpSolver, Robust};
+use super::{json, siconos, LcpMethod, LcpSolver, LcpStatus, Robust};
 use crate::error::{Error, Result};
 use serde_json::json;
 use std::path::Path;
@@ -47,6 +47,36 @@ impl ProblemFormat {
     }
 }
 
+/// What `lcp solve` found: the report to print and the status it ended with.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Text or JSON.
+    pub report: String,
+    pub status: LcpStatus,
+}
+
+impl Outcome {
+    fn new(report: &serde_json::Value, status: LcpStatus, as_json: bool) -> Self {
+        Self {
+            report: render(report, as_json),
+            status,
+        }
+    }
+}
+
+/// The exit code of `pqcontact lcp solve` for a problem that was read and solved to
+/// `status` (docs/lcp-format.md): 0 solved, 3 ray termination, 4 the pivot, sweep or
+/// iteration limit, 5 numerical failure. (1 is bad input or an I/O error, 2 a
+/// command-line usage error.)
+pub fn exit_code(status: LcpStatus) -> u8 {
+    match status {
+        LcpStatus::Solved => 0,
+        LcpStatus::RayTermination => 3,
+        LcpStatus::MaxPivots => 4,
+        LcpStatus::NumericalFailure => 5,
+    }
+}
+
 /// Solves the problem in `path` with `solver` (default: [`Robust`]) and returns the report:
 /// text, or JSON with `status`, `solver`, `z`, `w`, `iterations`, `residual` (and for friction
 /// problems `r`, `u`, `fc2d_residual`). For FC2D/GFC2D, `pgs` runs the block Gauss-Seidel
@@ -60,7 +90,7 @@ pub fn solve_file(
     format: ProblemFormat,
     solver: Option<LcpMethod>,
     as_json: bool,
-) -> Result<String> {
+) -> Result<Outcome> {
     let format = format.resolve(path);
     let fc2d = match format {
         ProblemFormat::Fc2d => Some(read_fc2d(path)?),
@@ -69,16 +99,21 @@ pub fn solve_file(
     };
     let method = solver.unwrap_or_else(|| LcpMethod::Robust(Robust::default()));
     if let (Some(p), LcpMethod::Pgs(_)) = (&fc2d, &method) {
-        let report = friction_report(p, "nsgs", &Nsgs::default().solve(p));
-        return Ok(render(&report, as_json));
+        let sol = Nsgs::default().solve(p);
+        return Ok(Outcome::new(
+            &friction_report(p, "nsgs", &sol),
+            sol.status,
+            as_json,
+        ));
     }
     let robust = matches!(method, LcpMethod::Robust(_));
     let (m, q) = match (&fc2d, format) {
         (Some(p), _) => match p.to_lcp() {
             Some(lcp) => lcp,
             None if robust => {
-                let report = friction_report(p, "active-set", &ActiveSet::default().solve(p));
-                return Ok(render(&report, as_json));
+                let sol = ActiveSet::default().solve(p);
+                let report = friction_report(p, "active-set", &sol);
+                return Ok(Outcome::new(&report, sol.status, as_json));
             }
             None => return Err(too_large(path, p)),
         },
@@ -112,16 +147,17 @@ pub fn solve_file(
     if let Some(p) = &fc2d {
         let r = p.reaction(&sol.z);
         if robust && p.residual(&r) > ActiveSet::default().tolerance {
-            let mut fallback = friction_report(p, "active-set", &ActiveSet::default().solve(p));
+            let active = ActiveSet::default().solve(p);
+            let mut fallback = friction_report(p, "active-set", &active);
             fallback["stages"] = report["stages"].take();
-            return Ok(render(&fallback, as_json));
+            return Ok(Outcome::new(&fallback, active.status, as_json));
         }
         report["contacts"] = p.n_contacts().into();
         report["fc2d_residual"] = p.residual(&r).into();
         report["u"] = p.velocity(&r).into();
         report["r"] = r.into();
     }
-    Ok(render(&report, as_json))
+    Ok(Outcome::new(&report, sol.status, as_json))
 }
 
 /// The report of a friction-problem solver that works on r directly: `z` = r, `w` = u.

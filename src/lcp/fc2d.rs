@@ -8,7 +8,9 @@
 //! `r_t = -mu r_n sign(u_t)` if `u_t != 0`. (Siconos states it with De Saxce's modified velocity
 //! `u_n + mu |u_t|`; for 2-D the two statements have the same solutions.)
 
-use super::siconos::{read_numerics_matrix, read_text, NumericsMatrix, SiconosError, Tokens};
+use super::siconos::{
+    read_numerics_matrix, read_text, NumericsMatrix, SiconosError, Tokens, MAX_SPARSE_DIM,
+};
 use super::LcpStatus;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
@@ -307,6 +309,9 @@ fn local_coulomb(w: [f64; 4], bn: f64, bt: f64, mu: f64) -> Option<(f64, f64)> {
     None
 }
 
+/// Largest dense M^-1 [H | q] of a GFC2D conversion (800 MB).
+const MAX_DENSE_RHS: f64 = 1e8;
+
 /// Reads a local FC2D file: dimension (2), nc, W (a NumericsMatrix, 2nc x 2nc), q (2nc), mu
 /// (nc).
 pub fn read_fc2d(path: &Path) -> Result<Fc2d, SiconosError> {
@@ -332,6 +337,12 @@ pub fn read_gfc2d(path: &Path) -> Result<Fc2d, SiconosError> {
     let n = mass.nrows();
     if mass.ncols() != n {
         return Err(tok.unsupported(format!("M is {}x{}, not square", n, mass.ncols())));
+    }
+    if n as f64 * (2 * nc + 1) as f64 > MAX_DENSE_RHS {
+        return Err(tok.unsupported(format!(
+            "M^-1 [H | q] would be a dense {n}x{} matrix: more than {MAX_DENSE_RHS:e} entries",
+            2 * nc + 1
+        )));
     }
     let h = read_numerics_matrix(&mut tok, "H", Some((n, 2 * nc)))?;
     let qg = tok.vector(n, "q")?;
@@ -379,7 +390,14 @@ fn header(tok: &mut Tokens<'_>) -> Result<usize, SiconosError> {
     if dim != 2 {
         return Err(tok.unsupported(format!("dimension {dim} (only 2-D problems are read)")));
     }
-    tok.usize("number of contacts")
+    let nc = tok.usize("number of contacts")?;
+    if nc > MAX_SPARSE_DIM / 2 {
+        return Err(tok.unsupported(format!(
+            "{nc} contacts: more than the limit {} (2 nc rows of at most {MAX_SPARSE_DIM})",
+            MAX_SPARSE_DIM / 2
+        )));
+    }
+    Ok(nc)
 }
 
 /// Friction coefficients must be nonnegative.

@@ -56,14 +56,17 @@ pub type LcpWithSolution = (Mat<f64>, Vec<f64>, Option<Vec<f64>>);
 
 /// Reads (M, q) and the recorded solution z, if the file has one.
 pub fn read_lcp_with_solution(path: &Path) -> Result<LcpWithSolution, SiconosError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SiconosError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let doc: LcpJson = serde_json::from_str(&text).map_err(|e| SiconosError::Format {
+    let limit = crate::limits::Limits::current().problem_bytes;
+    let bytes =
+        crate::limits::read_file(path, "problem", limit).map_err(|source| SiconosError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    let doc: LcpJson = serde_json::from_slice(&bytes).map_err(|e| SiconosError::Format {
         path: path.to_path_buf(),
         line: Some(e.line()),
-        message: format!("not an LCP in JSON (n, M, q): {e}"),
+        message: crate::error::printable(&format!("not an LCP in JSON (n, M, q): {e}"))
+            .into_owned(),
     })?;
     let format = |_: Option<usize>, message| SiconosError::Content {
         path: path.to_path_buf(),

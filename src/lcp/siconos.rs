@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 /// Largest dense dimension accepted (10 000^2 doubles are 800 MB).
 const MAX_DIM: usize = 10_000;
 /// Largest dimension of a sparse (CSparse) matrix.
-const MAX_SPARSE_DIM: usize = 1_000_000;
+pub(crate) const MAX_SPARSE_DIM: usize = 1_000_000;
 
 /// Error reading a Siconos LCP file.
 #[derive(Debug)]
@@ -131,12 +131,15 @@ pub fn write_lcp(path: &Path, m: MatRef<'_, f64>, q: &[f64]) -> std::io::Result<
     std::fs::write(path, s)
 }
 
-/// The file's text; comments after the numbers may hold anything, the numeric part is ASCII.
+/// The file's text (a regular file within [`crate::limits::Limits::problem_bytes`]);
+/// comments after the numbers may hold anything, the numeric part is ASCII.
 pub(crate) fn read_text(path: &Path) -> Result<String, SiconosError> {
-    let bytes = std::fs::read(path).map_err(|source| SiconosError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let limit = crate::limits::Limits::current().problem_bytes;
+    let bytes =
+        crate::limits::read_file(path, "problem", limit).map_err(|source| SiconosError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
@@ -263,21 +266,25 @@ fn read_csparse(
     let expected = format!("{nrows}-by-{ncols},");
     if dims != expected {
         return Err(tok.format_error(format!(
-            "{name}: CSparse header says '{dims}', expected '{expected}'"
+            "{name}: CSparse header says '{}', expected '{expected}'",
+            shown(dims)
         )));
     }
     tok.expect("nzmax:")?;
     tok.usize(&format!("{name}: nzmax"))?;
     tok.expect("nnz:")?;
     let nnz_token = tok.next(&format!("{name}: nnz"))?;
-    let nnz: usize = nnz_token
-        .trim_end_matches(',')
-        .parse()
-        .map_err(|_| tok.format_error(format!("{name}: expected nnz, found '{nnz_token}'")))?;
+    let nnz: usize = nnz_token.trim_end_matches(',').parse().map_err(|_| {
+        tok.format_error(format!(
+            "{name}: expected nnz, found '{}'",
+            shown(nnz_token)
+        ))
+    })?;
     if !triplet {
         tok.skip_line();
     }
-    let mut entries = Vec::with_capacity(nnz.min(MAX_SPARSE_DIM * 64));
+    // each entry takes at least 4 bytes of text: no reservation beyond what the file holds
+    let mut entries = Vec::with_capacity(nnz.min(tok.text_len() / 4));
     let index = |tok: &mut Tokens<'_>, what: &str, limit: usize| -> Result<usize, SiconosError> {
         let v = tok.usize(what)?;
         if v >= limit {
@@ -444,6 +451,16 @@ fn read_block_sizes(
     Ok(ends)
 }
 
+/// A token as quoted in a message: control characters escaped, at most 40 characters
+/// (a binary file can hold a "token" of megabytes).
+pub(crate) fn shown(token: &str) -> String {
+    let mut out: String = crate::error::printable(token).chars().take(40).collect();
+    if out.len() < crate::error::printable(token).len() {
+        out.push_str("...");
+    }
+    out
+}
+
 /// Whitespace tokenizer that remembers line numbers for error messages.
 pub(crate) struct Tokens<'a> {
     path: &'a Path,
@@ -481,7 +498,7 @@ impl<'a> Tokens<'a> {
         if t == word {
             Ok(())
         } else {
-            Err(self.format_error(format!("expected '{word}', found '{t}'")))
+            Err(self.format_error(format!("expected '{word}', found '{}'", shown(t))))
         }
     }
 
@@ -492,8 +509,12 @@ impl<'a> Tokens<'a> {
 
     fn i64(&mut self, what: &str) -> Result<i64, SiconosError> {
         let t = self.next(what)?;
-        t.parse::<i64>()
-            .map_err(|_| self.format_error(format!("expected {what} (an integer), found '{t}'")))
+        t.parse::<i64>().map_err(|_| {
+            self.format_error(format!(
+                "expected {what} (an integer), found '{}'",
+                shown(t)
+            ))
+        })
     }
 
     fn next(&mut self, what: &str) -> Result<&'a str, SiconosError> {
@@ -521,7 +542,8 @@ impl<'a> Tokens<'a> {
         let t = self.next(what)?;
         t.parse::<usize>().map_err(|_| {
             self.format_error(format!(
-                "expected {what} (a non-negative integer), found '{t}'"
+                "expected {what} (a non-negative integer), found '{}'",
+                shown(t)
             ))
         })
     }
@@ -530,7 +552,10 @@ impl<'a> Tokens<'a> {
         let t = self.next(what)?;
         match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(self.format_error(format!("expected {what} (a finite number), found '{t}'"))),
+            _ => Err(self.format_error(format!(
+                "expected {what} (a finite number), found '{}'",
+                shown(t)
+            ))),
         }
     }
 

@@ -12,15 +12,13 @@ use crate::error::{Error, Result};
 use crate::frame::FrameSection;
 use crate::integrator::Newmark;
 use crate::lcp::{LcpMethod, Lemke};
+use crate::limits::Limits;
 use crate::mesh::{read_gmsh, rectangle, Grading, Mesh, XSide, YSide};
 use crate::model::{
     component_name, Bar, BaseExcitation, FrameElement, Link, ModelBuilder, NodalLoad, PlaneElement,
 };
 use crate::timefn::TimeFunction;
 use std::collections::HashMap;
-
-/// At most this many steps: a larger count is almost surely a typo in dt or t_end.
-const MAX_STEPS: f64 = 1e8;
 
 pub(super) struct Builder<'a> {
     file: &'a str,
@@ -34,6 +32,14 @@ pub(super) struct Builder<'a> {
     /// the block.
     edge_sets: HashMap<String, Vec<[usize; 2]>>,
     bodies: Vec<Body>,
+    /// Where each body or stand-alone node name was given (`bars[0].name`).
+    body_names: HashMap<String, String>,
+    /// Where each name of a contact table (`[[contacts]]`, `[[rigid_contacts]]`,
+    /// `[[surface_contacts]]`) was given.
+    contact_tables: HashMap<String, String>,
+    /// Where each contact name (as written in history.csv) comes from.
+    contact_names: HashMap<String, String>,
+    limits: Limits,
 }
 
 impl<'a> Builder<'a> {
@@ -46,31 +52,81 @@ impl<'a> Builder<'a> {
             sets: HashMap::new(),
             edge_sets: HashMap::new(),
             bodies: Vec::new(),
+            body_names: HashMap::new(),
+            contact_tables: HashMap::new(),
+            contact_names: HashMap::new(),
+            limits: Limits::current(),
         }
     }
 
     fn err(&self, field: impl Into<String>, value: impl ToString, reason: &str) -> Error {
+        let printable = |s: &str| crate::error::printable(s).into_owned();
         Error::Scene {
             file: self.file.into(),
-            field: field.into(),
-            value: value.to_string(),
-            reason: reason.into(),
+            field: printable(&field.into()),
+            value: printable(&value.to_string()),
+            reason: printable(reason),
         }
     }
 
+    /// A positive, finite and normal number (a subnormal one, below 2.2e-308, loses
+    /// its precision and makes the matrices singular).
     fn positive(&self, field: impl Into<String>, v: f64) -> Result<f64> {
-        if v > 0.0 && v.is_finite() {
+        if v >= f64::MIN_POSITIVE && v.is_finite() {
             Ok(v)
+        } else if v > 0.0 && v.is_finite() {
+            Err(self.err(
+                field,
+                num(v),
+                "is subnormal (below 2.2e-308): too small to compute with, choose other units",
+            ))
         } else {
-            Err(self.err(field, v, "must be positive and finite"))
+            Err(self.err(field, num(v), "must be positive and finite"))
         }
+    }
+
+    /// `count` of `what` (elements, dofs) once `field` is added, within `limit`.
+    fn within(
+        &self,
+        field: impl Into<String>,
+        value: impl ToString,
+        what: &str,
+        count: f64,
+        limit: f64,
+    ) -> Result<()> {
+        match crate::limits::over(&format!("{what} in the scene"), count, limit) {
+            Some(reason) => Err(self.err(field, value, &reason)),
+            None => Ok(()),
+        }
+    }
+
+    /// Checks that a body adding `nodes` nodes and `elements` elements keeps the
+    /// model within the size limits; `field` and `value` name what sets its size.
+    fn body_size(
+        &self,
+        field: String,
+        value: impl ToString,
+        nodes: f64,
+        elements: f64,
+    ) -> Result<()> {
+        let slots = (self.dim + usize::from(self.model.rotations)) as f64;
+        let value = value.to_string();
+        let elements = self.model_elements() as f64 + elements;
+        self.within(&field, &value, "elements", elements, self.limits.elements)?;
+        let dofs = (self.model.nodes.len() as f64 + nodes) * slots;
+        self.within(field, value, "dofs", dofs, self.limits.dofs)
+    }
+
+    /// Elements of the model so far.
+    fn model_elements(&self) -> usize {
+        self.model.bars.len() + self.model.frames.len() + self.model.plane_elements.len()
     }
 
     fn non_negative(&self, field: impl Into<String>, v: f64) -> Result<f64> {
         if v >= 0.0 && v.is_finite() {
             Ok(v)
         } else {
-            Err(self.err(field, v, "must be zero or positive, and finite"))
+            Err(self.err(field, num(v), "must be zero or positive, and finite"))
         }
     }
 
@@ -78,13 +134,13 @@ impl<'a> Builder<'a> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(self.err(field, v, "must be finite"))
+            Err(self.err(field, num(v), "must be finite"))
         }
     }
 
     fn time_function(&self, field: &str, f: &TimeFunction) -> Result<()> {
         f.validate()
-            .map_err(|(sub, why)| self.err(format!("{field}.{sub}"), why, "invalid time function"))
+            .map_err(|(sub, value, why)| self.err(format!("{field}.{sub}"), value, &why))
     }
 
     /// A unit vector with one component per direction.
@@ -106,6 +162,15 @@ impl<'a> Builder<'a> {
             Some(set) => Ok(set.clone()),
             None => self.node(field, name).map(|n| vec![n]),
         }
+    }
+
+    /// An entry of a contact's `nodes`: a node or a non-empty node set.
+    fn node_list_entry(&self, field: String, name: &str) -> Result<Vec<usize>> {
+        let nodes = self.nodes_of(field.clone(), name)?;
+        if nodes.is_empty() {
+            return Err(self.err(field, format!("\"{name}\""), "is an empty node set"));
+        }
+        Ok(nodes)
     }
 
     fn node(&self, field: String, name: &str) -> Result<usize> {
@@ -133,14 +198,79 @@ impl<'a> Builder<'a> {
             })
     }
 
-    fn new_name(&self, field: String, name: &str) -> Result<()> {
-        if name.is_empty() || name.contains('.') || self.names.contains_key(name) {
+    /// A name that goes into messages and history.csv: non-empty, no control
+    /// characters.
+    fn name(&self, field: &str, name: &str) -> Result<()> {
+        if name.is_empty() {
+            return Err(self.err(field, "\"\"", "a name must not be empty"));
+        }
+        if name.chars().any(char::is_control) {
+            return Err(self.err(
+                field,
+                format!("{name:?}"),
+                "a name must not contain control characters (it is written into history.csv)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// A new body or stand-alone node name (bars, frames, blocks and nodes share
+    /// one namespace): valid, with no '.', given once.
+    fn new_name(&mut self, field: String, name: &str) -> Result<()> {
+        self.name(&field, name)?;
+        if name.contains('.') {
             return Err(self.err(
                 field,
                 format!("\"{name}\""),
-                "names must be unique, non-empty and contain no '.'",
+                "a body or node name must not contain '.' (it names the body's nodes <name>.<i>)",
             ));
         }
+        if let Some(first) = self.body_names.get(name) {
+            return Err(self.err(
+                &field,
+                format!("\"{name}\""),
+                &format!(
+                    "duplicates {first} (names of bars, frames, blocks and nodes must be unique)"
+                ),
+            ));
+        }
+        self.body_names.insert(name.into(), field);
+        Ok(())
+    }
+
+    /// The name of a contact table (`contacts[0].name`): valid, not the reserved
+    /// "contacts" of history.csv's totals, and unique over every contact table.
+    fn contact_table(&mut self, field: String, name: &str) -> Result<()> {
+        self.name(&field, name)?;
+        if name == "contacts" {
+            return Err(self.err(
+                field,
+                format!("\"{name}\""),
+                "is reserved for the totals over all contacts in history.csv",
+            ));
+        }
+        if let Some(first) = self.contact_tables.get(name) {
+            return Err(self.err(
+                &field,
+                format!("\"{name}\""),
+                &format!("duplicates {first} (names of contacts, rigid_contacts and surface_contacts must be unique)"),
+            ));
+        }
+        self.contact_tables.insert(name.into(), field);
+        Ok(())
+    }
+
+    /// A contact made from `field` (a node list entry) under the history.csv name
+    /// `name`, which no other entry may make.
+    fn contact_made(&mut self, field: String, value: &str, name: &str) -> Result<()> {
+        if let Some(first) = self.contact_names.get(name) {
+            return Err(self.err(
+                &field,
+                value,
+                &format!("gives the contact \"{name}\" a second time (first from {first}): a node is listed twice"),
+            ));
+        }
+        self.contact_names.insert(name.into(), field);
         Ok(())
     }
 
@@ -184,9 +314,17 @@ impl<'a> Builder<'a> {
             self.non_negative("damping.rayleigh_alpha", d.rayleigh_alpha)?,
             self.non_negative("damping.rayleigh_beta", d.rayleigh_beta)?,
         );
-        let mut probes = Vec::new();
+        let mut probes: Vec<(String, usize)> = Vec::new();
         for (i, p) in raw.output.probes.iter().enumerate() {
-            probes.push((p.clone(), self.node(format!("output.probes[{i}]"), p)?));
+            let field = format!("output.probes[{i}]");
+            if let Some(first) = raw.output.probes[..i].iter().position(|q| q == p) {
+                return Err(self.err(
+                    field,
+                    format!("\"{p}\""),
+                    &format!("duplicates output.probes[{first}]"),
+                ));
+            }
+            probes.push((p.clone(), self.node(field, p)?));
         }
         if raw.output.every == 0 {
             return Err(self.err("output.every", 0, "must be at least 1"));
@@ -219,16 +357,28 @@ impl<'a> Builder<'a> {
                 ));
             }
         }
-        if raw.time.method == TimeMethod::MoreauJean {
-            if !(0.5..=1.0).contains(&raw.time.theta) {
-                return Err(self.err("time.theta", raw.time.theta, "must be in [0.5, 1]"));
+        let theta = raw.time.theta.unwrap_or(0.5);
+        let restitution = raw.time.restitution.unwrap_or(0.0);
+        if raw.time.method != TimeMethod::MoreauJean {
+            for (key, v) in [
+                ("theta", raw.time.theta),
+                ("restitution", raw.time.restitution),
+            ] {
+                if let Some(v) = v {
+                    return Err(self.err(
+                        format!("time.{key}"),
+                        v,
+                        "belongs to Moreau-Jean (method = \"moreau_jean\"); Newmark takes beta and gamma",
+                    ));
+                }
             }
-            if !(0.0..=1.0).contains(&raw.time.restitution) {
-                return Err(self.err(
-                    "time.restitution",
-                    raw.time.restitution,
-                    "must be in [0, 1]",
-                ));
+        }
+        if raw.time.method == TimeMethod::MoreauJean {
+            if !(0.5..=1.0).contains(&theta) {
+                return Err(self.err("time.theta", theta, "must be in [0.5, 1]"));
+            }
+            if !(0.0..=1.0).contains(&restitution) {
+                return Err(self.err("time.restitution", restitution, "must be in [0, 1]"));
             }
             if penalty.is_some() {
                 return Err(self.err(
@@ -256,12 +406,13 @@ impl<'a> Builder<'a> {
                 .map_err(|reason| self.err("lcp.solver", format!("\"{name}\""), &reason))?,
         }
         .with_lemke(lemke.clone());
+        self.symmetric_solver(&raw, &lcp_solver)?;
         let file = self.file;
         let model = self.model.build().map_err(|e| match e {
             Error::Model(m) => Error::Model(format!("{file}: {m}")),
             other => other,
         })?;
-        Ok(Scene {
+        let scene = Scene {
             name: raw.name.unwrap_or_else(|| default_name.into()),
             description: raw.description,
             model,
@@ -270,8 +421,8 @@ impl<'a> Builder<'a> {
             t_end,
             remedy: raw.contact_method.remedy,
             method: raw.time.method,
-            theta: raw.time.theta,
-            restitution: raw.time.restitution,
+            theta,
+            restitution,
             penalty,
             lemke,
             lcp_solver,
@@ -282,7 +433,47 @@ impl<'a> Builder<'a> {
             write_plot: raw.output.plot,
             vtk_every: raw.output.vtk_every,
             bodies: self.bodies,
-        })
+        };
+        history_size(file, self.limits.history_values, &scene)?;
+        Ok(scene)
+    }
+
+    /// `lcp.solver = "pgs"` or `"qp"` need a symmetric M: frictionless contacts
+    /// (docs/method.md section 2: friction makes M non-symmetric).
+    fn symmetric_solver(&self, raw: &SceneFile, solver: &LcpMethod) -> Result<()> {
+        if !matches!(solver, LcpMethod::Pgs(_) | LcpMethod::Qp(_))
+            || !self.model.contacts.iter().any(|c| c.friction > 0.0)
+        {
+            return Ok(());
+        }
+        let frictional = raw
+            .contacts
+            .iter()
+            .map(|c| c.friction)
+            .enumerate()
+            .map(|(i, f)| (format!("contacts[{i}]"), f))
+            .chain(
+                raw.rigid_contacts
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (format!("rigid_contacts[{i}]"), c.friction)),
+            )
+            .chain(
+                raw.surface_contacts
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (format!("surface_contacts[{i}]"), c.friction)),
+            )
+            .find(|(_, f)| *f > 0.0)
+            .map(|(table, f)| format!("{table}.friction = {f}"))
+            .unwrap_or_default();
+        Err(self.err(
+            "lcp.solver",
+            format!("\"{}\"", solver.name()),
+            &format!(
+                "solves symmetric LCPs only, i.e. frictionless contacts, and {frictional} makes M non-symmetric: use \"lemke\" or \"robust\""
+            ),
+        ))
     }
 
     /// The penalty stiffness of `law = "penalty"` (docs/penalty.md), `None` for PQP.
@@ -327,15 +518,19 @@ impl<'a> Builder<'a> {
         if beta > 0.5 {
             return Err(self.err("time.beta", beta, "must be <= 1/2"));
         }
-        if t_end / dt > MAX_STEPS {
+        if dt > t_end {
             return Err(self.err(
                 "time.dt",
-                dt,
+                num(dt),
                 &format!(
-                    "t_end / dt = {:.3e} steps: more than {MAX_STEPS:e}",
-                    t_end / dt
+                    "is larger than time.t_end = {t_end}: the run would take one step, past t_end"
                 ),
             ));
+        }
+        if let Some(reason) =
+            crate::limits::over("steps (t_end / dt)", t_end / dt, self.limits.steps)
+        {
+            return Err(self.err("time.dt", num(dt), &reason));
         }
         Ok((Newmark { beta, gamma }, dt, t_end))
     }
@@ -347,11 +542,20 @@ impl<'a> Builder<'a> {
         let mut out = HashMap::new();
         for (i, m) in list.iter().enumerate() {
             let f = format!("materials[{i}]");
+            self.name(&format!("{f}.name"), &m.name)?;
+            if let Some(first) = list[..i].iter().position(|o| o.name == m.name) {
+                return Err(self.err(
+                    format!("{f}.name"),
+                    format!("\"{}\"", m.name),
+                    &format!("duplicates materials[{first}].name"),
+                ));
+            }
             self.positive(format!("{f}.youngs_modulus"), m.youngs_modulus)?;
             self.positive(format!("{f}.density"), m.density)?;
-            if out.insert(m.name.clone(), m).is_some() {
-                return Err(self.err(format!("{f}.name"), &m.name, "duplicate material name"));
+            if let Some(nu) = m.poisson {
+                self.finite(format!("{f}.poisson"), nu)?;
             }
+            out.insert(m.name.clone(), m);
         }
         Ok(out)
     }
@@ -414,6 +618,8 @@ impl<'a> Builder<'a> {
             }
             let mat = self.material(format!("{f}.material"), materials, &bar.material)?;
             self.new_name(format!("{f}.name"), &bar.name)?;
+            let n = bar.elements as f64;
+            self.body_size(format!("{f}.elements"), bar.elements, n + 1.0, n)?;
             let first =
                 self.body_nodes(&bar.name, [start, 0.0], [start + length, 0.0], bar.elements);
             for k in 0..=bar.elements {
@@ -473,6 +679,8 @@ impl<'a> Builder<'a> {
             let stiffness_damping =
                 self.non_negative(format!("{f}.stiffness_damping"), fr.stiffness_damping)?;
             self.new_name(format!("{f}.name"), &fr.name)?;
+            let n = fr.elements as f64;
+            self.body_size(format!("{f}.elements"), fr.elements, n + 1.0, n)?;
             let first = self.body_nodes(&fr.name, fr.start, fr.end, fr.elements);
             for k in 0..fr.elements {
                 self.model.frames.push(FrameElement {
@@ -522,12 +730,15 @@ impl<'a> Builder<'a> {
                 let field = if field == "thickness" {
                     format!("{f}.thickness")
                 } else {
-                    format!("materials[\"{}\"].{field}", b.material)
+                    let i = raw.materials.iter().position(|m| m.name == b.material);
+                    format!("materials[{}].{field}", i.unwrap_or_default())
                 };
-                self.err(field, why, "invalid plane material")
+                let (value, reason) = why.split_once(": ").unwrap_or((&why, "invalid"));
+                self.err(field, value, reason)
             })?;
-            let mesh = self.block_mesh(&f, b)?;
             self.new_name(format!("{f}.name"), &b.name)?;
+            let mesh = self.block_mesh(&f, b)?;
+            self.node_set_names(&f, b, &mesh)?;
             let first = self.model.nodes.len();
             for (k, p) in mesh.nodes.iter().enumerate() {
                 let node = self.model.add_node(format!("{}.{k}", b.name), *p);
@@ -566,6 +777,26 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
+    /// Checks that no node set of the block's mesh (a Gmsh physical group) takes
+    /// the name of one of its nodes, `<block>.<i>`.
+    fn node_set_names(&self, f: &str, b: &BlockSection, mesh: &Mesh) -> Result<()> {
+        let clash = mesh
+            .node_sets
+            .keys()
+            .find(|set| set.parse::<usize>().is_ok_and(|i| i < mesh.nodes.len()));
+        match clash {
+            Some(set) => Err(self.err(
+                format!("{f}.mesh"),
+                format!("\"{}\"", b.mesh.as_deref().unwrap_or_default()),
+                &format!(
+                    "the physical group \"{set}\" gives the node set \"{}.{set}\", which is also the name of node {set}: rename the group",
+                    b.name
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// The block's mesh: a Gmsh file (relative to the scene file) or a rectangle.
     fn block_mesh(&self, f: &str, b: &BlockSection) -> Result<Mesh> {
         if let Some(file) = &b.mesh {
@@ -579,8 +810,12 @@ impl<'a> Builder<'a> {
             let dir = std::path::Path::new(self.file)
                 .parent()
                 .unwrap_or(std::path::Path::new(""));
-            return read_gmsh(&dir.join(file))
-                .map_err(|e| self.err(format!("{f}.mesh"), format!("\"{file}\""), &e.to_string()));
+            let mesh = read_gmsh(&dir.join(file)).map_err(|e| {
+                self.err(format!("{f}.mesh"), format!("\"{file}\""), &e.to_string())
+            })?;
+            let (nodes, cells) = (mesh.nodes.len() as f64, mesh.cells.len() as f64);
+            self.body_size(format!("{f}.mesh"), format!("\"{file}\""), nodes, cells)?;
+            return Ok(mesh);
         }
         let missing = |key: &str| {
             self.err(
@@ -618,14 +853,40 @@ impl<'a> Builder<'a> {
                 },
             },
         };
-        rectangle(
+        let (origin, size) = (
             b.origin.ok_or_else(|| missing("origin"))?,
             b.size.ok_or_else(|| missing("size"))?,
+        );
+        let (nx, ny) = (
             b.nx.ok_or_else(|| missing("nx"))?,
             b.ny.ok_or_else(|| missing("ny"))?,
-            grading,
-        )
-        .map_err(|e| self.err(f, b.name.clone(), &e.to_string()))
+        );
+        let (fx, fy) = (nx as f64, ny as f64);
+        self.body_size(
+            format!("{f}.nx x ny"),
+            format!("{nx} x {ny}"),
+            (fx + 1.0) * (fy + 1.0),
+            fx * fy,
+        )?;
+        rectangle(origin, size, nx, ny, grading).map_err(|e| match e {
+            crate::mesh::MeshError::Argument {
+                field,
+                value,
+                reason,
+            } => {
+                let key = match field {
+                    "origin x" => "origin[0]",
+                    "origin y" => "origin[1]",
+                    "size x" => "size[0]",
+                    "size y" => "size[1]",
+                    "ratio_x" => "grading.ratio_x",
+                    "ratio_y" => "grading.ratio_y",
+                    other => other,
+                };
+                self.err(format!("{f}.{key}"), value, &reason)
+            }
+            other => self.err(f, b.name.clone(), &other.to_string()),
+        })
     }
 
     fn nodes(&mut self, raw: &SceneFile) -> Result<()> {
@@ -807,12 +1068,10 @@ impl<'a> Builder<'a> {
     }
 
     fn contacts(&mut self, raw: &SceneFile) -> Result<()> {
-        let mut contact_names = HashMap::new();
         for (i, c) in raw.contacts.iter().enumerate() {
             let f = format!("contacts[{i}]");
-            if contact_names.insert(c.name.clone(), i).is_some() {
-                return Err(self.err(format!("{f}.name"), &c.name, "duplicate contact name"));
-            }
+            self.contact_table(format!("{f}.name"), &c.name)?;
+            self.contact_made(format!("{f}.name"), &format!("\"{}\"", c.name), &c.name)?;
             let n1 = self.node(format!("{f}.node1"), &c.node1)?;
             let n2 = self.node(format!("{f}.node2"), &c.node2)?;
             if n1 == n2 {
@@ -823,14 +1082,14 @@ impl<'a> Builder<'a> {
                 ));
             }
             let normal = self.unit_vector(&format!("{f}.normal"), &c.normal)?;
-            if self.dim == 1 && c.friction != 0.0 {
+            let friction = self.non_negative(format!("{f}.friction"), c.friction)?;
+            if self.dim == 1 && friction != 0.0 {
                 return Err(self.err(
                     format!("{f}.friction"),
-                    c.friction,
+                    friction,
                     "friction needs a tangential direction: must be 0 in an axial (1-D) scene",
                 ));
             }
-            let friction = self.non_negative(format!("{f}.friction"), c.friction)?;
             let (p1, p2) = (self.model.nodes[n1].position, self.model.nodes[n2].position);
             let geometric: f64 = (0..self.dim).map(|k| normal[k] * (p2[k] - p1[k])).sum();
             let gap = match c.gap {
@@ -879,10 +1138,27 @@ impl<'a> Builder<'a> {
                     "a rigid surface needs at least two points",
                 ));
             }
-            for (k, w) in rs.points.windows(2).enumerate() {
-                for c in w[0].iter().chain(&w[1]) {
-                    self.finite(format!("{f}.points[{k}]"), *c)?;
+            self.name(&format!("{f}.name"), &rs.name)?;
+            if let Some(first) = raw.rigid_surfaces[..i]
+                .iter()
+                .position(|o| o.name == rs.name)
+            {
+                return Err(self.err(
+                    format!("{f}.name"),
+                    format!("\"{}\"", rs.name),
+                    &format!("duplicates rigid_surfaces[{first}].name"),
+                ));
+            }
+            for (k, p) in rs.points.iter().enumerate() {
+                if p.iter().any(|c| !c.is_finite()) {
+                    return Err(self.err(
+                        format!("{f}.points[{k}]"),
+                        format!("{p:?}"),
+                        "must be finite",
+                    ));
                 }
+            }
+            for (k, w) in rs.points.windows(2).enumerate() {
                 if w[0] == w[1] {
                     return Err(self.err(
                         format!("{f}.points[{}]", k + 1),
@@ -899,9 +1175,7 @@ impl<'a> Builder<'a> {
                     self.time_function(&format!("{f}.{key}"), func)?;
                 }
             }
-            if surfaces.insert(rs.name.clone(), i).is_some() {
-                return Err(self.err(format!("{f}.name"), &rs.name, "duplicate surface name"));
-            }
+            surfaces.insert(rs.name.clone(), i);
             self.model.rigid_surfaces.push(RigidSurface {
                 name: rs.name.clone(),
                 points: rs.points.clone(),
@@ -910,6 +1184,14 @@ impl<'a> Builder<'a> {
         }
         for (i, rc) in raw.rigid_contacts.iter().enumerate() {
             let f = format!("rigid_contacts[{i}]");
+            self.contact_table(format!("{f}.name"), &rc.name)?;
+            if rc.nodes.is_empty() {
+                return Err(self.err(
+                    format!("{f}.nodes"),
+                    "[]",
+                    "lists no node: a contact needs at least one",
+                ));
+            }
             let surface = *surfaces.get(&rc.surface).ok_or_else(|| {
                 self.err(
                     format!("{f}.surface"),
@@ -923,7 +1205,7 @@ impl<'a> Builder<'a> {
                 let field = format!("{f}.nodes[{k}]");
                 match rc.normal {
                     ContactNormalSection::Surface => nodes.extend(
-                        self.nodes_of(field, name)?
+                        self.node_list_entry(field, name)?
                             .into_iter()
                             .map(|n| (k, n, ContactNormal::Surface)),
                     ),
@@ -937,9 +1219,15 @@ impl<'a> Builder<'a> {
             }
             for (k, node, normal) in nodes {
                 let name = self.model.nodes[node].name.clone();
+                let contact_name = format!("{}.{name}", rc.name);
+                self.contact_made(
+                    format!("{f}.nodes[{k}]"),
+                    &format!("\"{}\"", rc.nodes[k]),
+                    &contact_name,
+                )?;
                 let friction = self.allowed_friction(node, friction);
                 let contact = Contact {
-                    name: format!("{}.{name}", rc.name),
+                    name: contact_name,
                     node,
                     counterpart: Counterpart::Surface { surface, normal },
                     friction,
@@ -1062,6 +1350,14 @@ impl<'a> Builder<'a> {
     fn surface_contacts(&mut self, raw: &SceneFile) -> Result<()> {
         for (i, sc) in raw.surface_contacts.iter().enumerate() {
             let f = format!("surface_contacts[{i}]");
+            self.contact_table(format!("{f}.name"), &sc.name)?;
+            if sc.nodes.is_empty() {
+                return Err(self.err(
+                    format!("{f}.nodes"),
+                    "[]",
+                    "lists no node: a contact needs at least one",
+                ));
+            }
             let bad = |reason: &str| {
                 self.err(
                     format!("{f}.surface"),
@@ -1093,7 +1389,11 @@ impl<'a> Builder<'a> {
             let mut nodes = Vec::new();
             for (k, name) in sc.nodes.iter().enumerate() {
                 let field = format!("{f}.nodes[{k}]");
-                nodes.extend(self.nodes_of(field, name)?.into_iter().map(|n| (k, n)));
+                nodes.extend(
+                    self.node_list_entry(field, name)?
+                        .into_iter()
+                        .map(|n| (k, n)),
+                );
             }
             let index = self.model.deformable_surfaces.len();
             for (k, node) in nodes {
@@ -1114,8 +1414,14 @@ impl<'a> Builder<'a> {
                         &format!("starts {:.6e} inside the surface '{}'", -gap, sc.surface),
                     ));
                 }
+                let contact_name = format!("{}.{name}", sc.name);
+                self.contact_made(
+                    format!("{f}.nodes[{k}]"),
+                    &format!("\"{}\"", sc.nodes[k]),
+                    &contact_name,
+                )?;
                 self.model.contacts.push(Contact {
-                    name: format!("{}.{name}", sc.name),
+                    name: contact_name,
                     node,
                     counterpart: Counterpart::Deformable(index),
                     friction: self.allowed_friction(node, friction),
@@ -1141,5 +1447,42 @@ impl<'a> Builder<'a> {
             acceleration: b.acceleration.scaled(scale),
         });
         Ok(())
+    }
+}
+
+/// Steps times history columns within [`Limits::history_values`] when the history
+/// or its plots are written (the plots keep every step).
+fn history_size(file: &str, limit: f64, scene: &Scene) -> Result<()> {
+    if !(scene.write_history || scene.write_plot) {
+        return Ok(());
+    }
+    let columns = crate::run::history_header(scene).len();
+    let values = scene.steps() as f64 * columns as f64;
+    let reason = crate::limits::over(
+        &format!(
+            "history values ({} steps x {columns} columns)",
+            scene.steps()
+        ),
+        values,
+        limit,
+    );
+    match reason {
+        Some(reason) => Err(Error::Scene {
+            file: file.into(),
+            field: "time.dt".into(),
+            value: num(scene.dt),
+            reason: format!("{reason} (or set output.history = false and output.plot = false)"),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A number as shown in a message: as written when short, else in exponent form
+/// (`1e-310`, not three hundred zeros).
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
     }
 }

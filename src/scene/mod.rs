@@ -82,20 +82,15 @@ pub struct TimeSection {
     pub t_end: f64,
     #[serde(default)]
     pub method: TimeMethod,
-    /// Moreau-Jean's theta (1/2 to 1).
-    #[serde(default = "default_theta")]
-    pub theta: f64,
-    /// Moreau-Jean's Newton restitution coefficient e (0 to 1).
-    #[serde(default)]
-    pub restitution: f64,
+    /// Moreau-Jean's theta (1/2 to 1); absent: 1/2. Only with `method = "moreau_jean"`.
+    pub theta: Option<f64>,
+    /// Moreau-Jean's Newton restitution coefficient e (0 to 1); absent: 0. Only with
+    /// `method = "moreau_jean"`.
+    pub restitution: Option<f64>,
     #[serde(default = "default_beta")]
     pub beta: f64,
     #[serde(default = "default_gamma")]
     pub gamma: f64,
-}
-
-fn default_theta() -> f64 {
-    0.5
 }
 
 fn default_beta() -> f64 {
@@ -589,10 +584,25 @@ impl Scene {
         })
     }
 
-    /// Reads and checks a scene file.
+    /// Reads and checks a scene file (a regular file within
+    /// [`crate::limits::Limits::scene_bytes`]).
     pub fn load(path: &Path) -> Result<Self> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let limit = crate::limits::Limits::current().scene_bytes;
+        let bytes =
+            crate::limits::read_file(path, "scene", limit).map_err(|e| Error::io(path, e))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            Error::io(
+                path,
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!(
+                        "not UTF-8 text (byte {}): a scene is a TOML file",
+                        e.utf8_error().valid_up_to()
+                    ),
+                ),
+            )
+        })?;
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -615,13 +625,23 @@ impl Scene {
 fn syntax_message(text: &str, e: &toml::de::Error) -> String {
     let msg = e.message().replace('\n', " ");
     match e.span() {
+        // a missing top-level table: the span is the start of the file, no line to show
+        Some(span) if span.start == 0 && msg.starts_with("missing field") => {
+            crate::error::printable(&msg).into_owned()
+        }
         Some(span) => {
-            let before = &text[..span.start.min(text.len())];
+            let mut start = span.start.min(text.len());
+            while !text.is_char_boundary(start) {
+                start -= 1;
+            }
+            let before = &text[..start];
             let line = before.matches('\n').count() + 1;
             let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
             let src = text.lines().nth(line - 1).unwrap_or("").trim();
-            format!("line {line}, column {col}: {msg} (in `{src}`)")
+            let src: String = src.chars().take(120).collect();
+            let msg = format!("line {line}, column {col}: {msg} (in `{src}`)");
+            crate::error::printable(&msg).into_owned()
         }
-        None => msg,
+        None => crate::error::printable(&msg).into_owned(),
     }
 }

@@ -127,3 +127,62 @@ fn blow_up_is_reported_and_output_marked_incomplete() {
     assert!(out.join("history.incomplete.csv").exists());
     assert!(!out.join("history.csv").exists());
 }
+
+/// `--allow-large` lifts the size limits: a scene of 10^9 steps is refused without
+/// it (one line naming time.dt and the limit) and loads with it (`modes` only
+/// builds the model, it does not step).
+#[test]
+fn allow_large_lifts_the_size_limits() {
+    let scene = repo_path("tests/bad_inputs/scene/time_too_many_steps.toml");
+    let scene = scene.to_str().unwrap();
+    let o = pqcontact(&["modes", scene, "--count", "1"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("time.dt = 4e-10") && err.contains("more than the limit 1e8"),
+        "{err}"
+    );
+    let o = pqcontact(&["--allow-large", "modes", scene, "--count", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.starts_with("1 "), "one mode: {out}");
+}
+
+/// A FIFO is refused at once (reading it would block until a writer comes), as a
+/// scene and as an LCP file.
+#[cfg(unix)]
+#[test]
+fn fifo_is_refused_without_blocking() {
+    let dir = temp_dir("fifo");
+    let fifo = dir.join("problem.dat");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    for args in [
+        vec!["lcp", "solve", fifo.to_str().unwrap()],
+        vec!["modes", fifo.to_str().unwrap()],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_pqcontact"))
+            .args(&args)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        let status = loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                break status;
+            }
+            if start.elapsed() > std::time::Duration::from_secs(10) {
+                child.kill().unwrap();
+                panic!("{args:?} blocked on the FIFO");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(status.code(), Some(1), "{err}");
+        assert!(err.contains("is not a regular file (a FIFO)"), "{err}");
+    }
+}

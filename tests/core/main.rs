@@ -1,5 +1,6 @@
 //! Integration tests of the core crate (one binary, one module per subject).
 
+mod bad_inputs;
 mod bar_impact;
 mod body_normal;
 mod cli;
@@ -9,6 +10,7 @@ mod continuum;
 mod explicit;
 mod frame;
 mod friction;
+mod fuzz_readers;
 mod golden;
 mod h_structure;
 mod hand_check;
