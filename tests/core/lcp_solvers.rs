@@ -390,15 +390,33 @@ fn pqcontact(args: &[&str]) -> std::process::Output {
         .expect("binary runs")
 }
 
+/// The JSON report of `pqcontact ARGS`, checking that the exit code is the one
+/// docs/lcp-format.md gives for its status (0 solved, 3 ray termination, 4 max
+/// pivots, 5 numerical failure).
 fn solve_json(args: &[&str]) -> serde_json::Value {
     let o = pqcontact(args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).expect("JSON report")
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON report");
+    let expected = match v["status"].as_str().unwrap() {
+        "solved" => 0,
+        "ray_termination" => 3,
+        "max_pivots" => 4,
+        "numerical_failure" => 5,
+        other => panic!("status {other}"),
+    };
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(expected), "{}: {err}", v["status"]);
+    if expected != 0 {
+        assert!(
+            err.contains("not solved") && err.lines().count() == 1,
+            "{err}"
+        );
+    }
+    v
 }
 
-/// `pqcontact lcp solve`: the default solves CPS_3, `--solver lemke` reports the ray, the
-/// perturbed Pang file is not solved, an FC2D file reports both residuals, and a bad solver
-/// name is a one-line error.
+/// `pqcontact lcp solve`: the default solves CPS_3, `--solver lemke` reports the ray
+/// (exit code 3), the perturbed Pang file is not solved (a non-zero exit code), an FC2D
+/// file reports both residuals, and a bad solver name is a one-line error.
 #[test]
 fn cli_lcp_solve() {
     let cps3 = siconos("lcp", "lcp_CPS_3.dat");
