@@ -1,5 +1,6 @@
 //! Integration tests of the core crate (one binary, one module per subject).
 
+mod bad_inputs;
 mod bar_impact;
 mod body_normal;
 mod cli;
@@ -10,6 +11,7 @@ mod explicit;
 mod faults;
 mod frame;
 mod friction;
+mod fuzz_readers;
 mod golden;
 mod h_structure;
 mod hand_check;
