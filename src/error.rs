@@ -31,6 +31,12 @@ pub enum Error {
     /// An LCP or friction problem file is malformed or unsupported.
     #[error("{0}")]
     Problem(#[from] crate::lcp::siconos::SiconosError),
+    /// A chart could not be drawn or written.
+    #[error("{}: {message}", file.display())]
+    Plot { file: PathBuf, message: String },
+    /// A VTK file was not written (the message names the file).
+    #[error("{0}")]
+    Vtk(#[from] crate::vtk::VtkError),
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

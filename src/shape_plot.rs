@@ -3,9 +3,10 @@
 //! and each contact node coloured by its state.
 
 use crate::contact::{ContactState, Counterpart};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::integrator::StepReport;
 use crate::model::Model;
+use crate::plot::{svg, Canvas, Drawn};
 use crate::stepper::Stepper;
 use plotters::prelude::*;
 use std::path::Path;
@@ -76,7 +77,6 @@ pub fn deformed_shapes(
     model: &Model,
     snapshots: &[Snapshot],
 ) -> Result<()> {
-    let fail = |e: String| Error::io(path, std::io::Error::other(e));
     if snapshots.is_empty() || model.plane_elements.is_empty() {
         return Ok(());
     }
@@ -96,70 +96,66 @@ pub fn deformed_shapes(
     let aspect = (view[1][1] - view[0][1]) / (view[1][0] - view[0][0]);
     let height = (f64::from(panel) * aspect).round() as u32 + 70;
     let width = panel * snapshots.len() as u32;
-    let root = SVGBackend::new(path, (width, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 20))
-        .map_err(|e| fail(e.to_string()))?;
-    for (area, snap) in root
-        .split_evenly((1, snapshots.len()))
-        .iter()
-        .zip(snapshots)
-    {
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("t = {:.4}", snap.t), ("sans-serif", 16))
-            .margin(8)
-            .build_cartesian_2d(view[0][0]..view[1][0], view[0][1]..view[1][1])
-            .map_err(|e| fail(e.to_string()))?;
-        let grey = RGBColor(200, 200, 200);
-        let undeformed: Vec<[f64; 2]> = model.nodes.iter().map(|n| n.position).collect();
-        for (positions, style) in [
-            (&undeformed, grey.stroke_width(1)),
-            (&snap.positions, BLACK.stroke_width(1)),
-        ] {
-            for e in &model.plane_elements {
-                let mut ring: Vec<(f64, f64)> = e
-                    .nodes
-                    .iter()
-                    .map(|&n| (positions[n][0], positions[n][1]))
-                    .collect();
-                ring.push(ring[0]);
-                chart
-                    .draw_series(std::iter::once(PathElement::new(ring, style)))
-                    .map_err(|e| fail(e.to_string()))?;
-            }
+    svg(path, (width, height), |root| {
+        let root = root.titled(title, ("sans-serif", 20))?;
+        for (area, snap) in root
+            .split_evenly((1, snapshots.len()))
+            .iter()
+            .zip(snapshots)
+        {
+            draw_snapshot(area, model, snap, view)?;
         }
-        for surface in &snap.surfaces {
-            for w in surface.windows(2) {
-                if let Some(seg) = clip(w[0], w[1], view) {
-                    chart
-                        .draw_series(std::iter::once(PathElement::new(
-                            seg.to_vec(),
-                            RED.stroke_width(3),
-                        )))
-                        .map_err(|e| fail(e.to_string()))?;
-                }
-            }
-        }
-        for &(node, state) in &snap.contacts {
-            let p = snap.positions[node];
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    (p[0], p[1]),
-                    4,
-                    state_color(state).filled(),
-                )))
-                .map_err(|e| fail(e.to_string()))?;
+        let legend = "contact nodes: open (grey), closed or stick (blue), slip (orange)";
+        root.draw(&Text::new(
+            legend,
+            (10, height as i32 - 50),
+            ("sans-serif", 14),
+        ))
+    })
+}
+
+/// One panel: the undeformed and deformed edges, the rigid surfaces clipped to
+/// `view` and the contact nodes coloured by state.
+fn draw_snapshot(area: &Canvas<'_>, model: &Model, snap: &Snapshot, view: [[f64; 2]; 2]) -> Drawn {
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("t = {:.4}", snap.t), ("sans-serif", 16))
+        .margin(8)
+        .build_cartesian_2d(view[0][0]..view[1][0], view[0][1]..view[1][1])?;
+    let grey = RGBColor(200, 200, 200);
+    let undeformed: Vec<[f64; 2]> = model.nodes.iter().map(|n| n.position).collect();
+    for (positions, style) in [
+        (&undeformed, grey.stroke_width(1)),
+        (&snap.positions, BLACK.stroke_width(1)),
+    ] {
+        for e in &model.plane_elements {
+            let mut ring: Vec<(f64, f64)> = e
+                .nodes
+                .iter()
+                .map(|&n| (positions[n][0], positions[n][1]))
+                .collect();
+            ring.push(ring[0]);
+            chart.draw_series(std::iter::once(PathElement::new(ring, style)))?;
         }
     }
-    let legend = "contact nodes: open (grey), closed or stick (blue), slip (orange)";
-    root.draw(&Text::new(
-        legend,
-        (10, height as i32 - 50),
-        ("sans-serif", 14),
-    ))
-    .map_err(|e| fail(e.to_string()))?;
-    root.present().map_err(|e| fail(e.to_string()))
+    for surface in &snap.surfaces {
+        for w in surface.windows(2) {
+            if let Some(seg) = clip(w[0], w[1], view) {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    seg.to_vec(),
+                    RED.stroke_width(3),
+                )))?;
+            }
+        }
+    }
+    for &(node, state) in &snap.contacts {
+        let p = snap.positions[node];
+        chart.draw_series(std::iter::once(Circle::new(
+            (p[0], p[1]),
+            4,
+            state_color(state).filled(),
+        )))?;
+    }
+    Ok(())
 }
 
 /// Whether a model has anything [`deformed_shapes`] draws.

@@ -17,10 +17,6 @@ pub struct VtkSeries {
     collection: Collection,
 }
 
-fn vtk_err(e: crate::vtk::VtkError) -> Error {
-    Error::io("vtk", std::io::Error::other(e.to_string()))
-}
-
 impl VtkSeries {
     /// Output into `dir/vtk/` and `dir/history.pvd`, every `every`-th step.
     pub fn new(dir: &Path, every: usize) -> Result<Self> {
@@ -98,14 +94,13 @@ impl VtkSeries {
                 ("contact_state", Field::Int(&contact)),
             ],
             &[("stress", Field::Tensor2(&stress))],
-        )
-        .map_err(vtk_err)?;
+        )?;
         self.collection.push(report.t, &format!("vtk/{file}"));
         Ok(())
     }
 
     /// Writes `history.pvd`.
     pub fn finish(self) -> Result<()> {
-        self.collection.write().map_err(vtk_err)
+        Ok(self.collection.write()?)
     }
 }

@@ -2,7 +2,8 @@
 //! fitted slope drawn through the points, and work-precision charts.
 
 use plotters::prelude::*;
-use pqcontact::error::{Error, Result};
+use pqcontact::error::Result;
+use pqcontact::plot::{labelled_line, legend, svg};
 use std::path::Path;
 
 /// One curve of a log-log chart; `slope` draws the least-squares line of that slope
@@ -21,7 +22,6 @@ pub fn log_log(
     y_label: &str,
     series: &[LogSeries],
 ) -> Result<()> {
-    let fail = |e: String| Error::io(path, std::io::Error::other(e));
     let valid = |p: &&(f64, f64)| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite();
     let all: Vec<(f64, f64)> = series
         .iter()
@@ -36,64 +36,47 @@ pub fn log_log(
     let (y0, y1) = all.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
         (a.min(p.1), b.max(p.1))
     });
-    let root = SVGBackend::new(path, (760, 480)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(
-            (x0 / 1.5..x1 * 1.5).log_scale(),
-            (y0 / 2.0..y1 * 2.0).log_scale(),
-        )
-        .map_err(|e| fail(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_label_formatter(&|x| format!("{x:.0e}"))
-        .y_label_formatter(&|y| format!("{y:.0e}"))
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    for (k, s) in series.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
-        let pts: Vec<(f64, f64)> = s.points.iter().filter(valid).copied().collect();
-        let label = match s.slope {
-            Some(p) => format!("{} (slope {p:.2})", s.name),
-            None => s.name.clone(),
-        };
+    svg(path, (760, 480), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                (x0 / 1.5..x1 * 1.5).log_scale(),
+                (y0 / 2.0..y1 * 2.0).log_scale(),
+            )?;
         chart
-            .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-            .map_err(|e| fail(e.to_string()))?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
-            .map_err(|e| fail(e.to_string()))?;
-        if let (Some(p), false) = (s.slope, pts.is_empty()) {
-            let n = pts.len() as f64;
-            let mx = pts.iter().map(|q| q.0.ln()).sum::<f64>() / n;
-            let my = pts.iter().map(|q| q.1.ln()).sum::<f64>() / n;
-            let line = |x: f64| (x, (my + p * (x.ln() - mx)).exp());
-            let (a, b) = pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), q| {
-                (a.min(q.0), b.max(q.0))
-            });
-            chart
-                .draw_series(DashedLineSeries::new(
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .x_label_formatter(&|x| format!("{x:.0e}"))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .draw()?;
+        for (k, s) in series.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = s.points.iter().filter(valid).copied().collect();
+            let label = match s.slope {
+                Some(p) => format!("{} (slope {p:.2})", s.name),
+                None => s.name.clone(),
+            };
+            let color = labelled_line(&mut chart, k, label, pts.iter().copied())?;
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
+            if let (Some(p), false) = (s.slope, pts.is_empty()) {
+                let n = pts.len() as f64;
+                let mx = pts.iter().map(|q| q.0.ln()).sum::<f64>() / n;
+                let my = pts.iter().map(|q| q.1.ln()).sum::<f64>() / n;
+                let line = |x: f64| (x, (my + p * (x.ln() - mx)).exp());
+                let (a, b) = pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), q| {
+                    (a.min(q.0), b.max(q.0))
+                });
+                chart.draw_series(DashedLineSeries::new(
                     [line(a), line(b)],
                     6,
                     4,
                     color.stroke_width(1),
-                ))
-                .map_err(|e| fail(e.to_string()))?;
+                ))?;
+            }
         }
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    root.present().map_err(|e| fail(e.to_string()))
+        legend(&mut chart)
+    })
 }
