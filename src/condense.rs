@@ -62,7 +62,7 @@ impl Condensation {
         candidates: &[usize],
     ) -> Result<Self, CondenseError> {
         let k0_ff = free_block(&k0, n_free);
-        let factor = Factor::new(k0_ff.as_ref()).ok_or(CondenseError::NotPositiveDefinite)?;
+        let factor = Factor::new(k0_ff.as_ref()).map_err(|_| CondenseError::NotPositiveDefinite)?;
         let mut dofs: Vec<usize> = candidates.iter().copied().filter(|&d| d < n_free).collect();
         dofs.sort_unstable();
         dofs.dedup();

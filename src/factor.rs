@@ -1,5 +1,7 @@
-//! The sparse Cholesky factor of K0bar_ff with its two triangular substitutions
-//! apart: K0bar_ff = P^T L L^T P (P the fill-reducing permutation).
+//! The sparse Cholesky factor A = P^T L L^T P (P the fill-reducing permutation)
+//! with its two triangular substitutions apart: the one place where faer's sparse
+//! Cholesky is called and its failures mapped ([`FactorError`]), for K0bar_ff, Mhat,
+//! K_ff in statics, the mass at t = 0 and K - sigma M in the modal analysis.
 //!
 //! The time step needs the free increment only on the contact dofs before the LCP,
 //! and the whole of it only after: so it runs the forward substitution z = L^-1 P r,
@@ -17,10 +19,10 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::linalg::triangular_solve as sparse_triangular;
 use faer::sparse::SparseColMatRef;
-use faer::{get_global_parallelism, Accum, Conj, Mat, MatMut, Par, Side};
+use faer::{get_global_parallelism, Accum, ColMut, ColRef, Conj, Mat, MatMut, Par, Side};
 use std::sync::Arc;
 
-/// K0bar_ff = P^T L L^T P, factored once.
+/// A = P^T L L^T P, factored once.
 #[derive(Clone)]
 pub struct Factor {
     symbolic: Arc<SymbolicCholesky<usize>>,
@@ -54,17 +56,41 @@ impl SparseColumns {
     }
 }
 
+/// Why a matrix was not factored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum FactorError {
+    /// The symbolic analysis ran out of memory or of index range.
+    #[error("the matrix is too large to factor")]
+    TooLarge,
+    /// A pivot was not positive: the matrix is not numerically positive definite.
+    #[error("the matrix is not numerically positive definite")]
+    NotPositiveDefinite,
+}
+
 impl Factor {
-    /// Factors the symmetric positive definite `a` from its lower triangle; `None`
-    /// when it is not numerically positive definite.
-    pub fn new(a: SparseColMatRef<'_, usize, f64>) -> Option<Self> {
+    /// Factors the symmetric positive definite `a` from its lower triangle.
+    pub fn new(a: SparseColMatRef<'_, usize, f64>) -> Result<Self, FactorError> {
         let symbolic = factorize_symbolic_cholesky(
             a.symbolic(),
             Side::Lower,
             Default::default(),
             Default::default(),
         )
-        .ok()?;
+        .map_err(|_| FactorError::TooLarge)?;
+        Self::numeric(Arc::new(symbolic), a)
+    }
+
+    /// Factors `a`, of the same pattern as the matrix this factor came from, reusing
+    /// its symbolic analysis (ordering and elimination tree).
+    pub fn refactor(&self, a: SparseColMatRef<'_, usize, f64>) -> Result<Self, FactorError> {
+        Self::numeric(self.symbolic.clone(), a)
+    }
+
+    /// The numeric factorisation of `a` on the analysis `symbolic`.
+    fn numeric(
+        symbolic: Arc<SymbolicCholesky<usize>>,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, FactorError> {
         let mut values = vec![0.0; symbolic.len_val()];
         let par = get_global_parallelism();
         let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
@@ -78,11 +104,8 @@ impl Factor {
                 MemStack::new(&mut MemBuffer::new(scratch)),
                 Default::default(),
             )
-            .ok()?;
-        Some(Self {
-            symbolic: Arc::new(symbolic),
-            values,
-        })
+            .map_err(|_| FactorError::NotPositiveDefinite)?;
+        Ok(Self { symbolic, values })
     }
 
     pub fn n(&self) -> usize {
@@ -160,12 +183,22 @@ impl Factor {
 
     /// x <- A^-1 x (one forward and one back substitution).
     pub fn solve_in_place(&self, x: &mut [f64]) {
-        let mut z = vec![0.0; x.len()];
-        self.permute(x, &mut z);
-        let n = z.len();
-        self.forward(MatMut::from_column_major_slice_mut(&mut z, n, 1));
-        self.back(MatMut::from_column_major_slice_mut(&mut z, n, 1));
-        self.unpermute(&z, x);
+        let n = x.len();
+        self.solve_columns_in_place(MatMut::from_column_major_slice_mut(x, n, 1));
+    }
+
+    /// X <- A^-1 X for every (contiguous) column of X.
+    pub fn solve_columns_in_place(&self, mut x: MatMut<'_, f64>) {
+        let (n, k) = (x.nrows(), x.ncols());
+        let mut z = Mat::<f64>::zeros(n, k);
+        for j in 0..k {
+            self.permute(column(x.rb().col(j)), column_mut(z.col_mut(j)));
+        }
+        self.forward(z.as_mut());
+        self.back(z.as_mut());
+        for j in 0..k {
+            self.unpermute(column(z.col(j)), column_mut(x.rb_mut().col_mut(j)));
+        }
     }
 
     /// The columns L^-1 P e_i for the original indices `dofs`, sparse: each is
@@ -189,9 +222,7 @@ impl Factor {
                 SymbolicCholeskyRaw::Supernodal(s) => self.forward_from_zero(s, x.as_mut()),
             }
             for k in 0..block.len() {
-                let col = x.col(k).try_as_col_major().expect("contiguous column");
-                for (i, &v) in col
-                    .as_slice()
+                for (i, &v) in column(x.col(k))
                     .iter()
                     .enumerate()
                     .filter(|(_, v)| **v != 0.0)
@@ -238,6 +269,16 @@ impl Factor {
             }
         }
     }
+}
+
+fn column(c: ColRef<'_, f64>) -> &[f64] {
+    c.try_as_col_major().expect("contiguous column").as_slice()
+}
+
+fn column_mut(c: ColMut<'_, f64>) -> &mut [f64] {
+    c.try_as_col_major_mut()
+        .expect("contiguous column")
+        .as_slice_mut()
 }
 
 /// Workspace of a supernodal substitution with `ncols` right-hand sides.

@@ -8,6 +8,7 @@ use crate::contact::{
 };
 use crate::contact_lcp::{Block, ContactLcp, RestrictedCache};
 use crate::error::{Error, Result};
+use crate::factor::Factor;
 use crate::lcp::{CoveringVector, LcpMethod, LcpSolver, LcpStatus, Lemke, Robust};
 use crate::model::Model;
 use faer::Mat;
@@ -972,20 +973,10 @@ fn initial_state(model: &Model) -> Result<State> {
             }
         }
         let rows: Vec<usize> = (0..nf).filter(|&i| with_mass[i].is_some()).collect();
-        let rhs: Vec<f64> = rows.iter().map(|&i| r[i]).collect();
-        let mut acc = rhs.clone();
+        let mut acc: Vec<f64> = rows.iter().map(|&i| r[i]).collect();
         let mm = m.build(count);
-        let factor = faer::sparse::linalg::solvers::Llt::try_new_with_symbolic(
-            faer::sparse::linalg::solvers::SymbolicLlt::try_new(mm.symbolic(), faer::Side::Lower)
-                .map_err(|_| mass_not_spd())?,
-            mm.as_ref(),
-            faer::Side::Lower,
-        )
-        .map_err(|_| mass_not_spd())?;
-        use faer::linalg::solvers::Solve;
-        factor.solve_in_place(faer::MatMut::from_column_major_slice_mut(
-            &mut acc, count, 1,
-        ));
+        let factor = Factor::new(mm.as_ref()).map_err(|_| mass_not_spd())?;
+        factor.solve_in_place(&mut acc);
         for (k, &i) in rows.iter().enumerate() {
             a[i] = acc[k];
         }

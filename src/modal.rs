@@ -16,12 +16,11 @@
 //!
 //! Matrices are square, compressed-column, with both triangles stored.
 
+use crate::factor::Factor;
 use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::Solve;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use std::fmt;
@@ -348,7 +347,7 @@ fn finish(
 /// A = K - sigma M factored, and products with M.
 struct ShiftInvert<'a> {
     m: SparseColMatRef<'a, usize, f64>,
-    llt: Llt<usize, f64>,
+    factor: Factor,
     solves: usize,
 }
 
@@ -357,7 +356,7 @@ impl<'a> ShiftInvert<'a> {
         k: SparseColMatRef<'_, usize, f64>,
         m: SparseColMatRef<'a, usize, f64>,
         sigma: f64,
-        symbolic: &mut Option<SymbolicLlt<usize>>,
+        previous: Option<&Factor>,
     ) -> Result<Self, ModalError> {
         let n = k.nrows();
         let mut t = Vec::with_capacity(k.compute_nnz() + m.compute_nnz());
@@ -373,24 +372,22 @@ impl<'a> ShiftInvert<'a> {
         }
         let a = SparseColMat::try_new_from_triplets(n, n, &t)
             .map_err(|_| ModalError::NotPositiveDefinite)?;
-        let sym = match symbolic {
-            Some(s) => s.clone(),
-            None => {
-                let s = SymbolicLlt::try_new(a.symbolic(), Side::Lower)
-                    .map_err(|_| ModalError::NotPositiveDefinite)?;
-                *symbolic = Some(s.clone());
-                s
-            }
-        };
-        let llt = Llt::try_new_with_symbolic(sym, a.as_ref(), Side::Lower)
-            .map_err(|_| ModalError::NotPositiveDefinite)?;
-        Ok(Self { m, llt, solves: 0 })
+        let factor = match previous {
+            Some(f) => f.refactor(a.as_ref()),
+            None => Factor::new(a.as_ref()),
+        }
+        .map_err(|_| ModalError::NotPositiveDefinite)?;
+        Ok(Self {
+            m,
+            factor,
+            solves: 0,
+        })
     }
 
     /// x <- A^-1 x for the columns of x.
     fn solve(&mut self, x: MatMut<'_, f64>) {
         self.solves += x.ncols();
-        self.llt.solve_in_place(x);
+        self.factor.solve_columns_in_place(x);
     }
 }
 
@@ -619,7 +616,8 @@ fn lanczos(
     } else {
         MAX_RESHIFTS
     };
-    let mut symbolic = None;
+    // the factor of the previous shift, whose analysis the next one reuses
+    let mut previous: Option<Factor> = None;
     let mut solves = 0;
     let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
     let mut start: Vec<f64> = (0..n).map(|_| rng.uniform()).collect();
@@ -628,7 +626,7 @@ fn lanczos(
         requested: count,
     };
     'shift: loop {
-        let mut op = ShiftInvert::new(k, m, sigma, &mut symbolic)?;
+        let mut op = ShiftInvert::new(k, m, sigma, previous.as_ref())?;
         let mut kr = Krylov::new(n, ncv, rng.clone());
         if !(kr.put_direction(&mut op, &start) || kr.random_direction(&mut op)) {
             return Err(ModalError::TooFewDofs {
@@ -692,6 +690,7 @@ fn lanczos(
                     sigma = better;
                     reshifts -= 1;
                     rng = kr.rng.clone();
+                    previous = Some(op.factor);
                     continue 'shift;
                 }
             }

@@ -3,9 +3,7 @@
 use crate::assembly::{free_block, mul_add};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::{MatMut, Side};
+use crate::factor::Factor;
 
 /// Displacements on the numbered dofs under the loads and prescribed values at `t`.
 pub fn solve(model: &Model, t: f64) -> Result<Vec<f64>> {
@@ -22,10 +20,8 @@ pub fn solve(model: &Model, t: f64) -> Result<Vec<f64>> {
             "the stiffness matrix is singular on the free dofs: the model has a rigid-body motion (add supports)".into(),
         )
     };
-    let symbolic = SymbolicLlt::try_new(k.symbolic(), Side::Lower).map_err(|_| singular())?;
-    let llt =
-        Llt::try_new_with_symbolic(symbolic, k.as_ref(), Side::Lower).map_err(|_| singular())?;
+    let factor = Factor::new(k.as_ref()).map_err(|_| singular())?;
     u[..nf].copy_from_slice(&rhs[..nf]);
-    llt.solve_in_place(MatMut::from_column_major_slice_mut(&mut u[..nf], nf, 1));
+    factor.solve_in_place(&mut u[..nf]);
     Ok(u)
 }
