@@ -15,8 +15,11 @@ use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
 use crate::integrator::{ContactRecord, State, StepReport, Work};
 use crate::model::Model;
-use faer::Mat;
+use crate::lanczos::{ritz_pairs, Symmetric};
 use std::collections::HashMap;
+
+/// Lanczos steps of the stability estimate.
+const LANCZOS_STEPS: usize = 80;
 
 /// The explicit time loop.
 #[derive(Clone)]
@@ -342,8 +345,9 @@ impl CentralDifference {
     }
 
     /// Ritz pairs (omega^2, unit x) of M^-1/2 (K + eps B^T B) M^-1/2 on the free dofs,
-    /// B the penalty `rows`, by Lanczos with full reorthogonalisation (at most 80
-    /// steps; the extreme eigenvalues converge first).
+    /// B the penalty `rows`, by Lanczos with full reorthogonalisation (at most
+    /// [`LANCZOS_STEPS`] steps; the extreme eigenvalues converge first) from a fixed
+    /// alternating start vector.
     fn modes(&self, rows: &[SparseRow]) -> Vec<(f64, Vec<f64>)> {
         let nf = self.model.n_free();
         let scale: Vec<f64> = self.inv_mass.iter().map(|m| m.sqrt()).collect();
@@ -362,7 +366,10 @@ impl CentralDifference {
             }
             (0..nf).map(|i| y[i] * scale[i]).collect()
         };
-        ritz_pairs(nf, apply)
+        let start: Vec<f64> = (0..nf)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 } * (1.0 + (i % 7) as f64 / 7.0))
+            .collect();
+        ritz_pairs(&mut Symmetric(apply), &start, LANCZOS_STEPS)
     }
 }
 
@@ -400,62 +407,4 @@ fn diagonal_inverse(model: &Model) -> Result<Vec<f64>> {
         inv.push(inv_j);
     }
     Ok(inv)
-}
-
-/// Ritz pairs (eigenvalue, unit vector) of the symmetric operator `apply` of size
-/// n: Lanczos with full reorthogonalisation from a fixed alternating start vector.
-fn ritz_pairs(n: usize, apply: impl Fn(&[f64]) -> Vec<f64>) -> Vec<(f64, Vec<f64>)> {
-    if n == 0 {
-        return Vec::new();
-    }
-    let steps = n.min(80);
-    let mut basis: Vec<Vec<f64>> = Vec::with_capacity(steps);
-    let mut alpha = Vec::new();
-    let mut beta: Vec<f64> = Vec::new();
-    let start: Vec<f64> = (0..n)
-        .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 } * (1.0 + (i % 7) as f64 / 7.0))
-        .collect();
-    let norm = start.iter().map(|x| x * x).sum::<f64>().sqrt();
-    basis.push(start.iter().map(|x| x / norm).collect());
-    for k in 0..steps {
-        let mut w = apply(&basis[k]);
-        let a: f64 = w.iter().zip(&basis[k]).map(|(x, y)| x * y).sum();
-        alpha.push(a);
-        for _ in 0..2 {
-            for q in &basis {
-                let c: f64 = w.iter().zip(q).map(|(x, y)| x * y).sum();
-                w.iter_mut().zip(q).for_each(|(x, y)| *x -= c * y);
-            }
-        }
-        let b = w.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if k + 1 == steps || b <= 1e-12 * a.abs().max(1e-300) {
-            break;
-        }
-        beta.push(b);
-        basis.push(w.iter().map(|x| x / b).collect());
-    }
-    let m = alpha.len();
-    let t = Mat::from_fn(m, m, |i, j| {
-        if i == j {
-            alpha[i]
-        } else if i + 1 == j || j + 1 == i {
-            beta[i.min(j)]
-        } else {
-            0.0
-        }
-    });
-    let Ok(evd) = t.self_adjoint_eigen(faer::Side::Lower) else {
-        return Vec::new();
-    };
-    let (values, vectors) = (evd.S().column_vector(), evd.U());
-    (0..m)
-        .map(|j| {
-            let mut x = vec![0.0; n];
-            for (k, q) in basis.iter().enumerate() {
-                let c = vectors[(k, j)];
-                x.iter_mut().zip(q).for_each(|(xi, qi)| *xi += c * qi);
-            }
-            (values[j], x)
-        })
-        .collect()
 }

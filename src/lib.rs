@@ -15,6 +15,7 @@ pub mod explicit;
 pub mod factor;
 pub mod frame;
 pub mod integrator;
+pub(crate) mod lanczos;
 pub mod lcp;
 pub mod mesh;
 pub mod modal;

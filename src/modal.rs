@@ -9,20 +9,20 @@
 //! Cholesky). The operator T = A^-1 M is self-adjoint in the M inner product and
 //! K phi = lambda M phi <=> T phi = theta phi with theta = 1 / (lambda - sigma), so
 //! the lowest lambda are the largest theta and infinite ones map to theta = 0.
-//! Lanczos on T with full (two-pass Gram-Schmidt) M-reorthogonalisation and thick
-//! restarts; every Lanczos vector lies in the range of T, which leaves out the
+//! Lanczos on T (crate::lanczos) with full (two-pass Gram-Schmidt)
+//! M-reorthogonalisation and thick restarts; every Lanczos vector lies in the range of T, which leaves out the
 //! null space of M. Ritz vectors y are purified, phi = T y / theta, and omega^2 is
 //! the Rayleigh quotient phi^T K phi. Small problems use a dense solver instead.
 //!
 //! Matrices are square, compressed-column, with both triangles stored.
 
 use crate::factor::Factor;
-use faer::linalg::matmul::matmul;
+use crate::lanczos::{dot, m_orthogonalise, Extension, Krylov, Operator, Ritz, XorShift};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
-use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use faer::{Mat, MatMut, Par, Side};
 use std::fmt;
 
 /// First automatic shift: sigma = -PILOT_SHIFT * scale, scale = ||K||_1 / ||M||_1.
@@ -34,9 +34,6 @@ const FLOOR: f64 = 1e4 * f64::EPSILON;
 const TARGET: f64 = 1e-3;
 /// Number of automatic re-shifts after the pilot shift.
 const MAX_RESHIFTS: usize = 2;
-/// A Lanczos vector whose M-norm drops below BREAKDOWN times its norm before
-/// orthogonalisation lies in the Krylov space already (invariant subspace).
-const BREAKDOWN: f64 = 1e-12;
 /// Dense solver: theta below this times n eps theta_max is an infinite mode.
 const DENSE_NULL: f64 = 100.0;
 
@@ -391,202 +388,26 @@ impl<'a> ShiftInvert<'a> {
     }
 }
 
-/// Krylov basis Q (n x (ncv + 1)), MQ = M Q and the projection H = Q^T M T Q,
-/// with T Q_j = Q_j H_j + q_j b^T (b the row H[j, ..j] after a restart, beta e_j^T
-/// otherwise).
-struct Krylov {
-    q: Mat<f64>,
-    mq: Mat<f64>,
-    h: Mat<f64>,
-    /// Columns 0..len span the relation; column len is the next direction.
-    len: usize,
-    /// Coupling of column len - 1 to column len after a Lanczos step.
-    beta: f64,
-    rng: XorShift,
+
+impl Operator for ShiftInvert<'_> {
+    fn b_mul(&self, x: &[f64], y: &mut [f64]) {
+        mul(self.m, x, y);
+    }
+
+    /// w = A^-1 (M x).
+    fn apply(&mut self, _: &[f64], mx: &[f64], w: &mut [f64]) {
+        w.copy_from_slice(mx);
+        let n = w.len();
+        self.solve(MatMut::from_column_major_slice_mut(w, n, 1));
+    }
 }
 
-/// Eigenpairs of H, theta descending.
-struct Ritz {
-    theta: Vec<f64>,
-    s: Mat<f64>,
-    estimates: Vec<f64>,
-}
-
-enum Extension {
-    /// The basis reached `target` columns.
-    Full,
-    /// The Krylov space is invariant and no new direction exists: Q spans the range of T.
-    Exhausted,
-}
-
-impl Krylov {
-    fn new(n: usize, ncv: usize, rng: XorShift) -> Self {
-        Self {
-            q: Mat::zeros(n, ncv + 1),
-            mq: Mat::zeros(n, ncv + 1),
-            h: Mat::zeros(ncv, ncv),
-            len: 0,
-            beta: 0.0,
-            rng,
-        }
-    }
-
-    /// Puts T x, orthogonalised against columns ..len and M-normalised, in column
-    /// len; false if nothing is left.
-    fn put_direction(&mut self, op: &mut ShiftInvert<'_>, x: &[f64]) -> bool {
-        let (n, j) = (self.q.nrows(), self.len);
-        let mut w = vec![0.0; n];
-        mul(op.m, x, &mut w);
-        op.solve(MatMut::from_column_major_slice_mut(&mut w, n, 1));
-        let before = self.m_norm(op, &w);
-        if !(before > 0.0 && before.is_finite()) {
-            return false;
-        }
-        self.orthogonalise(j, &mut w);
-        let mut z = vec![0.0; n];
-        mul(op.m, &w, &mut z);
-        let after = dot(&w, &z).max(0.0).sqrt();
-        if after.is_nan() || after <= BREAKDOWN * before {
-            return false;
-        }
-        for (dst, src) in [
-            (self.q.col_as_slice_mut(j), &w),
-            (self.mq.col_as_slice_mut(j), &z),
-        ] {
-            dst.iter_mut().zip(src).for_each(|(d, s)| *d = s / after);
-        }
-        true
-    }
-
-    fn random_direction(&mut self, op: &mut ShiftInvert<'_>) -> bool {
-        let x: Vec<f64> = (0..self.q.nrows()).map(|_| self.rng.uniform()).collect();
-        self.put_direction(op, &x)
-    }
-
-    fn m_norm(&self, op: &ShiftInvert<'_>, w: &[f64]) -> f64 {
-        let mut z = vec![0.0; w.len()];
-        mul(op.m, w, &mut z);
-        dot(w, &z).max(0.0).sqrt()
-    }
-
-    /// w <- (I - Q_j Q_j^T M) w (see [`m_orthogonalise`]); returns the coefficients.
-    fn orthogonalise(&self, j: usize, w: &mut [f64]) -> Vec<f64> {
-        m_orthogonalise(self.q.subcols(0, j), self.mq.subcols(0, j), w)
-    }
-
-    /// Lanczos steps until the basis has `target` columns.
-    fn extend(&mut self, op: &mut ShiftInvert<'_>, target: usize) -> Extension {
-        let n = self.q.nrows();
-        while self.len < target {
-            let j = self.len;
-            let mut w = self.mq.col_as_slice(j).to_vec();
-            op.solve(MatMut::from_column_major_slice_mut(&mut w, n, 1));
-            let before = self.m_norm(op, &w);
-            let coef = self.orthogonalise(j + 1, &mut w);
-            self.h[(j, j)] = coef[j];
-            let mut z = vec![0.0; n];
-            mul(op.m, &w, &mut z);
-            let beta = dot(&w, &z).max(0.0).sqrt();
-            self.len = j + 1;
-            if beta > BREAKDOWN * before && beta.is_finite() {
-                self.q
-                    .col_as_slice_mut(j + 1)
-                    .iter_mut()
-                    .zip(&w)
-                    .for_each(|(d, s)| *d = s / beta);
-                self.mq
-                    .col_as_slice_mut(j + 1)
-                    .iter_mut()
-                    .zip(&z)
-                    .for_each(|(d, s)| *d = s / beta);
-                self.beta = beta;
-            } else {
-                // invariant subspace: continue with a fresh direction, uncoupled
-                self.beta = 0.0;
-                if !(self.random_direction(op) || self.random_direction(op)) {
-                    return Extension::Exhausted;
-                }
-            }
-            if j + 1 < target {
-                self.h[(j + 1, j)] = self.beta;
-                self.h[(j, j + 1)] = self.beta;
-            }
-        }
-        Extension::Full
-    }
-
-    fn ritz(&self) -> Option<Ritz> {
-        let d = self.len;
-        let evd = self
-            .h
-            .submatrix(0, 0, d, d)
-            .self_adjoint_eigen(Side::Lower)
-            .ok()?;
-        let (s, u) = (evd.S().column_vector(), evd.U());
-        let theta: Vec<f64> = (0..d).rev().map(|i| s[i]).collect();
-        let s = Mat::from_fn(d, d, |i, j| u[(i, d - 1 - j)]);
-        let estimates = (0..d).map(|j| (self.beta * s[(d - 1, j)]).abs()).collect();
-        Some(Ritz {
-            theta,
-            s,
-            estimates,
-        })
-    }
-
-    /// Thick restart on the `keep` largest Ritz pairs.
-    fn restart(&mut self, ritz: &Ritz, keep: usize) {
-        let d = self.len;
-        let sk = ritz.s.subcols(0, keep);
-        for basis in [&mut self.q, &mut self.mq] {
-            let y = basis.subcols(0, d) * sk;
-            basis.subcols_mut(0, keep).copy_from(&y);
-            let next = basis.col(d).to_owned();
-            basis.col_mut(keep).copy_from(&next);
-        }
-        self.h.fill(0.0);
-        for i in 0..keep {
-            self.h[(i, i)] = ritz.theta[i];
-            let b = self.beta * ritz.s[(d - 1, i)];
-            self.h[(keep, i)] = b;
-            self.h[(i, keep)] = b;
-        }
-        self.len = keep;
-    }
-
-    /// Locks the first `count` Ritz pairs, dropping their couplings, and puts a fresh
-    /// random direction in column `count`; false if none is left.
-    fn lock(&mut self, op: &mut ShiftInvert<'_>, ritz: &Ritz, count: usize) -> bool {
-        self.restart(ritz, count);
-        for i in 0..count {
-            self.h[(count, i)] = 0.0;
-            self.h[(i, count)] = 0.0;
-        }
-        self.random_direction(op)
-    }
-
-    /// The largest eigenvalue of H[from.., from..] (the block after the locked pairs).
-    fn top_theta_from(&self, from: usize) -> Option<f64> {
-        let d = self.len - from;
-        let block = self.h.submatrix(from, from, d, d);
-        let values = block.self_adjoint_eigenvalues(Side::Lower).ok()?;
-        Some(values.last().copied().unwrap_or(0.0))
-    }
-
-    /// Purified vectors T y = A^-1 M y of the first `count` Ritz pairs of `ritz`, or of
-    /// the first `count` (locked) basis columns.
-    fn purified(&self, op: &mut ShiftInvert<'_>, ritz: Option<&Ritz>, count: usize) -> Mat<f64> {
-        let mut phi = match ritz {
-            Some(r) => self.mq.subcols(0, self.len) * r.s.subcols(0, count),
-            None => self.mq.subcols(0, count).to_owned(),
-        };
-        op.solve(phi.as_mut());
-        phi
-    }
-
-    /// The Ritz vectors Q s_i of the first `count` pairs.
-    fn ritz_vectors(&self, ritz: &Ritz, count: usize) -> Mat<f64> {
-        self.q.subcols(0, self.len) * ritz.s.subcols(0, count)
-    }
+/// Purified vectors T y = A^-1 M y of the first `count` Ritz pairs of `ritz`, or of
+/// the first `count` (locked) basis columns.
+fn purified(kr: &Krylov, op: &mut ShiftInvert<'_>, ritz: Option<&Ritz>, count: usize) -> Mat<f64> {
+    let mut phi = kr.b_vectors(ritz, count);
+    op.solve(phi.as_mut());
+    phi
 }
 
 /// Shift-invert Lanczos with thick restarts. Once the wanted pairs converge they
@@ -647,7 +468,7 @@ fn lanczos(
             if let Some(locked) = probe.take() {
                 let found = kr.top_theta_from(count).ok_or(no_convergence(count))?;
                 if found <= locked * (1.0 + tol) {
-                    let phi = kr.purified(&mut op, None, count);
+                    let phi = purified(&kr, &mut op, None, count);
                     return finish(k, m, sigma, phi, solves + op.solves);
                 }
             }
@@ -666,12 +487,12 @@ fn lanczos(
                     return Err(no_convergence(0));
                 }
                 if exhausted || ncv == count {
-                    let phi = kr.purified(&mut op, Some(&ritz), count);
+                    let phi = purified(&kr, &mut op, Some(&ritz), count);
                     return finish(k, m, sigma, phi, solves + op.solves);
                 }
                 if !kr.lock(&mut op, &ritz, count) {
                     // the locked vectors span the range of T
-                    let phi = kr.purified(&mut op, None, count);
+                    let phi = purified(&kr, &mut op, None, count);
                     return finish(k, m, sigma, phi, solves + op.solves);
                 }
                 probe = Some(ritz.theta[count - 1]);
@@ -704,34 +525,6 @@ fn lanczos(
     }
 }
 
-/// w <- (I - Q Q^T M) w for M-orthonormal columns Q (MQ = M Q), by two classical
-/// Gram-Schmidt passes; returns the summed coefficients Q^T M w.
-fn m_orthogonalise(q: MatRef<'_, f64>, mq: MatRef<'_, f64>, w: &mut [f64]) -> Vec<f64> {
-    let (n, j) = (w.len(), q.ncols());
-    let mut coef = vec![0.0; j];
-    if j == 0 {
-        return coef;
-    }
-    let mut h = Mat::<f64>::zeros(j, 1);
-    for _ in 0..2 {
-        let wr = MatRef::from_column_major_slice(w, n, 1);
-        matmul(
-            h.as_mut(),
-            Accum::Replace,
-            mq.transpose(),
-            wr,
-            1.0,
-            Par::Seq,
-        );
-        let wm = MatMut::from_column_major_slice_mut(w, n, 1);
-        matmul(wm, Accum::Add, q, h.as_ref(), -1.0, Par::Seq);
-        coef.iter_mut()
-            .enumerate()
-            .for_each(|(i, c)| *c += h[(i, 0)]);
-    }
-    coef
-}
-
 /// y = A x.
 fn mul(a: SparseColMatRef<'_, usize, f64>, x: &[f64], y: &mut [f64]) {
     y.fill(0.0);
@@ -752,25 +545,6 @@ fn sign(x: &[f64]) -> f64 {
         .map_or(1.0, |v| v.signum())
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 fn norm2(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
-}
-
-/// xorshift64*: deterministic start vectors.
-#[derive(Debug, Clone)]
-struct XorShift(u64);
-
-impl XorShift {
-    /// Uniform in [-1, 1).
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let r = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
-        (r >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
 }
