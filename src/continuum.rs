@@ -7,6 +7,7 @@
 //! The element functions trust the material: call [`PlaneMaterial::validate`] first.
 
 use crate::element::{LocalMatrix, MassKind};
+use nalgebra::{Matrix2, Matrix2x4, Matrix3, Matrix3x2, Matrix4x2, SMatrix, SVector};
 
 /// Plane idealisation of the 3D body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,6 +77,12 @@ impl PlaneMaterial {
             [0.0, 0.0, c * shear],
         ]
     }
+
+    /// [`Self::elasticity`] as a matrix.
+    fn d(&self) -> Matrix3<f64> {
+        let d = self.elasticity();
+        Matrix3::from_fn(|i, j| d[i][j])
+    }
 }
 
 /// A plane element whose geometry cannot be used.
@@ -102,33 +109,24 @@ pub fn signed_area(xy: &[[f64; 2]]) -> f64 {
         .sum::<f64>()
 }
 
-/// Adds `factor B^T D B` to `k` for nodal gradients `grad[a] = [N_a,x, N_a,y]`.
-fn add_btdb(k: &mut LocalMatrix, d: &[[f64; 3]; 3], grad: &[[f64; 2]], factor: f64) {
-    // rows of B_a^T
-    let block_t = |g: &[f64; 2]| [[g[0], 0.0, g[1]], [0.0, g[1], g[0]]];
-    for (a, ga) in grad.iter().enumerate() {
-        for (b, gb) in grad.iter().enumerate() {
-            for (i, ra) in block_t(ga).iter().enumerate() {
-                for (j, rb) in block_t(gb).iter().enumerate() {
-                    let v: f64 = (0..3)
-                        .map(|p| ra[p] * (0..3).map(|q| d[p][q] * rb[q]).sum::<f64>())
-                        .sum();
-                    k.values[(2 * a + i) * k.n + 2 * b + j] += factor * v;
-                }
-            }
-        }
+/// The strain-displacement matrix `B = [B_1 .. B_n]` (3 x D, D = 2n) of the nodal
+/// gradients `grad[a] = [N_a,x, N_a,y]`: `eps = B u`.
+fn strain_matrix<const D: usize>(grad: &[[f64; 2]]) -> SMatrix<f64, 3, D> {
+    let mut b = SMatrix::<f64, 3, D>::zeros();
+    for (a, &[gx, gy]) in grad.iter().enumerate() {
+        let block = Matrix3x2::new(
+            gx, 0.0, //
+            0.0, gy, //
+            gy, gx,
+        );
+        b.fixed_view_mut::<3, 2>(0, 2 * a).copy_from(&block);
     }
+    b
 }
 
 /// `sigma = D B u` for nodal gradients `grad` and nodal displacements `u`.
-fn stress(d: &[[f64; 3]; 3], grad: &[[f64; 2]], u: &[f64]) -> [f64; 3] {
-    let mut eps = [0.0; 3];
-    for (g, ua) in grad.iter().zip(u.chunks_exact(2)) {
-        eps[0] += g[0] * ua[0];
-        eps[1] += g[1] * ua[1];
-        eps[2] += g[1] * ua[0] + g[0] * ua[1];
-    }
-    d.map(|row| row.iter().zip(&eps).map(|(c, e)| c * e).sum())
+fn stress<const D: usize>(d: &Matrix3<f64>, grad: &[[f64; 2]], u: &[f64; D]) -> [f64; 3] {
+    (d * strain_matrix::<D>(grad) * SVector::from(*u)).into()
 }
 
 /// Adds the scalar nodal mass `v` at `(a, b)` in both directions.
@@ -151,25 +149,25 @@ fn q4_gauss() -> [[f64; 2]; 4] {
 /// Jacobian determinant `det J` of `x(xi, eta)`, and the gradients `N_a,x`, `N_a,y`.
 fn q4_point(xy: &[[f64; 2]; 4], xi: f64, eta: f64) -> ([f64; 4], f64, [[f64; 2]; 4]) {
     let n = Q4_NODES.map(|[s, t]| 0.25 * (1.0 + xi * s) * (1.0 + eta * t));
-    let dn = Q4_NODES.map(|[s, t]| [0.25 * s * (1.0 + eta * t), 0.25 * t * (1.0 + xi * s)]);
-    // J = [[x_xi, y_xi], [x_eta, y_eta]]
-    let mut j = [[0.0; 2]; 2];
-    for (p, d) in xy.iter().zip(&dn) {
-        for r in 0..2 {
-            for c in 0..2 {
-                j[r][c] += d[r] * p[c];
-            }
+    // rows N_,xi and N_,eta
+    let dn = Matrix2x4::from_fn(|r, a| {
+        let [s, t] = Q4_NODES[a];
+        match r {
+            0 => 0.25 * s * (1.0 + eta * t),
+            _ => 0.25 * t * (1.0 + xi * s),
         }
-    }
-    let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-    // [N_,x, N_,y] = J^-1 [N_,xi, N_,eta]
-    let grad = dn.map(|[a, b]| {
-        [
-            (j[1][1] * a - j[0][1] * b) / det,
-            (-j[1][0] * a + j[0][0] * b) / det,
-        ]
     });
-    (n, det, grad)
+    // J = [[x_xi, y_xi], [x_eta, y_eta]] = dN X
+    let x = Matrix4x2::from_fn(|a, c| xy[a][c]);
+    let j = dn * x;
+    let det = j.determinant();
+    // [N_,x; N_,y] = J^-1 [N_,xi; N_,eta]
+    let adj = Matrix2::new(
+        j[(1, 1)], -j[(0, 1)], //
+        -j[(1, 0)], j[(0, 0)],
+    );
+    let g = adj * dn / det;
+    (n, det, [0, 1, 2, 3].map(|a| [g[(0, a)], g[(1, a)]]))
 }
 
 /// Checks that `det J > 0` over the whole Q4. `det J` is linear in `xi` and `eta`, so
@@ -202,13 +200,16 @@ pub fn quad4_stiffness(
     xy: &[[f64; 2]; 4],
 ) -> Result<LocalMatrix, ElementError> {
     q4_check(xy)?;
-    let d = mat.elasticity();
-    let mut k = LocalMatrix::zeros(8);
-    for [xi, eta] in q4_gauss() {
-        let (_, det, grad) = q4_point(xy, xi, eta);
-        add_btdb(&mut k, &d, &grad, mat.thickness * det);
-    }
-    Ok(k)
+    let d = mat.d();
+    let k: SMatrix<f64, 8, 8> = q4_gauss()
+        .into_iter()
+        .map(|[xi, eta]| {
+            let (_, det, grad) = q4_point(xy, xi, eta);
+            let b = strain_matrix::<8>(&grad);
+            b.transpose() * d * b * (mat.thickness * det)
+        })
+        .sum();
+    Ok(k.into())
 }
 
 /// Q4 mass (8 x 8), the same in x and y, with nodal entries
@@ -248,7 +249,7 @@ pub fn quad4_stress(
 ) -> Result<[f64; 3], ElementError> {
     q4_check(xy)?;
     let (_, _, grad) = q4_point(xy, 0.0, 0.0);
-    Ok(stress(&mat.elasticity(), &grad, u))
+    Ok(stress(&mat.d(), &grad, u))
 }
 
 /// T3 area `A` and constant gradients `N_a,x = (y_b - y_c)/(2A)`,
@@ -271,9 +272,9 @@ pub fn tri3_stiffness(
     xy: &[[f64; 2]; 3],
 ) -> Result<LocalMatrix, ElementError> {
     let (area, grad) = t3_geometry(xy)?;
-    let mut k = LocalMatrix::zeros(6);
-    add_btdb(&mut k, &mat.elasticity(), &grad, mat.thickness * area);
-    Ok(k)
+    let b = strain_matrix::<6>(&grad);
+    let k = b.transpose() * mat.d() * b * (mat.thickness * area);
+    Ok(k.into())
 }
 
 /// T3 mass (6 x 6), the same in x and y: consistent `rho t A/12 [[2, 1, 1], [1, 2, 1],
@@ -308,5 +309,5 @@ pub fn tri3_stress(
     u: &[f64; 6],
 ) -> Result<[f64; 3], ElementError> {
     let (_, grad) = t3_geometry(xy)?;
-    Ok(stress(&mat.elasticity(), &grad, u))
+    Ok(stress(&mat.d(), &grad, u))
 }

@@ -38,6 +38,15 @@ impl LocalMatrix {
     }
 }
 
+impl<const N: usize> From<nalgebra::SMatrix<f64, N, N>> for LocalMatrix {
+    fn from(m: nalgebra::SMatrix<f64, N, N>) -> Self {
+        Self {
+            n: N,
+            values: (0..N * N).map(|ij| m[(ij / N, ij % N)]).collect(),
+        }
+    }
+}
+
 /// How element mass is distributed to the nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]

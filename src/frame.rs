@@ -6,6 +6,7 @@
 //! node 1 to node 2.
 
 use crate::element::{LocalMatrix, MassKind};
+use nalgebra::{Matrix3, Matrix6, Vector6};
 
 /// Section and material of a frame element.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,29 +26,24 @@ fn axis(p1: [f64; 2], p2: [f64; 2]) -> (f64, f64, f64) {
     (length, dx / length, dy / length)
 }
 
-/// `T^T k T` for a matrix `k` in element axes: entry `(i, j)` is
-/// `sum_ab T_ai k_ab T_bj`.
-fn to_global(k: &[[f64; 6]; 6], c: f64, s: f64) -> LocalMatrix {
-    let rot = [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]];
-    let t = |i: usize, j: usize| {
-        if i / 3 == j / 3 {
-            rot[i % 3][j % 3]
-        } else {
-            0.0
-        }
-    };
-    let values = (0..36)
-        .map(|ij| {
-            let (i, j) = (ij / 6, ij % 6);
-            (0..36)
-                .map(|ab| {
-                    let (a, b) = (ab / 6, ab % 6);
-                    t(a, i) * k[a][b] * t(b, j)
-                })
-                .sum()
-        })
-        .collect();
-    LocalMatrix { n: 6, values }
+/// The rotation `T` from global to element axes, block-diagonal of
+/// `[[c, s, 0], [-s, c, 0], [0, 0, 1]]` per node.
+fn rotation(c: f64, s: f64) -> Matrix6<f64> {
+    let r = Matrix3::new(
+        c, s, 0.0, //
+        -s, c, 0.0, //
+        0.0, 0.0, 1.0,
+    );
+    let mut t = Matrix6::zeros();
+    t.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+    t.fixed_view_mut::<3, 3>(3, 3).copy_from(&r);
+    t
+}
+
+/// `T^T k T` for a matrix `k` in element axes.
+fn to_global(k: &Matrix6<f64>, c: f64, s: f64) -> LocalMatrix {
+    let t = rotation(c, s);
+    (t.transpose() * k * t).into()
 }
 
 /// Stiffness `T^T k T`, with `k` in element axes `[u1, v1, theta1, u2, v2, theta2]`:
@@ -64,14 +60,15 @@ pub fn frame_stiffness(section: &FrameSection, p1: [f64; 2], p2: [f64; 2]) -> Lo
         4.0 * ei / l,
         2.0 * ei / l,
     );
-    let k = [
-        [a, 0.0, 0.0, -a, 0.0, 0.0],
-        [0.0, b1, b2, 0.0, -b1, b2],
-        [0.0, b2, b3, 0.0, -b2, b4],
-        [-a, 0.0, 0.0, a, 0.0, 0.0],
-        [0.0, -b1, -b2, 0.0, b1, -b2],
-        [0.0, b2, b4, 0.0, -b2, b3],
-    ];
+    #[rustfmt::skip]
+    let k = Matrix6::new(
+        a,   0.0, 0.0, -a,  0.0, 0.0,
+        0.0, b1,  b2,  0.0, -b1, b2,
+        0.0, b2,  b3,  0.0, -b2, b4,
+        -a,  0.0, 0.0, a,   0.0, 0.0,
+        0.0, -b1, -b2, 0.0, b1,  -b2,
+        0.0, b2,  b4,  0.0, -b2, b3,
+    );
     to_global(&k, c, s)
 }
 
@@ -95,26 +92,23 @@ pub fn frame_mass(
     let m = section.density * section.area * l;
     match kind {
         MassKind::Lumped => {
-            let diag = [m / 2.0, m / 2.0, m * l * l / 78.0];
-            let mut out = LocalMatrix::zeros(6);
-            for i in 0..6 {
-                out.values[i * 6 + i] = diag[i % 3];
-            }
-            out
+            let (half, rot) = (m / 2.0, m * l * l / 78.0);
+            Matrix6::from_diagonal(&Vector6::new(half, half, rot, half, half, rot)).into()
         }
         MassKind::Consistent => {
             let (a1, a2) = (m / 3.0, m / 6.0);
             let q = m / 420.0;
             let (t1, t2, t3) = (156.0 * q, 54.0 * q, 22.0 * l * q);
             let (t4, r1, r2) = (13.0 * l * q, 4.0 * l * l * q, 3.0 * l * l * q);
-            let me = [
-                [a1, 0.0, 0.0, a2, 0.0, 0.0],
-                [0.0, t1, t3, 0.0, t2, -t4],
-                [0.0, t3, r1, 0.0, t4, -r2],
-                [a2, 0.0, 0.0, a1, 0.0, 0.0],
-                [0.0, t2, t4, 0.0, t1, -t3],
-                [0.0, -t4, -r2, 0.0, -t3, r1],
-            ];
+            #[rustfmt::skip]
+            let me = Matrix6::new(
+                a1,  0.0, 0.0, a2,  0.0, 0.0,
+                0.0, t1,  t3,  0.0, t2,  -t4,
+                0.0, t3,  r1,  0.0, t4,  -r2,
+                a2,  0.0, 0.0, a1,  0.0, 0.0,
+                0.0, t2,  t4,  0.0, t1,  -t3,
+                0.0, -t4, -r2, 0.0, -t3, r1,
+            );
             to_global(&me, c, s)
         }
     }

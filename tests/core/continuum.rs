@@ -701,3 +701,81 @@ fn bad_geometry_and_material_are_rejected() {
         Err("thickness")
     );
 }
+
+/// `m` against the row-major `expected`, to `tol` of the largest entry.
+fn assert_matrix(m: &LocalMatrix, expected: &[f64], tol: f64, what: &str) {
+    assert_eq!(m.values.len(), expected.len(), "{what}: size");
+    let scale = max_abs(expected);
+    for (ij, (got, want)) in m.values.iter().zip(expected).enumerate() {
+        assert!(
+            (got - want).abs() <= tol * scale,
+            "{what}: entry ({}, {}) = {got}, hand computation {want}",
+            ij / m.n,
+            ij % m.n
+        );
+    }
+}
+
+/// T3 on the right triangle (0, 0), (1, 0), (0, 1), plane stress: with
+/// c = E / (1 - nu^2), g = (1 - nu) / 2 and the constant B rows
+/// eps_xx = [-1, 0, 1, 0, 0, 0], eps_yy = [0, -1, 0, 0, 0, 1],
+/// gamma_xy = [-1, -1, 0, 1, 1, 0], K = t A c (b1 b1^T + nu (b1 b2^T + b2 b1^T) +
+/// b2 b2^T + g b3 b3^T) worked out entry by entry. Tolerance 1e-14 relative: a few
+/// roundings of O(1) products.
+#[test]
+fn tri3_stiffness_matches_the_hand_computation_on_a_right_triangle() {
+    let mat = steel(PlaneKind::PlaneStress);
+    let (nu, g) = (mat.poisson, 0.5 * (1.0 - mat.poisson));
+    let f = mat.thickness * 0.5 * mat.youngs_modulus / (1.0 - nu * nu);
+    #[rustfmt::skip]
+    let hand = [
+        1.0 + g, nu + g,  -1.0, -g,   -g,  -nu,
+        nu + g,  1.0 + g, -nu,  -g,   -g,  -1.0,
+        -1.0,    -nu,     1.0,  0.0,  0.0, nu,
+        -g,      -g,      0.0,  g,    g,   0.0,
+        -g,      -g,      0.0,  g,    g,   0.0,
+        -nu,     -1.0,    nu,   0.0,  0.0, 1.0,
+    ]
+    .map(|v| f * v);
+    let k = tri3_stiffness(&mat, &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).unwrap();
+    assert_matrix(&k, &hand, 1e-14, "T3 stiffness");
+}
+
+/// Q4 on a square of any size, plane stress: the closed form of Sigmund's 99-line
+/// topology optimisation code (Struct. Multidisc. Optim. 21, 2001), nodes
+/// counter-clockwise from the lower left, K = E t / (1 - nu^2) [k_p] with
+/// k = [1/2 - nu/6, 1/8 + nu/8, -1/4 - nu/12, -1/8 + 3 nu/8, -1/4 + nu/12,
+/// -1/8 - nu/8, nu/6, 1/8 - 3 nu/8]. 2x2 Gauss is exact on the rectangle; the
+/// tolerance 1e-14 relative covers the roundings of the Gauss sums.
+#[test]
+fn quad4_stiffness_matches_the_closed_form_on_a_square() {
+    let mat = steel(PlaneKind::PlaneStress);
+    let nu = mat.poisson;
+    let k = [
+        0.5 - nu / 6.0,
+        0.125 + nu / 8.0,
+        -0.25 - nu / 12.0,
+        -0.125 + 3.0 * nu / 8.0,
+        -0.25 + nu / 12.0,
+        -0.125 - nu / 8.0,
+        nu / 6.0,
+        0.125 - 3.0 * nu / 8.0,
+    ];
+    #[rustfmt::skip]
+    let pattern = [
+        0, 1, 2, 3, 4, 5, 6, 7,
+        1, 0, 7, 6, 5, 4, 3, 2,
+        2, 7, 0, 5, 6, 3, 4, 1,
+        3, 6, 5, 0, 7, 2, 1, 4,
+        4, 5, 6, 7, 0, 1, 2, 3,
+        5, 4, 3, 2, 1, 0, 7, 6,
+        6, 3, 4, 1, 2, 7, 0, 5,
+        7, 2, 1, 4, 3, 6, 5, 0,
+    ];
+    let c = mat.youngs_modulus * mat.thickness / (1.0 - nu * nu);
+    let hand = pattern.map(|p| c * k[p]);
+    let h = 0.37;
+    let square = [[0.0, 0.0], [h, 0.0], [h, h], [0.0, h]];
+    let got = quad4_stiffness(&mat, &square).unwrap();
+    assert_matrix(&got, &hand, 1e-14, "Q4 stiffness");
+}

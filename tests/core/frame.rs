@@ -393,3 +393,42 @@ fn h_structure_beam_frequencies() {
     }
     assert!((hz(omega[0]) - 234.1).abs() < 0.1 && (hz(omega[1]) - 645.4).abs() < 0.1);
 }
+
+/// The global stiffness of a frame element at 30 degrees against its closed form
+/// (with a = EA/L, b = 12 EI/L^3, d = 6 EI/L^2, e = 4 EI/L, f = 2 EI/L and the
+/// direction cosines c, s): the textbook expansion of T^T k T entry by entry.
+/// Tolerance 1e-13 relative: EA/L and 12 EI/L^3 differ by 1e4 here, so the
+/// rounding of the large terms is what is left in the small ones.
+#[test]
+fn stiffness_matches_the_closed_form_of_an_inclined_element() {
+    let (l, angle) = (1.7, 30f64.to_radians());
+    let (c, s) = (angle.cos(), angle.sin());
+    let k = frame_stiffness(&STEEL, [0.3, -0.2], [0.3 + l * c, -0.2 + l * s]);
+    let (e, i) = (STEEL.youngs_modulus, STEEL.inertia);
+    let a = e * STEEL.area / l;
+    let (b, d, ee, f) = (
+        12.0 * e * i / l.powi(3),
+        6.0 * e * i / l.powi(2),
+        4.0 * e * i / l,
+        2.0 * e * i / l,
+    );
+    let (xx, xy, yy) = (a * c * c + b * s * s, (a - b) * c * s, a * s * s + b * c * c);
+    #[rustfmt::skip]
+    let hand = [
+        xx,     xy,     -d * s, -xx,    -xy,    -d * s,
+        xy,     yy,     d * c,  -xy,    -yy,    d * c,
+        -d * s, d * c,  ee,     d * s,  -d * c, f,
+        -xx,    -xy,    d * s,  xx,     xy,     d * s,
+        -xy,    -yy,    -d * c, xy,     yy,     -d * c,
+        -d * s, d * c,  f,      d * s,  -d * c, ee,
+    ];
+    let scale = hand.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (ij, (got, want)) in k.values.iter().zip(&hand).enumerate() {
+        assert!(
+            (got - want).abs() <= 1e-13 * scale,
+            "entry ({}, {}) = {got}, closed form {want}",
+            ij / 6,
+            ij % 6
+        );
+    }
+}
