@@ -163,8 +163,10 @@ fn q4_point(xy: &[[f64; 2]; 4], xi: f64, eta: f64) -> ([f64; 4], f64, [[f64; 2];
     let det = j.determinant();
     // [N_,x; N_,y] = J^-1 [N_,xi; N_,eta]
     let adj = Matrix2::new(
-        j[(1, 1)], -j[(0, 1)], //
-        -j[(1, 0)], j[(0, 0)],
+        j[(1, 1)],
+        -j[(0, 1)], //
+        -j[(1, 0)],
+        j[(0, 0)],
     );
     let g = adj * dn / det;
     (n, det, [0, 1, 2, 3].map(|a| [g[(0, a)], g[(1, a)]]))

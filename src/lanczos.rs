@@ -288,11 +288,9 @@ pub(crate) fn m_orthogonalise(q: MatRef<'_, f64>, mq: MatRef<'_, f64>, w: &mut [
     coef
 }
 
-
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
-
 
 /// xorshift64*: deterministic start vectors.
 #[derive(Debug, Clone)]
@@ -308,4 +306,3 @@ impl XorShift {
         (r >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 }
-

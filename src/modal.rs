@@ -388,7 +388,6 @@ impl<'a> ShiftInvert<'a> {
     }
 }
 
-
 impl Operator for ShiftInvert<'_> {
     fn b_mul(&self, x: &[f64], y: &mut [f64]) {
         mul(self.m, x, y);

@@ -2,8 +2,8 @@
 
 use crate::assembly::{free_block, mul_add};
 use crate::error::{Error, Result};
-use crate::model::Model;
 use crate::factor::Factor;
+use crate::model::Model;
 
 /// Displacements on the numbered dofs under the loads and prescribed values at `t`.
 pub fn solve(model: &Model, t: f64) -> Result<Vec<f64>> {

@@ -412,7 +412,11 @@ fn stiffness_matches_the_closed_form_of_an_inclined_element() {
         4.0 * e * i / l,
         2.0 * e * i / l,
     );
-    let (xx, xy, yy) = (a * c * c + b * s * s, (a - b) * c * s, a * s * s + b * c * c);
+    let (xx, xy, yy) = (
+        a * c * c + b * s * s,
+        (a - b) * c * s,
+        a * s * s + b * c * c,
+    );
     #[rustfmt::skip]
     let hand = [
         xx,     xy,     -d * s, -xx,    -xy,    -d * s,
