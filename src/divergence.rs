@@ -7,8 +7,8 @@
 //! Two tests (docs/scene-format.md, "Divergence"):
 //! - every value of u, v, a, the contact forces, the energies and the work is finite;
 //! - the total energy E = kinetic + strain stays at most [`ENERGY_BOUND`] times the
-//!   energy the run was given, E_in = E_0 + max |W_ext| + max |W_drive| + [`ENERGY_FLOOR`]
-//!   (maxima over the steps so far), W_drive the work of the prescribed motions: of
+//!   energy the run was given, E_in = E_0 + max |W_ext| + max |W_drive| (maxima over
+//!   the steps so far), once E_in > 0, W_drive the work of the prescribed motions: of
 //!   the reactions at prescribed dofs and of the contact forces along the moving rigid
 //!   surfaces' displacement. Wherever the balance E - E_0 = W_ext + W_drive - D -
 //!   (impact and friction losses) holds, E <= E_in; the schemes close it to
@@ -24,10 +24,6 @@ use faer::sparse::SparseColMatRef;
 
 /// How many times the energy input E_in the total energy may reach.
 pub const ENERGY_BOUND: f64 = 1e6;
-
-/// Added to E_in so that a run from rest without loads divides by no zero (its
-/// energy stays exactly zero).
-pub const ENERGY_FLOOR: f64 = 1e-300;
 
 /// The energy input of a run so far (see the module doc).
 #[derive(Debug, Clone)]
@@ -110,9 +106,16 @@ impl Guard {
         self.external = self.external.max(report.work.external.abs());
     }
 
-    /// The message when E exceeds [`ENERGY_BOUND`] E_in.
+    /// The message when E exceeds [`ENERGY_BOUND`] E_in. Nothing while E_in = 0: a
+    /// run from rest has been given no energy until a load or a prescribed motion has
+    /// done work, and central differences book a load's work one step after the
+    /// velocity it gives (at rest, du = 0 in the first step while v already grows),
+    /// so the bound has no scale yet; the finiteness test still applies.
     fn excess(&self, report: &StepReport) -> Option<String> {
-        let input = self.initial_energy + self.external + self.drive_max + ENERGY_FLOOR;
+        let input = self.initial_energy + self.external + self.drive_max;
+        if input == 0.0 {
+            return None;
+        }
         let e = report.kinetic_energy + report.strain_energy;
         let name = if report.kinetic_energy >= report.strain_energy {
             "kinetic"
