@@ -673,7 +673,7 @@ impl<'a> Reader<'a> {
                     match found {
                         Some(offset) => self.pos += offset,
                         None => {
-                            return Err(self.error(format!("no {}", shown(end[1..].as_bytes()))))
+                            return Err(self.error(format!("no {}", shown(&end.as_bytes()[1..]))))
                         }
                     }
                 }
