@@ -56,12 +56,7 @@ pub type LcpWithSolution = (Mat<f64>, Vec<f64>, Option<Vec<f64>>);
 
 /// Reads (M, q) and the recorded solution z, if the file has one.
 pub fn read_lcp_with_solution(path: &Path) -> Result<LcpWithSolution, SiconosError> {
-    let limit = crate::limits::Limits::current().problem_bytes;
-    let bytes =
-        crate::limits::read_file(path, "problem", limit).map_err(|source| SiconosError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+    let bytes = super::siconos::read_bytes(path)?;
     let doc: LcpJson = serde_json::from_slice(&bytes).map_err(|e| SiconosError::Format {
         path: path.to_path_buf(),
         line: Some(e.line()),

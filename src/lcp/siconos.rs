@@ -131,16 +131,20 @@ pub fn write_lcp(path: &Path, m: MatRef<'_, f64>, q: &[f64]) -> std::io::Result<
     std::fs::write(path, s)
 }
 
-/// The file's text (a regular file within [`crate::limits::Limits::problem_bytes`]);
-/// comments after the numbers may hold anything, the numeric part is ASCII.
-pub(crate) fn read_text(path: &Path) -> Result<String, SiconosError> {
+/// The bytes of a problem file: a regular file within
+/// [`crate::limits::Limits::problem_bytes`].
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, SiconosError> {
     let limit = crate::limits::Limits::current().problem_bytes;
-    let bytes =
-        crate::limits::read_file(path, "problem", limit).map_err(|source| SiconosError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-    Ok(String::from_utf8_lossy(&bytes).into_owned())
+    crate::limits::read_file(path, "problem", limit).map_err(|source| SiconosError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The file's text ([`read_bytes`]); comments after the numbers may hold anything, the
+/// numeric part is ASCII.
+pub(crate) fn read_text(path: &Path) -> Result<String, SiconosError> {
+    Ok(String::from_utf8_lossy(&read_bytes(path)?).into_owned())
 }
 
 /// A matrix as stored in a Siconos file: dense, or sparse entries `(row, col, value)`.

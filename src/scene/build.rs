@@ -225,17 +225,29 @@ impl<'a> Builder<'a> {
                 "a body or node name must not contain '.' (it names the body's nodes <name>.<i>)",
             ));
         }
-        if let Some(first) = self.body_names.get(name) {
-            return Err(self.err(
-                &field,
-                format!("\"{name}\""),
-                &format!(
-                    "duplicates {first} (names of bars, frames, blocks and nodes must be unique)"
-                ),
-            ));
-        }
+        let kinds = "names of bars, frames, blocks and nodes";
+        self.unique(&self.body_names, &field, name, kinds)?;
         self.body_names.insert(name.into(), field);
         Ok(())
+    }
+
+    /// An error naming both places if `name`, given at `field`, is in `places`
+    /// (where each name was given); `kinds` says what must be unique.
+    fn unique(
+        &self,
+        places: &HashMap<String, String>,
+        field: &str,
+        name: &str,
+        kinds: &str,
+    ) -> Result<()> {
+        match places.get(name) {
+            Some(first) => Err(self.err(
+                field,
+                format!("\"{name}\""),
+                &format!("duplicates {first} ({kinds} must be unique)"),
+            )),
+            None => Ok(()),
+        }
     }
 
     /// The name of a contact table (`contacts[0].name`): valid, not the reserved
@@ -249,13 +261,8 @@ impl<'a> Builder<'a> {
                 "is reserved for the totals over all contacts in history.csv",
             ));
         }
-        if let Some(first) = self.contact_tables.get(name) {
-            return Err(self.err(
-                &field,
-                format!("\"{name}\""),
-                &format!("duplicates {first} (names of contacts, rigid_contacts and surface_contacts must be unique)"),
-            ));
-        }
+        let kinds = "names of contacts, rigid_contacts and surface_contacts";
+        self.unique(&self.contact_tables, &field, name, kinds)?;
         self.contact_tables.insert(name.into(), field);
         Ok(())
     }

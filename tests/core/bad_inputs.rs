@@ -25,17 +25,22 @@ fn description(path: &Path) -> String {
     first.strip_prefix("# ").unwrap_or_default().to_string()
 }
 
-/// Runs `f` on the case and checks that it did not panic and that its message is
-/// one line of printable text naming `file`.
-fn checked(path: &Path, file: &str, f: impl FnOnce() -> String) -> String {
-    let msg = catch_unwind(AssertUnwindSafe(f))
+/// Runs `read` on the case's path (relative to the repository) and checks that it
+/// did not panic and that its message is one line of printable text naming the
+/// file; keeps the message as the case's snapshot.
+fn case(path: &Path, read: impl FnOnce(&Path) -> String) {
+    let file = relative(path);
+    let msg = catch_unwind(AssertUnwindSafe(|| read(file)))
         .unwrap_or_else(|_| panic!("{}: the reader panicked", path.display()));
     assert!(
         !msg.chars().any(char::is_control),
         "one line, no raw control bytes: {msg:?}"
     );
-    assert!(msg.contains(file), "names the file {file}: {msg}");
-    msg
+    assert!(
+        msg.contains(&file.display().to_string()),
+        "names the file: {msg}"
+    );
+    snapshot(path, &msg);
 }
 
 /// Keeps `msg` as the snapshot of the case `path`, described by its first line.
@@ -78,34 +83,20 @@ fn cli_case(path: &Path) -> String {
 
 #[test]
 fn bad_input_corpus() {
-    insta::glob!("../bad_inputs", "scene/*.toml", |path| {
-        let file = relative(path);
-        let msg = checked(path, &file.display().to_string(), || {
-            Scene::load(file)
-                .expect_err("the scene must be rejected")
-                .to_string()
-        });
-        snapshot(path, &msg);
-    });
-    insta::glob!("../bad_inputs", "mesh/*.msh", |path| {
-        let file = relative(path);
-        let msg = checked(path, &file.display().to_string(), || {
-            pqcontact::mesh::read_gmsh(file)
-                .expect_err("the mesh must be rejected")
-                .to_string()
-        });
-        snapshot(path, &msg);
-    });
-    insta::glob!("../bad_inputs", "lcp/*", |path| {
-        let file = relative(path);
-        let msg = checked(path, &file.display().to_string(), || {
-            match solve_file(file, ProblemFormat::Auto, None, false) {
-                Err(e) => e.to_string(),
-                Ok(o) => panic!("read as a problem ({:?}): {}", o.status, o.report),
-            }
-        });
-        snapshot(path, &msg);
-    });
+    insta::glob!("../bad_inputs", "scene/*.toml", |path| case(path, |file| {
+        Scene::load(file).expect_err("rejected").to_string()
+    }));
+    insta::glob!("../bad_inputs", "mesh/*.msh", |path| case(path, |file| {
+        pqcontact::mesh::read_gmsh(file)
+            .expect_err("rejected")
+            .to_string()
+    }));
+    insta::glob!("../bad_inputs", "lcp/*", |path| case(path, |file| {
+        match solve_file(file, ProblemFormat::Auto, None, false) {
+            Err(e) => e.to_string(),
+            Ok(o) => panic!("read as a problem ({:?}): {}", o.status, o.report),
+        }
+    }));
     insta::glob!("../bad_inputs", "cli/*.args", |path| {
         let msg = catch_unwind(|| cli_case(path))
             .unwrap_or_else(|_| panic!("{}: failed", path.display()));

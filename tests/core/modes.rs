@@ -107,3 +107,22 @@ fn h_structure_matches_table_2() {
         assert!((a - b).abs() < 1e-4 * b, "{f20:?} vs {f40:?}");
     }
 }
+
+/// A count above the model's finite modes is refused with the largest count that
+/// works, and that count does work: the bar scene has 82 dofs, of which mass
+/// redistribution leaves 80 with mass (the two contact nodes carry none), so
+/// `--count 1000` suggests 80 and 80 modes come back. A count of 0 is refused too.
+#[test]
+fn count_errors_suggest_a_count_that_works() {
+    let scene = crate::shipped("bar_impact");
+    let msg = model_modes(&scene.model, 1000).unwrap_err().to_string();
+    assert_eq!(
+        msg,
+        "modes --count 1000: the model has only 80 finite modes (free dofs with mass): use --count 80 or fewer"
+    );
+    let modes = model_modes(&scene.model, 80).expect("the suggested count works");
+    assert_eq!(modes.frequencies_hz().len(), 80);
+    assert!(modes.frequencies_hz().iter().all(|f| f.is_finite()));
+    let msg = model_modes(&scene.model, 0).unwrap_err().to_string();
+    assert_eq!(msg, "modes --count 0: must be at least 1");
+}

@@ -312,3 +312,23 @@ fn moreau_jean_settings() {
         "{msg}"
     );
 }
+
+/// What the new checks must still accept: dt = t_end (one step), and theta and
+/// restitution under Moreau-Jean (each is an error under Newmark:
+/// tests/bad_inputs/scene/time_theta_under_newmark.toml).
+#[test]
+fn boundary_cases_still_load() {
+    let text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml")).unwrap();
+    let one_step = text.replacen("\ndt = 0.005", "\ndt = 0.4", 1);
+    let scene = Scene::from_toml(&one_step, "one.toml", "one").expect("dt = t_end loads");
+    assert_eq!(scene.steps(), 1);
+    let mj = text
+        .replacen(
+            "t_end = 0.4",
+            "t_end = 0.4\nmethod = \"moreau_jean\"\ntheta = 0.7\nrestitution = 0.5",
+            1,
+        )
+        .replacen("remedy = \"mass_redistribution\"", "remedy = \"none\"", 1);
+    let scene = Scene::from_toml(&mj, "mj.toml", "mj").expect("Moreau-Jean takes theta");
+    assert_eq!((scene.theta, scene.restitution), (0.7, 0.5));
+}
