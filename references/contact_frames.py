@@ -30,6 +30,64 @@ class NodePair:
         return Linearisation(self.row.copy(), self.gap(u, t0))
 
 
+SNAP = 1e-12  # src/closest.rs SNAP
+
+
+def _left_normal(d):
+    ln = math.hypot(d[0], d[1])
+    return [-d[1] / ln, d[0] / ln]
+
+
+def closest_feature(x, segments, neighbour):
+    """(normal, gap) of the feature of a polyline closest to x, the rule of
+    src/closest.rs (docs/method.md section 1), operation for operation:
+
+    - the interior of segment a -> b: its left normal n, gap n . (x - a);
+    - a vertex v shared with a neighbouring segment: n = s (x - v) / |x - v|,
+      gap s |x - v|, s = +1 if (x - v) . (n_1 + n_2) >= 0 else -1 (the pseudo-normal of
+      the two segments' normals); n = (n_1 + n_2) / |n_1 + n_2|, gap 0 within
+      SNAP |b - a| of v (whichever feature is nearest);
+    - a free end (no neighbour): the end segment's line continues beyond it.
+
+    The strictly nearest candidate wins, the first in segment order of equal ones.
+    `segments[i]` is [a, b]; `neighbour(i, end)` the segment sharing its start
+    (end 0) or end (end 1) vertex, or None."""
+    def at_vertex(i, end, d, dist):
+        v = segments[i][end]
+        rv = [x[0] - v[0], x[1] - v[1]]
+        p, q = segments[neighbour(i, end)]
+        n1, n2 = _left_normal(d), _left_normal([q[0] - p[0], q[1] - p[1]])
+        pseudo = [n1[0] + n2[0], n1[1] + n2[1]]
+        if dist == 0.0:
+            ln = math.hypot(pseudo[0], pseudo[1])
+            return (dist, [pseudo[0] / ln, pseudo[1] / ln], 0.0)
+        s = 1.0 if rv[0] * pseudo[0] + rv[1] * pseudo[1] >= 0.0 else -1.0
+        return (dist, [s * rv[0] / dist, s * rv[1] / dist], s * dist)
+
+    best = None
+    for i, (a, b) in enumerate(segments):
+        d = [b[0] - a[0], b[1] - a[1]]
+        r = [x[0] - a[0], x[1] - a[1]]
+        len2 = d[0] * d[0] + d[1] * d[1]
+        t = (r[0] * d[0] + r[1] * d[1]) / len2
+        snap = SNAP * math.sqrt(len2)
+        for end, v in ((0, a), (1, b)):
+            if neighbour(i, end) is not None and math.hypot(x[0] - v[0], x[1] - v[1]) <= snap:
+                return at_vertex(i, end, d, 0.0)[1:]
+        end = 0 if t <= 0.0 else 1 if t >= 1.0 else None
+        if end is not None and neighbour(i, end) is not None:
+            v = (a, b)[end]
+            dist = math.hypot(x[0] - v[0], x[1] - v[1])
+            if best is None or dist < best[0]:
+                best = at_vertex(i, end, d, dist)
+        else:
+            n = _left_normal(d)
+            gap = n[0] * r[0] + n[1] * r[1]
+            if best is None or abs(gap) < best[0]:
+                best = (abs(gap), n, gap)
+    return best[1], best[2]
+
+
 class RigidSurface:
     """A rigid polyline translated by d(t); the body lies on its left."""
 
@@ -37,23 +95,21 @@ class RigidSurface:
         self.points, self.offset = points, offset
 
     def frame(self, x, t):
-        """(normal, tangent, gap) of the nearest segment to x with the surface at d(t):
-        the first segment wins ties (src/contact.rs RigidSurface::closest)."""
+        """(normal, tangent, gap) of the closest feature to x with the surface at d(t)
+        (closest_feature, as src/contact.rs RigidSurface::closest): segment i from
+        point i to i + 1, closed when the first and last points coincide."""
         off = self.offset(t)
-        best = None
-        for p, q in zip(self.points[:-1], self.points[1:]):
-            a = [p[0] + off[0], p[1] + off[1]]
-            d = [q[0] - p[0], q[1] - p[1]]
-            len2 = d[0] * d[0] + d[1] * d[1]
-            r = [x[0] - a[0], x[1] - a[1]]
-            s = min(max((r[0] * d[0] + r[1] * d[1]) / len2, 0.0), 1.0)
-            dist = math.hypot(r[0] - s * d[0], r[1] - s * d[1])
-            if best is None or dist < best[0]:
-                ln = math.sqrt(len2)
-                tangent = [d[0] / ln, d[1] / ln]
-                normal = [-tangent[1], tangent[0]]
-                best = (dist, normal, tangent, normal[0] * r[0] + normal[1] * r[1])
-        return best[1:]
+        pts = [[p[0] + off[0], p[1] + off[1]] for p in self.points]
+        segments = list(zip(pts[:-1], pts[1:]))
+        last, closed = len(segments) - 1, self.points[0] == self.points[-1]
+
+        def neighbour(i, end):
+            if end == 0:
+                return i - 1 if i > 0 else (last if closed else None)
+            return i + 1 if i < last else (0 if closed else None)
+
+        normal, gap = closest_feature(x, segments, neighbour)
+        return normal, [normal[1], -normal[0]], gap
 
 
 class NodeToSurface:

@@ -1,16 +1,19 @@
 #!/usr/bin/env python3
 """Independent reference: the rigid punch with penalty contact in scikit-fem.
 
-Scenes: references/scenes/punch_penalty.toml (frictionless) and
-punch_penalty_friction.toml (mu = 0.3); writes golden/<scene name>_skfem.json each.
+Scenes: references/scenes/punch_penalty.toml (frictionless, 10 x 10),
+punch_penalty_friction.toml (mu = 0.3) and punch_penalty_40.toml (frictionless,
+40 x 40); writes golden/<scene name>_skfem.json each (the scenes named on the
+command line, or all).
 
-Model (as src/scene/build.rs builds the scene): the block's 11 x 11 nodes in
-pqcontact's order (node (i, j) at index j 11 + i, dofs x, y per node), Q4 plane strain
+Model (as src/scene/build.rs builds the scene): the block's (nx + 1) x (ny + 1) nodes
+in pqcontact's order (node (i, j) at index j (nx + 1) + i, dofs x, y per node), Q4 plane strain
 (skfem ElementQuad1, 2 x 2 Gauss), mass lumped by row sums of the consistent mass
 (src/continuum.rs: m_aa = rho t sum_g N_a det J, the same numbers), the bottom fixed,
 x held on x = 0. Contact candidates: body.top in mesh.rs order (x = 10 down to 0); each
-step a node is paired with the nearest segment of the punch at d(t_k), frame and gap
-from u_k (contact_frames.py, as src/contact.rs); the node on x = 0 (held in x) keeps
+step a node is paired with the closest feature of the punch at d(t_k), a face's
+interior or the apex (normal from the apex to the node), frame and gap from u_k
+(contact_frames.py closest_feature, the rule of src/closest.rs); the node on x = 0 (held in x) keeps
 its normal row only and is frictionless. Penalty law and Newmark: docs/penalty.md
 (penalty_newmark.py, active-set iterations on the full system).
 
@@ -22,6 +25,7 @@ that the punch transmits equals the change of the block's momentum plus the supp
 reactions' impulse (trapezoidal rule: exact, 1e-10).
 """
 
+import sys
 from importlib.metadata import version
 from pathlib import Path
 
@@ -37,7 +41,7 @@ from contact_frames import NodeToSurface, RigidSurface
 from penalty_newmark import PenaltyNewmark
 
 HERE = Path(__file__).resolve().parent
-SCENES = ["punch_penalty", "punch_penalty_friction"]
+SCENES = ["punch_penalty", "punch_penalty_friction", "punch_penalty_40"]
 
 
 def block_matrices(block, mat):
@@ -152,7 +156,7 @@ def check(model, hist, free, K, M):
 
 
 def main():
-    for name in SCENES:
+    for name in sys.argv[1:] or SCENES:
         scene = pqscene.load(HERE / "scenes" / f"{name}.toml")
         model, free, points, K, M, top, lame = build(scene)
         dt, steps, beta, gamma = pqscene.newmark(scene)
@@ -187,7 +191,10 @@ def main():
             "dt": dt, "steps": steps, "beta": beta, "gamma": gamma,
             "penalty": model.eps,
             "free_dofs": n,
-            "frames": "nearest punch segment at d(t_k) from u_k (first segment on ties); "
+            "frames": "closest feature of the punch at d(t_k) from u_k: a face's interior "
+                      "(its normal) or the apex (normal from the apex to the node, sign "
+                      "by the faces' pseudo-normal), the first of exactly equal ones "
+                      "(contact_frames.closest_feature, src/closest.rs); "
                       "delta_hat = {-tau . dd, delta_k - n . dd}",
             "initial_state": "u0 = v0 = 0, a0 = 0",
             "solver": "active-set iterations on (K0bar + B^T D B) du = Rbar - B^T c "

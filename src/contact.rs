@@ -3,6 +3,7 @@
 //! kinematics B^e, the friction law's A and G blocks, and the per-step state
 //! (docs/method.md sections 1, 2, 4 and 5).
 
+use crate::closest::{Closest, Polyline};
 use crate::model::{DofMap, Model};
 use crate::timefn::TimeFunction;
 use serde::Serialize;
@@ -87,33 +88,101 @@ impl RigidSurface {
     /// Body-normal frame ([`ContactNormal::Body`]) of a node at the undeformed
     /// position `x0` with displacement `u`, outward body normal `e`, the surface at
     /// time `t`: n = -e, tau = (n_y, -n_x), and with g_s = n_s . (x0 - a) the
-    /// distance of x0 from the line of the face nearest to x0, the gap along e
+    /// distance of x0 from the line of the face that the line through x0 along e
+    /// crosses ([`Self::face_along`]), the gap along e
     /// delta = g_s / (n_s . n) + n . u. A translation dd of the surface changes it by
     /// -(n_s / (n_s . n)) . dd (docs/method.md sections 5 and 7).
     pub fn body_frame_at(&self, x0: [f64; 2], u: [f64; 2], e: [f64; 2], t: f64) -> Frame {
-        let face = self.closest(x0, self.offset(t));
         let n = [-e[0], -e[1]];
-        let cos = face.normal[0] * n[0] + face.normal[1] * n[1];
+        let (normal, line_gap) = self.face_along(x0, n, self.offset(t));
+        let cos = normal[0] * n[0] + normal[1] * n[1];
         Frame {
             normal: n,
             tangent: [n[1], -n[0]],
-            gap: face.gap / cos + n[0] * u[0] + n[1] * u[1],
-            motion_normal: [face.normal[0] / cos, face.normal[1] / cos],
+            gap: line_gap / cos + n[0] * u[0] + n[1] * u[1],
+            motion_normal: [normal[0] / cos, normal[1] / cos],
             master: Vec::new(),
         }
     }
 
-    /// Frame of the segment nearest to the point `x` with the surface displaced by
-    /// `offset` (no body-1 nodes: the surface's motion is prescribed).
+    /// The face met along n from `x0` (the surface displaced by `offset`): the
+    /// segment whose ends lie on both sides of the line through x0 along n, the
+    /// nearest along n if several (the first of equally near ones: at a shared
+    /// vertex both faces give the same distance), else (x0 beyond the surface's
+    /// ends) the segment of the closest feature. Returns its normal n_s and
+    /// n_s . (x0 - a). The face, not the nearest vertex: the body-normal gap is the
+    /// distance along n, exact for a surface that is a graph over the body's
+    /// tangent line (docs/method.md section 7).
+    fn face_along(&self, x0: [f64; 2], n: [f64; 2], offset: [f64; 2]) -> ([f64; 2], f64) {
+        let polyline = self.polyline(offset);
+        let face = |i: usize| {
+            let [a, b] = (polyline.segment)(i);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let len = d[0].hypot(d[1]);
+            let normal = [-d[1] / len, d[0] / len];
+            (
+                normal,
+                normal[0] * (x0[0] - a[0]) + normal[1] * (x0[1] - a[1]),
+            )
+        };
+        let across = |p: [f64; 2]| n[1] * (p[0] - x0[0]) - n[0] * (p[1] - x0[1]);
+        let mut best: Option<(f64, usize)> = None;
+        for i in 0..polyline.len {
+            let [a, b] = (polyline.segment)(i);
+            let (sa, sb) = (across(a), across(b));
+            if sa.min(sb) <= 0.0 && sa.max(sb) >= 0.0 {
+                let (normal, gap) = face(i);
+                let along = (gap / (normal[0] * n[0] + normal[1] * n[1])).abs();
+                if best.is_none_or(|(d, _)| along < d) {
+                    best = Some((along, i));
+                }
+            }
+        }
+        let index = best.map_or_else(
+            || {
+                polyline
+                    .closest(x0)
+                    .expect("a surface has at least one segment")
+                    .index
+            },
+            |(_, i)| i,
+        );
+        face(index)
+    }
+
+    /// Frame of the closest feature (a segment's interior or a vertex,
+    /// [`crate::closest`]) to the point `x` with the surface displaced by `offset` (no
+    /// body-1 nodes: the surface's motion is prescribed).
     fn closest(&self, x: [f64; 2], offset: [f64; 2]) -> Frame {
-        let shifted = |p: [f64; 2]| [p[0] + offset[0], p[1] + offset[1]];
-        let segments = self
-            .points
-            .windows(2)
-            .map(|w| [shifted(w[0]), shifted(w[1])]);
-        nearest_segment(x, segments)
-            .expect("a surface has at least one segment")
-            .frame(Vec::new())
+        let near = self
+            .polyline(offset)
+            .closest(x)
+            .expect("a surface has at least one segment");
+        frame_of(&near, Vec::new())
+    }
+
+    /// The surface displaced by `offset` as a [`Polyline`]: segment i from point i
+    /// to point i + 1; closed (the last segment's end shared with the first's start)
+    /// when the first and last points coincide, else with two free ends.
+    fn polyline(
+        &self,
+        offset: [f64; 2],
+    ) -> Polyline<impl Fn(usize) -> [[f64; 2]; 2] + '_, impl Fn(usize, usize) -> Option<usize>>
+    {
+        let points = &self.points;
+        let len = points.len() - 1;
+        let closed = points[0] == points[len];
+        let shifted = move |p: [f64; 2]| [p[0] + offset[0], p[1] + offset[1]];
+        Polyline {
+            len,
+            segment: move |i: usize| [shifted(points[i]), shifted(points[i + 1])],
+            neighbour: move |i: usize, end: usize| match (end, i) {
+                (0, 0) => closed.then_some(len - 1),
+                (0, _) => Some(i - 1),
+                (_, i) if i + 1 == len => closed.then_some(0),
+                (_, _) => Some(i + 1),
+            },
+        }
     }
 }
 
@@ -122,10 +191,37 @@ impl RigidSurface {
 #[derive(Debug, Clone)]
 pub struct DeformableSurface {
     pub name: String,
-    pub segments: Vec<[usize; 2]>,
+    segments: Vec<[usize; 2]>,
+    /// Per segment, the segments sharing its start and its end node (`None` at a
+    /// free end of the surface).
+    neighbours: Vec<[Option<usize>; 2]>,
 }
 
 impl DeformableSurface {
+    /// The surface of `segments`, each `[a, b]` with body 2 on its left; a segment
+    /// whose b is another's a continues the surface there (a shared vertex).
+    pub fn new(name: impl Into<String>, segments: Vec<[usize; 2]>) -> Self {
+        let neighbours = segments
+            .iter()
+            .map(|&[a, b]| {
+                [
+                    segments.iter().position(|s| s[1] == a),
+                    segments.iter().position(|s| s[0] == b),
+                ]
+            })
+            .collect();
+        Self {
+            name: name.into(),
+            segments,
+            neighbours,
+        }
+    }
+
+    /// The segments `[a, b]` in order.
+    pub fn segments(&self) -> &[[usize; 2]] {
+        &self.segments
+    }
+
     /// The surface's nodes, each once.
     pub fn nodes(&self) -> Vec<usize> {
         let mut nodes: Vec<usize> = self.segments.iter().flatten().copied().collect();
@@ -134,73 +230,36 @@ impl DeformableSurface {
         nodes
     }
 
-    /// Frame of the segment nearest to the point `x`, the nodes at `position(node)`
-    /// (x = X + u): n, tau and the gap from that segment, and body 1's shape
-    /// functions N^(1) = {(a, 1 - xi), (b, xi)} at the nearest point
-    /// (docs/method.md sections 1 and 5).
+    /// Frame of the closest feature (a segment's interior or a shared vertex,
+    /// [`crate::closest`]) to the point `x`, the nodes at `position(node)`
+    /// (x = X + u): n, tau and the gap, and body 1's shape functions
+    /// N^(1) = {(a, 1 - xi), (b, xi)} at the closest point (a vertex: its node with
+    /// weight 1) (docs/method.md sections 1 and 5).
     pub fn frame_at(&self, x: [f64; 2], position: impl Fn(usize) -> [f64; 2]) -> Frame {
-        let segments = self
-            .segments
-            .iter()
-            .map(|&[a, b]| [position(a), position(b)]);
-        let near = nearest_segment(x, segments).expect("a surface has at least one segment");
+        let polyline = Polyline {
+            len: self.segments.len(),
+            segment: |i: usize| self.segments[i].map(&position),
+            neighbour: |i: usize, end: usize| self.neighbours[i][end],
+        };
+        let near = polyline
+            .closest(x)
+            .expect("a surface has at least one segment");
         let [a, b] = self.segments[near.index];
-        near.frame(vec![(a, 1.0 - near.xi), (b, near.xi)])
+        frame_of(&near, vec![(a, 1.0 - near.xi), (b, near.xi)])
     }
 }
 
-/// The segment of a polyline nearest to a point.
-struct NearestSegment {
-    index: usize,
-    /// Local coordinate of the nearest point, 0 at a, 1 at b.
-    xi: f64,
-    normal: [f64; 2],
-    gap: f64,
-}
-
-impl NearestSegment {
-    fn frame(&self, master: Vec<(usize, f64)>) -> Frame {
-        let [nx, ny] = self.normal;
-        Frame {
-            normal: [nx, ny],
-            tangent: [ny, -nx],
-            gap: self.gap,
-            motion_normal: [nx, ny],
-            master,
-        }
+/// The frame of a closest feature: n, tau = (n_y, -n_x), the gap, the motion normal
+/// n, and body 1's shape functions `master` (docs/method.md section 1).
+fn frame_of(near: &Closest, master: Vec<(usize, f64)>) -> Frame {
+    let [nx, ny] = near.normal;
+    Frame {
+        normal: [nx, ny],
+        tangent: [ny, -nx],
+        gap: near.gap,
+        motion_normal: [nx, ny],
+        master,
     }
-}
-
-/// The segment [a, b] nearest to `x` (the first of equally near ones), with
-/// xi = clamp((x - a) . (b - a) / |b - a|^2, 0, 1), the left normal
-/// n = (-(b - a)_y, (b - a)_x) / |b - a| and the signed gap n . (x - a).
-fn nearest_segment(
-    x: [f64; 2],
-    segments: impl Iterator<Item = [[f64; 2]; 2]>,
-) -> Option<NearestSegment> {
-    let mut best: Option<(f64, NearestSegment)> = None;
-    for (index, [a, b]) in segments.enumerate() {
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let len2 = d[0] * d[0] + d[1] * d[1];
-        let r = [x[0] - a[0], x[1] - a[1]];
-        let xi = ((r[0] * d[0] + r[1] * d[1]) / len2).clamp(0.0, 1.0);
-        let dist = (r[0] - xi * d[0]).hypot(r[1] - xi * d[1]);
-        if best.as_ref().is_none_or(|(b, _)| dist < *b) {
-            let len = len2.sqrt();
-            let normal = [-d[1] / len, d[0] / len];
-            let gap = normal[0] * r[0] + normal[1] * r[1];
-            best = Some((
-                dist,
-                NearestSegment {
-                    index,
-                    xi,
-                    normal,
-                    gap,
-                },
-            ));
-        }
-    }
-    best.map(|(_, near)| near)
 }
 
 /// A contact's local frame and gap in one configuration.

@@ -172,23 +172,32 @@ fn q4_point(xy: &[[f64; 2]; 4], xi: f64, eta: f64) -> ([f64; 4], f64, [[f64; 2];
     (n, det, grad)
 }
 
-/// Checks that `det J > 0` over the whole Q4. `det J` is linear in `xi` and `eta`, so
-/// its corner values `cross(x_{a+1} - x_a, x_{a-1} - x_a) / 4` decide.
-fn q4_check(xy: &[[f64; 2]; 4]) -> Result<(), ElementError> {
-    let det = (0..4)
+/// The smallest value of det J over a T3 (`xy` 3 nodes: 2 A) or a Q4 (4 nodes): for
+/// a Q4 det J is linear in `xi` and `eta`, so its corner values
+/// `cross(x_{a+1} - x_a, x_{a-1} - x_a) / 4` decide; NaN if any is NaN. Nodes
+/// counter-clockwise.
+pub fn min_jacobian(xy: &[[f64; 2]]) -> f64 {
+    let n = xy.len();
+    let scale = if n == 3 { 1.0 } else { 0.25 };
+    (0..n)
         .map(|a| {
-            let (p, next, prev) = (xy[a], xy[(a + 1) % 4], xy[(a + 3) % 4]);
+            let (p, next, prev) = (xy[a], xy[(a + 1) % n], xy[(a + n - 1) % n]);
             let (u, v) = (
                 [next[0] - p[0], next[1] - p[1]],
                 [prev[0] - p[0], prev[1] - p[1]],
             );
-            0.25 * (u[0] * v[1] - u[1] * v[0])
+            scale * (u[0] * v[1] - u[1] * v[0])
         })
         // the smallest, or NaN if any is NaN
         .fold(
             f64::INFINITY,
             |min, d| if d < min || d.is_nan() { d } else { min },
-        );
+        )
+}
+
+/// Checks that `det J > 0` over the whole Q4 ([`min_jacobian`]).
+fn q4_check(xy: &[[f64; 2]; 4]) -> Result<(), ElementError> {
+    let det = min_jacobian(xy);
     if det > 0.0 {
         Ok(())
     } else {

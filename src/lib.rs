@@ -5,6 +5,7 @@
 //! mirrored by the section references in each module).
 
 pub mod assembly;
+pub mod closest;
 pub mod condense;
 pub mod contact;
 pub mod contact_lcp;
@@ -15,6 +16,7 @@ pub mod explicit;
 pub mod factor;
 pub mod frame;
 pub mod integrator;
+pub mod invariants;
 pub mod lcp;
 pub mod mesh;
 pub mod modal;

@@ -176,6 +176,16 @@ fn run(
     if let Some(w) = &summary.warning {
         eprintln!("warning: {w}");
     }
+    let checks = &summary.invariants;
+    for w in &checks.warnings {
+        eprintln!("warning: {w}");
+    }
+    if checks.warning_count > checks.warnings.len() {
+        eprintln!(
+            "warning: {} more invariant warnings (summary.json: invariants)",
+            checks.warning_count - checks.warnings.len()
+        );
+    }
     if !quiet {
         eprintln!(
             "{}: {} steps, {} dofs, {:.3} s; wrote {}",

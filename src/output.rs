@@ -5,6 +5,7 @@
 use crate::contact::ContactState;
 use crate::error::{Error, Result};
 use crate::integrator::StepReport;
+use crate::invariants::Invariants;
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
@@ -123,6 +124,9 @@ pub struct Summary {
     pub energy: EnergySummaryJson,
     pub lcp: LcpSummary,
     pub bodies: Vec<BodySummary>,
+    /// Complementarity and mesh validity checked after every step
+    /// ([`crate::invariants`]).
+    pub invariants: Invariants,
 }
 
 /// The parts of [`crate::integrator::StepTimes`] in seconds, summed over the run.

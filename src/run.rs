@@ -4,6 +4,7 @@
 use crate::contact::ContactState;
 use crate::error::Result;
 use crate::integrator::StepReport;
+use crate::invariants::Invariants;
 use crate::output::{fmt_f64, ContactSummary, HistoryWriter, Summary};
 use crate::plot::Series;
 use crate::scene::Scene;
@@ -26,6 +27,7 @@ pub fn simulate(
         summary.critical_time_step = sim.critical_steps();
         let report = sim.initial_report();
         summary.record(&report);
+        check_invariants(scene, sim.as_ref(), &mut summary, &report);
         on_step(sim.as_ref(), &report)?;
         for _ in 0..scene.steps() {
             let report = sim.step();
@@ -35,6 +37,7 @@ pub fn simulate(
             summary.wall_time_parts = sim.step_times().map(Into::into);
             let report = report?;
             summary.record(&report);
+            check_invariants(scene, sim.as_ref(), &mut summary, &report);
             on_step(sim.as_ref(), &report)?;
         }
         summary.bodies = body_velocities(scene, sim.as_ref());
@@ -51,6 +54,13 @@ pub fn simulate(
     .into();
     summary.error = error.as_ref().map(|e| e.to_string());
     (summary, error)
+}
+
+/// The invariants of the step just reported (complementarity, mesh validity).
+fn check_invariants(scene: &Scene, sim: &dyn Stepper, summary: &mut Summary, r: &StepReport) {
+    let checks = &mut summary.invariants;
+    checks.check_contacts(&scene.model.contacts, r, sim.positional_complementarity());
+    checks.check_mesh(sim.model(), &sim.state().u, r.step, r.t);
 }
 
 /// Runs `scene` and writes `history.csv` (if enabled) and `summary.json` into `dir`.
@@ -354,6 +364,7 @@ fn empty_summary(scene: &Scene) -> Summary {
         energy: Default::default(),
         lcp: Default::default(),
         bodies: Vec::new(),
+        invariants: Invariants::new(&scene.model),
     }
 }
 

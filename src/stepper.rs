@@ -31,6 +31,12 @@ pub trait Stepper {
     fn step_times(&self) -> Option<StepTimes> {
         None
     }
+    /// Whether the forces are complementary to the reported gaps (the PQP and
+    /// penalty laws); Moreau-Jean's impulses are complementary to the normal
+    /// velocities instead ([`crate::invariants::Invariants::check_contacts`]).
+    fn positional_complementarity(&self) -> bool {
+        true
+    }
 }
 
 impl Stepper for Simulation {
@@ -123,5 +129,8 @@ impl Stepper for MoreauJean {
     }
     fn critical_steps(&self) -> Option<CriticalSteps> {
         None
+    }
+    fn positional_complementarity(&self) -> bool {
+        false
     }
 }

@@ -1084,10 +1084,10 @@ impl<'a> Builder<'a> {
                     )));
                 }
             };
-            let surface = DeformableSurface {
-                name: sc.surface.clone(),
-                segments: edges.iter().rev().map(|&[a, b]| [b, a]).collect(),
-            };
+            let surface = DeformableSurface::new(
+                sc.surface.clone(),
+                edges.iter().rev().map(|&[a, b]| [b, a]).collect(),
+            );
             let master = surface.nodes();
             let friction = self.non_negative(format!("{f}.friction"), sc.friction)?;
             let mut nodes = Vec::new();

@@ -119,9 +119,11 @@ fn penalty_bars_match_scikit_fem_and_dolfinx() {
 fn punch_difference(scene: &Scene, ours: &Run, golden: &Value) -> f64 {
     let h = &golden["history"];
     let mut worst = 0.0f64;
-    for (c, key) in ["body.110.ux", "body.110.uy"].iter().enumerate() {
+    let probe = &scene.probes[0].0;
+    for c in 0..2 {
         let u: Vec<f64> = ours.u[0].iter().map(|x| x[c]).collect();
-        worst = worst.max(relative_difference(&u, &floats(&h[*key])));
+        let key = format!("{probe}.{}", ["ux", "uy"][c]);
+        worst = worst.max(relative_difference(&u, &floats(&h[key])));
     }
     let force_scale = ours
         .contacts
@@ -170,14 +172,22 @@ fn punch_difference(scene: &Scene, ours: &Run, golden: &Value) -> f64 {
 /// stiff penalty springs of these massive contact nodes chatter (45 open/close
 /// switches), which amplifies round-off. Measured: frictionless 1e-11 from
 /// scikit-fem (sensitivity 5e-11); mu = 0.3 1.2e-8 (sensitivity 1.3e-8), so the
-/// codes agree as closely as the problem allows.
+/// codes agree as closely as the problem allows. At 40 x 40
+/// (references/scenes/punch_penalty_40.toml: 30 elements next to the apex invert,
+/// top nodes pass under the apex, where both codes pair with the vertex,
+/// src/closest.rs) the difference is 2.4e-7 with a sensitivity of 1.2e-8 (20 times),
+/// and the total force at t = 0.03 agrees to 5.3e-8 (-1657.3456 against -1657.3455).
 #[test]
 fn penalty_punch_matches_scikit_fem() {
-    for name in ["punch_penalty", "punch_penalty_friction"] {
+    for name in [
+        "punch_penalty",
+        "punch_penalty_friction",
+        "punch_penalty_40",
+    ] {
         let path = repo_path(&format!("references/scenes/{name}.toml"));
         let text = std::fs::read_to_string(&path).unwrap();
         let scene = Scene::from_toml(&text, name, name).unwrap();
-        let apex = scene.model.node_index("body.110").unwrap();
+        let apex = scene.probes[0].1;
         let ours = run(&scene, &[apex]);
         let g = golden(&format!("{name}_skfem"));
         let diff = punch_difference(&scene, &ours, &g);
@@ -189,8 +199,8 @@ fn penalty_punch_matches_scikit_fem() {
         let mine = run(&other, &[apex]);
         let as_golden = serde_json::json!({
             "history": {
-                "body.110.ux": mine.u[0].iter().map(|x| x[0]).collect::<Vec<_>>(),
-                "body.110.uy": mine.u[0].iter().map(|x| x[1]).collect::<Vec<_>>(),
+                (format!("{}.ux", scene.probes[0].0)): mine.u[0].iter().map(|x| x[0]).collect::<Vec<_>>(),
+                (format!("{}.uy", scene.probes[0].0)): mine.u[0].iter().map(|x| x[1]).collect::<Vec<_>>(),
                 "contacts.normal_force": (0..mine.t.len()).map(|k| mine.contacts.iter().map(|c| c[k][0]).sum::<f64>()).collect::<Vec<_>>(),
                 "contacts.tangential_force": (0..mine.t.len()).map(|k| mine.contacts.iter().map(|c| c[k][1]).sum::<f64>()).collect::<Vec<_>>(),
             },
@@ -202,11 +212,31 @@ fn penalty_punch_matches_scikit_fem() {
             })).collect::<Vec<_>>(),
         });
         let sensitivity = punch_difference(&scene, &ours, &as_golden);
+        // 40 x 40: elements invert and the nodes chatter, so round-off grows more
+        // (see below): 30 times the sensitivity
+        let factor = if name == "punch_penalty_40" {
+            30.0
+        } else {
+            10.0
+        };
         assert!(
-            diff < 1e-8f64.max(10.0 * sensitivity),
+            diff < 1e-8f64.max(factor * sensitivity),
             "{name}: {diff:.3e} from scikit-fem, sensitivity {sensitivity:.3e}"
         );
         assert!(sensitivity < 1e-6, "{name}: sensitivity {sensitivity:.3e}");
+        if name == "punch_penalty_40" {
+            // the total normal force at t = 0.03, the 14% discrepancy of the
+            // old "first of equally near faces" pairing (2895.8 against 3359.55)
+            let total = |k: usize| ours.contacts.iter().map(|c| c[k][0]).sum::<f64>();
+            let theirs = *floats(&g["history"]["contacts.normal_force"])
+                .last()
+                .unwrap();
+            let last = total(ours.t.len() - 1);
+            assert!(
+                (last - theirs).abs() <= 1e-7 * theirs.abs(),
+                "t = 0.03: {last} against {theirs}"
+            );
+        }
     }
 }
 

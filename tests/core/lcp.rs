@@ -9,10 +9,7 @@ use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestCaseErr
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
-const SICONOS_LCP: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/references/siconos/lcp"
-);
+const SICONOS_LCP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/references/siconos/lcp");
 
 // ---------------------------------------------------------------------------------------------
 // Helpers

@@ -1,0 +1,267 @@
+//! Pairing at vertices (src/closest.rs, docs/method.md section 1): the gap of a node
+//! against a rigid polyline or a deformable surface is the exact signed distance,
+//! computed here independently (point-to-segment distances, and inside/outside by
+//! the graph's height or by ray crossing, no normals), and a node outside the body
+//! is never paired as penetrating.
+
+use pqcontact::contact::{DeformableSurface, Frame, RigidSurface};
+use proptest::prelude::*;
+
+/// Distances of points 1 to 20 from polylines of segments 1 to 10 long are computed
+/// from differences and one square root each: a few ulps of 20, so 1e-12.
+const TOL: f64 = 1e-12;
+
+fn rigid(points: Vec<[f64; 2]>) -> RigidSurface {
+    RigidSurface {
+        name: "s".into(),
+        points,
+        displacement: [None, None],
+    }
+}
+
+fn dist_to_segment(x: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let t = (((x[0] - a[0]) * dx + (x[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+    (x[0] - a[0] - t * dx).hypot(x[1] - a[1] - t * dy)
+}
+
+/// Distance to the line through a and b beyond a (the ray from a away from b), and
+/// |x - a| if x projects onto the segment's side.
+fn dist_to_ray(x: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    let t = (((x[0] - a[0]) * dx + (x[1] - a[1]) * dy) / (dx * dx + dy * dy)).max(0.0);
+    (x[0] - a[0] - t * dx).hypot(x[1] - a[1] - t * dy)
+}
+
+/// A graph y = f(x) over decreasing x (the punch's orientation: the body, outside
+/// the rigid surface, lies below), its ends continued as rays: the signed distance
+/// of `x`, positive below the graph.
+fn graph_signed_distance(points: &[[f64; 2]], x: [f64; 2]) -> f64 {
+    let n = points.len();
+    let mut d = points
+        .windows(2)
+        .map(|w| dist_to_segment(x, w[0], w[1]))
+        .fold(f64::INFINITY, f64::min);
+    d = d.min(dist_to_ray(x, points[0], points[1]));
+    d = d.min(dist_to_ray(x, points[n - 1], points[n - 2]));
+    // height of the graph at x[0], extrapolated linearly beyond the ends
+    let k = (0..n - 1)
+        .find(|&k| x[0] >= points[k + 1][0])
+        .unwrap_or(n - 2);
+    let (a, b) = (points[k], points[k + 1]);
+    let height = a[1] + (b[1] - a[1]) * (x[0] - a[0]) / (b[0] - a[0]);
+    if x[1] <= height {
+        d
+    } else {
+        -d
+    }
+}
+
+/// A closed polygon traversed clockwise (outside on the left): the signed distance,
+/// positive outside, inside by counting the crossings of a ray towards +x.
+fn polygon_signed_distance(points: &[[f64; 2]], x: [f64; 2]) -> f64 {
+    let d = points
+        .windows(2)
+        .map(|w| dist_to_segment(x, w[0], w[1]))
+        .fold(f64::INFINITY, f64::min);
+    let crossings = points
+        .windows(2)
+        .filter(|w| {
+            let (a, b) = (w[0], w[1]);
+            (a[1] > x[1]) != (b[1] > x[1])
+                && x[0] < a[0] + (x[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        })
+        .count();
+    if crossings % 2 == 1 {
+        -d
+    } else {
+        d
+    }
+}
+
+/// The frame's gap is the exact signed distance, the normal is a unit vector and
+/// x - gap n lies on the surface (distance `on_surface` from it, as measured by the
+/// exact function), and a node outside (exact distance > 0) has a gap >= 0.
+fn check_frame(frame: &Frame, exact: f64, on_surface: impl Fn([f64; 2]) -> f64, x: [f64; 2]) {
+    assert!(
+        (frame.gap - exact).abs() <= TOL,
+        "x = {x:?}: gap {} against the signed distance {exact}",
+        frame.gap
+    );
+    if exact > 0.0 {
+        assert!(frame.gap >= 0.0, "x = {x:?} outside paired as penetrating");
+    }
+    let [nx, ny] = frame.normal;
+    assert!(
+        (nx.hypot(ny) - 1.0).abs() <= 1e-14,
+        "normal {:?}",
+        frame.normal
+    );
+    let foot = [x[0] - frame.gap * nx, x[1] - frame.gap * ny];
+    assert!(
+        on_surface(foot).abs() <= TOL,
+        "x = {x:?}: x - gap n = {foot:?} is {} off the surface",
+        on_surface(foot)
+    );
+}
+
+/// A graph over decreasing x: 2 to 8 segments, x steps 1 to 4, heights -5 to 5, so
+/// both convex and concave vertices occur.
+fn graph() -> impl Strategy<Value = Vec<[f64; 2]>> {
+    proptest::collection::vec((1.0f64..4.0, -5.0f64..5.0), 3..9).prop_map(|steps| {
+        let mut x = 10.0;
+        steps
+            .into_iter()
+            .map(|(dx, y)| {
+                x -= dx;
+                [x, y]
+            })
+            .collect()
+    })
+}
+
+/// A closed star-shaped polygon round the origin, clockwise: 3 to 9 vertices at
+/// sorted angles, radii 2 to 6 (convex and concave vertices), the first repeated last.
+fn polygon() -> impl Strategy<Value = Vec<[f64; 2]>> {
+    proptest::collection::vec((0.0f64..1.0, 2.0f64..6.0), 3..10).prop_map(|v| {
+        let n = v.len() as f64;
+        let mut points: Vec<[f64; 2]> = v
+            .iter()
+            .enumerate()
+            .map(|(k, &(jitter, r))| {
+                let angle = -std::f64::consts::TAU * (k as f64 + 0.8 * jitter) / n;
+                [r * angle.cos(), r * angle.sin()]
+            })
+            .collect();
+        points.push(points[0]);
+        points
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Open rigid polylines: the gap is the signed distance to the polyline with its
+    /// ends continued as rays, everywhere round it.
+    #[test]
+    fn rigid_polyline_gap_is_the_signed_distance(
+        points in graph(),
+        xs in proptest::collection::vec((-12.0f64..12.0, -10.0f64..10.0), 32),
+    ) {
+        let surface = rigid(points.clone());
+        for (px, py) in xs {
+            let x = [px, py];
+            let frame = surface.frame_at(x, 0.0);
+            let exact = graph_signed_distance(&points, x);
+            check_frame(&frame, exact, |p| graph_signed_distance(&points, p), x);
+        }
+    }
+
+    /// Closed rigid polygons (first point = last): the same, inside by ray crossing.
+    #[test]
+    fn rigid_polygon_gap_is_the_signed_distance(
+        points in polygon(),
+        xs in proptest::collection::vec((-8.0f64..8.0, -8.0f64..8.0), 32),
+    ) {
+        let surface = rigid(points.clone());
+        for (px, py) in xs {
+            let x = [px, py];
+            let frame = surface.frame_at(x, 0.0);
+            let exact = polygon_signed_distance(&points, x);
+            check_frame(&frame, exact, |p| polygon_signed_distance(&points, p), x);
+        }
+    }
+
+    /// A deformable surface of the same graphs, its nodes at the points: the gap is
+    /// the signed distance and body 1's shape functions give the closest point
+    /// (x - gap n = sum N_a x_a).
+    #[test]
+    fn deformable_surface_gap_is_the_signed_distance(
+        points in graph(),
+        xs in proptest::collection::vec((-12.0f64..12.0, -10.0f64..10.0), 32),
+    ) {
+        let segments = (0..points.len() - 1).map(|k| [k, k + 1]).collect();
+        let surface = DeformableSurface::new("s", segments);
+        for (px, py) in xs {
+            let x = [px, py];
+            let frame = surface.frame_at(x, |n| points[n]);
+            let exact = graph_signed_distance(&points, x);
+            check_frame(&frame, exact, |p| graph_signed_distance(&points, p), x);
+            let weights: f64 = frame.master.iter().map(|&(_, w)| w).sum();
+            prop_assert!((weights - 1.0).abs() <= 1e-15);
+            prop_assert!(frame.master.iter().all(|&(_, w)| (0.0..=1.0).contains(&w)));
+            // a foot on the segments (not on the rays that continue the free ends)
+            // is interpolated by the shape functions
+            let foot = [x[0] - frame.gap * frame.normal[0], x[1] - frame.gap * frame.normal[1]];
+            let on_segments = points
+                .windows(2)
+                .map(|w| dist_to_segment(foot, w[0], w[1]))
+                .fold(f64::INFINITY, f64::min);
+            if on_segments <= TOL {
+                let interpolated = frame.master.iter().fold([0.0, 0.0], |s, &(n, w)| {
+                    [s[0] + w * points[n][0], s[1] + w * points[n][1]]
+                });
+                prop_assert!((foot[0] - interpolated[0]).hypot(foot[1] - interpolated[1]) <= 1e-11);
+            }
+        }
+    }
+}
+
+/// The punch of scenes/punch_frictionless.toml (apex (0, 10), faces at
+/// tan(theta) = 0.5): a node under the apex, outside the wedge, is closest to the
+/// apex and has the distance to it as its gap, normal from the apex to the node,
+/// whichever face is listed first (the fan below the apex between the face normals,
+/// 26.6 degrees either side of the axis); nodes on the bisector above the apex
+/// (inside) are penetrating by their distance to the faces; a node within
+/// 1e-12 times a face's length of the apex is at it.
+#[test]
+fn punch_apex_pairs_with_the_vertex() {
+    for points in [
+        vec![[10.0, 15.0], [0.0, 10.0], [-10.0, 15.0]],
+        vec![[10.0, 15.0], [0.0, 10.0], [-10.0, 15.0], [-20.0, 20.0]],
+    ] {
+        let punch = rigid(points);
+        for (x, y) in [(0.0, 9.0), (0.2, 9.5), (-0.04, 9.9), (1e-17, 10.0 - 1e-9)] {
+            let f = punch.frame_at([x, y], 0.0);
+            let d = x.hypot(y - 10.0);
+            assert!(
+                (f.gap - d).abs() <= 1e-15 * 10.0,
+                "({x}, {y}): gap {}",
+                f.gap
+            );
+            let n = [x / d, (y - 10.0) / d];
+            assert!((f.normal[0] - n[0]).abs() <= 1e-12 && (f.normal[1] - n[1]).abs() <= 1e-12);
+        }
+        // inside, on the bisector: distance to either face, h cos(theta)
+        let f = punch.frame_at([0.0, 11.0], 0.0);
+        let cos = 1.0 / 1.25f64.sqrt();
+        assert!((f.gap + cos).abs() <= 1e-14, "gap {}", f.gap);
+        // at the apex, or inside or outside it by round-off: gap 0, the normal along
+        // the bisector (down)
+        for y in [10.0, 10.0 + 1e-14, 10.0 - 1e-14] {
+            let f = punch.frame_at([0.0, y], 0.0);
+            assert_eq!(f.gap, 0.0);
+            assert!((f.normal[0]).abs() <= 1e-15 && (f.normal[1] + 1.0).abs() <= 1e-15);
+        }
+    }
+}
+
+/// A concave corner (the rigid body below a V-shaped valley, traversed with the
+/// outside, above, on the left): a node inside
+/// the rigid body under the corner is closest to the vertex and penetrates by its
+/// distance to it; outside on the bisector the gap is the distance to the faces.
+#[test]
+fn concave_corner_pairs_inside_with_the_vertex() {
+    // outside (left of travel) is above: from the left end to the right end
+    let valley = rigid(vec![[-10.0, 5.0], [0.0, 0.0], [10.0, 5.0]]);
+    let f = valley.frame_at([0.1, -1.0], 0.0);
+    let d = 0.1f64.hypot(1.0);
+    assert!((f.gap + d).abs() <= 1e-14, "gap {}", f.gap);
+    assert!((f.normal[0] + 0.1 / d).abs() <= 1e-14 && (f.normal[1] - 1.0 / d).abs() <= 1e-14);
+    let f = valley.frame_at([0.0, 1.0], 0.0);
+    assert!(
+        (f.gap - 2.0 / 5.0f64.sqrt()).abs() <= 1e-14,
+        "gap {}",
+        f.gap
+    );
+}
