@@ -47,25 +47,40 @@ def closest_feature(x, segments, neighbour):
       gap s |x - v|, s = +1 if (x - v) . (n_1 + n_2) >= 0 else -1 (the pseudo-normal of
       the two segments' normals); n = (n_1 + n_2) / |n_1 + n_2|, gap 0 within
       SNAP |b - a| of v (whichever feature is nearest);
-    - a free end (no neighbour): the end segment's line continues beyond it.
+    - a free end (no neighbour): the end segment's line continues beyond it;
+    - a penetrating point whose nearest face and a neighbouring face meeting it at a
+      convex vertex are tied (penetrating face candidates, distances within SNAP times
+      the shorter segment's length): n = (n_1 + n_2) / |n_1 + n_2|, the gap the nearest
+      face's.
 
-    The strictly nearest candidate wins, the first in segment order of equal ones.
-    `segments[i]` is [a, b]; `neighbour(i, end)` the segment sharing its start
+    Otherwise the strictly nearest candidate wins, the first in segment order of equal
+    ones. `segments[i]` is [a, b]; `neighbour(i, end)` the segment sharing its start
     (end 0) or end (end 1) vertex, or None."""
-    def at_vertex(i, end, d, dist):
+    def bisector(i, end, gap):
+        p, q = segments[neighbour(i, end)]
+        a, b = segments[i]
+        n1 = _left_normal([b[0] - a[0], b[1] - a[1]])
+        n2 = _left_normal([q[0] - p[0], q[1] - p[1]])
+        pseudo = [n1[0] + n2[0], n1[1] + n2[1]]
+        ln = math.hypot(pseudo[0], pseudo[1])
+        return [pseudo[0] / ln, pseudo[1] / ln], gap
+
+    def at_vertex(i, end, dist):
+        if dist == 0.0:
+            return bisector(i, end, 0.0)
+        a, b = segments[i]
         v = segments[i][end]
         rv = [x[0] - v[0], x[1] - v[1]]
         p, q = segments[neighbour(i, end)]
-        n1, n2 = _left_normal(d), _left_normal([q[0] - p[0], q[1] - p[1]])
+        n1 = _left_normal([b[0] - a[0], b[1] - a[1]])
+        n2 = _left_normal([q[0] - p[0], q[1] - p[1]])
         pseudo = [n1[0] + n2[0], n1[1] + n2[1]]
-        if dist == 0.0:
-            ln = math.hypot(pseudo[0], pseudo[1])
-            return (dist, [pseudo[0] / ln, pseudo[1] / ln], 0.0)
         s = 1.0 if rv[0] * pseudo[0] + rv[1] * pseudo[1] >= 0.0 else -1.0
-        return (dist, [s * rv[0] / dist, s * rv[1] / dist], s * dist)
+        return [s * rv[0] / dist, s * rv[1] / dist], s * dist
 
-    best = None
-    for i, (a, b) in enumerate(segments):
+    def candidate(i):
+        """("at", (normal, gap)) on a shared vertex, else (dist, normal, gap, vertex)."""
+        a, b = segments[i]
         d = [b[0] - a[0], b[1] - a[1]]
         r = [x[0] - a[0], x[1] - a[1]]
         len2 = d[0] * d[0] + d[1] * d[1]
@@ -73,19 +88,40 @@ def closest_feature(x, segments, neighbour):
         snap = SNAP * math.sqrt(len2)
         for end, v in ((0, a), (1, b)):
             if neighbour(i, end) is not None and math.hypot(x[0] - v[0], x[1] - v[1]) <= snap:
-                return at_vertex(i, end, d, 0.0)[1:]
+                return "at", at_vertex(i, end, 0.0)
         end = 0 if t <= 0.0 else 1 if t >= 1.0 else None
         if end is not None and neighbour(i, end) is not None:
             v = (a, b)[end]
             dist = math.hypot(x[0] - v[0], x[1] - v[1])
-            if best is None or dist < best[0]:
-                best = at_vertex(i, end, d, dist)
-        else:
-            n = _left_normal(d)
-            gap = n[0] * r[0] + n[1] * r[1]
-            if best is None or abs(gap) < best[0]:
-                best = (abs(gap), n, gap)
-    return best[1], best[2]
+            return (dist, *at_vertex(i, end, dist), True)
+        n = _left_normal(d)
+        gap = n[0] * r[0] + n[1] * r[1]
+        return abs(gap), n, gap, False
+
+    best, best_i = None, None
+    for i in range(len(segments)):
+        c = candidate(i)
+        if c[0] == "at":
+            return c[1]
+        if best is None or c[0] < best[0]:
+            best, best_i = c, i
+    dist, n, gap, vertex = best
+    if not vertex and gap < 0.0:
+        for end in (0, 1):
+            j = neighbour(best_i, end)
+            if j is None:
+                continue
+            dj, _, gj, vj = candidate(j)
+            first, second = (best_i, j) if end == 1 else (j, best_i)
+            a, v = segments[first]
+            _, c = segments[second]
+            d1, d2 = [v[0] - a[0], v[1] - a[1]], [c[0] - v[0], c[1] - v[1]]
+            convex = d1[0] * d2[1] - d1[1] * d2[0] < 0.0
+            tol = SNAP * min(math.hypot(*d1), math.hypot(*d2))
+            if not vj and gj < 0.0 and convex and abs(dj - dist) <= tol:
+                i = min(best_i, j)
+                return bisector(i, 1 if i == first else 0, gap)
+    return n, gap
 
 
 class RigidSurface:

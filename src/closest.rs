@@ -14,13 +14,22 @@
 //!   closest to the vertex; inside a concave vertex a penetrating node can. A node
 //!   within [`SNAP`] times the segment's length of v is at v, whichever feature is
 //!   nearest (the medial axis through v, where the nearest face flips, is then not
-//!   decided by round-off): n = (n_1 + n_2) / |n_1 + n_2| and gap 0;
+//!   decided by round-off): n = (n_1 + n_2) / |n_1 + n_2| (the bisector) and gap 0;
+//! - a penetrating point inside a convex vertex v (a -> v -> c turns towards the
+//!   penetrating side, (v - a) x (c - v) < 0) whose two faces are tied (distances
+//!   within [`SNAP`] times the shorter segment's length, the on-vertex tolerance, so
+//!   round-off in the two distances cannot split the tie) is at v too: the bisector
+//!   normal and the gap minus that distance. Along the bisector the normal is then
+//!   the same on both sides of gap 0, and neither round-off nor segment order picks a
+//!   face. The bisector lies in the generalised gradient of the signed distance there
+//!   (every combination of n_1 and n_2) and is the member mirroring leaves unchanged.
+//!   Concave vertices, and a strictly nearest face, are unaffected;
 //! - a free end of the polyline (an end vertex that no other segment shares) is
 //!   extended by its segment's line: beyond it the gap is the distance to that line,
 //!   and the nearest point stays at the end (xi = 0 or 1).
 //!
-//! Ties: the strictly nearest candidate wins, the first one (in segment order) of
-//! exactly equal ones. A vertex's distance is computed from the vertex itself, so its
+//! Other ties: the strictly nearest candidate wins, the first one (in segment order)
+//! of exactly equal ones. A vertex's distance is computed from the vertex itself, so its
 //! two segments give bitwise the same value and the vertex is one feature; different
 //! features at equal distance have the same gap (the signed distance), and differ
 //! only in the normal.
@@ -62,69 +71,143 @@ where
     pub fn closest(&self, x: [f64; 2]) -> Option<Closest> {
         let mut best: Option<(f64, Closest)> = None;
         for index in 0..self.len {
-            let [a, b] = (self.segment)(index);
-            let d = sub(b, a);
-            let r = sub(x, a);
-            let len2 = dot(d, d);
-            let t = dot(r, d) / len2;
-            let snap = SNAP * len2.sqrt();
-            let linked = |end: usize| (self.neighbour)(index, end).is_some();
-            if linked(0) && norm(r) <= snap {
-                return Some(self.at_vertex(x, index, 0, 0.0));
-            }
-            if linked(1) && norm(sub(x, b)) <= snap {
-                return Some(self.at_vertex(x, index, 1, 0.0));
-            }
-            let (dist, near) = if t <= 0.0 && linked(0) {
-                let dist = norm(r);
-                (dist, self.at_vertex(x, index, 0, dist))
-            } else if t >= 1.0 && linked(1) {
-                let dist = norm(sub(x, b));
-                (dist, self.at_vertex(x, index, 1, dist))
-            } else {
-                let normal = left_normal(d);
-                let gap = dot(normal, r);
-                let near = Closest {
-                    index,
-                    xi: t.clamp(0.0, 1.0),
-                    normal,
-                    gap,
-                    vertex: false,
-                };
-                (gap.abs(), near)
+            let (dist, near) = match self.candidate(x, index) {
+                Candidate::AtVertex(at) => return Some(at),
+                Candidate::Near(dist, near) => (dist, near),
             };
             if best.as_ref().is_none_or(|(b, _)| dist < *b) {
                 best = Some((dist, near));
             }
         }
-        best.map(|(_, near)| near)
+        let (dist, near) = best?;
+        Some(self.convex_tie(x, dist, near).unwrap_or(near))
+    }
+
+    /// Segment `index`'s candidate for the closest feature to `x`: at one of its
+    /// shared vertices (within [`SNAP`] of it), else its distance and its feature.
+    fn candidate(&self, x: [f64; 2], index: usize) -> Candidate {
+        let [a, b] = (self.segment)(index);
+        let d = sub(b, a);
+        let r = sub(x, a);
+        let len2 = dot(d, d);
+        let t = dot(r, d) / len2;
+        let snap = SNAP * len2.sqrt();
+        let linked = |end: usize| (self.neighbour)(index, end).is_some();
+        if linked(0) && norm(r) <= snap {
+            return Candidate::AtVertex(self.at_vertex(x, index, 0, 0.0));
+        }
+        if linked(1) && norm(sub(x, b)) <= snap {
+            return Candidate::AtVertex(self.at_vertex(x, index, 1, 0.0));
+        }
+        if t <= 0.0 && linked(0) {
+            let dist = norm(r);
+            Candidate::Near(dist, self.at_vertex(x, index, 0, dist))
+        } else if t >= 1.0 && linked(1) {
+            let dist = norm(sub(x, b));
+            Candidate::Near(dist, self.at_vertex(x, index, 1, dist))
+        } else {
+            let normal = left_normal(d);
+            let gap = dot(normal, r);
+            let near = Closest {
+                index,
+                xi: t.clamp(0.0, 1.0),
+                normal,
+                gap,
+                vertex: false,
+            };
+            Candidate::Near(gap.abs(), near)
+        }
+    }
+
+    /// The convex-vertex tie (module doc): `near`, the nearest candidate at `dist`, a
+    /// penetrating face tied with a penetrating face of a neighbour that meets it at a
+    /// convex vertex (distances within [`SNAP`] times the shorter segment's length)
+    /// gives that vertex's bisector normal with `near`'s gap; `None` otherwise.
+    fn convex_tie(&self, x: [f64; 2], dist: f64, near: Closest) -> Option<Closest> {
+        if near.vertex || near.gap >= 0.0 {
+            return None;
+        }
+        for end in 0..2 {
+            let Some(other) = (self.neighbour)(near.index, end) else {
+                continue;
+            };
+            let Candidate::Near(other_dist, other_near) = self.candidate(x, other) else {
+                continue;
+            };
+            let (first, second) = if end == 1 {
+                (near.index, other)
+            } else {
+                (other, near.index)
+            };
+            let [a, v] = (self.segment)(first);
+            let [_, c] = (self.segment)(second);
+            let (d1, d2) = (sub(v, a), sub(c, v));
+            let convex = d1[0] * d2[1] - d1[1] * d2[0] < 0.0;
+            let tol = SNAP * norm(d1).min(norm(d2));
+            if !other_near.vertex
+                && other_near.gap < 0.0
+                && convex
+                && (other_dist - dist).abs() <= tol
+            {
+                let index = near.index.min(other);
+                let end = if index == first { 1 } else { 0 };
+                return Some(self.bisector(index, end, near.gap));
+            }
+        }
+        None
     }
 
     /// The vertex at `end` (0: a, 1: b) of segment `index`, shared with a neighbour,
     /// at distance `dist` from `x` (0: at the vertex): n = s (x - v) / |x - v|, gap
     /// s |x - v|, s the side of the pseudo-normal n_1 + n_2.
     fn at_vertex(&self, x: [f64; 2], index: usize, end: usize, dist: f64) -> Closest {
+        if dist == 0.0 {
+            return self.bisector(index, end, 0.0);
+        }
         let ends = (self.segment)(index);
-        let other = (self.neighbour)(index, end).expect("a shared vertex");
-        let [p, q] = (self.segment)(other);
-        let [n1, n2] = [left_normal(sub(ends[1], ends[0])), left_normal(sub(q, p))];
-        let pseudo = [n1[0] + n2[0], n1[1] + n2[1]];
         let r = sub(x, ends[end]);
-        let (normal, gap) = if dist == 0.0 {
-            let len = norm(pseudo);
-            ([pseudo[0] / len, pseudo[1] / len], 0.0)
-        } else {
-            let s = if dot(r, pseudo) >= 0.0 { 1.0 } else { -1.0 };
-            ([s * r[0] / dist, s * r[1] / dist], s * dist)
-        };
+        let pseudo = self.pseudo_normal(index, end);
+        let s = if dot(r, pseudo) >= 0.0 { 1.0 } else { -1.0 };
         Closest {
             index,
             xi: end as f64,
-            normal,
+            normal: [s * r[0] / dist, s * r[1] / dist],
+            gap: s * dist,
+            vertex: true,
+        }
+    }
+
+    /// The vertex at `end` of segment `index` with its bisector normal
+    /// (n_1 + n_2) / |n_1 + n_2| and the gap `gap`.
+    fn bisector(&self, index: usize, end: usize, gap: f64) -> Closest {
+        let pseudo = self.pseudo_normal(index, end);
+        let len = norm(pseudo);
+        Closest {
+            index,
+            xi: end as f64,
+            normal: [pseudo[0] / len, pseudo[1] / len],
             gap,
             vertex: true,
         }
     }
+
+    /// The pseudo-normal n_1 + n_2 of the vertex at `end` of segment `index`: the sum
+    /// of the unit normals of that segment and the neighbour sharing the vertex.
+    fn pseudo_normal(&self, index: usize, end: usize) -> [f64; 2] {
+        let [a, b] = (self.segment)(index);
+        let other = (self.neighbour)(index, end).expect("a shared vertex");
+        let [p, q] = (self.segment)(other);
+        let [n1, n2] = [left_normal(sub(b, a)), left_normal(sub(q, p))];
+        [n1[0] + n2[0], n1[1] + n2[1]]
+    }
+}
+
+/// One segment's candidate for the closest feature.
+enum Candidate {
+    /// Within [`SNAP`] of a shared vertex: the vertex, whichever feature is nearest.
+    AtVertex(Closest),
+    /// The segment's nearest feature and its distance.
+    Near(f64, Closest),
 }
 
 /// The unit left normal (-d_y, d_x) / |d| of a segment direction d.

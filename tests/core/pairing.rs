@@ -265,3 +265,106 @@ fn concave_corner_pairs_inside_with_the_vertex() {
         f.gap
     );
 }
+
+/// Inside a convex vertex, on its bisector, both faces are equally near: the node is
+/// paired with the vertex, normal along the bisector (n_1 + n_2)/|n_1 + n_2| and gap
+/// minus its distance to the faces, on both sides of gap 0 alike (src/closest.rs,
+/// the convex-vertex tie). A wedge of half-angle atan(1/m) opening upward, apex at
+/// (cx, cy), and its mirror image (traversed the other way, so the faces come in
+/// the other order): the same normal mirrored, the same gap. A node off the bisector
+/// by 1e-6 (far beyond the tie tolerance, 1e-12 of a face's length) keeps its
+/// nearest face's normal. Tolerances: coordinates up to 40, so 1e-13.
+#[test]
+fn convex_vertex_tie_takes_the_bisector() {
+    for (cx, cy, m) in [(0.0, 10.0, 2.0), (3.5, -7.25, 0.75), (-12.0, 4.0, 5.0)] {
+        let wedge = vec![
+            [cx + 10.0, cy + 10.0 / m],
+            [cx, cy],
+            [cx - 10.0, cy + 10.0 / m],
+        ];
+        let mirrored: Vec<[f64; 2]> = wedge
+            .iter()
+            .rev()
+            .map(|p| [2.0 * cx - p[0], p[1]])
+            .collect();
+        let half = (1.0 / m).atan();
+        let face = [half.sin(), -half.cos()]; // the normal of the face on the right
+        for depth in [1e-9, 1e-3, 0.37, 2.0] {
+            let x = [cx, cy + depth];
+            let expected = -depth * half.cos();
+            for points in [&wedge, &mirrored] {
+                let f = rigid(points.clone()).frame_at(x, 0.0);
+                assert!(
+                    (f.gap - expected).abs() <= 1e-13,
+                    "depth {depth}: gap {}",
+                    f.gap
+                );
+                assert!(
+                    f.normal[0].abs() <= 1e-15 && (f.normal[1] + 1.0).abs() <= 1e-15,
+                    "depth {depth}: normal {:?}",
+                    f.normal
+                );
+            }
+            // off the bisector, inside the wedge (depth well above 1e-6 / m)
+            for side in [1.0, -1.0].into_iter().filter(|_| depth >= 1e-3) {
+                let off = [cx + side * 1e-6, cy + depth];
+                let f = rigid(wedge.clone()).frame_at(off, 0.0);
+                let g = rigid(mirrored.clone()).frame_at([2.0 * cx - off[0], off[1]], 0.0);
+                let n = [side * face[0], face[1]];
+                assert!(
+                    (f.normal[0] - n[0]).abs() <= 1e-13 && (f.normal[1] - n[1]).abs() <= 1e-13,
+                    "side {side}, depth {depth}: normal {:?}",
+                    f.normal
+                );
+                assert!((g.normal[0] + f.normal[0]).abs() <= 1e-13);
+                assert!(
+                    (g.normal[1] - f.normal[1]).abs() <= 1e-13 && (g.gap - f.gap).abs() <= 1e-13
+                );
+                let exact = -(depth * half.cos() - 1e-6 * half.sin());
+                assert!(
+                    (f.gap - exact).abs() <= 1e-13,
+                    "off the bisector: gap {}",
+                    f.gap
+                );
+            }
+        }
+        // gap 0 along the bisector: the on-vertex snap gives the same normal
+        let f = rigid(wedge.clone()).frame_at([cx, cy], 0.0);
+        assert_eq!(f.gap, 0.0);
+        assert!(f.normal[0].abs() <= 1e-15 && (f.normal[1] + 1.0).abs() <= 1e-15);
+    }
+}
+
+/// The same tie on a deformable surface (one rule, src/closest.rs): a node on the
+/// bisector inside a convex corner is paired with the corner node alone.
+#[test]
+fn convex_vertex_tie_on_a_deformable_surface() {
+    let points = [[10.0, 15.0], [0.0, 10.0], [-10.0, 15.0]];
+    let surface = DeformableSurface::new("s", vec![[0, 1], [1, 2]]);
+    let f = surface.frame_at([0.0, 10.5], |n| points[n]);
+    let cos = 2.0 / 5.0f64.sqrt();
+    assert!((f.gap + 0.5 * cos).abs() <= 1e-14, "gap {}", f.gap);
+    assert!(f.normal[0].abs() <= 1e-15 && (f.normal[1] + 1.0).abs() <= 1e-15);
+    assert!(
+        f.master.iter().all(|&(n, w)| n == 1 || w == 0.0),
+        "{:?}",
+        f.master
+    );
+}
+
+/// A concave vertex is not affected: outside a valley, on its bisector, the faces are
+/// tied with positive gaps and the normal is a face's (the nearer by round-off, or
+/// the first), not the bisector; inside, the vertex is nearest.
+#[test]
+fn concave_vertex_tie_is_unchanged() {
+    let valley = rigid(vec![[-10.0, 5.0], [0.0, 0.0], [10.0, 5.0]]);
+    let f = valley.frame_at([0.0, 1.0], 0.0);
+    let n = [0.5 / 1.25f64.sqrt(), 1.0 / 1.25f64.sqrt()];
+    assert!(
+        (f.normal[0].abs() - n[0]).abs() <= 1e-15 && (f.normal[1] - n[1]).abs() <= 1e-15,
+        "normal {:?}",
+        f.normal
+    );
+    let f = valley.frame_at([0.0, -1.0], 0.0);
+    assert!((f.gap + 1.0).abs() <= 1e-15 && (f.normal[1] - 1.0).abs() <= 1e-15);
+}
