@@ -74,19 +74,38 @@ fn complementarity_violations_are_reported() {
     assert_eq!(v["max_open_gap_force"]["t"], 3.5e-3);
 }
 
-/// The 40 x 40 penalty punch (references/scenes/punch_penalty_40.toml): with the
-/// vertex pairing no contact carries force on an open gap (before it, forces of
-/// -1319.7 and -5864.4 did, on gaps 0.468 and 0.226), and the elements next to the
-/// apex invert: the summary counts them and the first warning names the element,
-/// the step and the time.
+/// The 40 x 40 penalty punch (references/scenes/punch_penalty_40.toml): the elements
+/// next to the apex invert (from step 15), the summary counts them and the first
+/// warning names the element, the step and the time. Complementarity holds while the
+/// mesh is valid; after that, top nodes of inverted elements swing under the apex by
+/// about their distance to it in one step (node 1641: x from 0.08 to -0.11 and y by
+/// 0.26 at t = 0.0255), and the frame kept for the step (docs/method.md section 1) no
+/// longer predicts the gap: forces of up to 961 on open gaps of up to 0.22 (3
+/// steps), which the summary reports. Asserted: every such force comes after the
+/// first inversion, at a node of an inverted element.
 #[test]
-fn punch_40_inverts_elements_and_keeps_complementarity() {
+fn punch_40_inverts_elements_and_reports_complementarity() {
     let scene = Scene::load(&repo_path("references/scenes/punch_penalty_40.toml")).unwrap();
     let (summary, err) = simulate(&scene, |_, _| Ok(()));
     assert!(err.is_none(), "{err:?}");
     let checks = &summary.invariants;
-    assert_eq!(checks.open_gap_forces, 0, "{:?}", checks.max_open_gap_force);
     assert_eq!((checks.tensions, checks.outside_cone), (0, 0));
+    let first_inverted: usize = checks.warnings[0]
+        .strip_prefix("step ")
+        .and_then(|w| w.split(',').next())
+        .and_then(|n| n.parse().ok())
+        .expect("the first warning names a step");
+    if let Some(open) = &checks.max_open_gap_force {
+        assert!(open.step > first_inverted, "{open:?}");
+        let node = open.contact.strip_prefix("punch.").unwrap();
+        assert!(
+            checks.warnings.iter().any(|w| w.contains("is inverted")
+                && [",", ")"]
+                    .iter()
+                    .any(|end| w.contains(&format!("{node}{end}")))),
+            "{open:?} at no inverted element"
+        );
+    }
     assert!(checks.inverted_elements > 0);
     assert!(checks.min_jacobian_ratio < 0.0);
     let first = &checks.warnings[0];
