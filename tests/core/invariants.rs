@@ -81,8 +81,8 @@ fn complementarity_violations_are_reported() {
 /// about their distance to it in one step (node 1641: x from 0.08 to -0.11 and y by
 /// 0.26 at t = 0.0255), and the frame kept for the step (docs/method.md section 1) no
 /// longer predicts the gap: forces of up to 961 on open gaps of up to 0.22 (3
-/// steps), which the summary reports. Asserted: every such force comes after the
-/// first inversion, at a node of an inverted element.
+/// steps), which the summary reports. Asserted: the largest comes after the first
+/// inversion, at a node of an inverted element.
 #[test]
 fn punch_40_inverts_elements_and_reports_complementarity() {
     let scene = Scene::load(&repo_path("references/scenes/punch_penalty_40.toml")).unwrap();
