@@ -12,7 +12,8 @@ in pqcontact's order (node (i, j) at index j (nx + 1) + i, dofs x, y per node), 
 (src/continuum.rs: m_aa = rho t sum_g N_a det J, the same numbers), the bottom fixed,
 x held on x = 0. Contact candidates: body.top in mesh.rs order (x = 10 down to 0); each
 step a node is paired with the closest feature of the punch at d(t_k), a face's
-interior or the apex (normal from the apex to the node), frame and gap from u_k
+interior or the apex (normal from the apex to the node; the bisector at the apex and
+inside it where the two faces are tied), frame and gap from u_k
 (contact_frames.py closest_feature, the rule of src/closest.rs); the node on x = 0 (held in x) keeps
 its normal row only and is frictionless. Penalty law and Newmark: docs/penalty.md
 (penalty_newmark.py, active-set iterations on the full system).

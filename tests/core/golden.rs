@@ -170,13 +170,13 @@ fn punch_difference(scene: &Scene, ours: &Run, golden: &Value) -> f64 {
 /// sensitivity, whichever is larger. The sensitivity is the same difference between
 /// our run and one with the punch speed changed by one ulp (1.4e-16 relative): the
 /// stiff penalty springs of these massive contact nodes chatter (45 open/close
-/// switches), which amplifies round-off. Measured: frictionless 1e-11 from
-/// scikit-fem (sensitivity 5e-11); mu = 0.3 1.2e-8 (sensitivity 1.3e-8), so the
+/// switches), which amplifies round-off. Measured: frictionless 2.4e-8 from
+/// scikit-fem (sensitivity 3.1e-7); mu = 0.3 3.6e-9 (sensitivity 4.2e-9), so the
 /// codes agree as closely as the problem allows. At 40 x 40
-/// (references/scenes/punch_penalty_40.toml: 30 elements next to the apex invert,
+/// (references/scenes/punch_penalty_40.toml: 37 elements next to the apex invert,
 /// top nodes pass under the apex, where both codes pair with the vertex,
-/// src/closest.rs) the difference is 2.4e-7 with a sensitivity of 1.2e-8 (20 times),
-/// and the total force at t = 0.03 agrees to 5.3e-8 (-1657.3456 against -1657.3455).
+/// src/closest.rs) the difference is 8.4e-9 with a sensitivity of 8.0e-9, and the
+/// total force at t = 0.03 agrees to 8.7e-9 (-1263.692301 against -1263.692313).
 #[test]
 fn penalty_punch_matches_scikit_fem() {
     for name in [
@@ -212,15 +212,8 @@ fn penalty_punch_matches_scikit_fem() {
             })).collect::<Vec<_>>(),
         });
         let sensitivity = punch_difference(&scene, &ours, &as_golden);
-        // 40 x 40: elements invert and the nodes chatter, so round-off grows more
-        // (see below): 30 times the sensitivity
-        let factor = if name == "punch_penalty_40" {
-            30.0
-        } else {
-            10.0
-        };
         assert!(
-            diff < 1e-8f64.max(factor * sensitivity),
+            diff < 1e-8f64.max(10.0 * sensitivity),
             "{name}: {diff:.3e} from scikit-fem, sensitivity {sensitivity:.3e}"
         );
         assert!(sensitivity < 1e-6, "{name}: sensitivity {sensitivity:.3e}");
