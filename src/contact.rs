@@ -3,7 +3,7 @@
 //! kinematics B^e, the friction law's A and G blocks, and the per-step state
 //! (docs/method.md sections 1, 2, 4 and 5).
 
-use crate::closest::{Closest, Polyline};
+use crate::closest::{Closest, Neighbours, Polyline, Segments};
 use crate::model::{DofMap, Model};
 use crate::timefn::TimeFunction;
 use serde::Serialize;
@@ -164,11 +164,7 @@ impl RigidSurface {
     /// The surface displaced by `offset` as a [`Polyline`]: segment i from point i
     /// to point i + 1; closed (the last segment's end shared with the first's start)
     /// when the first and last points coincide, else with two free ends.
-    fn polyline(
-        &self,
-        offset: [f64; 2],
-    ) -> Polyline<impl Fn(usize) -> [[f64; 2]; 2] + '_, impl Fn(usize, usize) -> Option<usize>>
-    {
+    fn polyline(&self, offset: [f64; 2]) -> Polyline<impl Segments + '_, impl Neighbours> {
         let points = &self.points;
         let len = points.len() - 1;
         let closed = points[0] == points[len];

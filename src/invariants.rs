@@ -185,7 +185,7 @@ impl Invariants {
             if ratio < self.min_jacobian_ratio || ratio.is_nan() {
                 self.min_jacobian_ratio = ratio;
             }
-            if !(det > 0.0) && !self.inverted[k] {
+            if (det <= 0.0 || det.is_nan()) && !self.inverted[k] {
                 self.inverted[k] = true;
                 self.inverted_elements += 1;
                 let names: Vec<&str> = e
