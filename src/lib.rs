@@ -5,6 +5,7 @@
 //! mirrored by the section references in each module).
 
 pub mod assembly;
+pub mod closest;
 pub mod condense;
 pub mod contact;
 pub mod contact_lcp;
@@ -17,6 +18,7 @@ pub mod factor;
 pub mod frame;
 pub mod integrator;
 pub(crate) mod lanczos;
+pub mod invariants;
 pub mod lcp;
 pub mod limits;
 pub mod mesh;

@@ -5,6 +5,7 @@ use crate::contact::ContactState;
 use crate::divergence::Guard;
 use crate::error::{Error, Result};
 use crate::integrator::StepReport;
+use crate::invariants::Invariants;
 use crate::output::{fmt_f64, ContactSummary, HistoryWriter, Summary};
 use crate::plot::Series;
 use crate::run_folder::{Ending, RunFolder};
@@ -31,6 +32,7 @@ pub fn simulate(
         let mut guard = Guard::new(sim.model(), sim.state(), &report);
         guard.check(sim.model(), sim.state(), &report, String::new)?;
         summary.record(&report);
+        check_invariants(scene, sim.as_ref(), &mut summary, &report);
         on_step(sim.as_ref(), &report)?;
         for _ in 0..scene.steps() {
             let report = sim.step();
@@ -41,6 +43,7 @@ pub fn simulate(
             let report = report?;
             guard.check(sim.model(), sim.state(), &report, || sim.divergence_hint())?;
             summary.record(&report);
+            check_invariants(scene, sim.as_ref(), &mut summary, &report);
             on_step(sim.as_ref(), &report)?;
         }
         summary.bodies = body_velocities(scene, sim.as_ref());
@@ -57,6 +60,13 @@ pub fn simulate(
     .into();
     summary.error = error.as_ref().map(|e| e.to_string());
     (summary, error)
+}
+
+/// The invariants of the step just reported (complementarity, mesh validity).
+fn check_invariants(scene: &Scene, sim: &dyn Stepper, summary: &mut Summary, r: &StepReport) {
+    let checks = &mut summary.invariants;
+    checks.check_contacts(&scene.model.contacts, r, sim.positional_complementarity());
+    checks.check_mesh(sim.model(), &sim.state().u, r.step, r.t);
 }
 
 /// A run's files and how it ended.
@@ -399,6 +409,7 @@ fn empty_summary(scene: &Scene) -> Summary {
         energy: Default::default(),
         lcp: Default::default(),
         bodies: Vec::new(),
+        invariants: Invariants::new(&scene.model),
     }
 }
 

@@ -34,6 +34,12 @@ pub trait Stepper {
     fn step_times(&self) -> Option<StepTimes> {
         None
     }
+    /// Whether the forces are complementary to the reported gaps (the PQP and
+    /// penalty laws); Moreau-Jean's impulses are complementary to the normal
+    /// velocities instead ([`crate::invariants::Invariants::check_contacts`]).
+    fn positional_complementarity(&self) -> bool {
+        true
+    }
 }
 
 impl Stepper for Simulation {
@@ -143,5 +149,8 @@ impl Stepper for MoreauJean {
     }
     fn divergence_hint(&self) -> String {
         "reduce dt; check masses, stiffnesses, loads and the restitution for extreme values".into()
+    }
+    fn positional_complementarity(&self) -> bool {
+        false
     }
 }
