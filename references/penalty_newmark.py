@@ -76,6 +76,34 @@ def law(lin, friction, eps, p_t_prev, du):
     return ContactState("slip", sign), friction * abs(p_n) * sign, p_n
 
 
+def add_contact_terms(lhs, rhs, contacts, lins, states, p_t_prev, eps, supports=None):
+    """Adds the penalty law linearised in `states` to the step's system, in place:
+    B^T p = D du + c, lhs += D, rhs -= c, so that lhs du = rhs is
+    (K0bar + D) du = Rbar - c. lhs and rhs are over the space of the rows `lins`: the
+    free dofs, or a subset such as the contact dofs (then lhs starts as zeros).
+    `supports` (optional, one index array per contact) are the entries its rows can
+    be nonzero on: the outer products are then formed on those entries only."""
+    whole = (slice(None), slice(None))
+    for i, (con, lin, st, ptk) in enumerate(zip(contacts, lins, states, p_t_prev)):
+        if st.kind == "open":
+            continue
+        s = slice(None) if supports is None else supports[i]
+        ix = whole if supports is None else np.ix_(s, s)
+        b_n = lin.b_n[s]
+        # normal: p_n = eps (b_n du + dh_n)
+        lhs[ix] += eps * np.outer(b_n, b_n)
+        rhs[s] -= eps * lin.dh_n * b_n
+        if st.kind == "stick":  # p_t = p_t,k + eps (b_t du + dh_t)
+            b_t = lin.b_t[s]
+            lhs[ix] += eps * np.outer(b_t, b_t)
+            rhs[s] -= (ptk + eps * lin.dh_t) * b_t
+        elif st.kind == "slip":  # p_t = mu |p_n| sign = -mu sign p_n
+            b_t = lin.b_t[s]
+            f = -con.friction * st.sign * eps
+            lhs[ix] += f * np.outer(b_t, b_n)
+            rhs[s] -= f * lin.dh_n * b_t
+
+
 def same_states(a, b):
     return all(x.kind == y.kind and x.sign == y.sign for x, y in zip(a, b))
 
@@ -123,19 +151,7 @@ class PenaltyNewmark:
         for it in range(1, self.max_iterations + 1):
             lhs = self.k0.copy()
             rhs = rbar.copy()
-            for c, lin, st, ptk in zip(self.contacts, lins, states, p_t_prev):
-                if st.kind == "open":
-                    continue
-                # normal: p_n = eps (b_n du + dh_n)
-                lhs += eps * np.outer(lin.b_n, lin.b_n)
-                rhs -= eps * lin.dh_n * lin.b_n
-                if st.kind == "stick":  # p_t = p_t,k + eps (b_t du + dh_t)
-                    lhs += eps * np.outer(lin.b_t, lin.b_t)
-                    rhs -= (ptk + eps * lin.dh_t) * lin.b_t
-                elif st.kind == "slip":  # p_t = mu |p_n| sign = -mu sign p_n
-                    f = -c.friction * st.sign * eps
-                    lhs += f * np.outer(lin.b_t, lin.b_n)
-                    rhs -= f * lin.dh_n * lin.b_t
+            add_contact_terms(lhs, rhs, self.contacts, lins, states, p_t_prev, eps)
             du = np.linalg.solve(lhs, rhs)
             laws = [law(lin, c.friction, eps, ptk, du)
                     for c, lin, ptk in zip(self.contacts, lins, p_t_prev)]
