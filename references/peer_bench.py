@@ -66,7 +66,13 @@ MAX_ITERATIONS = 100
 
 
 def peak_rss_mb():
-    """The process's RSS high-water mark (Linux: ru_maxrss in KiB)."""
+    """The process's RSS high-water mark: VmHWM of /proc/self/status (per address
+    space, so it starts afresh at exec; ru_maxrss would keep the RSS of the process
+    that forked this one)."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 

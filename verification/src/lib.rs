@@ -10,6 +10,7 @@ pub mod lcp_robustness;
 pub mod methods;
 pub mod observe;
 pub mod penalty_limit;
+pub mod performance;
 pub mod punch;
 pub mod report;
 pub mod scale;

@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use pqcontact::scene::{ContactNormalSection, SceneFile};
-use pqcontact_verification::{bars, report, scale, wedge};
+use pqcontact_verification::{bars, performance, report, scale, wedge};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -36,8 +36,32 @@ enum Command {
     /// Writes the verification reports: index.md, one page per example with SVG
     /// figures, and summary.json.
     Report {
-        /// Pages to rebuild (bars, h_structure, punch, methods, lcp) [default: all].
+        /// Pages to rebuild (bars, h_structure, punch, methods, lcp, performance)
+        /// [default: all; performance measures only when the peers are installed].
         cases: Vec<String>,
+        /// Output folder [default: reports/ at the repository root].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Peer benchmarks: pqcontact (PQP and penalty) against scikit-fem and DOLFINx
+    /// (references/peer_bench.py) on the bars and both punches, in one run; writes
+    /// reports/performance.json and reports/performance.md.
+    Performance {
+        /// Elements along each side of the punch block, one case each.
+        #[arg(long, value_delimiter = ',', default_value = "10,40,100,224")]
+        n: Vec<usize>,
+        /// Penalty stiffness of the peers and of pqcontact's penalty run.
+        #[arg(long, default_value_t = 1e5)]
+        penalty: f64,
+        /// Whole runs per engine and mesh (the minimum mean step is kept).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Seconds of stepping per engine and mesh, over its runs.
+        #[arg(long, default_value_t = 60.0)]
+        budget: f64,
+        /// Rebuild the page from reports/performance.json without measuring.
+        #[arg(long)]
+        from_json: bool,
         /// Output folder [default: reports/ at the repository root].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -104,6 +128,24 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
             report::write(&out.unwrap_or_else(|| root.join("reports")), &root, &cases)
         }
+        Command::Performance {
+            n,
+            penalty,
+            repeats,
+            budget,
+            from_json,
+            out,
+        } => {
+            let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+            let out = out.unwrap_or_else(|| root.join("reports"));
+            let config = performance::Config {
+                meshes: n,
+                penalty,
+                repeats,
+                budget_s: budget,
+            };
+            peer_benchmarks(&root, &out, &config, from_json)
+        }
         Command::Wedge {
             scene,
             times,
@@ -118,6 +160,54 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             json,
         } => scale_study(scene, &n, repeats, json),
     }
+}
+
+fn peer_benchmarks(
+    root: &std::path::Path,
+    out: &std::path::Path,
+    config: &performance::Config,
+    from_json: bool,
+) -> pqcontact::error::Result<()> {
+    let bad = |what: &str| {
+        Err(pqcontact::error::Error::Model(format!(
+            "performance: {what}"
+        )))
+    };
+    if config.meshes.contains(&0) {
+        return bad("--n: every mesh needs at least 1 element per side");
+    }
+    if !(config.penalty > 0.0) || config.repeats == 0 || !(config.budget_s > 0.0) {
+        return bad("--penalty, --repeats and --budget must be positive");
+    }
+    std::fs::create_dir_all(out).map_err(|e| pqcontact::error::Error::io(out, e))?;
+    let json = out.join("performance.json");
+    if !from_json {
+        let args: Vec<String> = std::env::args().skip(1).collect();
+        let command = format!(
+            "cargo run --release -p pqcontact-verification -- {}",
+            args.join(" ")
+        );
+        let bench = performance::measure(root, config, &command)?;
+        performance::write(&json, &bench)?;
+    }
+    let bench = performance::read(&json)?;
+    let ctx = report::Context {
+        out: out.to_path_buf(),
+        root: root.to_path_buf(),
+    };
+    let page = report::performance::build(&ctx, &bench, None)?;
+    let (_, title) = report::EXAMPLES[5];
+    let md = format!(
+        "# {title}\n\n{}\n---\nBuilt by `{}`.\n",
+        page.markdown,
+        report::performance::FROM_JSON
+    );
+    let path = out.join("performance.md");
+    std::fs::write(&path, md).map_err(|e| pqcontact::error::Error::io(&path, e))?;
+    for line in page.headline {
+        println!("{line}");
+    }
+    Ok(())
 }
 
 fn scale_study(

@@ -6,6 +6,7 @@ pub mod charts;
 mod h_structure;
 mod lcp;
 mod methods;
+pub mod performance;
 mod punch;
 mod sections;
 
@@ -16,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The pages, in order: (name, title): the examples, the methods compared, the LCP solvers.
-pub const EXAMPLES: [(&str, &str); 5] = [
+pub const EXAMPLES: [(&str, &str); 6] = [
     ("bars", "Two-bar impact (paper Table 1, Figs. 3-4)"),
     (
         "h_structure",
@@ -30,6 +31,10 @@ pub const EXAMPLES: [(&str, &str); 5] = [
     (
         "lcp",
         "LCP solver robustness: exported per-step LCPs and Siconos collections",
+    ),
+    (
+        "performance",
+        "Performance against scikit-fem and DOLFINx on the same scenes",
     ),
 ];
 
@@ -93,6 +98,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
             "h_structure" => h_structure::page(&ctx)?,
             "methods" => methods::page(&ctx)?,
             "lcp" => lcp::page(&ctx)?,
+            "performance" => performance::page(&ctx)?,
             _ => punch::page(&ctx)?,
         };
         let seconds = start.elapsed().as_secs_f64();
@@ -112,7 +118,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
 
 fn write_index(out: &Path, summary: &Value) -> Result<()> {
     let mut md = String::from(
-        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods|lcp]`.\n\n",
+        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods|lcp|performance]`.\n\n",
     );
     let mut total = 0.0;
     for (name, title) in EXAMPLES {
