@@ -37,7 +37,8 @@ enum Command {
     /// figures, and summary.json.
     Report {
         /// Pages to rebuild (bars, h_structure, punch, methods, lcp, performance)
-        /// [default: all; performance measures only when the peers are installed].
+        /// [default: all; `report performance` measures when the peers are
+        /// installed (about 30 min), a plain `report` rebuilds that page from its JSON].
         cases: Vec<String>,
         /// Output folder [default: reports/ at the repository root].
         #[arg(long)]

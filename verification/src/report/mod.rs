@@ -98,7 +98,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
             "h_structure" => h_structure::page(&ctx)?,
             "methods" => methods::page(&ctx)?,
             "lcp" => lcp::page(&ctx)?,
-            "performance" => performance::page(&ctx)?,
+            "performance" => performance::page(&ctx, !cases.is_empty())?,
             _ => punch::page(&ctx)?,
         };
         let seconds = start.elapsed().as_secs_f64();

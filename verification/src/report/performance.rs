@@ -16,24 +16,29 @@ pub const MEASURE: &str = "cargo run --release -p pqcontact-verification -- perf
 pub const FROM_JSON: &str =
     "cargo run --release -p pqcontact-verification -- performance --from-json";
 
-/// `report performance`: measures when the peers are installed, otherwise rebuilds
-/// the page from the committed JSON (saying how to install them).
-pub fn page(ctx: &Context) -> Result<Page> {
+/// The page. `measure` (the page named on the command line, `report performance`)
+/// measures when the peers are installed; otherwise, and always in a plain `report`
+/// (a measurement takes about half an hour), the page is rebuilt from the committed
+/// JSON with a note saying how to measure.
+pub fn page(ctx: &Context, measure: bool) -> Result<Page> {
     let json_path = ctx.out.join("performance.json");
-    if performance::peers_installed(&ctx.root) {
+    let installed = performance::peers_installed(&ctx.root);
+    if measure && installed {
         let bench = performance::measure(&ctx.root, &Config::default(), MEASURE)?;
         performance::write(&json_path, &bench)?;
         return build(ctx, &bench, None);
     }
-    let note = format!(
-        "The peers are not installed on this machine, so this page shows the committed measurement. To measure here: `{INSTALL}`, then `{MEASURE}`."
-    );
+    let note = if installed {
+        format!("This page shows the committed measurement (reports/performance.json). To measure again (about 30 min): `{MEASURE}`.")
+    } else {
+        format!("The peers are not installed on this machine, so this page shows the committed measurement. To measure here: `{INSTALL}`, then `{MEASURE}`.")
+    };
     match performance::read(&json_path) {
         Ok(bench) => build(ctx, &bench, Some(&note)),
         Err(_) => Ok(Page {
             markdown: format!("{note}\n"),
-            summary: json!({ "installed": false }),
-            headline: vec![format!("peers not installed: `{INSTALL}`")],
+            summary: json!({ "installed": installed }),
+            headline: vec![format!("no measurement: `{MEASURE}`")],
         }),
     }
 }
