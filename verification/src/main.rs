@@ -177,8 +177,9 @@ fn peer_benchmarks(
     if config.meshes.contains(&0) {
         return bad("--n: every mesh needs at least 1 element per side");
     }
-    if !(config.penalty > 0.0) || config.repeats == 0 || !(config.budget_s > 0.0) {
-        return bad("--penalty, --repeats and --budget must be positive");
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !positive(config.penalty) || config.repeats == 0 || !positive(config.budget_s) {
+        return bad("--penalty, --repeats and --budget must be positive and finite");
     }
     std::fs::create_dir_all(out).map_err(|e| pqcontact::error::Error::io(out, e))?;
     let json = out.join("performance.json");
