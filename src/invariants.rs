@@ -194,7 +194,7 @@ impl Invariants {
                     .map(|&n| model.nodes[n].name.as_str())
                     .collect();
                 self.warn(format!(
-                    "step {step}, t = {t:e}: element {k} (nodes {}) is inverted (det J = {det:e} at a corner): the small-strain model has left its range there",
+                    "step {step}, t = {t:e}: element {k} (nodes {}) is inverted (det J = {det:.4e} at a corner): the small-strain model has left its range there",
                     names.join(", ")
                 ));
             }
