@@ -49,12 +49,7 @@ pub fn simulate(
     })();
     summary.wall_time_s = start.elapsed().as_secs_f64();
     let error = result.err();
-    summary.status = match error {
-        None => "complete",
-        Some(Error::Interrupted { .. }) => "interrupted",
-        Some(_) => "failed",
-    }
-    .into();
+    summary.status = Ending::of(error.as_ref()).status().into();
     summary.error = error.as_ref().map(|e| e.to_string());
     (summary, error)
 }
@@ -81,13 +76,15 @@ pub fn run_to_dir(
     stop: &AtomicUsize,
 ) -> Result<RunOutput> {
     let folder = RunFolder::create(out)?;
-    let (summary, error) = write_run(scene, folder.path(), progress, stop)?;
-    let ending = match error {
-        None => Ending::Complete,
-        Some(Error::Interrupted { .. }) => Ending::Interrupted,
-        Some(_) => Ending::Failed,
+    let (summary, error) = match write_run(scene, folder.path(), progress, stop) {
+        Ok(done) => done,
+        Err(e) => {
+            // a file could not be written: what was written is a failed run's
+            let _ = folder.finish(Ending::Failed);
+            return Err(e);
+        }
     };
-    let dir = folder.finish(ending)?;
+    let dir = folder.finish(Ending::of(error.as_ref()))?;
     Ok(RunOutput {
         summary,
         dir,

@@ -51,6 +51,24 @@ pub enum Ending {
 }
 
 impl Ending {
+    /// The ending of a run that stopped with `error` (`None`: complete).
+    pub fn of(error: Option<&Error>) -> Self {
+        match error {
+            None => Self::Complete,
+            Some(Error::Interrupted { .. }) => Self::Interrupted,
+            Some(_) => Self::Failed,
+        }
+    }
+
+    /// summary.json's `status`.
+    pub fn status(self) -> &'static str {
+        match self {
+            Self::Complete => "complete",
+            Self::Failed => "failed",
+            Self::Interrupted => "interrupted",
+        }
+    }
+
     /// The folder suffix: "" (complete), ".failed", ".interrupted".
     fn suffix(self) -> &'static str {
         match self {

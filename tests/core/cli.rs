@@ -1,6 +1,6 @@
 //! The `pqcontact` binary: exit codes, one-line errors, output files.
 
-use crate::repo_path;
+use crate::{bar_impact_with, repo_path};
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -133,7 +133,7 @@ fn blow_up_is_reported_and_output_marked_incomplete() {
     assert!(!failed.join("history.csv").exists());
 }
 
-/// `--out` lists for the run in `dir`: (`--out`, `--quiet`, scene).
+/// The arguments of a quiet run of `scene` into `out`.
 fn run_args(scene: &std::path::Path, out: &std::path::Path) -> Vec<String> {
     [
         "run",
@@ -146,16 +146,10 @@ fn run_args(scene: &std::path::Path, out: &std::path::Path) -> Vec<String> {
     .to_vec()
 }
 
-/// scenes/bar_impact.toml with each (from, to) replacement applied, written to
-/// `dir/name`.
+/// scenes/bar_impact.toml with `edits` ([`bar_impact_with`]) written to `dir/name`.
 fn bars_scene(dir: &std::path::Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
-    let mut text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml")).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "{from}");
-        text = text.replacen(from, to, 1);
-    }
     let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, bar_impact_with(edits)).unwrap();
     path
 }
 

@@ -2,20 +2,15 @@
 //! stops as failed with the step, the time, the quantity and what to try
 //! (src/divergence.rs); the run loop never calls a blow-up complete.
 
-use crate::{repo_path, scene};
+use crate::{bar_impact_with, scene};
 use pqcontact::divergence::ENERGY_BOUND;
 use pqcontact::error::Error;
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
 
-/// scenes/bar_impact.toml with each (from, to) replacement applied (each must occur).
+/// scenes/bar_impact.toml with `edits` ([`bar_impact_with`]).
 fn bars_with(edits: &[(&str, &str)]) -> Scene {
-    let mut text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml")).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "{from}");
-        text = text.replacen(from, to, 1);
-    }
-    Scene::from_toml(&text, "bars.toml", "bars").unwrap()
+    Scene::from_toml(&bar_impact_with(edits), "bars.toml", "bars").unwrap()
 }
 
 /// Runs `scene` and returns its failure: (summary, step, time, what, hint).
@@ -110,8 +105,8 @@ fn overflowing_initial_velocity_fails_at_step_zero() {
     assert!(hint.contains("initial velocities"), "{hint}");
 }
 
-/// Moreau-Jean gets the same guard: a 1e300 load on a unit mass overflows the
-/// velocity in the first step, reported with the node and component.
+/// Moreau-Jean gets the same guard: a 1e300 load on a 1e-300 mass overflows the
+/// displacement in the first step, reported with the node and component.
 #[test]
 fn moreau_jean_overflow_names_the_dof() {
     let s = scene(
@@ -137,10 +132,7 @@ fn moreau_jean_overflow_names_the_dof() {
     );
     let (_, step, _, what, hint) = failure(&s);
     assert_eq!(step, 1);
-    assert!(
-        what.contains("is inf at node \"m\" x") || what.contains("energy"),
-        "{what}"
-    );
+    assert_eq!(what, "the displacement is inf at node \"m\" x");
     assert!(hint.starts_with("reduce dt"), "{hint}");
 }
 

@@ -89,6 +89,17 @@ pub fn block_on_floor(y: f64, vx: f64, fx: f64, fy: f64, friction: f64) -> Strin
     ) + &floor_contact("block", friction)
 }
 
+/// The text of scenes/bar_impact.toml with each (from, to) replacement applied
+/// once (each must occur).
+pub fn bar_impact_with(edits: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml")).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        text = text.replacen(from, to, 1);
+    }
+    text
+}
+
 /// Parses scene text (named "test.toml" in messages).
 pub fn scene(text: &str) -> Scene {
     Scene::from_toml(text, "test.toml", "test").expect("test scene is valid")
