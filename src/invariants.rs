@@ -65,7 +65,7 @@ pub struct Invariants {
     /// The smallest corner Jacobian determinant over the run divided by its value
     /// in the undeformed mesh (1 without plane elements).
     pub min_jacobian_ratio: f64,
-    /// The first [`MAX_WARNINGS`] warnings.
+    /// The first `MAX_WARNINGS` (20) warnings.
     pub warnings: Vec<String>,
     /// All warnings, including those not kept.
     pub warning_count: usize,

@@ -236,6 +236,14 @@ pub struct Model {
 }
 
 impl ModelBuilder {
+    /// An empty builder for `dim` translational dofs per node (1 or 2).
+    pub fn new(dim: usize) -> Self {
+        Self {
+            dim,
+            ..Self::default()
+        }
+    }
+
     /// Adds a node and returns its index.
     pub fn add_node(&mut self, name: impl Into<String>, position: [f64; 2]) -> usize {
         self.nodes.push(Node {
@@ -250,6 +258,11 @@ impl ModelBuilder {
     /// Numbers the dofs and assembles M, C, K.
     pub fn build(self) -> Result<Model> {
         let dim = self.dim;
+        if !(1..=2).contains(&dim) {
+            return Err(Error::Model(format!(
+                "dim = {dim}: a model has 1 (axial) or 2 (plane) translational dofs per node"
+            )));
+        }
         let dofs = self.number_dofs()?;
         let n = dofs.n_dofs;
         let massless = self.massless_nodes()?;

@@ -228,9 +228,9 @@ impl HistoryWriter {
         })
     }
 
-    pub fn row(&mut self, fields: &[String]) -> Result<()> {
+    pub fn row(&mut self, fields: &[crate::history::Value]) -> Result<()> {
         self.out
-            .write_record(fields)
+            .write_record(fields.iter().map(|v| v.to_csv()))
             .map_err(|e| csv_err(&self.part, e))
     }
 

@@ -4,10 +4,10 @@
 use crate::contact::ContactState;
 use crate::divergence::Guard;
 use crate::error::{Error, Result};
+use crate::history::{History, Value};
 use crate::integrator::StepReport;
 use crate::invariants::Invariants;
-use crate::output::{fmt_f64, ContactSummary, HistoryWriter, Summary};
-use crate::plot::Series;
+use crate::output::{ContactSummary, HistoryWriter, Summary};
 use crate::run_folder::{Ending, RunFolder};
 use crate::scene::Scene;
 use crate::stepper::Stepper;
@@ -55,6 +55,36 @@ pub fn simulate(
     summary.status = Ending::of(error.as_ref()).status().into();
     summary.error = error.as_ref().map(|e| e.to_string());
     (summary, error)
+}
+
+/// A run's results in memory ([`run`]).
+#[derive(Debug)]
+pub struct Run {
+    /// What `summary.json` would hold; `status` says whether the run completed.
+    pub summary: Summary,
+    /// The rows `history.csv` would hold (every `output.every`-th step and the last),
+    /// kept whether or not the scene writes the file.
+    pub history: History,
+    /// What stopped the run, if it did not complete (the summary and history then
+    /// cover the steps done).
+    pub error: Option<Error>,
+}
+
+/// Runs `scene` to its end time in memory, writing no file.
+pub fn run(scene: &Scene) -> Run {
+    let steps = scene.steps();
+    let mut history = History::new(history_header(scene));
+    let (summary, error) = simulate(scene, |sim, report| {
+        if report.step % scene.output_every == 0 || report.step == steps {
+            history.push(&history_row(scene, sim, report));
+        }
+        Ok(())
+    });
+    Run {
+        summary,
+        history,
+        error,
+    }
 }
 
 /// The invariants of the step just reported (complementarity, mesh validity).
@@ -120,44 +150,20 @@ fn write_run(
         None
     };
     let steps = scene.steps();
-    let mut curves = plot_series(scene);
-    let mut forces = vec![
-        Series {
-            name: "total normal force -p_n".into(),
-            points: Vec::new(),
-        },
-        Series {
-            name: "total tangential force p_tau".into(),
-            points: Vec::new(),
-        },
-    ];
     let mut vtk = scene
         .vtk_every
         .map(|every| crate::vtk_output::VtkSeries::new(dir, every))
         .transpose()?;
-    let shapes_at = if scene.write_plot && crate::shape_plot::applies(&scene.model) {
-        crate::shape_plot::snapshot_steps(steps)
-    } else {
-        Vec::new()
-    };
-    let mut shapes = Vec::new();
+    #[cfg(feature = "plots")]
+    let mut charts = crate::run_charts::RunCharts::new(scene, steps);
     let (summary, error) = simulate(scene, |sim, report| {
-        if shapes_at.contains(&report.step) {
-            shapes.push(crate::shape_plot::Snapshot::of(sim, report));
-        }
         if let Some(h) = history.as_mut() {
             if report.step % scene.output_every == 0 || report.step == steps {
                 h.row(&history_row(scene, sim, report))?;
             }
         }
-        if scene.write_plot {
-            record_plot(scene, sim, report.t, &mut curves);
-            if scene.model.contacts.len() > 1 {
-                let t = Totals::of(report);
-                forces[0].points.push((report.t, -t.normal));
-                forces[1].points.push((report.t, t.tangential));
-            }
-        }
+        #[cfg(feature = "plots")]
+        charts.record(scene, sim, report);
         if let Some(v) = vtk.as_mut() {
             v.record(sim, report)?;
         }
@@ -174,75 +180,13 @@ fn write_run(
     if let Some(h) = history {
         h.finish(error.is_none())?;
     }
-    let title = if error.is_none() {
-        scene.name.clone()
-    } else {
-        format!("{} (incomplete)", scene.name)
-    };
-    crate::shape_plot::deformed_shapes(
-        &dir.join("deformed.svg"),
-        &format!("{title}: deformed shapes"),
-        &scene.model,
-        &shapes,
-    )?;
-    if scene.write_plot && !curves.is_empty() {
-        crate::plot::line_chart(
-            &dir.join("history.svg"),
-            &title,
-            "displacement (x)",
-            &curves,
-        )?;
-    }
-    if scene.write_plot && scene.model.contacts.len() > 1 {
-        crate::plot::line_chart(
-            &dir.join("contact_force.svg"),
-            &scene.name,
-            "force",
-            &forces,
-        )?;
-    }
+    #[cfg(feature = "plots")]
+    charts.write(dir, scene, error.is_none())?;
     if let Some(v) = vtk {
         v.finish()?;
     }
     summary.write(&summary_path)?;
     Ok((summary, error))
-}
-
-/// Empty curves for history.svg: the x displacement of each probe, and the base's.
-fn plot_series(scene: &Scene) -> Vec<Series> {
-    let mut out: Vec<Series> = scene
-        .probes
-        .iter()
-        .map(|(name, _)| Series {
-            name: if scene.model.base_excitation.is_some() {
-                format!("{name} (u_x relative to the base)")
-            } else {
-                format!("{name} (u_x)")
-            },
-            points: Vec::new(),
-        })
-        .collect();
-    if scene.model.base_excitation.is_some() && !out.is_empty() {
-        out.push(Series {
-            name: "base (u_x)".into(),
-            points: Vec::new(),
-        });
-    }
-    out
-}
-
-fn record_plot(scene: &Scene, sim: &dyn Stepper, t: f64, curves: &mut [Series]) {
-    let dofs = &sim.model().dofs;
-    for (curve, &(_, node)) in curves.iter_mut().zip(&scene.probes) {
-        let u = dofs.dof(node, 0).map_or(0.0, |d| sim.state().u[d]);
-        curve.points.push((t, u));
-    }
-    if let Some((b, _)) = &scene.model.base_excitation {
-        if let Some(last) = curves.get_mut(scene.probes.len()) {
-            last.points
-                .push((t, base_displacement(scene, t) * b.direction[0]));
-        }
-    }
 }
 
 /// Sums over all contacts of one step: forces, and how many are open, closed
@@ -336,25 +280,26 @@ pub fn base_displacement(scene: &Scene, t: f64) -> f64 {
     })
 }
 
-fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<String> {
-    let mut row = vec![fmt_f64(r.t)];
+fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<Value> {
+    use Value::{Count, Number, State};
+    let mut row = vec![Number(r.t)];
     for (c, rec) in scene.model.contacts.iter().zip(&r.contacts) {
-        row.push(fmt_f64(rec.normal_force));
+        row.push(Number(rec.normal_force));
         if c.is_frictional() {
-            row.push(fmt_f64(rec.tangential_force));
+            row.push(Number(rec.tangential_force));
         }
-        row.push(fmt_f64(rec.gap));
-        row.push(rec.state.as_str().into());
+        row.push(Number(rec.gap));
+        row.push(State(rec.state));
     }
     if scene.model.contacts.len() > 1 {
         let t = Totals::of(r);
-        row.extend([fmt_f64(t.normal), fmt_f64(t.tangential)]);
-        row.extend([t.open, t.stick, t.slip].map(|n| n.to_string()));
+        row.extend([Number(t.normal), Number(t.tangential)]);
+        row.extend([t.open, t.stick, t.slip].map(Count));
     }
     let base = scene.model.base_excitation.as_ref();
     let ug = base_displacement(scene, r.t);
     if base.is_some() {
-        row.push(fmt_f64(ug));
+        row.push(Number(ug));
     }
     let dofs = &sim.model().dofs;
     let dim = scene.model.dim;
@@ -362,13 +307,13 @@ fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<String> 
         let u: Vec<f64> = (0..dim)
             .map(|c| dofs.dof(node, c).map_or(0.0, |d| sim.state().u[d]))
             .collect();
-        row.extend(u.iter().map(|&x| fmt_f64(x)));
+        row.extend(u.iter().map(|&x| Number(x)));
         if let Some((b, _)) = base {
-            row.extend((0..dim).map(|c| fmt_f64(u[c] + ug * b.direction[c])));
+            row.extend((0..dim).map(|c| Number(u[c] + ug * b.direction[c])));
         }
     }
     let (k, s, w) = (r.kinetic_energy, r.strain_energy, r.work);
-    row.extend([k, s, k + s, w.external, w.dissipated, w.contact].map(fmt_f64));
+    row.extend([k, s, k + s, w.external, w.dissipated, w.contact].map(Number));
     row
 }
 

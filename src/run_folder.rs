@@ -19,7 +19,7 @@ const MAX_NAME: usize = 100;
 
 /// `results/<name made safe>`, the output folder when `--out` is not given: every
 /// character other than a letter, a digit, `-`, `_` or `.` becomes `_`, so are the
-/// leading dots, the name is cut to [`MAX_NAME`] characters, and an empty name is
+/// leading dots, the name is cut to `MAX_NAME` (100) characters, and an empty name is
 /// `unnamed`. The folder is always a direct child of `results/`, never `results/`
 /// itself nor outside it.
 pub fn default_out_dir(name: &str) -> PathBuf {

@@ -22,7 +22,7 @@ pub enum TimeFunction {
         #[serde(default)]
         phase: f64,
     },
-    /// Piecewise linear through (t[i], value[i]), constant outside the table.
+    /// Piecewise linear through (`t[i]`, `value[i]`), constant outside the table.
     Table { t: Vec<f64>, value: Vec<f64> },
 }
 

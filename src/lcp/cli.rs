@@ -10,7 +10,8 @@ use serde_json::json;
 use std::path::Path;
 
 /// The kind of problem file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum ProblemFormat {
     /// From the name: `.json` is JSON; a name containing `gfc2d` is GFC2D; one containing
     /// `fc2d` or `frictioncontact` (any case) is FC2D; anything else a Siconos LCP.

@@ -1,5 +1,6 @@
 //! Integration tests of the core crate (one binary, one module per subject).
 
+mod api;
 mod bad_inputs;
 mod bar_impact;
 mod body_normal;

@@ -128,7 +128,7 @@ fn lump(r: &mut SceneFile) {
 /// The comparison's settings for one paper example.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Setting {
-    /// Shipped scene (scenes/<scene>.toml).
+    /// Shipped scene (`scenes/<scene>.toml`).
     pub scene: &'static str,
     /// Reference contact stiffness k_ref: the penalty factor f gives eps = f k_ref.
     pub stiffness: f64,

@@ -29,7 +29,7 @@ pub struct PenaltySweep {
     pub pqp_switches: usize,
     pub pqp_wall_time_s: f64,
     pub points: Vec<PenaltyPoint>,
-    /// Least-squares slope of ln(error) against ln(1/eps) over [`asymptotic`]'s
+    /// Least-squares slope of ln(error) against ln(1/eps) over `asymptotic`'s
     /// points: 1 for a 1/eps limit.
     pub fitted_rate: f64,
     /// The stiffnesses of the fit, smallest first.

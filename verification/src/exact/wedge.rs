@@ -6,11 +6,11 @@
 //! so the surface also carries q = p tan(theta) sgn(x) outwards, and measures the gap
 //! along that normal, so in contact w = delta - tan(theta) (|x| + u_x sgn(x)) (w the
 //! downward displacement). With the half-plane surface relations (Johnson eq. 2.25,
-//! c1 = (1 - 2 nu)(1 + nu)/E) u_x' = -c1 p - (2/(pi E*)) H[q] and
-//! w' = -(2/(pi E*)) H[p] + c1 q, H the finite Hilbert transform over the contact,
+//! c1 = (1 - 2 nu)(1 + nu)/E) u_x' = -c1 p - (2/(pi E*)) H(q) and
+//! w' = -(2/(pi E*)) H(p) + c1 q, H the finite Hilbert transform over the contact,
 //! the c1 terms cancel and the contact condition becomes
-//! (2/(pi E*)) H[p] = tan(theta) sgn(x) [1 - (2/(pi E*)) H[q]]. Since H[q] is
-//! O(tan(theta)) times H[p], the load at a given a departs from E* a tan(theta) at
+//! (2/(pi E*)) H(p) = tan(theta) sgn(x) [1 - (2/(pi E*)) H(q)]. Since H(q) is
+//! O(tan(theta)) times H(p), the load at a given a departs from E* a tan(theta) at
 //! second order in tan(theta), independently of nu. The formula's own kinematics,
 //! force and gap along the body's normal with the gap linearised at the undeformed
 //! abscissa, w = delta - tan(theta) |x|, and no shear traction, is the contact
