@@ -348,6 +348,51 @@ impl BarImpact {
     }
 }
 
+/// Bar 2 of [`BarImpact::paper_family`]: the paper's (docs/verification.md section 1).
+pub const PAPER_BAR: Bar = Bar {
+    length: 10.0,
+    youngs_modulus: 100.0,
+    density: 0.01,
+    velocity: 0.0,
+};
+
+/// Striker velocity of [`BarImpact::paper_family`] (the paper's v0).
+pub const PAPER_V0: f64 = 0.1;
+
+impl BarImpact {
+    /// The two-bar family of the chatter map (issue 15, item 3), parametrised as the paper's
+    /// second case: bar 2 is [`PAPER_BAR`] at rest; bar 1 (the striker, at [`PAPER_V0`]) has the
+    /// same density, `L1 = length_ratio L2` and `E1 = impedance_ratio^2 E2`, so that
+    /// `Z1/Z2 = c1/c2 = impedance_ratio` and the round trips are in the ratio
+    /// `T1/T2 = length_ratio / impedance_ratio`. `(1, 1)` is the paper's case (a), `(0.7, 1)`
+    /// its case (b) (E1 = 49). Unit area.
+    pub fn paper_family(impedance_ratio: f64, length_ratio: f64) -> Self {
+        BarImpact {
+            area: 1.0,
+            left: Bar {
+                length: length_ratio * PAPER_BAR.length,
+                youngs_modulus: impedance_ratio * impedance_ratio * PAPER_BAR.youngs_modulus,
+                density: PAPER_BAR.density,
+                velocity: PAPER_V0,
+            },
+            right: PAPER_BAR,
+        }
+    }
+
+    /// Round trips `2 L_i / c_i` of the two bars.
+    pub fn round_trips(&self) -> [f64; 2] {
+        [self.left, self.right].map(|b| 2.0 * b.length / (b.youngs_modulus / b.density).sqrt())
+    }
+
+    /// Kinetic energy at `t = 0` (both bars stress-free).
+    pub fn initial_energy(&self) -> f64 {
+        [self.left, self.right]
+            .iter()
+            .map(|b| 0.5 * self.area * b.density * b.length * b.velocity * b.velocity)
+            .sum()
+    }
+}
+
 impl ExactSolution {
     /// Final time of the solution.
     pub fn t_end(&self) -> f64 {
@@ -710,6 +755,93 @@ mod tests {
         let (r1, r2) = s.rigid_velocities();
         close(r1, 0.1 - 0.05 * 0.08 / 0.1, 1e-12, "rigid 1");
         close(r2, 0.05 * 0.08 / 0.04, 1e-12, "rigid 2");
+    }
+
+    /// The chatter map's family at (1, 1) is the paper's case (a), value for value.
+    #[test]
+    fn paper_family_of_equal_bars_is_case_a() {
+        assert_eq!(BarImpact::paper_family(1.0, 1.0), paper(100.0));
+        let s = BarImpact::paper_family(1.0, 1.0).solve(0.4).unwrap();
+        let a = paper(100.0).solve(0.4).unwrap();
+        assert_eq!(s.contact_intervals(), a.contact_intervals());
+        close(release(&s), 0.2, 1e-12, "release");
+        for t in sample_times(0.4, 50) {
+            assert_eq!(s.contact_force(t), a.contact_force(t));
+            assert_eq!(s.interface_velocity(t), a.interface_velocity(t));
+            assert_eq!(
+                s.kinetic_and_strain_energy(t),
+                a.kinetic_and_strain_energy(t)
+            );
+        }
+        assert_eq!(s.rigid_velocities(), a.rigid_velocities());
+        close(s.rigid_velocities().0, 0.0, 1e-15, "rigid 1");
+        // (0.7, 1) is case (b), E1 = 49 (0.7^2 E2 to rounding).
+        let b = BarImpact::paper_family(0.7, 1.0);
+        close(b.left.youngs_modulus, 49.0, 1e-12, "E1");
+        close(
+            release(&b.solve(0.4).unwrap()),
+            2.0 / 7.0,
+            1e-12,
+            "case b release",
+        );
+    }
+
+    /// Over the chatter map's grid (Z1/Z2 and L1/L2 in 1/4..4, and the paper's 0.7): one closed
+    /// interval; release at `T_s` if `Z_s < Z_l`, else `T_l` (ties: `Z1 = Z2` releases at
+    /// `T_l`, equal round trips at `T`); the force on `[n T_s, (n+1) T_s)` before `T_l` is
+    /// `sigma0 r^n`; the post-impact velocities conserve momentum and follow from the impulse
+    /// `int sigma dt` of that force history; the energy after release equals the initial one.
+    /// Tolerances: 1e-12 relative (the recursion is exact up to rounding).
+    #[test]
+    fn paper_family_over_the_chatter_grid() {
+        let ratios = [0.25, 0.5, 0.7, 1.0, 2.0, 4.0];
+        for z in ratios {
+            for l in ratios {
+                let p = BarImpact::paper_family(z, l);
+                let what = format!("Z1/Z2 = {z}, L1/L2 = {l}");
+                let [t1, t2] = p.round_trips();
+                close(t1 / t2, l / z, 1e-12 * l / z, &what);
+                let (ts, tl, zs, zl) = if t1 <= t2 {
+                    (t1, t2, z, 1.0)
+                } else {
+                    (t2, t1, 1.0, z)
+                };
+                let expected = if zs < zl { ts } else { tl };
+                let s = p.solve(1.5 * expected).unwrap();
+                assert_eq!(s.contact_intervals().len(), 1, "{what}");
+                close(release(&s), expected, 1e-12 * expected, &what);
+                let sigma0 = -z * PAPER_V0 / (z + 1.0);
+                let r = (zs - zl) / (zs + zl);
+                let mut impulse = 0.0;
+                let mut n = 0;
+                while (n as f64) * ts < tl.min(expected) * (1.0 - 1e-12) {
+                    let to = ((n + 1) as f64 * ts).min(expected);
+                    let force = sigma0 * r.powi(n);
+                    let mid = 0.5 * (n as f64 * ts + to);
+                    close(s.contact_force(mid), force, 1e-12 * sigma0.abs(), &what);
+                    impulse += force * (to - n as f64 * ts);
+                    n += 1;
+                }
+                let (m1, m2) = (
+                    p.left.density * p.left.length,
+                    p.right.density * p.right.length,
+                );
+                let (r1, r2) = s.rigid_velocities();
+                close(
+                    m1 * r1 + m2 * r2,
+                    m1 * PAPER_V0,
+                    1e-12 * m1 * PAPER_V0,
+                    &what,
+                );
+                if expected <= tl {
+                    // the whole force history is the geometric sequence (release by T_l)
+                    close(r1, PAPER_V0 + impulse / m1, 1e-12 * PAPER_V0, &what);
+                }
+                let e0 = p.initial_energy();
+                let (k, u) = s.kinetic_and_strain_energy(1.5 * expected);
+                close(k + u, e0, 1e-12 * e0, &what);
+            }
+        }
     }
 
     fn varied_cases() -> Vec<BarImpact> {
