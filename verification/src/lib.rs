@@ -2,6 +2,7 @@
 //! convergence studies (docs/verification.md).
 
 pub mod bars;
+pub mod chatter;
 pub mod convergence;
 pub mod exact;
 pub mod fit;

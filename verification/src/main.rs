@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use pqcontact::scene::{ContactNormalSection, SceneFile};
-use pqcontact_verification::{bars, performance, report, scale, wedge};
+use pqcontact_verification::{bars, chatter, performance, report, scale, wedge};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -32,6 +32,14 @@ enum Command {
     Schemes {
         /// Bar scenes [default: the two shipped bar scenes].
         scenes: Vec<PathBuf>,
+    },
+    /// The chatter map: every method on the two-bar family (Z1/Z2 and L1/L2 from 1/4 to
+    /// 4) at Courant 0.5 to 4 and h down to 1/16 of the paper's, against the exact
+    /// solution; the region table and the paper's reading (reports/chatter.md draws it).
+    Chatter {
+        /// Print JSON (every cell) instead of Markdown.
+        #[arg(long)]
+        json: bool,
     },
     /// Writes the verification reports: index.md, one page per example with SVG
     /// figures, and summary.json.
@@ -125,6 +133,7 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             json,
         } => refinement(&or_shipped(scenes), &levels, json),
         Command::Schemes { scenes } => schemes(&or_shipped(scenes)),
+        Command::Chatter { json } => chatter_study(json),
         Command::Report { cases, out } => {
             let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
             report::write(&out.unwrap_or_else(|| root.join("reports")), &root, &cases)
@@ -249,6 +258,22 @@ fn scale_study(
             "{}",
             serde_json::to_string_pretty(&points).expect("serialises")
         );
+    }
+    Ok(())
+}
+
+fn chatter_study(json: bool) -> pqcontact::error::Result<()> {
+    let (_, base) = load_or(None, "bar_impact")?;
+    let map = chatter::map(&base, &chatter::Grid::full())?;
+    let reading = chatter::paper_reading(&base)?;
+    if json {
+        let all = serde_json::json!({ "map": map, "paper_reading": reading });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&all).expect("serialises")
+        );
+    } else {
+        println!("{}", report::chatter::markdown(&map, &reading));
     }
     Ok(())
 }

@@ -80,3 +80,93 @@ pub fn log_log(
         legend(&mut chart)
     })
 }
+
+/// One panel of [`cell_maps`]: `cells[row][column]` = (fill colour, text), row 0 at the
+/// bottom, labelled by `rows` (y axis) and `columns` (x axis).
+pub struct CellPanel {
+    pub title: String,
+    pub columns: Vec<String>,
+    pub rows: Vec<String>,
+    pub cells: Vec<Vec<(RGBColor, String)>>,
+}
+
+/// Writes a grid of categorical cell maps (`panels[r][c]`, a panel per row and column of
+/// the figure) with the axis names `x_label`, `y_label` and a legend of `(colour, meaning)`
+/// entries under the title.
+pub fn cell_maps(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    panels: &[Vec<CellPanel>],
+    key: &[(RGBColor, &str)],
+) -> Result<()> {
+    let (rows, cols) = (panels.len(), panels.first().map_or(0, Vec::len));
+    let (pw, ph) = (250i32, 230i32);
+    let (top, left) = (70i32, 10i32);
+    let size = (
+        (left + pw * cols as i32 + 10) as u32,
+        (top + ph * rows as i32 + 10) as u32,
+    );
+    svg(path, size, |root| {
+        root.draw(&Text::new(title, (left, 8), ("sans-serif", 18)))?;
+        let mut x = left;
+        for (color, meaning) in key {
+            root.draw(&Rectangle::new([(x, 38), (x + 14, 52)], color.filled()))?;
+            root.draw(&Text::new(*meaning, (x + 18, 38), ("sans-serif", 13)))?;
+            x += 24 + 7 * meaning.len() as i32;
+        }
+        for (r, row) in panels.iter().enumerate() {
+            for (c, p) in row.iter().enumerate() {
+                let (x0, y0) = (left + c as i32 * pw, top + r as i32 * ph);
+                root.draw(&Text::new(
+                    p.title.as_str(),
+                    (x0 + 50, y0),
+                    ("sans-serif", 13),
+                ))?;
+                let (gx, gy) = (x0 + 50, y0 + 20);
+                let n_c = p.columns.len().max(1) as i32;
+                let n_r = p.rows.len().max(1) as i32;
+                let (cw, ch) = ((pw - 70) / n_c, (ph - 70) / n_r);
+                for (k, cells) in p.cells.iter().enumerate() {
+                    let yk = gy + (n_r - 1 - k as i32) * ch;
+                    for (j, (color, text)) in cells.iter().enumerate() {
+                        let xj = gx + j as i32 * cw;
+                        root.draw(&Rectangle::new(
+                            [(xj, yk), (xj + cw - 2, yk + ch - 2)],
+                            color.filled(),
+                        ))?;
+                        root.draw(&Text::new(
+                            text.as_str(),
+                            (xj + 4, yk + ch / 2 - 7),
+                            ("sans-serif", 12),
+                        ))?;
+                    }
+                }
+                for (j, label) in p.columns.iter().enumerate() {
+                    let xj = gx + j as i32 * cw + 4;
+                    root.draw(&Text::new(
+                        label.as_str(),
+                        (xj, gy + n_r * ch + 2),
+                        ("sans-serif", 11),
+                    ))?;
+                }
+                for (k, label) in p.rows.iter().enumerate() {
+                    let yk = gy + (n_r - 1 - k as i32) * ch + ch / 2 - 6;
+                    root.draw(&Text::new(
+                        label.as_str(),
+                        (x0 + 18, yk),
+                        ("sans-serif", 11),
+                    ))?;
+                }
+                root.draw(&Text::new(
+                    x_label,
+                    (gx, gy + n_r * ch + 16),
+                    ("sans-serif", 11),
+                ))?;
+                root.draw(&Text::new(y_label, (x0, gy - 14), ("sans-serif", 11)))?;
+            }
+        }
+        Ok(())
+    })
+}

@@ -1,0 +1,163 @@
+//! The chatter map in small (issue 15, item 3): the two-bar family with Z1/Z2 and L1/L2 in
+//! {1/2, 1, 2}, at the paper's mesh h0 and h0/4, Courant 1 and 2, every scheme of the
+//! map; bands on what each scheme does, and the paper's own reading. The full map:
+//! `pqcontact-verification chatter`, reports/chatter.md.
+
+use pqcontact::scene::SceneFile;
+use pqcontact_verification::chatter::{self, Cell, Grid, Map, Outcome, Scheme, Verdict};
+use pqcontact_verification::methods::Method;
+
+fn base() -> SceneFile {
+    let path = format!("{}/../scenes/bar_impact.toml", env!("CARGO_MANIFEST_DIR"));
+    SceneFile::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap()
+}
+
+fn small_map() -> Map {
+    let grid = Grid {
+        impedance_ratios: vec![0.5, 1.0, 2.0],
+        length_ratios: vec![0.5, 1.0, 2.0],
+        courants: vec![1.0, 2.0],
+        refinements: vec![1, 4],
+        methods: Scheme::all(),
+    };
+    chatter::map(&base(), &grid).unwrap()
+}
+
+/// (closed intervals, release error in dt, energy error) of a run that completed.
+fn ran(c: &Cell) -> Option<(usize, Option<f64>, f64)> {
+    match &c.outcome {
+        Outcome::Ran {
+            closed_intervals,
+            release_error_steps,
+            energy_error,
+            ..
+        } => Some((*closed_intervals, *release_error_steps, *energy_error)),
+        Outcome::Failed { .. } => None,
+    }
+}
+
+fn cells(map: &Map, m: Scheme) -> impl Iterator<Item = &Cell> {
+    map.cells.iter().filter(move |c| c.method == m)
+}
+
+fn what(c: &Cell) -> String {
+    format!(
+        "{} at Z1/Z2 = {}, L1/L2 = {}, Courant {}, h0/{}: {:?}",
+        c.method.label(),
+        c.impedance_ratio,
+        c.length_ratio,
+        c.courant,
+        c.refinement,
+        c.outcome
+    )
+}
+
+#[test]
+fn small_chatter_map() {
+    let map = small_map();
+    assert_eq!(map.cells.len(), 9 * 2 * 2 * Scheme::all().len());
+    assert!(map.cells.iter().all(|c| c.exact_intervals == 1));
+    let pqp = |m| Scheme::Method(m);
+    let mut failures = Vec::new();
+    for c in &map.cells {
+        let w = what(c);
+        let r = ran(c);
+        let mut check = |ok: bool| {
+            if !ok {
+                failures.push(w.clone())
+            }
+        };
+        match c.method {
+            // Mass redistribution keeps the trapezoidal rule's energy conservation through
+            // the impact (no mass at the contact nodes, no velocity jump to lose): measured
+            // |energy error| <= 0.11%; band 0.5%.
+            Scheme::Method(Method::PqpMassRedistribution) => {
+                check(r.is_some_and(|r| r.2.abs() < 5e-3))
+            }
+            // Contact-stabilised Newmark loses energy at each closing and opening: measured
+            // -0.05% to -1.1%; band (-2%, 0).
+            Scheme::Method(Method::PqpContactStabilized) => {
+                check(r.is_some_and(|r| (-0.02..0.0).contains(&r.2)))
+            }
+            // Plain Newmark and the trapezoidal penalty method chatter everywhere:
+            // measured 7 to 191 intervals; band >= 5.
+            Scheme::Method(Method::PqpPlain | Method::Penalty) => {
+                check(r.is_some_and(|r| r.0 >= 5))
+            }
+            // gamma = 0.6 without a remedy damps but still opens spuriously: measured 2 to
+            // 420 intervals, energy -1.5% to -12%; bands >= 2 intervals, energy < -1%.
+            Scheme::Method(Method::PqpDissipative) => {
+                check(r.is_some_and(|r| r.0 >= 2 && r.2 < -0.01))
+            }
+            // Central differences at Courant >= 1 with eps = 100 E A / h are far above their
+            // critical step (about h / (c sqrt(1 + 2 x 100)) for the contact node): they
+            // diverge (stopped by the divergence guard, or energy up by > 100x).
+            Scheme::Method(Method::CentralDifference) => check(r.is_none_or(|r| r.2 > 100.0)),
+            // Mass redistribution with gamma = 0.6 removes the spurious openings the remedy
+            // alone leaves and pays with energy: measured one interval everywhere, energy
+            // -0.98% to -11.8% (the loss grows with dt / h and with the vibration left in
+            // the bars); bands: one interval, energy in (-15%, -0.5%).
+            Scheme::DissipativeMassRedistribution => {
+                check(r.is_some_and(|r| r.0 == 1 && (-0.15..-0.005).contains(&r.2)))
+            }
+            _ => {}
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "outside the bands:\n{}",
+        failures.join("\n")
+    );
+    // Equal bars: mass redistribution meets the acceptance at every Courant number and
+    // mesh of the small map (measured: 1 interval, release 1-2 dt late, energy < 0.05%).
+    for c in cells(&map, pqp(Method::PqpMassRedistribution))
+        .filter(|c| c.impedance_ratio == 1.0 && c.length_ratio == 1.0)
+    {
+        assert_eq!(c.verdict(), Verdict::Accepted, "{}", what(c));
+    }
+    // The soft long striker (Z1/Z2 = 1/2, L1/L2 = 2): no scheme of today meets the
+    // acceptance at Courant 1 on either mesh (measured: mass redistribution 8 and 12
+    // intervals, contact-stabilised 9 and 10, Moreau-Jean 5 and 10; with gamma = 0.6
+    // the energy).
+    for c in map
+        .cells
+        .iter()
+        .filter(|c| c.impedance_ratio == 0.5 && c.length_ratio == 2.0 && c.courant == 1.0)
+    {
+        assert_ne!(c.verdict(), Verdict::Accepted, "{}", what(c));
+    }
+}
+
+/// The paper's 0.205 and 0.275 at its discretisation: PQP with mass redistribution and
+/// Newmark gamma = 0.6 gives both, with one closed interval each, with lumped and with
+/// consistent mass; the project's own shipped schemes give 0.205 and 0.285 (the exact
+/// 2/7 = 0.2857 on the step grid). Release times are step times: compared to 1e-9.
+#[test]
+fn paper_reading_reproduces_its_release_times() {
+    let reading = chatter::paper_reading(&base()).unwrap();
+    let find = |e1: f64, scheme: &str, mass: &str| {
+        reading
+            .iter()
+            .find(|r| r.e1 == e1 && r.scheme == scheme && r.mass == mass)
+            .unwrap_or_else(|| panic!("{e1} {scheme} {mass}"))
+    };
+    let at = |r: &chatter::Reading, t: f64| {
+        assert!(
+            r.t_open.is_some_and(|o| (o - t).abs() < 1e-9),
+            "{r:?} against {t}"
+        )
+    };
+    for mass in ["lumped", "consistent"] {
+        for (e1, t) in [(100.0, 0.205), (49.0, 0.275)] {
+            let r = find(e1, "PQP, mass redistribution, gamma = 0.6", mass);
+            at(r, t);
+            assert_eq!(r.closed_intervals, 1, "{r:?}");
+        }
+    }
+    let shipped = find(100.0, "PQP, mass redistribution", "consistent");
+    at(shipped, 0.205);
+    at(
+        find(49.0, "PQP, contact-stabilised Newmark", "consistent"),
+        0.285,
+    );
+}
