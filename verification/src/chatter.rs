@@ -576,12 +576,13 @@ pub struct Reading {
     pub energy_error: f64,
 }
 
-/// Newmark gammas of the paper's reading (beta = (gamma + 1/2)^2 / 4).
-pub const READING_GAMMAS: [f64; 5] = [0.5, 0.55, 0.6, 0.65, 0.7];
+/// Newmark gammas of the paper's reading besides 1/2 and [`crate::methods::DISSIPATIVE_GAMMA`],
+/// which the schemes of the map already run (beta = (gamma + 1/2)^2 / 4).
+pub const READING_GAMMAS: [f64; 3] = [0.55, 0.65, 0.7];
 
 /// The paper's two cases (E1 = 100 and 49) at its discretisation (40 elements per bar,
-/// dt = 0.005) with every method, lumped and consistent mass, and PQP with the plain and
-/// the mass-redistribution remedies over [`READING_GAMMAS`]; `base` is
+/// dt = 0.005) with every scheme of the map, lumped and consistent mass, and PQP with the
+/// plain and the mass-redistribution remedies over [`READING_GAMMAS`]; `base` is
 /// scenes/bar_impact.toml. Which of them reproduce the paper's 0.205 and 0.275 is read off
 /// the `t_open`s.
 pub fn paper_reading(base: &SceneFile) -> Result<Vec<Reading>> {

@@ -115,6 +115,25 @@ fn small_chatter_map() {
     {
         assert_eq!(c.verdict(), Verdict::Accepted, "{}", what(c));
     }
+    // Mirror symmetry: with L1 = L2 the masses are equal and (Z1/Z2 = 1/2) is the mirror
+    // image of (2) with time doubled (dt doubles with it, h is the same), so the discrete
+    // runs are the same up to round-off: equal interval counts, release errors in steps and
+    // energy errors within 1e-9 (round-off of a few hundred steps).
+    for m in [
+        pqp(Method::PqpMassRedistribution),
+        pqp(Method::PqpContactStabilized),
+        pqp(Method::MoreauJean),
+        Scheme::DissipativeMassRedistribution,
+    ] {
+        for c in cells(&map, m).filter(|c| c.impedance_ratio == 0.5 && c.length_ratio == 1.0) {
+            let twin = map.cell(m, 2.0, 1.0, c.courant, c.refinement).unwrap();
+            let (a, b) = (ran(c).unwrap(), ran(twin).unwrap());
+            assert_eq!(a.0, b.0, "{} / {}", what(c), what(twin));
+            let (ra, rb) = (a.1.unwrap(), b.1.unwrap());
+            assert!((ra - rb).abs() < 1e-9, "{} / {}", what(c), what(twin));
+            assert!((a.2 - b.2).abs() < 1e-9, "{} / {}", what(c), what(twin));
+        }
+    }
     // The soft long striker (Z1/Z2 = 1/2, L1/L2 = 2): no scheme of today meets the
     // acceptance at Courant 1 on either mesh (measured: mass redistribution 8 and 12
     // intervals, contact-stabilised 9 and 10, Moreau-Jean 5 and 10; with gamma = 0.6

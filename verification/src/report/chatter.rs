@@ -124,9 +124,9 @@ pub fn markdown(map: &Map, reading: &[Reading]) -> String {
         g.refinements.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", "),
         map.wall_time_s,
     );
-    md += &format!("Acceptance (issue 15): the exact number of closed intervals, the release within {RELEASE_STEPS} dt of the exact one, and |energy error| below {}% (kinetic + strain at the end against the initial; every phase of this problem is smooth except the impact and the release), at Courant <= {ACCEPTANCE_COURANT}. Release error: (last opening - exact release)/dt, positive when late. Velocity errors: the bars' mean velocities at the end against the exact post-impact ones, over v0.\n\n", 100.0 * ENERGY_TOLERANCE);
+    md += &format!("Acceptance (issue 15): the exact number of closed intervals, the release within {RELEASE_STEPS} dt of the exact one, and |energy error| below {}% (kinetic + strain at the end against the initial; every phase of this problem is smooth except the impact and the release), at Courant <= {ACCEPTANCE_COURANT}. Release error: the distance of the last opening from the exact release over dt, positive when late; where the exact bars touch with zero force before the gap opens (Z1 = Z2, L1 != L2: from the short bar's round trip to the long bar's) an opening anywhere in that window counts as exact. Velocity errors: the bars' mean velocities at the end against the exact post-impact ones, over v0.\n\n", 100.0 * ENERGY_TOLERANCE);
 
-    md += "## Per method, over the whole grid\n\n";
+    md += "A check of the whole chain: with L1 = L2 the bars have equal masses, and the pair Z1/Z2 = z is the mirror image of 1/z with time scaled by the wave-speed ratio (dt scales with it, h is the same), so the PQP and Moreau-Jean rows of (z, 1) and (1/z, 1) agree to round-off.\n\n## Per method, over the whole grid\n\n";
     let mut rows = Vec::new();
     for &m in &g.methods {
         for (label, low) in [("<= 2", true), ("4", false)] {
@@ -185,7 +185,7 @@ pub fn markdown(map: &Map, reading: &[Reading]) -> String {
             best.chattering.to_string(),
             best.max_intervals.to_string(),
             steps(best.max_release_error_steps),
-            pct(best.max_energy_error),
+            format!("{:.2}%", 100.0 * best.max_energy_error),
             format!("{:.2}%", 100.0 * best.max_velocity_error),
             next.map_or(String::new(), |s| {
                 format!("{} ({} / {})", s.method.label(), s.accepted, s.cells)
@@ -338,7 +338,9 @@ fn paper_reading(reading: &[Reading]) -> String {
         .iter()
         .filter(|(s, m)| {
             let at = |e1, t: f64| {
-                find(e1, s, m).is_some_and(|r| r.t_open.is_some_and(|o| (o - t).abs() < 1e-9))
+                find(e1, s, m).is_some_and(|r| {
+                    r.closed_intervals == 1 && r.t_open.is_some_and(|o| (o - t).abs() < 1e-9)
+                })
             };
             at(100.0, 0.205) && at(49.0, 0.275)
         })
@@ -352,7 +354,7 @@ fn paper_reading(reading: &[Reading]) -> String {
         }
     };
     md += &format!(
-        "0.205 (identical bars): {}.\n\n0.275 (E1 = 49): {}.\n\nBoth figures at once: {}.\n\n",
+        "0.205 (identical bars): {}.\n\n0.275 (E1 = 49): {}.\n\nBoth figures at once, each with one closed interval: {}.\n\n",
         list(hits(100.0, 0.205)),
         list(hits(49.0, 0.275)),
         list(both)
