@@ -134,15 +134,30 @@ fn small_chatter_map() {
             assert!((a.2 - b.2).abs() < 1e-9, "{} / {}", what(c), what(twin));
         }
     }
-    // The soft long striker (Z1/Z2 = 1/2, L1/L2 = 2): no scheme of today meets the
+    // The soft long striker (Z1/Z2 = 1/2, L1/L2 = 2): none of today's eight schemes (a
+    // scheme added to Method::ALL later is not held to this) meets the
     // acceptance at Courant 1 on either mesh (measured: mass redistribution 8 and 12
     // intervals, contact-stabilised 9 and 10, Moreau-Jean 5 and 10; with gamma = 0.6
     // the energy).
-    for c in map
-        .cells
-        .iter()
-        .filter(|c| c.impedance_ratio == 0.5 && c.length_ratio == 2.0 && c.courant == 1.0)
-    {
+    let mut today: Vec<Scheme> = [
+        Method::PqpPlain,
+        Method::PqpMassRedistribution,
+        Method::PqpContactStabilized,
+        Method::PqpDissipative,
+        Method::Penalty,
+        Method::CentralDifference,
+        Method::MoreauJean,
+    ]
+    .into_iter()
+    .map(Scheme::Method)
+    .collect();
+    today.push(Scheme::DissipativeMassRedistribution);
+    for c in map.cells.iter().filter(|c| {
+        today.contains(&c.method)
+            && c.impedance_ratio == 0.5
+            && c.length_ratio == 2.0
+            && c.courant == 1.0
+    }) {
         assert_ne!(c.verdict(), Verdict::Accepted, "{}", what(c));
     }
 }

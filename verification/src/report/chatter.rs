@@ -393,9 +393,26 @@ pub fn page(ctx: &Context) -> Result<Page> {
             )
         })
         .collect();
+    // Every cell goes to chatter.json (1800 runs); summary.json keeps the tables' numbers.
+    let data = ctx.out.join("chatter.json");
+    let all = json!({ "map": map, "paper_reading": reading });
+    let text = serde_json::to_string_pretty(&all).expect("serialises");
+    std::fs::write(&data, text).map_err(|e| pqcontact::error::Error::io(&data, e))?;
+    md += "Every run's figures: [chatter.json](chatter.json) (the output of `pqcontact-verification chatter --json`).\n\n";
+    let regions: Vec<_> = Region::ALL
+        .iter()
+        .map(|&r| json!({ "region": r.label(), "scores": chatter::region_scores(&map, r) }))
+        .collect();
     Ok(Page {
         markdown: md,
-        summary: json!({ "map": map, "paper_reading": reading }),
+        summary: json!({
+            "grid": map.grid,
+            "runs": map.cells.len(),
+            "wall_time_s": map.wall_time_s,
+            "regions": regions,
+            "paper_reading": reading,
+            "cells": "chatter.json",
+        }),
         headline,
     })
 }
