@@ -2,6 +2,7 @@
 //! at a chosen mesh and time step, and refinement studies at a fixed Courant number.
 
 use crate::exact::bar_impact::{Bar, BarImpact, ExactSolution};
+use crate::parallel;
 use pqcontact::element::MassKind;
 use pqcontact::error::{Error, Result};
 use pqcontact::run::simulate;
@@ -163,37 +164,34 @@ pub fn exact_solution(raw: &SceneFile) -> Result<ExactSolution> {
 /// discretisation: `(remedy, mass, run)`.
 pub fn scheme_comparison(raw: &SceneFile) -> Result<Vec<(ChatterRemedy, MassKind, BarRun)>> {
     let exact = exact_solution(raw)?;
-    let mut out = Vec::new();
-    for remedy in [
+    let variants: Vec<(ChatterRemedy, MassKind)> = [
         ChatterRemedy::None,
         ChatterRemedy::MassRedistribution,
         ChatterRemedy::ContactStabilized,
-    ] {
-        for mass in [MassKind::Lumped, MassKind::Consistent] {
-            let mut r = raw.clone();
-            r.contact_method.remedy = remedy;
-            for b in &mut r.bars {
-                b.mass = mass;
-            }
-            out.push((
-                remedy,
-                mass,
-                run(&r, &exact, raw.bars[0].elements, raw.time.dt)?,
-            ));
+    ]
+    .into_iter()
+    .flat_map(|remedy| [MassKind::Lumped, MassKind::Consistent].map(|mass| (remedy, mass)))
+    .collect();
+    parallel::try_map(&variants, |&(remedy, mass)| {
+        let mut r = raw.clone();
+        r.contact_method.remedy = remedy;
+        for b in &mut r.bars {
+            b.mass = mass;
         }
-    }
-    Ok(out)
+        Ok((
+            remedy,
+            mass,
+            run(&r, &exact, raw.bars[0].elements, raw.time.dt)?,
+        ))
+    })
 }
 
 /// Refinement at the scene's Courant number: `levels` elements per bar, dt scaled
-/// with h from the scene's (elements, dt).
+/// with h from the scene's (elements, dt); the levels run concurrently.
 pub fn refinement(raw: &SceneFile, levels: &[usize]) -> Result<Vec<BarRun>> {
     let exact = exact_solution(raw)?;
     let (n0, dt0) = (raw.bars[0].elements, raw.time.dt);
-    levels
-        .iter()
-        .map(|&n| run(raw, &exact, n, dt0 * n0 as f64 / n as f64))
-        .collect()
+    parallel::try_map(levels, |&n| run(raw, &exact, n, dt0 * n0 as f64 / n as f64))
 }
 
 /// Observed orders log(e_i / e_{i+1}) / log(h_i / h_{i+1}) between successive levels.

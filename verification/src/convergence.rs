@@ -3,6 +3,7 @@
 
 use crate::fit;
 use crate::observe::{observe, Observation, ProbeFactory};
+use crate::parallel;
 use pqcontact::error::Result;
 use pqcontact::scene::SceneFile;
 use serde::Serialize;
@@ -94,17 +95,17 @@ pub fn against_richardson(
     }
 }
 
-/// Observes `variant(raw, value)` for each refinement `value`, coarsest first.
+/// Observes `variant(raw, value)` for each refinement `value`, coarsest first (the
+/// levels run concurrently: [`parallel::try_map`]).
 pub fn run_levels(
     raw: &SceneFile,
     file: &str,
     sample: f64,
     values: &[f64],
-    variant: impl Fn(&SceneFile, f64) -> SceneFile,
+    variant: impl Fn(&SceneFile, f64) -> SceneFile + Sync + Send,
     probe: &ProbeFactory,
 ) -> Result<Vec<(f64, Observation)>> {
-    values
-        .iter()
-        .map(|&v| Ok((v, observe(&variant(raw, v), file, sample, probe)?)))
-        .collect()
+    parallel::try_map(values, |&v| {
+        Ok((v, observe(&variant(raw, v), file, sample, probe)?))
+    })
 }

@@ -3,6 +3,7 @@
 //! scenes and on the Siconos test collections, counted per source as solved, failed
 //! (by status, and for PGS by the structural reason) or not applicable.
 
+use crate::parallel;
 use faer::{Mat, MatRef};
 use pqcontact::error::{Error, Result};
 use pqcontact::lcp::fc2d::{self, Fc2d, Nsgs};
@@ -438,16 +439,19 @@ fn shown(dir: &Path) -> String {
 }
 
 /// The whole study: every shipped scene (exported into a temporary folder, removed
-/// afterwards), the Siconos LCPs and the small FC2D files.
+/// afterwards), the Siconos LCPs and the small FC2D files. The scenes run
+/// concurrently, so a solver's time (the sum of its solves) is measured beside
+/// other work on the other cores.
 pub fn run(root: &Path) -> Result<Vec<SourceResult>> {
     let dir = std::env::temp_dir().join(format!("pqcontact-lcp-study-{}", std::process::id()));
-    let mut results = Vec::new();
-    for (name, cap) in SCENES {
+    // the scenes concurrently (each exports into its own folder), then in order
+    let scenes = parallel::try_map(&SCENES, |&(name, cap)| {
         let source = scene_source(root, name, cap, &dir);
         let _ = std::fs::remove_dir_all(dir.join(name));
-        results.push(study(&source?));
-    }
+        Ok(study(&source?))
+    });
     let _ = std::fs::remove_dir_all(&dir);
+    let mut results = scenes?;
     let siconos = siconos_dir(root);
     results.push(study(&siconos_lcp_source(&siconos.join("lcp"))?));
     results.push(study(&siconos_fc2d_source(&siconos.join("fc2d"))?));

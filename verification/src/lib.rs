@@ -9,6 +9,7 @@ pub mod h_structure;
 pub mod lcp_robustness;
 pub mod methods;
 pub mod observe;
+pub mod parallel;
 pub mod penalty_limit;
 pub mod performance;
 pub mod punch;

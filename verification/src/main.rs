@@ -2,13 +2,18 @@
 
 use clap::{Parser, Subcommand};
 use pqcontact::scene::{ContactNormalSection, SceneFile};
-use pqcontact_verification::{bars, performance, report, scale, wedge};
+use pqcontact_verification::{bars, parallel, performance, report, scale, wedge};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(about = "Verification studies for pqcontact")]
 struct Cli {
+    /// Threads of the concurrent runs of the sweeps and report pages [default:
+    /// RAYON_NUM_THREADS, else one per CPU]; the results are the same for any
+    /// number. `scale` and `performance` time one run at a time whatever this is.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
 }
@@ -118,6 +123,7 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> pqcontact::error::Result<()> {
+    parallel::set_threads(cli.threads)?;
     match cli.command {
         Command::Bars {
             scenes,

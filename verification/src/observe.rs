@@ -38,8 +38,9 @@ impl Observation {
 /// What a study records at each step: one value per quantity.
 pub type Probe = Box<dyn FnMut(&dyn Stepper, &StepReport) -> Vec<f64>>;
 
-/// Builds a fresh [`Probe`] for a scene (probes may keep running sums).
-pub type ProbeFactory = dyn Fn(&Scene) -> Probe;
+/// Builds a fresh [`Probe`] for a scene (probes may keep running sums); shared by
+/// the concurrent runs of a sweep, each with its own probe.
+pub type ProbeFactory = dyn Fn(&Scene) -> Probe + Sync;
 
 /// Runs `raw` (as file `file`) and samples the probe `make(scene)` at every multiple
 /// of `sample` (which must be a multiple of the scene's dt to within 1e-6 dt).

@@ -5,6 +5,7 @@
 
 use crate::fit;
 use crate::observe::{observe, Observation, ProbeFactory};
+use crate::parallel;
 use pqcontact::error::Result;
 use pqcontact::scene::SceneFile;
 use serde::Serialize;
@@ -54,23 +55,28 @@ pub fn sweep(
     stiffnesses: &[f64],
     probe: &ProbeFactory,
 ) -> Result<PenaltySweep> {
-    let mut pqp = raw.clone();
-    pqp.contact_method.set_penalty(None);
-    let reference = observe(&pqp, file, sample, probe)?;
-    let mut points = Vec::new();
-    for &eps in stiffnesses {
+    // the PQP run (penalty None) and every penalty run, concurrently
+    let laws: Vec<Option<f64>> = std::iter::once(None)
+        .chain(stiffnesses.iter().map(|&eps| Some(eps)))
+        .collect();
+    let mut runs = parallel::try_map(&laws, |&eps| {
         let mut r = raw.clone();
-        r.contact_method.set_penalty(Some(eps));
-        let o = observe(&r, file, sample, probe)?;
-        points.push(PenaltyPoint {
+        r.contact_method.set_penalty(eps);
+        observe(&r, file, sample, probe)
+    })?;
+    let reference = runs.remove(0);
+    let points: Vec<PenaltyPoint> = stiffnesses
+        .iter()
+        .zip(&runs)
+        .map(|(&eps, o)| PenaltyPoint {
             eps,
-            error: relative_difference(&o, &reference),
+            error: relative_difference(o, &reference),
             same_decisions: o.decisions == reference.decisions,
             switches: o.switches,
             max_penetration: o.max_penetration,
             wall_time_s: o.wall_time_s,
-        });
-    }
+        })
+        .collect();
     let fitted = asymptotic(&points);
     let fitted_rate = if fitted.len() >= 2 {
         let pts: Vec<(f64, f64)> = fitted.iter().map(|p| (1.0 / p.eps, p.error)).collect();

@@ -4,6 +4,7 @@
 //! the largest stable dt; and the measured stability limit of the explicit method.
 
 use crate::methods::{self, Method, Setting};
+use crate::parallel;
 use pqcontact::assembly::half_quadratic_form;
 use pqcontact::error::{Error, Result};
 use pqcontact::output::Summary;
@@ -140,7 +141,8 @@ pub struct Map {
     pub cells: Vec<Vec<Outcome>>,
 }
 
-/// The map of `method` on `raw` (the Courant scale `courant_step`).
+/// The map of `method` on `raw` (the Courant scale `courant_step`); the cells run
+/// concurrently.
 pub fn map(
     raw: &SceneFile,
     file: &str,
@@ -154,15 +156,21 @@ pub fn map(
     } else {
         vec![f64::NAN]
     };
-    let cells = factors
+    let rows: Vec<SceneFile> = factors
         .iter()
-        .map(|&f| {
-            let r = method.apply(raw, f * setting.stiffness);
-            COURANTS
-                .iter()
-                .map(|&c| run(&r, file, setting, c * courant_step, e_ref))
-                .collect()
-        })
+        .map(|&f| method.apply(raw, f * setting.stiffness))
+        .collect();
+    // every cell is an independent run: all of them concurrently, then into rows
+    let indices: Vec<(usize, usize)> = (0..rows.len())
+        .flat_map(|f| (0..COURANTS.len()).map(move |c| (f, c)))
+        .collect();
+    let mut outcomes = parallel::map(&indices, |&(f, c)| {
+        run(&rows[f], file, setting, COURANTS[c] * courant_step, e_ref)
+    })
+    .into_iter();
+    let cells = rows
+        .iter()
+        .map(|_| outcomes.by_ref().take(COURANTS.len()).collect())
         .collect();
     Map {
         method,
@@ -234,7 +242,8 @@ pub struct ExplicitLimit {
 /// The explicit method's measured stability limit against its estimates: the
 /// largest dt whose run over the span stays below the blow-up threshold, by
 /// bisection between 0.5 and 8 times `estimated_closed` (12 halvings: 0.2% of it),
-/// with the blow-up at [`BLOW_UP`] and at [`FAR`] x [`BLOW_UP`] E_ref ([`SHARP`]).
+/// with the blow-up at [`BLOW_UP`] and at [`FAR`] x [`BLOW_UP`] E_ref ([`SHARP`];
+/// the two bisections run concurrently).
 /// Every run starts from the scene's initial state plus a seed velocity of energy
 /// [`SEED`] E_ref in every free dof (a fixed pattern), so every mode, including one
 /// the loading leaves exactly at rest (the H structure's axial beam modes), is
@@ -284,8 +293,8 @@ pub fn explicit_limit(
         }
         (lo, longest)
     };
-    let (measured, longest_closed) = limit(1.0);
-    let (measured_far, _) = limit(FAR);
+    // the two bisections are independent
+    let ((measured, longest_closed), (measured_far, _)) = rayon::join(|| limit(1.0), || limit(FAR));
     Ok(ExplicitLimit {
         factor,
         span,

@@ -7,6 +7,7 @@ use super::sections::{self, Method};
 use super::{sci, table, Context, Page};
 use crate::bars;
 use crate::observe::observe;
+use crate::parallel;
 use crate::penalty_limit;
 use pqcontact::error::{Error, Result};
 use pqcontact::plot::{line_chart, Series};
@@ -31,7 +32,9 @@ pub fn page(ctx: &Context) -> Result<Page> {
     let mut summary = json!({});
     let mut headline = Vec::new();
     let mut rows = Vec::new();
-    for (name, label, paper) in CASES {
+    // the two cases concurrently (and the runs inside each), then in order
+    let cases = parallel::try_map(&CASES, |&(name, label, paper)| {
+        let mut headline = Vec::new();
         let (raw, file) = ctx.scene(&format!("scenes/{name}.toml"))?;
         let exact = bars::exact_solution(&raw)?;
         let (n, dt) = (raw.bars[0].elements, raw.time.dt);
@@ -39,7 +42,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
         let mut plain = raw.clone();
         plain.contact_method.remedy = ChatterRemedy::None;
         let plain = bars::run(&plain, &exact, n, dt)?;
-        rows.push(vec![
+        let row = vec![
             label.to_string(),
             format!("{paper}"),
             format!("{:.6}", ours.t_release),
@@ -50,7 +53,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
                 100.0 * (paper - ours.t_release).abs() / ours.t_release
             ),
             format!("{:.4} ({} intervals)", plain.t_open, plain.closed_intervals),
-        ]);
+        ];
         headline.push(format!(
             "{label}: contact ends at {:.4} (exact {:.6}, paper {paper})",
             ours.t_open, ours.t_release
@@ -72,11 +75,11 @@ pub fn page(ctx: &Context) -> Result<Page> {
         ));
         let s_pen = sections::penalty(ctx, &format!("{name}_penalty"), label, &sweep)?;
         let s_wp = work_precision(ctx, name, label, &raw, &exact)?;
-        md += &format!(
+        let md = format!(
             "## {label} (`{file}`)\n\n![Fig. redrawn]({name}_interface.svg)\n\n### Refinement at the paper's Courant number (2), against the exact solution\n\n{s_conv}### Penalty limit ({} elements, dt = {dt}, mass redistribution for both laws: no chatter)\n\nQuantities: both interface displacements at every step; error: max over both.\n\n{}### Work-precision\n\n{}",
             n, s_pen.markdown, s_wp.markdown
         );
-        summary[name] = json!({
+        let data = json!({
             "paper_contact_end": paper,
             "paper_discretisation": ours,
             "plain_newmark": plain,
@@ -85,6 +88,13 @@ pub fn page(ctx: &Context) -> Result<Page> {
             "penalty_limit": s_pen.summary,
             "work_precision": s_wp.summary,
         });
+        Ok((row, headline, md, data))
+    })?;
+    for ((name, _, _), (row, lines, section, data)) in CASES.iter().zip(cases) {
+        rows.push(row);
+        headline.extend(lines);
+        md += &section;
+        summary[*name] = data;
     }
     let golden = golden(ctx)?;
     md = format!(
@@ -255,20 +265,19 @@ fn work_precision(
         ),
     ];
     let (n0, dt0) = (raw.bars[0].elements, raw.time.dt);
-    let mut methods = Vec::new();
-    for (m, remedy, eps) in variants {
+    let methods = parallel::try_map(&variants, |(m, remedy, eps)| {
         let mut r = raw.clone();
-        r.contact_method.remedy = remedy;
-        r.contact_method.set_penalty(eps);
-        let runs = LEVELS[..4]
-            .iter()
-            .map(|&n| {
-                let run = bars::run(&r, exact, n, dt0 * n0 as f64 / n as f64)?;
-                Ok((format!("{n} el."), run.wall_time_s, run.interface_l2_error))
-            })
-            .collect::<Result<Vec<_>>>()?;
-        methods.push(Method { name: m, runs });
-    }
+        r.contact_method.remedy = *remedy;
+        r.contact_method.set_penalty(*eps);
+        let runs = parallel::try_map(&LEVELS[..4], |&n| {
+            let run = bars::run(&r, exact, n, dt0 * n0 as f64 / n as f64)?;
+            Ok((format!("{n} el."), run.wall_time_s, run.interface_l2_error))
+        })?;
+        Ok(Method {
+            name: m.clone(),
+            runs,
+        })
+    })?;
     sections::work_precision(
         ctx,
         &format!("{name}_work_precision"),

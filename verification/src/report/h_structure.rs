@@ -7,6 +7,7 @@ use super::{table, Context, Page};
 use crate::fit;
 use crate::h_structure::{probe, with_dt, DTS, H_STUDY_DT, QUANTITIES, SAMPLE, WINDOW};
 use crate::observe::observe;
+use crate::parallel;
 use pqcontact::error::{Error, Result};
 use pqcontact::plot::{line_chart, Series};
 use pqcontact::run::simulate;
@@ -25,15 +26,37 @@ pub fn page(ctx: &Context) -> Result<Page> {
     let mut md = String::new();
     let mut headline = Vec::new();
 
-    let (modes_md, modes) = table2(&raw, &file)?;
+    // the independent parts concurrently: the modes, the full runs of Figs. 6-7, the
+    // dt study (then its work-precision runs), the h study and the penalty sweep;
+    // their errors in this order
+    let (((modes, pattern), dt_part), (h_study, sweep)) = rayon::join(
+        || {
+            rayon::join(
+                || rayon::join(|| table2(&raw, &file), || contact_pattern(ctx)),
+                || -> Result<_> {
+                    let (dt_levels, dt_study) = crate::h_structure::dt_study(&raw, &file)?;
+                    zoom(ctx, &dt_levels, &dt_study.reference[0])?;
+                    let s_wp =
+                        work_precision(ctx, &raw, &file, &dt_levels, &dt_study.reference[0])?;
+                    Ok((dt_study, s_wp))
+                },
+            )
+        },
+        || {
+            rayon::join(
+                || crate::h_structure::h_study(&raw, &file),
+                || crate::h_structure::penalty_sweep(&raw, &file),
+            )
+        },
+    );
+    let (modes_md, modes) = modes?;
     md += &modes_md;
-    let (pattern_md, pattern) = contact_pattern(ctx, &mut headline)?;
+    let (pattern_md, pattern, pattern_lines) = pattern?;
     md += &pattern_md;
-
-    let (dt_levels, dt_study) = crate::h_structure::dt_study(&raw, &file)?;
-    zoom(ctx, &dt_levels, &dt_study.reference[0])?;
+    headline.extend(pattern_lines);
+    let (dt_study, s_wp) = dt_part?;
     let s_dt = sections::refinement(ctx, "h_structure_dt", "H structure 4 Hz", &dt_study)?;
-    let h_study = crate::h_structure::h_study(&raw, &file)?;
+    let h_study = h_study?;
     let s_h = sections::refinement(ctx, "h_structure_h", "H structure 4 Hz", &h_study)?;
     for (what, s) in [("dt", &dt_study), ("h", &h_study)] {
         headline.push(format!(
@@ -42,13 +65,12 @@ pub fn page(ctx: &Context) -> Result<Page> {
         ));
     }
 
-    let sweep = crate::h_structure::penalty_sweep(&raw, &file)?;
+    let sweep = sweep?;
     headline.push(format!(
         "penalty -> PQP at rate {:.3} in 1/eps",
         sweep.fitted_rate
     ));
     let s_pen = sections::penalty(ctx, "h_structure_penalty", "H structure 4 Hz", &sweep)?;
-    let s_wp = work_precision(ctx, &raw, &file, &dt_levels, &dt_study.reference[0])?;
 
     md += &format!(
         "## Convergence in dt (beams of {} elements, t in [0, {WINDOW}] s)\n\nQuantities: {}; sampled every {SAMPLE} s. The impulse history converges at first order in max and RMS (an impact starts on the step grid, so its onset moves by O(dt)), its value after the impacts at second order.\n\n{}## Convergence in h (dt = {H_STUDY_DT})\n\n{}## Penalty limit (dt = {}, plain Newmark, t in [0, {WINDOW}] s)\n\nThe bumper is already a spring k1 = 175.8 lb/in with a dashpot between the beam and an auxiliary tip; the PQP contact is the rigid unilateral constraint between the tip and the mass. The penalty law replaces that constraint by a spring eps in series with k1, so the closed bumper's stiffness becomes k1 eps / (k1 + eps), a relative change of about k1/eps. Reference: PQP with plain Newmark at the same dt, whose massless-like tip chatters (docs/method.md section 8); the fit uses the stiffnesses at which the penalty run does not chatter (the fewest switches). Quantities as above; error: max over both.\n\n{}## Work-precision (t in [0, {WINDOW}] s)\n\n{}",
@@ -146,16 +168,13 @@ fn table2(raw: &SceneFile, file: &str) -> Result<(String, serde_json::Value)> {
 /// Figs. 6-7 redrawn from full runs at 4 and 3 Hz, and the contacts per excitation
 /// period in the steady state (t >= 1 s): the paper reports single contact at 4 Hz
 /// and double contact at 3 Hz per half-cycle, and no penetration.
-fn contact_pattern(
-    ctx: &Context,
-    headline: &mut Vec<String>,
-) -> Result<(String, serde_json::Value)> {
-    let mut rows = Vec::new();
-    let mut out = json!({});
-    for (name, hz, paper) in [
+fn contact_pattern(ctx: &Context) -> Result<(String, serde_json::Value, Vec<String>)> {
+    const CASES: [(&str, f64, &str); 2] = [
         ("h_structure_4hz", 4.0, "single"),
         ("h_structure_3hz", 3.0, "double"),
-    ] {
+    ];
+    // the two full runs concurrently, then in order
+    let runs = parallel::try_map(&CASES, |&(name, hz, paper)| {
         let (raw, file) = ctx.scene(&format!("scenes/{name}.toml"))?;
         let scene = Scene::from_raw(raw.clone(), &file, name)?;
         let nodes: Vec<(String, usize)> = scene.probes.clone();
@@ -204,7 +223,7 @@ fn contact_pattern(
             .contacts
             .iter()
             .fold(0.0f64, |m, c| m.max(c.max_penetration));
-        rows.push(vec![
+        let row = vec![
             format!("{hz} Hz"),
             paper.into(),
             per_period
@@ -215,15 +234,22 @@ fn contact_pattern(
             "none".into(),
             format!("{penetration:.1e}"),
             format!("{:.2}", summary.wall_time_s),
-        ]);
-        headline.push(format!("{hz} Hz: closed intervals per excitation period (left / right) {} (paper: {paper} contact per half-cycle)", per_period.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(" / ")));
-        out[name] = json!({ "contacts_per_period": per_period, "max_penetration": penetration, "wall_time_s": summary.wall_time_s, "switches": summary.contacts.iter().map(|c| c.switches).collect::<Vec<_>>() });
+        ];
+        let line = format!("{hz} Hz: closed intervals per excitation period (left / right) {} (paper: {paper} contact per half-cycle)", per_period.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(" / "));
+        let data = json!({ "contacts_per_period": per_period, "max_penetration": penetration, "wall_time_s": summary.wall_time_s, "switches": summary.contacts.iter().map(|c| c.switches).collect::<Vec<_>>() });
+        Ok((row, line, data))
+    })?;
+    let (mut rows, mut headline, mut out) = (Vec::new(), Vec::new(), json!({}));
+    for ((name, _, _), (row, line, data)) in CASES.iter().zip(runs) {
+        rows.push(row);
+        headline.push(line);
+        out[*name] = data;
     }
     let md = format!(
         "## Contact pattern (Figs. 6-7)\n\nFull runs of the shipped scenes (dt = 2e-5, 3 s, contact-stabilised); closed intervals of each bumper per excitation period for t >= 1 s (each bumper is hit once per period in a half-cycle of the excitation).\n\n{}![Fig. 6 redrawn](h_structure_4hz.svg)\n\n![Fig. 7 redrawn](h_structure_3hz.svg)\n\n",
         table(&["excitation", "paper", "ours (left / right)", "paper penetration", "our max penetration (in)", "wall s"], &rows)
     );
-    Ok((md, out))
+    Ok((md, out, headline))
 }
 
 /// The mass history at each dt level with the Richardson reference, t in the window.
@@ -272,25 +298,23 @@ fn work_precision(
             .map(|(dt, o)| (format!("dt {dt:e}"), o.wall_time_s, error(o)))
             .collect(),
     }];
-    for (name, eps) in [
+    let variants = [
         ("PQP, no remedy", None),
         ("penalty 1e4, no remedy", Some(1e4)),
         ("penalty 1e6, no remedy", Some(1e6)),
-    ] {
+    ];
+    methods.extend(parallel::try_map(&variants, |&(name, eps)| {
         let mut r = raw.clone();
         r.contact_method.remedy = ChatterRemedy::None;
         r.contact_method.set_penalty(eps);
-        let runs = DTS[..4]
-            .iter()
-            .map(|&dt| {
-                let o = observe(&with_dt(&r, WINDOW, dt), file, SAMPLE, &probe)?;
-                Ok((format!("dt {dt:e}"), o.wall_time_s, error(&o)))
-            })
-            .collect::<Result<Vec<_>>>()?;
-        methods.push(Method {
+        let runs = parallel::try_map(&DTS[..4], |&dt| {
+            let o = observe(&with_dt(&r, WINDOW, dt), file, SAMPLE, &probe)?;
+            Ok((format!("dt {dt:e}"), o.wall_time_s, error(&o)))
+        })?;
+        Ok(Method {
             name: name.into(),
             runs,
-        });
-    }
+        })
+    })?);
     sections::work_precision(ctx, "h_structure_work_precision", "H structure 4 Hz", "RMS of the mass displacement minus the Richardson reference of the dt study, / max |reference|", &methods)
 }

@@ -8,7 +8,7 @@ use super::{sci, table, Context, Page};
 use crate::methods::{self, Method, Setting, BARS, H_STRUCTURE, PUNCH};
 use crate::observe::observe;
 use crate::stability::{self, Outcome, COURANTS, FACTORS, LIMIT_FACTORS};
-use crate::{bars, fit, h_structure, punch};
+use crate::{bars, fit, h_structure, parallel, punch};
 use pqcontact::error::Result;
 use pqcontact::scene::SceneFile;
 use serde_json::{json, Value};
@@ -32,7 +32,7 @@ struct Run {
 
 /// Runs a scene file (already set to a method) at work-precision level `k`; the
 /// explicit method's critical step, if it is the one run; `None`: too many steps.
-type Measure<'a> = Box<dyn Fn(&SceneFile, usize, Option<f64>) -> Result<Option<Run>> + 'a>;
+type Measure<'a> = Box<dyn Fn(&SceneFile, usize, Option<f64>) -> Result<Option<Run>> + Sync + 'a>;
 
 /// How an example measures the error of one method run at a resolution level.
 struct Example<'a> {
@@ -59,8 +59,10 @@ pub fn page(ctx: &Context) -> Result<Page> {
     );
     let mut summary = json!({});
     let mut headline = Vec::new();
-    for ex in examples(ctx)? {
-        let (section, data, lines) = example(ctx, &ex)?;
+    // the examples concurrently (and the runs inside each), then in order
+    let examples = examples(ctx)?;
+    let sections = parallel::try_map(&examples, |ex| example(ctx, ex))?;
+    for (ex, (section, data, lines)) in examples.iter().zip(sections) {
         md += &section;
         summary[ex.setting.scene] = data;
         headline.extend(lines);
@@ -217,9 +219,9 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
         s.max_steps
     );
 
-    // work-precision
-    let mut levels = Vec::new();
-    for m in Method::ALL {
+    // work-precision: the methods concurrently, each one's levels in turn (a level
+    // that cannot run ends its method's series)
+    let levels = parallel::map(&Method::ALL, |&m| {
         let r = m.apply(&ex.raw, eps);
         let crit = m.is_explicit().then_some(critical);
         let mut runs = Vec::new();
@@ -240,11 +242,11 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
                 }
             }
         }
-        levels.push(match (why, runs.is_empty()) {
+        match (why, runs.is_empty()) {
             (Some(w), true) => Levels::NotRun(w),
             _ => Levels::Runs(runs),
-        });
-    }
+        }
+    });
     let wp: Vec<WpMethod> = Method::ALL
         .iter()
         .zip(&levels)
@@ -268,10 +270,9 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
     );
 
     // stability maps
-    let mut maps = Vec::new();
-    for m in Method::ALL {
-        maps.push(stability::map(&ex.raw, &ex.file, s, m, courant, e_ref));
-    }
+    let maps = parallel::map(&Method::ALL, |&m| {
+        stability::map(&ex.raw, &ex.file, s, m, courant, e_ref)
+    });
     md += &format!(
         "### Stability maps\n\nCells: `B t` blow-up at t; `s/p` stable with s open/close switches and max penetration p; `-` not run (over {} steps); `F` the method failed (reason below). Columns: Courant number (dt = C x {}).\n\n",
         s.max_steps,
@@ -307,9 +308,10 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
 
     // the explicit limit
     let mut limit_rows = Vec::new();
-    let mut limits = Vec::new();
-    for f in LIMIT_FACTORS {
-        let l = stability::explicit_limit(&ex.raw, &ex.file, s, f)?;
+    let limits = parallel::try_map(&LIMIT_FACTORS, |&f| {
+        stability::explicit_limit(&ex.raw, &ex.file, s, f)
+    })?;
+    for (f, l) in LIMIT_FACTORS.iter().zip(&limits) {
         limit_rows.push(vec![
             format!("{f:.0e}"),
             sci(l.estimated),
@@ -321,7 +323,6 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
             l.longest_closed.to_string(),
             sci(l.span),
         ]);
-        limits.push(l);
     }
     md += &format!(
         "### Central differences: measured stability limit against the estimate\n\nHow it is measured and read: [Central differences: how the stability limit is measured](#central-differences-how-the-stability-limit-is-measured), at the top of the page.\n\n{}",

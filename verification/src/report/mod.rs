@@ -10,6 +10,7 @@ pub mod performance;
 mod punch;
 mod sections;
 
+use crate::parallel;
 use pqcontact::error::{Error, Result};
 use pqcontact::scene::SceneFile;
 use serde_json::{json, Value};
@@ -88,20 +89,23 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
         .ok()
         .and_then(|s| serde_json::from_str(&s).ok())
         .unwrap_or_else(|| json!({}));
-    for (name, title) in EXAMPLES {
-        if !cases.is_empty() && !cases.iter().any(|c| c == name) {
-            continue;
-        }
-        let start = Instant::now();
-        let page = match name {
-            "bars" => bars::page(&ctx)?,
-            "h_structure" => h_structure::page(&ctx)?,
-            "methods" => methods::page(&ctx)?,
-            "lcp" => lcp::page(&ctx)?,
-            "performance" => performance::page(&ctx, !cases.is_empty())?,
-            _ => punch::page(&ctx)?,
-        };
-        let seconds = start.elapsed().as_secs_f64();
+    let selected: Vec<(&str, &str)> = EXAMPLES
+        .into_iter()
+        .filter(|(name, _)| cases.is_empty() || cases.iter().any(|c| c == name))
+        .collect();
+    // The pages are independent: built concurrently (their runs too, crate::parallel),
+    // then written in order. The performance page times the engines when it measures
+    // (`report performance`), so it is built alone, after the others.
+    let start = Instant::now();
+    let mut built = parallel::map(&selected, |&(name, _)| {
+        (name != "performance").then(|| build(&ctx, name, cases))
+    });
+    for (slot, &(name, _)) in built.iter_mut().zip(&selected) {
+        slot.get_or_insert_with(|| build(&ctx, name, cases));
+    }
+    let wall = start.elapsed().as_secs_f64();
+    for (&(name, title), (page, seconds)) in selected.iter().zip(built.into_iter().flatten()) {
+        let page = page?;
         let md = format!(
             "# {title}\n\n{}\n---\nBuilt by `cargo run --release -p pqcontact-verification -- report {name}` in {seconds:.1} s.\n",
             page.markdown
@@ -111,9 +115,28 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
         summary[name] = json!({ "title": title, "build_seconds": seconds, "headline": page.headline, "data": page.summary });
         eprintln!("report: {name} in {seconds:.1} s");
     }
+    eprintln!(
+        "report: {} page(s) in {wall:.1} s on {} thread(s)",
+        selected.len(),
+        rayon::current_num_threads()
+    );
     let text = serde_json::to_string_pretty(&summary).expect("serialises");
     std::fs::write(&summary_path, text).map_err(|e| Error::io(&summary_path, e))?;
     write_index(out, &summary)
+}
+
+/// Builds page `name` (`cases`: the pages asked for), and the seconds it took.
+fn build(ctx: &Context, name: &str, cases: &[String]) -> (Result<Page>, f64) {
+    let start = Instant::now();
+    let page = match name {
+        "bars" => bars::page(ctx),
+        "h_structure" => h_structure::page(ctx),
+        "methods" => methods::page(ctx),
+        "lcp" => lcp::page(ctx),
+        "performance" => performance::page(ctx, !cases.is_empty()),
+        _ => punch::page(ctx),
+    };
+    (page, start.elapsed().as_secs_f64())
 }
 
 fn write_index(out: &Path, summary: &Value) -> Result<()> {

@@ -6,6 +6,7 @@ use super::sections::{self, Method};
 use super::{sci, table, Context, Page};
 use crate::fit;
 use crate::observe::observe;
+use crate::parallel;
 use crate::punch::{probe, with_dt, DTS, QUANTITIES, SAMPLE};
 use pqcontact::error::{Error, Result};
 use pqcontact::plot::{line_chart, Series};
@@ -19,10 +20,13 @@ pub fn page(ctx: &Context) -> Result<Page> {
     let mut headline = Vec::new();
     let mut rows = Vec::new();
     let mut forces = Vec::new();
-    for (name, label, golden) in [
+    const CASES: [(&str, &str, &str); 2] = [
         ("punch_frictionless", "frictionless", "punch_penalty"),
         ("punch_friction", "mu = 0.3", "punch_penalty_friction"),
-    ] {
+    ];
+    // the two cases concurrently (and the runs inside each), then in order
+    let cases = parallel::try_map(&CASES, |&(name, label, golden)| {
+        let (mut forces, mut headline) = (Vec::new(), Vec::new());
         let (raw, file) = ctx.scene(&format!("scenes/{name}.toml"))?;
         let o = observe(&with_dt(&raw, raw.time.dt), &file, raw.time.dt, &probe)?;
         forces.push(Series {
@@ -42,7 +46,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
         let agreement =
             fit::max_difference(&pen.histories[0], &reference) / fit::max_abs(&reference);
         let f_end = *o.histories[0].last().expect("samples");
-        rows.push(vec![
+        let row = vec![
             label.into(),
             "Fig. 10 only".into(),
             format!("{:.2}", reference.last().copied().unwrap_or(f64::NAN)),
@@ -52,18 +56,33 @@ pub fn page(ctx: &Context) -> Result<Page> {
             ),
             sci(agreement),
             format!("{f_end:.2}"),
-        ]);
+        ];
         if label == "mu = 0.3" {
             deformed(ctx, &raw, &file)?;
         }
-        let dt_study = crate::punch::dt_study(&raw, &file)?;
+        // the dt study (then its work-precision runs), the h study and the penalty
+        // sweep concurrently
+        let (dt_part, (h_study, sweep)) = rayon::join(
+            || -> Result<_> {
+                let dt_study = crate::punch::dt_study(&raw, &file)?;
+                let s_wp = work_precision(ctx, name, label, &raw, &file, &dt_study.reference[0])?;
+                Ok((dt_study, s_wp))
+            },
+            || {
+                rayon::join(
+                    || crate::punch::h_study(&raw, &file),
+                    || crate::punch::penalty_sweep(&raw, &file),
+                )
+            },
+        );
+        let (dt_study, s_wp) = dt_part?;
         let s_dt = sections::refinement(
             ctx,
             &format!("{name}_dt"),
             &format!("punch {label}"),
             &dt_study,
         )?;
-        let h_study = crate::punch::h_study(&raw, &file)?;
+        let h_study = h_study?;
         let s_h = sections::refinement(
             ctx,
             &format!("{name}_h"),
@@ -76,7 +95,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
                 s.quantities[0].fitted_rms, s.quantities[1].fitted_rms
             ));
         }
-        let sweep = crate::punch::penalty_sweep(&raw, &file)?;
+        let sweep = sweep?;
         headline.push(format!(
             "{label}: penalty -> PQP at rate {:.3} in 1/eps",
             sweep.fitted_rate
@@ -87,8 +106,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
             &format!("punch {label}"),
             &sweep,
         )?;
-        let s_wp = work_precision(ctx, name, label, &raw, &file, &dt_study.reference[0])?;
-        md += &format!(
+        let section = format!(
             "## {label} (`{file}`)\n\n### Convergence in dt (10 x 10 mesh)\n\nQuantities: {}, sampled every {SAMPLE} s to t = 0.03.\n\n{}### Convergence in h (dt = {})\n\nThe contact force jumps whenever one more surface node enters contact, so it converges slowly in h and unevenly.\n\n{}### Penalty limit (dt = {}, remedy {:?})\n\n{}### Work-precision\n\n{}",
             QUANTITIES.join(", "),
             s_dt.markdown,
@@ -99,7 +117,15 @@ pub fn page(ctx: &Context) -> Result<Page> {
             s_pen.markdown,
             s_wp.markdown
         );
-        summary[name] = json!({ "force_at_t_end": f_end, "golden_agreement": agreement, "dt_study": s_dt.summary, "h_study": s_h.summary, "penalty_limit": s_pen.summary, "work_precision": s_wp.summary });
+        let data = json!({ "force_at_t_end": f_end, "golden_agreement": agreement, "dt_study": s_dt.summary, "h_study": s_h.summary, "penalty_limit": s_pen.summary, "work_precision": s_wp.summary });
+        Ok((row, forces, headline, section, data))
+    })?;
+    for ((name, _, _), (row, curves, lines, section, data)) in CASES.iter().zip(cases) {
+        rows.push(row);
+        forces.extend(curves);
+        headline.extend(lines);
+        md += &section;
+        summary[*name] = data;
     }
     line_chart(
         &ctx.figure("punch_force.svg"),
@@ -180,8 +206,7 @@ fn work_precision(
     reference: &[f64],
 ) -> Result<sections::Section> {
     let scale = fit::max_abs(reference);
-    let mut methods = Vec::new();
-    for (m, remedy, eps) in [
+    let variants = [
         (
             "PQP, mass redistribution",
             ChatterRemedy::MassRedistribution,
@@ -198,25 +223,23 @@ fn work_precision(
             ChatterRemedy::MassRedistribution,
             Some(1e7),
         ),
-    ] {
+    ];
+    let methods = parallel::try_map(&variants, |&(m, remedy, eps)| {
         let mut r = raw.clone();
         r.contact_method.remedy = remedy;
         r.contact_method.set_penalty(eps);
-        let runs = DTS[..4]
-            .iter()
-            .map(|&dt| {
-                let o = observe(&with_dt(&r, dt), file, SAMPLE, &probe)?;
-                Ok((
-                    format!("dt {dt:e}"),
-                    o.wall_time_s,
-                    fit::rms_difference(&o.histories[0], reference) / scale,
-                ))
-            })
-            .collect::<Result<Vec<_>>>()?;
-        methods.push(Method {
+        let runs = parallel::try_map(&DTS[..4], |&dt| {
+            let o = observe(&with_dt(&r, dt), file, SAMPLE, &probe)?;
+            Ok((
+                format!("dt {dt:e}"),
+                o.wall_time_s,
+                fit::rms_difference(&o.histories[0], reference) / scale,
+            ))
+        })?;
+        Ok(Method {
             name: m.into(),
             runs,
-        });
-    }
+        })
+    })?;
     sections::work_precision(ctx, &format!("{name}_work_precision"), &format!("punch {label}"), "RMS of the total normal force minus the Richardson reference of the dt study, / max |reference|", &methods)
 }
