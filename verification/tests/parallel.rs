@@ -30,10 +30,11 @@ fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
 
-/// Everything an observation holds but its wall time, as bits.
-fn fingerprint(
-    levels: &[(f64, Observation)],
-) -> Vec<(u64, Vec<u64>, Vec<Vec<u64>>, Vec<u32>, usize, u64)> {
+/// Everything an observation holds but its wall time, as bits: the level, the sample
+/// times, the histories, the open/close decisions, the switches and the penetration.
+type Fingerprint = (u64, Vec<u64>, Vec<Vec<u64>>, Vec<u32>, usize, u64);
+
+fn fingerprint(levels: &[(f64, Observation)]) -> Vec<Fingerprint> {
     levels
         .iter()
         .map(|(v, o)| {
