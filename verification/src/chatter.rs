@@ -389,45 +389,31 @@ pub fn penalty(raw: &SceneFile) -> f64 {
     PENALTY_FACTOR * e_max * b.area * b.elements as f64 / b.length
 }
 
-/// Runs the map of `grid` on the two-bar scene `base`.
+/// Runs the map of `grid` on the two-bar scene `base`; the (Z1/Z2, L1/L2) pairs run
+/// concurrently ([`crate::parallel`]) and are collected in grid order.
 pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
     let start = std::time::Instant::now();
+    let pairs: Vec<(f64, f64)> = grid
+        .impedance_ratios
+        .iter()
+        .flat_map(|&z| grid.length_ratios.iter().map(move |&l| (z, l)))
+        .collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let per_pair = crate::parallel::try_map(&pairs, |&(z, l)| {
+        let pair = pair_cells(base, grid, z, l)?;
+        eprintln!(
+            "chatter: Z1/Z2 = {z}, L1/L2 = {l} done ({} of {} pairs, {:.0} s)",
+            done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+            pairs.len(),
+            start.elapsed().as_secs_f64()
+        );
+        Ok(pair)
+    })?;
     let mut exact = Vec::new();
     let mut cells = Vec::new();
-    for &z in &grid.impedance_ratios {
-        for &l in &grid.length_ratios {
-            let problem = BarImpact::paper_family(z, l);
-            let release = release_of(&problem)?;
-            let (_, e) = exact_figures(&problem, RUN_SPAN * release)?;
-            for &refinement in &grid.refinements {
-                for &courant in &grid.courants {
-                    if !grid.runs(courant, refinement) {
-                        continue;
-                    }
-                    let raw = pair_scene(base, &problem, refinement, courant, release)?;
-                    let eps = penalty(&raw);
-                    for &m in &grid.methods {
-                        cells.push(Cell {
-                            method: m,
-                            impedance_ratio: z,
-                            length_ratio: l,
-                            courant,
-                            refinement,
-                            dt: raw.time.dt,
-                            exact_intervals: e.closed_intervals,
-                            outcome: measure(&m.apply(&raw, eps), &e),
-                        });
-                    }
-                }
-            }
-            exact.push(((z, l), e));
-            eprintln!(
-                "chatter: Z1/Z2 = {z}, L1/L2 = {l} done ({} of {} pairs, {:.0} s)",
-                exact.len(),
-                grid.impedance_ratios.len() * grid.length_ratios.len(),
-                start.elapsed().as_secs_f64()
-            );
-        }
+    for (e, c) in per_pair {
+        exact.push(e);
+        cells.extend(c);
     }
     Ok(Map {
         grid: grid.clone(),
@@ -435,6 +421,41 @@ pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
         cells,
         wall_time_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The exact figures and the map's cells of one (Z1/Z2, L1/L2) pair.
+fn pair_cells(
+    base: &SceneFile,
+    grid: &Grid,
+    z: f64,
+    l: f64,
+) -> Result<(((f64, f64), Exact), Vec<Cell>)> {
+    let problem = BarImpact::paper_family(z, l);
+    let release = release_of(&problem)?;
+    let (_, e) = exact_figures(&problem, RUN_SPAN * release)?;
+    let mut cells = Vec::new();
+    for &refinement in &grid.refinements {
+        for &courant in &grid.courants {
+            if !grid.runs(courant, refinement) {
+                continue;
+            }
+            let raw = pair_scene(base, &problem, refinement, courant, release)?;
+            let eps = penalty(&raw);
+            for &m in &grid.methods {
+                cells.push(Cell {
+                    method: m,
+                    impedance_ratio: z,
+                    length_ratio: l,
+                    courant,
+                    refinement,
+                    dt: raw.time.dt,
+                    exact_intervals: e.closed_intervals,
+                    outcome: measure(&m.apply(&raw, eps), &e),
+                });
+            }
+        }
+    }
+    Ok((((z, l), e), cells))
 }
 
 /// A region of the (Z1/Z2, L1/L2) plane: each ratio below, at or above 1.
