@@ -1,10 +1,11 @@
 //! Contact elements, node-to-node, node-to-rigid-surface and node-to-segment on a
 //! deformable body's surface: frames and gaps,
-//! kinematics B^e, the friction law's A and G blocks, and the per-step state
-//! (docs/method.md sections 1, 2, 4 and 5).
+//! kinematics B^e, the contact law with its A and G blocks, and the per-step state
+//! (docs/method.md sections 1, 2, 4 and 5). The set of a model's contacts, with
+//! their offsets in B and in lambda, is [`crate::contact_set::ContactSet`].
 
 use crate::closest::{Closest, Neighbours, Polyline, Segments};
-use crate::model::{DofMap, Model};
+use crate::dofs::{DofMap, Node};
 use crate::timefn::TimeFunction;
 use serde::Serialize;
 
@@ -21,8 +22,111 @@ pub struct Contact {
     pub node: usize,
     /// Body 1.
     pub counterpart: Counterpart,
-    /// Coulomb coefficient mu; 0 is frictionless.
+    /// Coulomb coefficient mu; 0 is frictionless ([`Contact::law`]).
     pub friction: f64,
+}
+
+/// The contact law (docs/method.md section 2): Signorini's condition alone, or
+/// with Coulomb's friction law of coefficient mu > 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Law {
+    /// One row of B (normal) and one multiplier, lambda_3 (the new gap).
+    Frictionless,
+    /// Two rows of B (tangent, normal) and three multipliers: lambda_1 and
+    /// lambda_2, the slip in each direction, and lambda_3.
+    Coulomb { mu: f64 },
+}
+
+/// Rows of B and LCP multipliers of a contact with and without friction: the
+/// shape shared by [`Law`] and [`crate::contact_lcp::Block`].
+pub(crate) const fn shape(frictional: bool) -> (usize, usize) {
+    if frictional {
+        (2, 3)
+    } else {
+        (1, 1)
+    }
+}
+
+impl Law {
+    /// The law of the friction coefficient `mu` (>= 0): Coulomb's for mu > 0.
+    pub fn with_friction(mu: f64) -> Self {
+        if mu > 0.0 {
+            Self::Coulomb { mu }
+        } else {
+            Self::Frictionless
+        }
+    }
+
+    /// mu, 0 without friction.
+    pub fn friction(self) -> f64 {
+        match self {
+            Self::Frictionless => 0.0,
+            Self::Coulomb { mu } => mu,
+        }
+    }
+
+    pub fn is_frictional(self) -> bool {
+        matches!(self, Self::Coulomb { .. })
+    }
+
+    /// Rows of B^e: 2 (tangent, normal) with friction, else 1.
+    pub fn n_rows(self) -> usize {
+        shape(self.is_frictional()).0
+    }
+
+    /// LCP unknowns: 3 (lambda_1, lambda_2, lambda_3) with friction, else 1.
+    pub fn multipliers(self) -> usize {
+        shape(self.is_frictional()).1
+    }
+
+    /// The blocks of A and G (docs/method.md section 2) as dense rows over the
+    /// contact's [`Self::n_rows`] columns: with friction
+    /// A = [[1, mu], [-1, mu], [0, 1]], G = [[1, 0], [-1, 0], [0, 1]]; without,
+    /// A = G = [1].
+    pub fn blocks(self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        match self {
+            Self::Coulomb { mu } => (
+                vec![vec![1.0, mu], vec![-1.0, mu], vec![0.0, 1.0]],
+                vec![vec![1.0, 0.0], vec![-1.0, 0.0], vec![0.0, 1.0]],
+            ),
+            Self::Frictionless => (vec![vec![1.0]], vec![vec![1.0]]),
+        }
+    }
+
+    /// Lemke's covering vector on the contact's multipliers: (1 + mu, 1 + mu, 1)
+    /// with friction, 1 without. With ones, Lemke can end on a ray for mu > 1
+    /// although a solution exists, since w1 + w2 - 2 mu w3 = (d1 + d2 - 2 mu d3) z0
+    /// along the path (see [`crate::lcp::CoveringVector::Custom`]).
+    pub fn covering(self) -> Vec<f64> {
+        match self {
+            Self::Coulomb { mu } => vec![1.0 + mu, 1.0 + mu, 1.0],
+            Self::Frictionless => vec![1.0],
+        }
+    }
+
+    /// State from the multipliers: open when lambda_3 (the new gap) exceeds
+    /// `gap_tol`, else slip when |lambda_1 - lambda_2| (the slip) exceeds `gap_tol`.
+    pub fn state(self, lambda: &[f64], gap_tol: f64) -> ContactState {
+        let opening = *lambda.last().expect("at least one multiplier");
+        if opening > gap_tol {
+            ContactState::Open
+        } else if !self.is_frictional() {
+            ContactState::Closed
+        } else if (lambda[0] - lambda[1]).abs() > gap_tol {
+            ContactState::Slip
+        } else {
+            ContactState::Stick
+        }
+    }
+
+    /// The slip lambda_1 - lambda_2 of the contact's multipliers, 0 without friction.
+    pub fn slip(self, lambda: &[f64]) -> f64 {
+        if self.is_frictional() {
+            lambda[0] - lambda[1]
+        } else {
+            0.0
+        }
+    }
 }
 
 /// What a contact node touches.
@@ -35,15 +139,23 @@ pub enum Counterpart {
         normal: Vec<f64>,
         initial_gap: f64,
     },
-    /// A rigid surface of [`Model::rigid_surfaces`] (docs/method.md section 5), with
-    /// the direction the contact acts along.
+    /// A rigid surface of [`Surfaces::rigid`] (docs/method.md section 5), with the
+    /// direction the contact acts along.
     Surface {
         surface: usize,
         normal: ContactNormal,
     },
-    /// A deformable body's surface of [`Model::deformable_surfaces`]
-    /// (node-to-segment, docs/method.md sections 1 and 5).
+    /// A deformable body's surface of [`Surfaces::deformable`] (node-to-segment,
+    /// docs/method.md sections 1 and 5).
     Deformable(usize),
+}
+
+/// The surfaces contacts refer to by index: body 1 of the node-to-surface contacts.
+#[derive(Debug, Clone, Default)]
+pub struct Surfaces {
+    pub rigid: Vec<RigidSurface>,
+    /// Body 1's surfaces of node-to-segment contacts.
+    pub deformable: Vec<DeformableSurface>,
 }
 
 /// The direction of a node-to-rigid-surface contact.
@@ -356,24 +468,25 @@ impl ContactState {
 }
 
 impl Contact {
+    /// The contact's law, from its friction coefficient.
+    pub fn law(&self) -> Law {
+        Law::with_friction(self.friction)
+    }
+
     /// Whether the contact carries the Coulomb law (three multipliers) or only
     /// Signorini's (one, lambda_3).
     pub fn is_frictional(&self) -> bool {
-        self.friction > 0.0
+        self.law().is_frictional()
     }
 
-    /// Number of LCP unknowns: 3 (lambda_1, lambda_2, lambda_3) with friction, else 1.
+    /// Number of LCP unknowns ([`Law::multipliers`]).
     pub fn multipliers(&self) -> usize {
-        if self.is_frictional() {
-            3
-        } else {
-            1
-        }
+        self.law().multipliers()
     }
 
-    /// Number of rows of B^e: 2 (tangent, normal) with friction, else 1.
+    /// Number of rows of B^e ([`Law::n_rows`]).
     pub fn n_rows(&self) -> usize {
-        1 + usize::from(self.is_frictional())
+        self.law().n_rows()
     }
 
     /// The nodes the contact may involve: body 2's, then body 1's (a node, or every
@@ -389,16 +502,23 @@ impl Contact {
         nodes
     }
 
-    /// Frame and gap in the configuration `u` at time `t` (rigid surfaces at d(t)):
-    /// node pairs delta = delta_0 + n . (u2 - u1); surfaces the nearest segment's
-    /// frame and delta = n . (x - a), x = X + u, with a rigid segment displaced by
-    /// d(t) and a deformable one in its current configuration X + u, so that
+    /// Frame and gap in the configuration `u` (over `dofs`, the nodes at their
+    /// reference positions `nodes`) at time `t` (rigid surfaces at d(t)): node pairs
+    /// delta = delta_0 + n . (u2 - u1); surfaces the nearest segment's frame and
+    /// delta = n . (x - a), x = X + u, with a rigid segment displaced by d(t) and a
+    /// deformable one in its current configuration X + u, so that
     /// delta = n . (x_2 - x_1(xi)) (docs/method.md sections 1 and 5).
-    pub fn frame(&self, model: &Model, u: &[f64], t: f64) -> Frame {
-        let dofs = &model.dofs;
+    pub fn frame_in(
+        &self,
+        surfaces: &Surfaces,
+        nodes: &[Node],
+        dofs: &DofMap,
+        u: &[f64],
+        t: f64,
+    ) -> Frame {
         let disp = |node: usize, c: usize| dofs.dof(node, c).map_or(0.0, |i| u[i]);
         let current = |node: usize| {
-            let p = model.nodes[node].position;
+            let p = nodes[node].position;
             [p[0] + disp(node, 0), p[1] + disp(node, 1)]
         };
         match &self.counterpart {
@@ -429,17 +549,17 @@ impl Contact {
             Counterpart::Surface {
                 surface,
                 normal: ContactNormal::Surface,
-            } => model.rigid_surfaces[*surface].frame_at(current(self.node), t),
+            } => surfaces.rigid[*surface].frame_at(current(self.node), t),
             Counterpart::Surface {
                 surface,
                 normal: ContactNormal::Body(e),
             } => {
                 let u = [disp(self.node, 0), disp(self.node, 1)];
-                let x0 = model.nodes[self.node].position;
-                model.rigid_surfaces[*surface].body_frame_at(x0, u, *e, t)
+                let x0 = nodes[self.node].position;
+                surfaces.rigid[*surface].body_frame_at(x0, u, *e, t)
             }
             Counterpart::Deformable(s) => {
-                model.deformable_surfaces[*s].frame_at(current(self.node), current)
+                surfaces.deformable[*s].frame_at(current(self.node), current)
             }
         }
     }
@@ -447,13 +567,13 @@ impl Contact {
     /// The counterpart's prescribed displacement increment over (t0, t1): a
     /// surface's d(t1) - d(t0); zero for deformable counterparts (their motion is
     /// in B).
-    pub fn counterpart_motion(&self, model: &Model, t0: f64, t1: f64) -> [f64; 2] {
+    pub fn motion_in(&self, surfaces: &Surfaces, t0: f64, t1: f64) -> [f64; 2] {
         match &self.counterpart {
             Counterpart::Node { .. } | Counterpart::Deformable(_) => [0.0; 2],
             Counterpart::Surface { surface, .. } => {
                 let (a, b) = (
-                    model.rigid_surfaces[*surface].offset(t0),
-                    model.rigid_surfaces[*surface].offset(t1),
+                    surfaces.rigid[*surface].offset(t0),
+                    surfaces.rigid[*surface].offset(t1),
                 );
                 [b[0] - a[0], b[1] - a[1]]
             }
@@ -499,33 +619,13 @@ impl Contact {
         }
     }
 
-    /// Appends this contact's blocks of A and G (docs/method.md section 2) as dense
-    /// rows over its own `rows().len()` columns: with friction
-    /// A = [[1, mu], [-1, mu], [0, 1]], G = [[1, 0], [-1, 0], [0, 1]]; without, A = G = [1].
+    /// This contact's blocks of A and G ([`Law::blocks`]).
     pub fn law_blocks(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-        let mu = self.friction;
-        if self.is_frictional() {
-            (
-                vec![vec![1.0, mu], vec![-1.0, mu], vec![0.0, 1.0]],
-                vec![vec![1.0, 0.0], vec![-1.0, 0.0], vec![0.0, 1.0]],
-            )
-        } else {
-            (vec![vec![1.0]], vec![vec![1.0]])
-        }
+        self.law().blocks()
     }
 
-    /// State from the multipliers: open when lambda_3 (the new gap) exceeds `gap_tol`,
-    /// else slip when |lambda_1 - lambda_2| (the slip) exceeds `gap_tol`.
+    /// State from the multipliers ([`Law::state`]).
     pub fn state(&self, lambda: &[f64], gap_tol: f64) -> ContactState {
-        let opening = *lambda.last().expect("at least one multiplier");
-        if opening > gap_tol {
-            ContactState::Open
-        } else if !self.is_frictional() {
-            ContactState::Closed
-        } else if (lambda[0] - lambda[1]).abs() > gap_tol {
-            ContactState::Slip
-        } else {
-            ContactState::Stick
-        }
+        self.law().state(lambda, gap_tol)
     }
 }

@@ -18,10 +18,12 @@
 //! kept in a [`RestrictedCache`] and reused while C and W stay the same, so a step
 //! with an unchanged contact set costs O(l^2) dense work here.
 
+use crate::contact::{shape, Law};
 use crate::lcp::{solve_by_exchanges, BasisFactor, LcpSolution, LcpStatus, Lemke};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 use std::cell::RefCell;
+use std::ops::Range;
 
 /// The restricted operators of the last contact sets solved, keyed by the rows of C
 /// and the address of the W they were built from; clear it when W changes.
@@ -60,9 +62,10 @@ const CACHED_SETS: usize = 4;
 /// one LU of its basic block, less than Lemke's final LU of the whole basis.
 const EXCHANGE_BASES: usize = 4;
 
-/// Shape of one contact in B and in lambda: 2 rows (tangent, normal) and 3
-/// multipliers with friction, 1 row and 1 multiplier without; the normal row and
-/// the opening multiplier lambda_3 come last.
+/// Shape of one contact in B and in lambda, that of its [`Law`]: 2 rows (tangent,
+/// normal) and 3 multipliers with friction, 1 row and 1 multiplier without; the
+/// normal row and the opening multiplier lambda_3 come last
+/// ([`crate::contact_set::ContactSet::blocks`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Block {
     pub frictional: bool,
@@ -70,16 +73,62 @@ pub struct Block {
 
 impl Block {
     fn n_rows(self) -> usize {
-        1 + usize::from(self.frictional)
+        shape(self.frictional).0
     }
 
     fn multipliers(self) -> usize {
-        if self.frictional {
-            3
-        } else {
-            1
+        shape(self.frictional).1
+    }
+}
+
+impl From<Law> for Block {
+    fn from(law: Law) -> Self {
+        Self {
+            frictional: law.is_frictional(),
         }
     }
+}
+
+/// Where one contact sits in an LCP of a sequence of contacts.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Slot {
+    /// The contact's index in the set.
+    pub contact: usize,
+    /// Its rows of B (and entries of p, s and delta_hat): tangent first with friction.
+    pub rows: Range<usize>,
+    /// Its multipliers in lambda: lambda_3 last.
+    pub multipliers: Range<usize>,
+}
+
+impl Slot {
+    /// The normal row (the last).
+    pub fn normal(&self) -> usize {
+        self.rows.end - 1
+    }
+
+    /// The tangent row, with friction.
+    pub fn tangent(&self) -> Option<usize> {
+        (self.rows.len() == 2).then_some(self.rows.start)
+    }
+}
+
+/// The slots of contacts `(index, rows, multipliers)` laid out one after the other
+/// in B and in lambda: the one walk of the offsets.
+pub(crate) fn lay_out<'a>(
+    shapes: impl IntoIterator<Item = (usize, usize, usize)> + 'a,
+) -> impl Iterator<Item = Slot> + 'a {
+    shapes
+        .into_iter()
+        .scan((0, 0), |(row, mult), (contact, n_rows, n_multipliers)| {
+            let rows = *row..*row + n_rows;
+            let multipliers = *mult..*mult + n_multipliers;
+            (*row, *mult) = (rows.end, multipliers.end);
+            Some(Slot {
+                contact,
+                rows,
+                multipliers,
+            })
+        })
 }
 
 /// A solution of the full contact LCP.
@@ -123,36 +172,28 @@ impl ContactLcp<'_> {
         guess: &[bool],
         basis: &[bool],
     ) -> Result<ContactSolution, LcpSolution> {
-        let blocks = self.blocks;
-        let (mut row0, mut mult0) = (
-            Vec::with_capacity(blocks.len()),
-            Vec::with_capacity(blocks.len()),
-        );
-        let (mut r, mut m) = (0, 0);
-        for b in blocks {
-            row0.push(r);
-            mult0.push(m);
-            r += b.n_rows();
-            m += b.multipliers();
-        }
-        let normal = |c: usize| row0[c] + blocks[c].n_rows() - 1;
-        let mut carrying: Vec<bool> = (0..blocks.len())
-            .map(|c| guess[c] || s_free[normal(c)] < 0.0)
+        let slots: Vec<Slot> = lay_out(
+            (self.blocks.iter().enumerate()).map(|(c, b)| (c, b.n_rows(), b.multipliers())),
+        )
+        .collect();
+        let (r, m) = slots
+            .last()
+            .map_or((0, 0), |s| (s.rows.end, s.multipliers.end));
+        let mut carrying: Vec<bool> = (slots.iter())
+            .map(|s| guess[s.contact] || s_free[s.normal()] < 0.0)
             .collect();
         // the previous step's basis; a contact that carried no force enters closed
         // and sticking (all its multipliers nonbasic)
         let mut start = basis.to_vec();
-        for (c, b) in blocks.iter().enumerate().filter(|&(c, _)| !guess[c]) {
-            start[mult0[c]..mult0[c] + b.multipliers()].fill(false);
+        for s in slots.iter().filter(|s| !guess[s.contact]) {
+            start[s.multipliers.clone()].fill(false);
         }
         let mut pivots = 0;
         loop {
             let (mut rows, mut mults) = (Vec::with_capacity(r), Vec::with_capacity(m));
-            for (c, b) in blocks.iter().enumerate() {
-                if carrying[c] {
-                    rows.extend(row0[c]..row0[c] + b.n_rows());
-                    mults.extend(mult0[c]..mult0[c] + b.multipliers());
-                }
+            for s in slots.iter().filter(|s| carrying[s.contact]) {
+                rows.extend(s.rows.clone());
+                mults.extend(s.multipliers.clone());
             }
             let (lambda_c, p_c, residual) = if rows.is_empty() {
                 (Vec::new(), Vec::new(), 0.0)
@@ -170,8 +211,9 @@ impl ContactLcp<'_> {
                         .map(|(&j, pj)| self.w[(row, j)] * pj)
                         .sum::<f64>()
             };
-            let penetrating: Vec<usize> = (0..blocks.len())
-                .filter(|&c| !carrying[c] && strain(normal(c)) < 0.0)
+            let penetrating: Vec<usize> = (slots.iter())
+                .filter(|s| !carrying[s.contact] && strain(s.normal()) < 0.0)
+                .map(|s| s.contact)
                 .collect();
             if penetrating.is_empty() {
                 let mut lambda = vec![0.0; m];
@@ -182,14 +224,14 @@ impl ContactLcp<'_> {
                 for (k, &j) in rows.iter().enumerate() {
                     p[j] = p_c[k];
                 }
-                for (c, b) in blocks.iter().enumerate().filter(|&(c, _)| !carrying[c]) {
-                    let l = &mut lambda[mult0[c]..mult0[c] + b.multipliers()];
-                    if b.frictional {
-                        let slip = strain(row0[c]);
+                for s in slots.iter().filter(|s| !carrying[s.contact]) {
+                    let l = &mut lambda[s.multipliers.clone()];
+                    if let Some(tangent) = s.tangent() {
+                        let slip = strain(tangent);
                         l[0] = slip.max(0.0);
                         l[1] = (-slip).max(0.0);
                     }
-                    l[b.multipliers() - 1] = strain(normal(c));
+                    l[l.len() - 1] = strain(s.normal());
                 }
                 return Ok(ContactSolution {
                     lambda,

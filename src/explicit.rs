@@ -11,7 +11,7 @@
 //! closed during the run ([`CentralDifference::closed_critical_time_step`]).
 
 use crate::assembly::{diagonal_block, half_quadratic_form, mul_add};
-use crate::contact::{ContactState, SparseRow};
+use crate::contact::{ContactState, Law, SparseRow};
 use crate::error::{Error, Result};
 use crate::integrator::{ContactRecord, State, StepReport, Work};
 use crate::lanczos::{ritz_pairs, Symmetric};
@@ -68,7 +68,7 @@ impl CentralDifference {
             closed_steps: HashMap::new(),
             undamped: model.is_undamped(),
             previous_load: model.load_vector(0.0),
-            forces: vec![0.0; model.contacts.iter().map(|c| c.n_rows()).sum()],
+            forces: vec![0.0; model.contacts.n_rows()],
             rows: Vec::new(),
             records: Vec::new(),
             model,
@@ -198,12 +198,12 @@ impl CentralDifference {
         t_old: f64,
     ) -> (Vec<ContactRecord>, Vec<f64>, Vec<SparseRow>) {
         let du: Vec<f64> = u.iter().zip(u_old).map(|(a, b)| a - b).collect();
+        let contacts = &self.model.contacts;
         let mut records = Vec::new();
         let mut forces = Vec::new();
         let mut all_rows = Vec::new();
-        let mut r = 0;
-        for c in &self.model.contacts {
-            let frame = c.frame(&self.model, u, t);
+        let frames = self.model.contact_frames(u, t);
+        for ((c, slot), frame) in contacts.iter().zip(contacts.slots()).zip(frames) {
             let rows = c.rows(&self.model.dofs, &frame);
             let normal = self.eps * frame.gap.min(0.0);
             let mut record = ContactRecord {
@@ -217,13 +217,17 @@ impl CentralDifference {
                     ContactState::Closed
                 },
             };
-            if let Some(tangent) = &rows.tangent {
-                let motion = c.counterpart_motion(&self.model, t_old, t);
+            if let (Some(tangent), Law::Coulomb { mu }) = (&rows.tangent, c.law()) {
+                let motion = contacts.motion(c, t_old, t);
                 let dd: f64 = frame.tangent.iter().zip(motion).map(|(a, b)| a * b).sum();
                 let s: f64 = tangent.iter().map(|&(d, k)| k * du[d]).sum::<f64>() - dd;
-                let previous = if normal < 0.0 { self.forces[r] } else { 0.0 };
+                let previous = if normal < 0.0 {
+                    self.forces[slot.rows.start]
+                } else {
+                    0.0
+                };
                 let trial = previous + self.eps * s;
-                let bound = c.friction * normal.abs();
+                let bound = mu * normal.abs();
                 let pt = trial.clamp(-bound, bound);
                 record.tangential_force = pt;
                 record.slip = (trial - pt) / self.eps;
@@ -239,7 +243,6 @@ impl CentralDifference {
             forces.push(normal);
             records.push(record);
             all_rows.extend(rows.iter().cloned());
-            r += c.n_rows();
         }
         (records, forces, all_rows)
     }
@@ -282,15 +285,8 @@ impl CentralDifference {
                 self.closed_critical_dt
             }
             None => {
-                let mut active = Vec::new();
-                let mut r = 0;
-                for (c, &is_closed) in self.model.contacts.iter().zip(&closed) {
-                    if is_closed {
-                        active.extend(rows[r..r + c.n_rows()].iter().cloned());
-                    }
-                    r += c.n_rows();
-                }
-                let dt = self.damped_critical_step(&active);
+                let which: Vec<usize> = (0..closed.len()).filter(|&k| closed[k]).collect();
+                let dt = self.damped_critical_step(&self.model.contacts.select_rows(rows, &which));
                 self.closed_steps.insert(closed.clone(), dt);
                 dt
             }

@@ -2,62 +2,17 @@
 //! assembled into sparse M, C, K (docs/method.md section 3).
 
 use crate::assembly::{SparseMatrix, TripletAssembler};
-use crate::contact::{Contact, DeformableSurface, RigidSurface};
+use crate::contact::{Contact, DeformableSurface, Frame, RigidSurface, Surfaces};
+use crate::contact_set::ContactSet;
 use crate::continuum::{
     quad4_mass, quad4_stiffness, tri3_mass, tri3_stiffness, ElementError, PlaneMaterial,
 };
+pub use crate::dofs::{component_name, DofMap, Node};
 use crate::element::{axial_link, bar_mass, LocalMatrix, MassKind};
 use crate::error::{Error, Result};
 use crate::frame::{frame_mass, frame_stiffness, FrameSection};
 use crate::timefn::TimeFunction;
 use std::collections::HashSet;
-
-/// A node: a name (for probes and messages) and its reference position.
-#[derive(Debug, Clone)]
-pub struct Node {
-    pub name: String,
-    pub position: [f64; 2],
-}
-
-/// Node -> dof numbering. Each node has `per_node` dof slots: the translations
-/// `0..dim` (x, then y) and, in frame models, the rotation `dim`. Free dofs come first
-/// (`0..n_free`), prescribed ones after (`n_free..n_dofs`); fixed dofs have no number.
-#[derive(Debug, Clone)]
-pub struct DofMap {
-    dim: usize,
-    per_node: usize,
-    numbers: Vec<Option<usize>>,
-    pub n_free: usize,
-    pub n_dofs: usize,
-}
-
-impl DofMap {
-    /// Number of the dof of `node` in slot `component`, `None` if fixed.
-    pub fn dof(&self, node: usize, component: usize) -> Option<usize> {
-        self.numbers[node * self.per_node + component]
-    }
-
-    /// Numbers of the translational dofs of `node`.
-    pub fn node_dofs(&self, node: usize) -> &[Option<usize>] {
-        let first = node * self.per_node;
-        &self.numbers[first..first + self.dim]
-    }
-
-    /// Numbers of all dof slots of `node` (translations, then rotation if any).
-    pub fn all_node_dofs(&self, node: usize) -> &[Option<usize>] {
-        &self.numbers[node * self.per_node..(node + 1) * self.per_node]
-    }
-
-    /// Dof slots per node.
-    pub fn per_node(&self) -> usize {
-        self.per_node
-    }
-}
-
-/// Name of a dof slot for messages and column headers.
-pub fn component_name(component: usize) -> &'static str {
-    ["x", "y", "rz"][component]
-}
 
 /// A two-node bar: axial stiffness EA/L along the element, mass rho A L.
 #[derive(Debug, Clone)]
@@ -219,10 +174,8 @@ pub struct Model {
     pub loads: Vec<(usize, TimeFunction)>,
     /// Prescribed dofs (each `>= n_free`) and their displacement.
     pub prescribed: Vec<(usize, TimeFunction)>,
-    pub contacts: Vec<Contact>,
-    pub rigid_surfaces: Vec<RigidSurface>,
-    /// Body 1's surfaces of node-to-segment contacts.
-    pub deformable_surfaces: Vec<DeformableSurface>,
+    /// The contacts and the surfaces they touch.
+    pub contacts: ContactSet,
     /// Plane elements, kept for stresses and VTK output.
     pub plane_elements: Vec<PlaneElement>,
     /// Node pairs of the bars and frames, kept for VTK output.
@@ -384,9 +337,13 @@ impl ModelBuilder {
             dofs,
             loads,
             prescribed,
-            contacts: self.contacts,
-            rigid_surfaces: self.rigid_surfaces,
-            deformable_surfaces: self.deformable_surfaces,
+            contacts: ContactSet::new(
+                self.contacts,
+                Surfaces {
+                    rigid: self.rigid_surfaces,
+                    deformable: self.deformable_surfaces,
+                },
+            ),
             plane_elements: self.plane_elements,
             lines: self
                 .bars
@@ -444,13 +401,7 @@ impl ModelBuilder {
             numbers[p.node * per_node + p.component] = Some(next);
             next += 1;
         }
-        Ok(DofMap {
-            dim,
-            per_node,
-            numbers,
-            n_free,
-            n_dofs: next,
-        })
+        Ok(DofMap::new(dim, per_node, numbers, n_free, next))
     }
 
     /// Nodes whose mass is redistributed away (the contact nodes), if enabled.
@@ -509,15 +460,15 @@ impl Model {
         p
     }
 
-    /// Every translational dof of every node a contact involves (body 1's surface
-    /// nodes included): the candidates of the condensation (docs/method.md section 4),
-    /// since frames and pairings may turn from step to step.
+    /// The condensation's candidate dofs ([`ContactSet::candidate_dofs`]).
     pub fn contact_candidate_dofs(&self) -> Vec<usize> {
-        self.contacts
-            .iter()
-            .flat_map(|c| c.nodes(&self.deformable_surfaces))
-            .flat_map(|nd| self.dofs.node_dofs(nd).iter().flatten().copied())
-            .collect()
+        self.contacts.candidate_dofs(&self.dofs)
+    }
+
+    /// Every contact's frame in the configuration `u` at time `t`
+    /// ([`ContactSet::frames`]).
+    pub fn contact_frames(&self, u: &[f64], t: f64) -> Vec<Frame> {
+        self.contacts.frames(&self.nodes, &self.dofs, u, t)
     }
 
     pub fn n_free(&self) -> usize {
@@ -588,5 +539,20 @@ impl Model {
             }
         }
         (0..2).map(|i| hi[i] - lo[i]).fold(1e-300, f64::max)
+    }
+}
+
+/// A contact's geometry evaluated on its model, for the Newmark `Simulation`
+/// (integrator.rs) until it addresses contacts through [`ContactSet`].
+impl Contact {
+    /// Frame and gap in the configuration `u` at time `t` ([`Contact::frame_in`]).
+    pub fn frame(&self, model: &Model, u: &[f64], t: f64) -> Frame {
+        model.contacts.frame(self, &model.nodes, &model.dofs, u, t)
+    }
+
+    /// The counterpart's prescribed displacement increment over (t0, t1)
+    /// ([`Contact::motion_in`]).
+    pub fn counterpart_motion(&self, model: &Model, t0: f64, t1: f64) -> [f64; 2] {
+        model.contacts.motion(self, t0, t1)
     }
 }

@@ -16,10 +16,7 @@ use crate::assembly::mul_add;
 use crate::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
-use crate::integrator::{
-    block_diagonal, combine, contact_rows, covering_for, lcp_failure, ContactRecord, LcpRecord,
-    State, StepReport, Work,
-};
+use crate::integrator::{combine, lcp_failure, ContactRecord, LcpRecord, State, StepReport, Work};
 use crate::lcp::{LcpStatus, Lemke};
 use crate::model::Model;
 
@@ -101,8 +98,7 @@ impl MoreauJean {
     }
 
     pub fn initial_report(&self) -> StepReport {
-        let (_, frames) = contact_rows(&self.model, &self.state.u, 0.0);
-        let contacts = frames
+        let contacts = (self.model.contact_frames(&self.state.u, 0.0))
             .iter()
             .map(|f| ContactRecord {
                 normal_force: 0.0,
@@ -144,38 +140,32 @@ impl MoreauJean {
         let mut free = Some(self.condensation.forward(&r, &mut dv));
 
         // active set: predicted gap g_k + (h/2) U_n,k closed
-        let (rows, frames) = contact_rows(&self.model, u, t - h);
+        let model = &self.model;
+        let (rows, frames) = (model.contacts).rows_at(&model.nodes, &model.dofs, u, t - h);
+        let delta_hat = model.contacts.delta_hat(&frames, t - h, t);
         let mut active = Vec::new();
-        let mut active_rows = Vec::new();
         let mut w = Vec::new();
-        let mut row0 = 0;
-        for (k, (c, f)) in self.model.contacts.iter().zip(&frames).enumerate() {
-            let mine = &rows[row0..row0 + c.n_rows()];
-            row0 += c.n_rows();
-            let motion = c.counterpart_motion(&self.model, t - h, t);
-            let wk: Vec<f64> = c
-                .delta_hat(f, motion)
-                .enumerate()
-                .map(|(i, d)| {
-                    // delta_hat minus the gap is -n . dd (and -tau . dd): over h, the
-                    // counterpart's relative velocity
-                    if i + 1 == c.n_rows() {
-                        (d - f.gap) / h
+        for (slot, f) in model.contacts.slots().iter().zip(&frames) {
+            // delta_hat minus the gap is -n . dd (and -tau . dd): over h, the
+            // counterpart's relative velocity
+            let mut wk: Vec<f64> = (slot.rows.clone())
+                .map(|r| {
+                    if r == slot.normal() {
+                        (delta_hat[r] - f.gap) / h
                     } else {
-                        d / h
+                        delta_hat[r] / h
                     }
                 })
                 .collect();
-            let un_old = dot_row(mine.last().expect("a normal row"), v) + wk[wk.len() - 1];
+            let un_old = dot_row(&rows[slot.normal()], v) + wk[wk.len() - 1];
             if f.gap + 0.5 * h * un_old <= self.gap_tol {
-                active.push(k);
-                active_rows.extend(mine.iter().cloned());
-                let mut wk = wk;
+                active.push(slot.contact);
                 let last = wk.len() - 1;
                 wk[last] += self.restitution * un_old.min(0.0);
                 w.extend(wk);
             }
         }
+        let active_rows = model.contacts.select_rows(&rows, &active);
         let mut v_new: Vec<f64> = v.iter().zip(&dv).map(|(a, b)| a + b).collect();
         let mut impulses = vec![None; self.model.contacts.len()];
         let mut lcp = None;
@@ -184,22 +174,16 @@ impl MoreauJean {
             let (_, _, op) = self.operator.as_ref().expect("built");
             let s_free = op.contact_strain(&v_new, &w);
             let q = op.lcp_vector(&s_free);
-            let contacts = active.iter().map(|&k| &self.model.contacts[k]);
-            let lemke = covering_for(self.lemke.clone(), contacts);
+            let lemke = (self.model.contacts).with_covering(self.lemke.clone(), &active);
             let sol = lemke.solve(op.lcp_matrix().as_ref(), &q);
             if sol.status != LcpStatus::Solved {
                 return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
             }
             let inc = free.take().expect("one recovery");
             let p = op.recover(&self.condensation, inc, &s_free, &sol.z, &mut dv);
-            let (mut zi, mut pi) = (0, 0);
-            for &k in &active {
-                let c = &self.model.contacts[k];
-                let lambda = sol.z[zi..zi + c.multipliers()].to_vec();
-                let pk = p[pi..pi + c.n_rows()].to_vec();
-                impulses[k] = Some((pk, lambda));
-                zi += c.multipliers();
-                pi += c.n_rows();
+            let records = self.model.contacts.records(&active, &p, &sol.z, 1e-12);
+            for (&k, record) in active.iter().zip(records) {
+                impulses[k] = Some(record);
             }
             lcp = Some(LcpRecord {
                 pivots: sol.pivots,
@@ -267,18 +251,10 @@ impl MoreauJean {
                 return Ok(());
             }
         }
-        let (a_blocks, g_blocks): (Vec<_>, Vec<_>) = active
-            .iter()
-            .map(|&k| self.model.contacts[k].law_blocks())
-            .unzip();
-        let n = rows.len();
+        let (a, g) = self.model.contacts.law_matrices(active);
         let op = self
             .condensation
-            .operator(
-                rows.clone(),
-                block_diagonal(&a_blocks, n),
-                block_diagonal(&g_blocks, n),
-            )
+            .operator(rows.clone(), a, g)
             .map_err(|_| Error::Numerical {
                 step,
                 time: t,
@@ -291,38 +267,37 @@ impl MoreauJean {
     }
 
     /// Per-contact records: the mean force p/h over the step, the gap at u_k+1, and the
-    /// state from the multipliers (open: separating, or not active).
+    /// state from the multipliers (open: separating, or not active); `impulses` holds
+    /// the LCP's record (impulses p, slip over h) of each active contact.
     fn records(
         &mut self,
-        impulses: &[Option<(Vec<f64>, Vec<f64>)>],
+        impulses: &[Option<ContactRecord>],
         rows: &[SparseRow],
         du: &[f64],
         u_new: &[f64],
         t: f64,
     ) -> Vec<ContactRecord> {
+        let frames = self.model.contact_frames(u_new, t);
         let mut out = Vec::new();
-        let mut r0 = 0;
-        for (c, imp) in self.model.contacts.iter().zip(impulses) {
-            let gap = c.frame(&self.model, u_new, t).gap;
+        for ((slot, imp), f) in (self.model.contacts.slots().iter().zip(impulses)).zip(frames) {
             let mut rec = ContactRecord {
                 normal_force: 0.0,
                 tangential_force: 0.0,
-                gap,
+                gap: f.gap,
                 slip: 0.0,
                 state: ContactState::Open,
             };
-            if let Some((p, lambda)) = imp {
-                rec.normal_force = p[p.len() - 1] / self.h;
-                if c.is_frictional() {
-                    rec.tangential_force = p[0] / self.h;
-                    rec.slip = (lambda[0] - lambda[1]) * self.h;
-                }
-                rec.state = c.state(lambda, 1e-12);
-                for (row, pr) in rows[r0..r0 + c.n_rows()].iter().zip(p) {
+            if let Some(lcp) = imp {
+                rec.normal_force = lcp.normal_force / self.h;
+                rec.tangential_force = lcp.tangential_force / self.h;
+                rec.slip = lcp.slip * self.h;
+                rec.state = lcp.state;
+                let tangent = slot.tangent().map(|_| lcp.tangential_force);
+                let p = tangent.into_iter().chain([lcp.normal_force]);
+                for (row, pr) in rows[slot.rows.clone()].iter().zip(p) {
                     self.work.contact -= dot_row(row, du) * pr / self.h;
                 }
             }
-            r0 += c.n_rows();
             out.push(rec);
         }
         out

@@ -36,9 +36,7 @@ impl Snapshot {
                 [node.position[0] + d(0), node.position[1] + d(1)]
             })
             .collect();
-        let surfaces = model
-            .rigid_surfaces
-            .iter()
+        let surfaces = (model.contacts.surfaces().rigid.iter())
             .map(|s| {
                 let o = s.offset(report.t);
                 s.points

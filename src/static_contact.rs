@@ -8,7 +8,6 @@ use crate::contact::Frame;
 use crate::error::{Error, Result};
 use crate::lcp::{LcpStatus, Lemke};
 use crate::model::Model;
-use faer::Mat;
 
 /// One contact of a static solution.
 #[derive(Debug, Clone)]
@@ -48,7 +47,8 @@ impl<'a> StaticContactSolver<'a> {
         if let Some(c) = model.contacts.iter().find(|c| c.is_frictional()) {
             return Err(Error::Model(format!(
                 "contact {}: friction = {}: the static contact solve is frictionless (the Coulomb law is incremental: use the time-stepping solver)",
-                c.name, c.friction
+                c.name,
+                c.law().friction()
             )));
         }
         let candidates = model.contact_candidate_dofs();
@@ -74,23 +74,14 @@ impl<'a> StaticContactSolver<'a> {
     pub fn solve(&self, t: f64, lemke: &Lemke) -> Result<StaticSolution> {
         let model = self.model;
         let zero = vec![0.0; model.n_dofs()];
-        let frames: Vec<Frame> = model
-            .contacts
-            .iter()
-            .map(|c| c.frame(model, &zero, t))
-            .collect();
-        let rows = model
-            .contacts
-            .iter()
-            .zip(&frames)
-            .map(|(c, f)| c.rows(&model.dofs, f).normal)
-            .collect();
-        let n = model.contacts.len();
-        let identity = || Mat::from_fn(n, n, |i, j| f64::from(u8::from(i == j)));
+        // frictionless: one (normal) row per contact, A = G = I
+        let (rows, frames) = (model.contacts).rows_at(&model.nodes, &model.dofs, &zero, t);
+        let (a, g) = model.contacts.all_law_matrices();
         let operator = self
             .condensation
-            .operator(rows, identity(), identity())
+            .operator(rows, a, g)
             .map_err(condense_error)?;
+        let n = model.contacts.len();
         let mut u = vec![0.0; model.n_dofs()];
         for (d, f) in &model.prescribed {
             u[*d] = f.value(t);
@@ -117,14 +108,13 @@ impl<'a> StaticContactSolver<'a> {
             )));
         }
         let p = operator.recover(&self.condensation, free, &s_free, &sol.z, &mut u);
-        let contacts = model
-            .contacts
-            .iter()
-            .zip(frames)
+        let contacts = frames
+            .into_iter()
+            .zip(model.contact_frames(&u, t))
             .zip(p)
-            .map(|((c, frame), normal_force)| StaticContact {
+            .map(|((frame, deformed), normal_force)| StaticContact {
                 normal_force,
-                gap: c.frame(model, &u, t).gap,
+                gap: deformed.gap,
                 frame,
             })
             .collect();

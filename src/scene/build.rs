@@ -449,7 +449,7 @@ impl<'a> Builder<'a> {
     /// (docs/method.md section 2: friction makes M non-symmetric).
     fn symmetric_solver(&self, raw: &SceneFile, solver: &LcpMethod) -> Result<()> {
         if !matches!(solver, LcpMethod::Pgs(_) | LcpMethod::Qp(_))
-            || !self.model.contacts.iter().any(|c| c.friction > 0.0)
+            || !self.model.contacts.iter().any(|c| c.is_frictional())
         {
             return Ok(());
         }

@@ -6,6 +6,7 @@ mod body_normal;
 mod cli;
 mod condense;
 mod contact_lcp;
+mod contact_set;
 mod continuum;
 mod explicit;
 mod faults;

@@ -216,7 +216,10 @@ fn pairing_and_rows_follow_the_configuration() {
     let contact = &model.contacts[0];
     let p = model.node_index("p").unwrap();
     let top: Vec<usize> = (3..6).collect(); // lower.3, .4, .5 at x = 0, 0.5, 1
-    assert_eq!(contact.nodes(&model.deformable_surfaces), [p, 3, 4, 5]);
+    assert_eq!(
+        contact.nodes(&model.contacts.surfaces().deformable),
+        [p, 3, 4, 5]
+    );
     let dof = |n: usize, c: usize| model.dofs.dof(n, c).unwrap();
     let coefficient = |row: &[(usize, f64)], d: usize| -> f64 {
         row.iter().filter(|e| e.0 == d).map(|e| e.1).sum()

@@ -1,0 +1,259 @@
+//! The contacts of a model as one set (docs/method.md sections 1, 2 and 4): the
+//! contacts, the surfaces they refer to, and where each contact's rows sit in B
+//! (tangent first with friction, then normal) and its multipliers in lambda. It
+//! builds the assembled B, A, G and delta_hat of the step's LCP, Lemke's covering
+//! vector, and unpacks an LCP solution into per-contact records, for all its
+//! contacts or for a subset (an active or closed set), each an LCP of those
+//! contacts alone in the set's order.
+
+use crate::contact::{Contact, Frame, Law, SparseRow, Surfaces};
+use crate::contact_lcp::{lay_out, Block, Slot};
+use crate::dofs::{DofMap, Node};
+use crate::integrator::ContactRecord;
+use crate::lcp::{CoveringVector, Lemke};
+use faer::Mat;
+use std::ops::Deref;
+
+/// A model's contacts with their surfaces and their offsets in B and in lambda.
+#[derive(Debug, Clone, Default)]
+pub struct ContactSet {
+    contacts: Vec<Contact>,
+    surfaces: Surfaces,
+    /// Per contact, its rows of B and its multipliers in the LCP of every contact.
+    slots: Vec<Slot>,
+}
+
+impl Deref for ContactSet {
+    type Target = [Contact];
+
+    fn deref(&self) -> &[Contact] {
+        &self.contacts
+    }
+}
+
+impl<'a> IntoIterator for &'a ContactSet {
+    type Item = &'a Contact;
+    type IntoIter = std::slice::Iter<'a, Contact>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.contacts.iter()
+    }
+}
+
+impl ContactSet {
+    /// The set of `contacts` on `surfaces` (each counterpart's surface index must
+    /// be in `surfaces`).
+    pub fn new(contacts: Vec<Contact>, surfaces: Surfaces) -> Self {
+        let mut set = Self {
+            contacts,
+            surfaces,
+            slots: Vec::new(),
+        };
+        set.slots = set.layout(0..set.contacts.len()).collect();
+        set
+    }
+
+    pub fn surfaces(&self) -> &Surfaces {
+        &self.surfaces
+    }
+
+    /// Contact `k`'s law.
+    pub fn law(&self, k: usize) -> Law {
+        self.contacts[k].law()
+    }
+
+    /// Contact `k`'s rows and multipliers in the LCP of every contact.
+    pub fn slot(&self, k: usize) -> &Slot {
+        &self.slots[k]
+    }
+
+    /// Every contact's [`Slot`] in order.
+    pub fn slots(&self) -> &[Slot] {
+        &self.slots
+    }
+
+    /// Rows of B of every contact.
+    pub fn n_rows(&self) -> usize {
+        self.slots.last().map_or(0, |s| s.rows.end)
+    }
+
+    /// Multipliers of the LCP of every contact.
+    pub fn n_multipliers(&self) -> usize {
+        self.slots.last().map_or(0, |s| s.multipliers.end)
+    }
+
+    /// The contacts `which` (indices into the set, in order) with their rows and
+    /// multipliers in the LCP of those contacts alone ([`lay_out`]).
+    pub fn layout<'a, I>(&'a self, which: I) -> impl Iterator<Item = Slot> + 'a
+    where
+        I: IntoIterator<Item = usize>,
+        I::IntoIter: 'a,
+    {
+        lay_out(which.into_iter().map(|k| {
+            let law = self.contacts[k].law();
+            (k, law.n_rows(), law.multipliers())
+        }))
+    }
+
+    /// Every translational dof of every node a contact involves (body 1's surface
+    /// nodes included): the candidates of the condensation (docs/method.md
+    /// section 4), since frames and pairings may turn from step to step.
+    pub fn candidate_dofs(&self, dofs: &DofMap) -> Vec<usize> {
+        self.contacts
+            .iter()
+            .flat_map(|c| c.nodes(&self.surfaces.deformable))
+            .flat_map(|nd| dofs.node_dofs(nd).iter().flatten().copied())
+            .collect()
+    }
+
+    /// Contact `c`'s frame in the configuration `u` at time `t` ([`Contact::frame_in`]
+    /// on this set's surfaces).
+    pub fn frame(&self, c: &Contact, nodes: &[Node], dofs: &DofMap, u: &[f64], t: f64) -> Frame {
+        c.frame_in(&self.surfaces, nodes, dofs, u, t)
+    }
+
+    /// The frame of every contact in the configuration `u` (over `dofs`, the nodes
+    /// at their reference positions `nodes`) at time `t`.
+    pub fn frames(&self, nodes: &[Node], dofs: &DofMap, u: &[f64], t: f64) -> Vec<Frame> {
+        (self.contacts.iter())
+            .map(|c| self.frame(c, nodes, dofs, u, t))
+            .collect()
+    }
+
+    /// B: every contact's rows in its frame (docs/method.md section 1), in LCP order.
+    pub fn rows(&self, dofs: &DofMap, frames: &[Frame]) -> Vec<SparseRow> {
+        let mut rows = Vec::with_capacity(2 * frames.len());
+        for (c, f) in self.contacts.iter().zip(frames) {
+            let b = c.rows(dofs, f);
+            rows.extend(b.tangent);
+            rows.push(b.normal);
+        }
+        rows
+    }
+
+    /// B and the frames in the configuration `u` at time `t` ([`Self::frames`],
+    /// [`Self::rows`]).
+    pub fn rows_at(
+        &self,
+        nodes: &[Node],
+        dofs: &DofMap,
+        u: &[f64],
+        t: f64,
+    ) -> (Vec<SparseRow>, Vec<Frame>) {
+        let frames = self.frames(nodes, dofs, u, t);
+        (self.rows(dofs, &frames), frames)
+    }
+
+    /// Contact `c`'s counterpart's prescribed displacement increment over (t0, t1)
+    /// ([`Contact::motion_in`] on this set's surfaces).
+    pub fn motion(&self, c: &Contact, t0: f64, t1: f64) -> [f64; 2] {
+        c.motion_in(&self.surfaces, t0, t1)
+    }
+
+    /// delta_hat over every row of B for the step (t0, t1) from the `frames` at t0
+    /// (docs/method.md section 5, [`Contact::delta_hat`]).
+    pub fn delta_hat(&self, frames: &[Frame], t0: f64, t1: f64) -> Vec<f64> {
+        (self.contacts.iter().zip(frames))
+            .flat_map(|(c, f)| c.delta_hat(f, self.motion(c, t0, t1)))
+            .collect()
+    }
+
+    /// The entries of `per_row` (one per row of B: rows, forces, strains) of the
+    /// contacts `which`, in order: the rows of their LCP.
+    pub fn select_rows<T: Clone>(&self, per_row: &[T], which: &[usize]) -> Vec<T> {
+        (which.iter())
+            .flat_map(|&k| per_row[self.slots[k].rows.clone()].iter().cloned())
+            .collect()
+    }
+
+    /// A and G of the LCP of the contacts `which`, block diagonal
+    /// (n_lambda x n_rows, docs/method.md section 2).
+    pub fn law_matrices(&self, which: &[usize]) -> (Mat<f64>, Mat<f64>) {
+        let slots: Vec<Slot> = self.layout(which.iter().copied()).collect();
+        let (nl, nr) = slots
+            .last()
+            .map_or((0, 0), |s| (s.multipliers.end, s.rows.end));
+        let (mut a, mut g) = (Mat::zeros(nl, nr), Mat::zeros(nl, nr));
+        for s in &slots {
+            let (a_k, g_k) = self.law(s.contact).blocks();
+            for (out, block) in [(&mut a, a_k), (&mut g, g_k)] {
+                for (i, row) in block.iter().enumerate() {
+                    for (j, &v) in row.iter().enumerate() {
+                        out[(s.multipliers.start + i, s.rows.start + j)] = v;
+                    }
+                }
+            }
+        }
+        (a, g)
+    }
+
+    /// A and G of the LCP of every contact.
+    pub fn all_law_matrices(&self) -> (Mat<f64>, Mat<f64>) {
+        self.law_matrices(&(0..self.len()).collect::<Vec<_>>())
+    }
+
+    /// `lemke` with the friction covering vector of the LCP of the contacts `which`
+    /// ([`Law::covering`]) in place of all ones, if any of them has friction; any
+    /// other covering vector is kept.
+    pub fn with_covering(&self, mut lemke: Lemke, which: &[usize]) -> Lemke {
+        if lemke.covering == CoveringVector::Ones
+            && which.iter().any(|&k| self.law(k).is_frictional())
+        {
+            let d = which.iter().flat_map(|&k| self.law(k).covering()).collect();
+            lemke.covering = CoveringVector::Custom(d);
+        }
+        lemke
+    }
+
+    /// [`Self::with_covering`] for the LCP of every contact.
+    pub fn with_all_covering(&self, lemke: Lemke) -> Lemke {
+        self.with_covering(lemke, &(0..self.len()).collect::<Vec<_>>())
+    }
+
+    /// The laws' shapes for [`crate::contact_lcp::ContactLcp`].
+    pub fn blocks(&self) -> Vec<Block> {
+        self.contacts.iter().map(|c| c.law().into()).collect()
+    }
+
+    /// Which contacts carry force in `p` (one entry per row of B): any nonzero row.
+    pub fn carrying(&self, p: &[f64]) -> Vec<bool> {
+        (self.slots.iter())
+            .map(|s| p[s.rows.clone()].iter().any(|&x| x != 0.0))
+            .collect()
+    }
+
+    /// The records of the contacts `which` from the solution of their LCP: the forces
+    /// p per row, the multipliers lambda, the state from lambda within `gap_tol`
+    /// ([`Law::state`]); the gap is left 0 for the caller's updated configuration.
+    pub fn records(
+        &self,
+        which: &[usize],
+        p: &[f64],
+        lambda: &[f64],
+        gap_tol: f64,
+    ) -> Vec<ContactRecord> {
+        self.layout(which.iter().copied())
+            .map(|s| {
+                let law = self.law(s.contact);
+                let lambda = &lambda[s.multipliers.clone()];
+                ContactRecord {
+                    normal_force: p[s.normal()],
+                    tangential_force: s.tangent().map_or(0.0, |r| p[r]),
+                    gap: 0.0,
+                    slip: law.slip(lambda),
+                    state: law.state(lambda, gap_tol),
+                }
+            })
+            .collect()
+    }
+
+    /// The force p of each row of B, in order, from every contact's `records`.
+    pub fn row_forces(&self, records: &[ContactRecord]) -> Vec<f64> {
+        (self.contacts.iter().zip(records))
+            .flat_map(|(c, r)| {
+                let tangent = c.is_frictional().then_some(r.tangential_force);
+                tangent.into_iter().chain([r.normal_force])
+            })
+            .collect()
+    }
+}
