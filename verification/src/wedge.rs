@@ -141,7 +141,7 @@ pub fn study(raw: &SceneFile, file: &str, times: &[f64]) -> Result<Vec<WedgePoin
     let wedge = problem(raw)?;
     let scene = Scene::from_raw(raw.clone(), file, "wedge")?;
     let model = &scene.model;
-    let [surface] = model.rigid_surfaces.as_slice() else {
+    let [surface] = model.contacts.surfaces().rigid.as_slice() else {
         unreachable!("problem() checked one surface")
     };
     let apex = surface
