@@ -83,7 +83,8 @@ impl ContactSet {
     }
 
     /// The contacts `which` (indices into the set, in order) with their rows and
-    /// multipliers in the LCP of those contacts alone ([`lay_out`]).
+    /// multipliers in the LCP of those contacts alone: the walk of the offsets
+    /// shared with [`crate::contact_lcp::ContactLcp::solve`].
     pub fn layout<'a, I>(&'a self, which: I) -> impl Iterator<Item = Slot> + 'a
     where
         I: IntoIterator<Item = usize>,
