@@ -82,7 +82,7 @@ impl Law {
     /// The blocks of A and G (docs/method.md section 2) as dense rows over the
     /// contact's [`Self::n_rows`] columns: with friction
     /// A = [[1, mu], [-1, mu], [0, 1]], G = [[1, 0], [-1, 0], [0, 1]]; without,
-    /// A = G = [1].
+    /// A = G = (1).
     pub fn blocks(self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
         match self {
             Self::Coulomb { mu } => (
