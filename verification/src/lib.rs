@@ -13,6 +13,7 @@ pub mod penalty_limit;
 pub mod performance;
 pub mod punch;
 pub mod report;
+pub mod rigid;
 pub mod scale;
 pub mod stability;
 pub mod wedge;

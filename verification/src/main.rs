@@ -105,6 +105,17 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Rigid-body problems with exact answers in rapier (default and tuned settings)
+    /// and, where it can model them, pqcontact on deformable bodies; and a stack of
+    /// boxes at rest (issue 14).
+    Rigid {
+        /// Print a JSON list of rows instead of Markdown.
+        #[arg(long)]
+        json: bool,
+        /// Instead, rewrite rapier's golden data (references/golden/rapier_rigid.json).
+        #[arg(long)]
+        write_golden: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -160,6 +171,23 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             repeats,
             json,
         } => scale_study(scene, &n, repeats, json),
+        Command::Rigid { json, write_golden } => {
+            use pqcontact_verification::rigid;
+            if write_golden {
+                let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(rigid::GOLDEN);
+                let c = rigid::compare(&rigid::golden_plan())?;
+                let text = serde_json::to_string_pretty(&c).expect("serialises");
+                return std::fs::write(&path, text + "\n").map_err(|e| pqcontact::error::Error::io(&path, e));
+            }
+            let c = rigid::full()?;
+            if json {
+                let text = serde_json::to_string_pretty(&rigid::json_list(&c)).expect("serialises");
+                println!("{text}");
+            } else {
+                print!("{}", rigid::markdown(&c));
+            }
+            Ok(())
+        }
     }
 }
 

@@ -8,6 +8,7 @@ mod lcp;
 mod methods;
 pub mod performance;
 mod punch;
+mod rigid;
 mod sections;
 
 use pqcontact::error::{Error, Result};
@@ -17,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The pages, in order: (name, title): the examples, the methods compared, the LCP solvers.
-pub const EXAMPLES: [(&str, &str); 6] = [
+pub const EXAMPLES: [(&str, &str); 7] = [
     ("bars", "Two-bar impact (paper Table 1, Figs. 3-4)"),
     (
         "h_structure",
@@ -35,6 +36,10 @@ pub const EXAMPLES: [(&str, &str); 6] = [
     (
         "performance",
         "Performance against scikit-fem and DOLFINx on the same scenes",
+    ),
+    (
+        "rigid",
+        "Rigid-body problems: rapier against exact solutions, and pqcontact where it fits",
     ),
 ];
 
@@ -99,6 +104,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
             "methods" => methods::page(&ctx)?,
             "lcp" => lcp::page(&ctx)?,
             "performance" => performance::page(&ctx, !cases.is_empty())?,
+            "rigid" => rigid::page(&ctx)?,
             _ => punch::page(&ctx)?,
         };
         let seconds = start.elapsed().as_secs_f64();
@@ -118,7 +124,7 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
 
 fn write_index(out: &Path, summary: &Value) -> Result<()> {
     let mut md = String::from(
-        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods|lcp|performance]`.\n\n",
+        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods|lcp|performance|rigid]`.\n\n",
     );
     let mut total = 0.0;
     for (name, title) in EXAMPLES {
