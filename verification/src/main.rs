@@ -175,7 +175,7 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             use pqcontact_verification::rigid;
             if write_golden {
                 let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(rigid::GOLDEN);
-                let c = rigid::compare(&rigid::golden_plan())?;
+                let c = rigid::golden_data()?;
                 let text = serde_json::to_string_pretty(&c).expect("serialises");
                 return std::fs::write(&path, text + "\n").map_err(|e| pqcontact::error::Error::io(&path, e));
             }

@@ -48,7 +48,7 @@ fn rapier_version_matches_the_lock_file_and_the_golden_data() {
 #[test]
 fn rapier_behaves_as_its_golden_data() {
     let g = golden();
-    let fresh = rigid::compare(&rigid::golden_plan()).expect("rapier runs");
+    let fresh = rigid::golden_data().expect("rapier runs");
     assert_eq!(g.rows.len(), fresh.rows.len(), "rows");
     let mut changed = Vec::new();
     for (a, b) in fresh.rows.iter().zip(&g.rows) {
@@ -91,4 +91,62 @@ fn exact_light_mass_on_fixed_bar_by_hand() {
     // the problem set's exact values are the ones the solutions give
     let m = problems::mass_on_bar(2.0);
     assert!(problems::exact(&problems::bar_name(2.0))[0].1 == m.duration());
+}
+
+// pqcontact's deformable-body runs against the exact solutions. The block is elastic
+// (E = 1e6), so its answers carry its vibration; the tolerances are the measured
+// errors (reports/rigid.md) with a margin, and the rigid-body targets where
+// they apply to a stiff body too.
+
+#[test]
+fn pqcontact_block_slides_to_rest_and_converges_in_dt() {
+    let exact = problems::SLIDE.stop_distance();
+    let err = |dt: f64| {
+        let m = rigid::pqcontact_runs::slide(dt).expect("runs");
+        let d = m.get("stop distance").unwrap();
+        let t = m.get("stop time").unwrap();
+        // the stop is detected on the step grid
+        assert!((t - problems::SLIDE.stop_time()).abs() <= 1.5 * dt, "dt {dt}: stop time {t}");
+        (d - exact).abs() / exact
+    };
+    let (coarse, fine) = (err(1e-2), err(2.5e-3));
+    // the 1% on the stop distance (measured 0.74% and 0.14%), converging
+    assert!(coarse < 0.01 && fine < 0.5 * coarse, "{coarse} {fine}");
+}
+
+#[test]
+fn pqcontact_block_on_the_incline_sticks_below_the_threshold() {
+    let m = rigid::pqcontact_runs::incline(1e-2).expect("runs");
+    let exact = problems::exact("incline");
+    // to the sweep's resolution: it finds the threshold itself (the midpoint)
+    let th = m.get("threshold angle (deg)").unwrap();
+    assert!((th - exact[0].1).abs() < 0.125, "{th}");
+    // stuck 2 deg below: only the elastic block's residual vibration moves it
+    // (measured 2.7e-8 m/s after the 0.1 s weight ramp)
+    let creep = m.get("creep speed 2 deg below (m/s)").unwrap();
+    assert!(creep < 1e-6, "{creep}");
+    // sliding 5 deg above: g (sin - mu cos) to 0.1% (measured 1.8e-5)
+    let a = m.get("acceleration 5 deg above").unwrap();
+    assert!((a - exact[2].1).abs() < 1e-3 * exact[2].1, "{a} vs {}", exact[2].1);
+}
+
+#[test]
+fn pqcontact_mass_on_bar_converges_to_the_characteristics_solution() {
+    let ratio = 2.0;
+    let exact = problems::mass_on_bar(ratio);
+    let run = |n: usize| rigid::pqcontact_runs::mass_on_bar(ratio, n).expect("runs");
+    let (coarse, fine) = (run(50), run(100));
+    for m in [&coarse, &fine] {
+        // the mass's rebound velocity from the impulse it received: 0.5% (measured
+        // 0.27% and 0.05%)
+        let v = m.get("mass velocity after").unwrap();
+        assert!((v - exact.velocity_after()).abs() < 5e-3 * exact.velocity_after().abs(), "{v}");
+    }
+    // the duration within 1% at 100 elements (measured 0.61%; the FE bar's
+    // dispersion lets it separate a few steps early)
+    let d = fine.get("contact duration").unwrap();
+    assert!((d - exact.duration()).abs() < 0.01 * exact.duration(), "{d}");
+    // the force history converges (RMS error / peak: measured 0.106 -> 0.082)
+    let e = |m: &problems::Measured| m.get("force history RMS error / peak").unwrap();
+    assert!(e(&fine) < 0.9 * e(&coarse), "{} {}", e(&coarse), e(&fine));
 }

@@ -11,12 +11,16 @@ use serde_json::json;
 pub fn page(ctx: &Context) -> Result<Page> {
     let c = rigid::full()?;
     let mut md = format!(
-        "rapier2d-f64 {} against the exact solutions of verification/src/exact/rigid.rs, at rapier's default integration parameters (level 0: dt = 1/60, 4 solver iterations) and tuned ones (level 1: dt = 1/240, 8 iterations; level 2: dt = 1/960, 16 iterations), sleeping off. pqcontact runs, where it can model a problem today, on deformable bodies: a plane-strain Q4 block (E = 1e6, mass 1, its weight as nodal loads: the scene format has no gravity) on a rigid surface with Coulomb friction at dt = {:?} (levels 0-2), and the rigid mass as a point mass striking a fixed-end FE bar ({:?} elements, dt = h). Rigid bodies in pqcontact are issue 14 item 1: its column says so where they are needed. Errors are relative, absolute where the exact value is 0 (creep, penetration, the tip/slide outcome coded 0 slide, 1 tip). The incline's threshold is found on a 0.25 deg sweep centred on atan(mu) (an exact engine finds it exactly); a block slides if it moved more than 1 cm in 2 s. The tilting plane is a turned gravity vector at 0.05 rad/s (quasi-static). Wall times are one run each (release build, shared machine).\n\n",
+        "rapier2d-f64 {} against the exact solutions of verification/src/exact/rigid.rs, at rapier's default integration parameters (level 0: dt = 1/60, 4 solver iterations) and tuned ones (level 1: dt = 1/240, 8 iterations; level 2: dt = 1/960, 16 iterations), sleeping off. pqcontact runs, where it can model a problem today, on deformable bodies: a plane-strain Q4 block (E = 1e6, mass 1, its weight as nodal loads: the scene format has no gravity) on a rigid surface with Coulomb friction at dt = {:?} (levels 0-2), and the rigid mass as a point mass striking a fixed-end FE bar ({:?} elements, dt = h). Rigid bodies in pqcontact are issue 14 item 1: its column says so where they are needed. Errors are relative, absolute where the exact value is 0 (creep, penetration, the tip/slide outcome coded 0 slide, 1 tip). The incline's threshold is found on a 0.25 deg sweep centred on atan(mu) (an exact engine finds it exactly); a block slides if it moved more than 1 cm in 2 s. The tilting plane is a turned gravity vector at 0.02 rad/s (quasi-static); a box's first motion is when its downhill corner slides at 1e-4 m/s or it turns at 1e-3 rad/s (an exact sliding box is 0.035 deg late by that rule). The bouncing ends after the last step with |v_y| >= 1e-3 of the first impact speed (exactly: at the impact whose rebound falls below it). pqcontact's incline ramps the weight in over 0.1 s (a suddenly applied weight makes the elastic block's contact force swing between 0 and twice the weight, and it slips below the threshold); rapier's is applied at once. Wall times are one run each (release build, shared machine).\n\n",
         c.rapier_version,
         rigid::BLOCK_DTS,
         rigid::BAR_ELEMENTS
     );
-    md += "## What the measurements say\n\n";
+    md += "## What rapier gets right and wrong\n\n";
+    for line in verdict(&c) {
+        md += &format!("- {line}\n");
+    }
+    md += "\n## What the measurements say, scene by scene\n\n";
     for line in findings(&c) {
         md += &format!("- {line}\n");
     }
@@ -153,7 +157,13 @@ fn pct(x: Option<f64>) -> String {
 }
 
 fn num(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{v:.4}"))
+    x.map_or("-".into(), |v| {
+        if v != 0.0 && v.abs() < 1e-2 {
+            format!("{v:.2e}")
+        } else {
+            format!("{v:.4}")
+        }
+    })
 }
 
 /// Sentences built from the measured rows, per scene: rapier at level 0 and 2, and
@@ -219,20 +229,94 @@ fn findings(c: &Comparison) -> Vec<String> {
             out.push(format!("Stack of {n} boxes, rapier {s}: {step:.2e} s per step, top box drift {drift:.2e} m and jitter {jitter:.2e} m/s after {} s.", rigid::STACK_TIME));
         }
     }
-    let wall = |l: usize| -> f64 {
-        c.rows
-            .iter()
-            .filter(|r| r.level == l && r.quantity == "max penetration")
-            .filter_map(|r| r.rapier_wall_s)
-            .sum()
-    };
-    out.push(format!(
-        "Cost: rapier's runs of all scenes take {:.3} s in total at default settings, {:.3} s at level 1 and {:.3} s at level 2.",
-        wall(0),
-        wall(1),
-        wall(2)
-    ));
     out
+}
+
+/// The largest rapier error of `quantity` (over the scenes whose name starts with
+/// `scene`) at `level`.
+fn worst(c: &Comparison, scene: &str, quantity: &str, level: usize) -> Option<f64> {
+    c.rows
+        .iter()
+        .filter(|r| r.scene.starts_with(scene) && r.quantity.starts_with(quantity) && r.level == level)
+        .filter_map(|r| r.rapier_error)
+        .reduce(f64::max)
+}
+
+/// What rapier gets right and wrong at default (level 0) and tuned (level 2)
+/// settings, and the cost, in sentences built from the measurements.
+fn verdict(c: &Comparison) -> Vec<String> {
+    let w = |s: &str, q: &str, l: usize| worst(c, s, q, l);
+    let sci = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.1e}"));
+    let discs = |l: usize| {
+        ["velocity", "momentum", "energy"]
+            .iter()
+            .filter_map(|q| w("two discs", q, l))
+            .reduce(f64::max)
+    };
+    let outcomes_right = |l: usize| w("tilting box", "outcome", l) == Some(0.0);
+    let mut out = vec![
+        format!(
+            "Right at every setting: the two-disc impact (velocities, momentum and energy loss to {} relative at default, {} at level 2: a single impact's Newton restitution is exact to round-off); the incline's stick threshold (error {} deg at default) with no creep below it ({} m/s); the tip/slide outcome of the tilting box ({}), its first motion within {} (default) and {} (level 2) of the exact angle.",
+            sci(discs(0)),
+            sci(discs(2)),
+            sci(row(c, "incline", "threshold angle (deg)", 0).and_then(|r| r.rapier).zip(row(c, "incline", "threshold angle (deg)", 0).and_then(|r| r.exact)).map(|(a, b)| (a - b).abs())),
+            sci(w("incline", "creep", 0)),
+            if outcomes_right(0) && outcomes_right(2) { "right at both levels" } else { "WRONG at some level: see the table" },
+            pct(w("tilting box", "first motion", 0)),
+            pct(w("tilting box", "first motion", 2)),
+        ),
+        format!(
+            "Converging with dt: sliding to rest (stop distance error {} at default, {} at level 1, {} at level 2) and the acceleration on the slope ({}, {}, {}).",
+            pct(w("slide to rest", "stop distance", 0)),
+            pct(w("slide to rest", "stop distance", 1)),
+            pct(w("slide to rest", "stop distance", 2)),
+            pct(w("incline", "acceleration", 0)),
+            pct(w("incline", "acceleration", 1)),
+            pct(w("incline", "acceleration", 2)),
+        ),
+        format!(
+            "Wrong at default, better tuned: restitution. The apex ratios fall short of e^2 by up to {} at default ({} at level 2), the disc loses more energy per bounce than Newton's law allows, and its bouncing ends {} early ({} at level 2); it sinks {} m into the ground at the first impact ({} m at level 2).",
+            pct(w("bounce", "apex", 0)),
+            pct(w("bounce", "apex", 2)),
+            pct(w("bounce", "bouncing ends", 0)),
+            pct(w("bounce", "bouncing ends", 2)),
+            sci(w("bounce", "max penetration", 0)),
+            sci(w("bounce", "max penetration", 2)),
+        ),
+        format!(
+            "Wrong at every setting, by design: contacts are soft constraints (by default 30 Hz between bodies and 60 Hz against fixed ones, damping ratio 10: a property of the contact, not of dt or iterations). A resting block sinks {} m, a box on a tilting plane creeps {} m along it at 0.9 of its threshold before it slides or tips, and tuning barely changes this ({} m and {} m at level 2).",
+            sci(w("slide to rest", "max penetration", 0)),
+            sci(w("tilting box", "pivot pre-slip", 0)),
+            sci(w("slide to rest", "max penetration", 2)),
+            sci(w("tilting box", "pivot pre-slip", 2)),
+        ),
+    ];
+    let n = *rigid::STACK_SIZES.last().expect("stack sizes");
+    let at = |s: &str| c.stack.iter().find(|p| p.boxes == n && p.setting == s);
+    if let (Some(a), Some(b)) = (
+        at(rigid::rapier_runs::SETTINGS[0].name),
+        at(rigid::rapier_runs::SETTINGS[2].name),
+    ) {
+        out.push(format!(
+            "The stack of {n}: the top box sinks {:.3} m at default and {:.3} m at level 2 (the soft contacts compress under the weight above them, up to {:.2e} m each), while staying upright (lateral drift {:.1e} m) and quiet (jitter {:.1e} m/s).",
+            -a.drift, -b.drift, a.penetration.max(b.penetration), a.lateral.abs().max(b.lateral.abs()), a.jitter.max(b.jitter)
+        ));
+        out.push(format!(
+            "Cost: {:.1e} s per step for {n} boxes at default and {:.1e} s at level 2, so 10 s of the stack take {:.2} s and {:.2} s; all the single-body scenes together take {} s at default and {} s at level 2.",
+            a.step_s, b.step_s, a.wall_s, b.wall_s,
+            format_args!("{:.3}", level_wall(c, 0)), format_args!("{:.3}", level_wall(c, 2))
+        ));
+    }
+    out
+}
+
+/// rapier's wall time over every scene at `level`.
+fn level_wall(c: &Comparison, level: usize) -> f64 {
+    c.rows
+        .iter()
+        .filter(|r| r.level == level && r.quantity == "max penetration")
+        .filter_map(|r| r.rapier_wall_s)
+        .sum()
 }
 
 fn headline(c: &Comparison) -> Vec<String> {

@@ -161,6 +161,20 @@ pub fn golden_plan() -> Plan {
     }
 }
 
+/// The golden data: [`golden_plan`]'s run without its wall times (they are not
+/// behaviour).
+pub fn golden_data() -> Result<Comparison> {
+    let mut c = compare(&golden_plan())?;
+    for r in &mut c.rows {
+        r.rapier_wall_s = None;
+    }
+    for p in &mut c.stack {
+        p.wall_s = 0.0;
+        p.step_s = 0.0;
+    }
+    Ok(c)
+}
+
 /// What [`compare`] runs.
 #[derive(Debug, Clone)]
 pub struct Plan {

@@ -22,16 +22,39 @@ use std::time::Instant;
 /// The block's mass (density 2, 1 x 0.5, unit thickness).
 const MASS: f64 = 1.0;
 
+/// The incline's weight grows linearly from 0 over this time (s), long against the
+/// block's elastic wave transits (0.5 m at c = sqrt(E / rho) = 707 m/s: 0.7 ms), so
+/// that it starts from rest with little vibration (a suddenly applied weight makes the elastic block's contact force
+/// swing between 0 and twice the weight, and it slips below the threshold).
+pub const RAMP: f64 = 0.1;
+
+/// The distance a block covers from rest by `t` >= `RAMP` under an acceleration
+/// ramped linearly to `a` over [`RAMP`], divided by a: t_r^2 / 6 + t_r (t - t_r) / 2
+/// + (t - t_r)^2 / 2.
+fn ramped_distance_per_acceleration(t: f64) -> f64 {
+    let s = t - RAMP;
+    RAMP * RAMP / 6.0 + RAMP * s / 2.0 + s * s / 2.0
+}
+
+/// A time function: `value` at once, or ramped from 0 over [`RAMP`].
+fn force(value: f64, ramp: bool) -> String {
+    if ramp {
+        format!("{{ kind = \"table\", t = [0.0, {RAMP:e}], value = [0.0, {value:e}] }}")
+    } else {
+        format!("{{ kind = \"constant\", value = {value:e} }}")
+    }
+}
+
 /// The block scene: level rigid ground, the block resting on it at `v0`, with its
-/// weight tilted by `theta` (x component m g sin theta).
-fn block_scene(dt: f64, t_end: f64, v0: f64, mu: f64, theta: f64) -> String {
-    let fx = MASS * G * theta.sin() / 4.0;
-    let fy = -MASS * G * theta.cos() / 4.0;
+/// weight tilted by `theta` (x component m g sin theta), ramped or not.
+fn block_scene(dt: f64, t_end: f64, v0: f64, mu: f64, theta: f64, ramp: bool) -> String {
+    let fx = force(MASS * G * theta.sin() / 4.0, ramp);
+    let fy = force(-MASS * G * theta.cos() / 4.0, ramp);
     let loads: String = (0..4)
         .map(|i| {
             format!(
-                "[[loads]]\nnode = \"block.{i}\"\ncomponent = \"x\"\nforce = {{ kind = \"constant\", value = {fx:e} }}\n\
-                 [[loads]]\nnode = \"block.{i}\"\ncomponent = \"y\"\nforce = {{ kind = \"constant\", value = {fy:e} }}\n"
+                "[[loads]]\nnode = \"block.{i}\"\ncomponent = \"x\"\nforce = {fx}\n\
+                 [[loads]]\nnode = \"block.{i}\"\ncomponent = \"y\"\nforce = {fy}\n"
             )
         })
         .collect();
@@ -106,7 +129,7 @@ fn penetration(r: &StepReport) -> f64 {
 /// The block sliding to rest at time step `dt`: stop time (first step with mean
 /// v_x <= 1e-3 v0) and distance (mean x displacement at 1.5 stop times).
 pub fn slide(dt: f64) -> Result<Measured> {
-    let text = block_scene(dt, 1.5 * SLIDE.stop_time(), SLIDE.v0, SLIDE.mu, 0.0);
+    let text = block_scene(dt, 1.5 * SLIDE.stop_time(), SLIDE.v0, SLIDE.mu, 0.0, false);
     let (mut stop, mut pen, mut x) = (f64::NAN, 0.0f64, 0.0);
     let wall = run(&text, |v, u, r| {
         pen = pen.max(penetration(r));
@@ -123,7 +146,7 @@ pub fn slide(dt: f64) -> Result<Measured> {
 /// The block released at rest on the incline `theta` for `t`: displacement down the
 /// slope, mean speed over the last second, penetration, wall time.
 fn incline_run(theta: f64, t: f64, dt: f64) -> Result<(f64, f64, f64, f64)> {
-    let text = block_scene(dt, t, 0.0, INCLINE_MU, theta);
+    let text = block_scene(dt, t, 0.0, INCLINE_MU, theta, true);
     let (mut pen, mut x, mut x_late) = (0.0f64, 0.0, 0.0);
     let wall = run(&text, |_, u, r| {
         pen = pen.max(penetration(r));
@@ -135,7 +158,9 @@ fn incline_run(theta: f64, t: f64, dt: f64) -> Result<(f64, f64, f64, f64)> {
     Ok((x, (x - x_late).abs(), pen, wall))
 }
 
-/// The incline, measured as in [`super::rapier_runs::incline`].
+/// The incline, measured as in [`super::rapier_runs::incline`], the weight ramped
+/// over [`RAMP`] (the acceleration from the distance by
+/// [`ramped_distance_per_acceleration`]).
 pub fn incline(dt: f64) -> Result<Measured> {
     let exact = Incline::threshold(INCLINE_MU);
     let (mut pen, mut wall) = (0.0f64, 0.0);
@@ -156,10 +181,11 @@ pub fn incline(dt: f64) -> Result<Measured> {
     }
     let (_, creep, p1, w1) = incline_run(exact - 2f64.to_radians(), 3.0, dt)?;
     let (x, _, p2, w2) = incline_run(exact + 5f64.to_radians(), 1.0, dt)?;
+    let acceleration = x / ramped_distance_per_acceleration(1.0);
     Ok(Measured::timed(wall + w1 + w2, pen.max(p1).max(p2))
         .with("threshold angle (deg)", threshold.to_degrees())
         .with("creep speed 2 deg below (m/s)", creep)
-        .with("acceleration 5 deg above", 2.0 * x))
+        .with("acceleration 5 deg above", acceleration))
 }
 
 /// The rigid mass (a point mass `ratio` at v0 = 1) striking the unit fixed-end bar

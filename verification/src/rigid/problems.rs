@@ -54,7 +54,16 @@ pub const TILTS: [TiltingBox; 2] = [
     },
 ];
 /// The plane's tilting rate (rad/s): slow against the box's rocking and sliding.
-pub const TILT_RATE: f64 = 0.05;
+pub const TILT_RATE: f64 = 0.02;
+/// The pivot's slip rate (m/s) that marks a box's first motion: an exact sliding box
+/// reaches it 0.031 s (0.035 deg) after the threshold, its acceleration growing as
+/// g (cos + mu sin) theta' t.
+pub const FIRST_SLIP: f64 = 1e-4;
+/// The turn rate (rad/s) that marks a box's first tipping motion.
+pub const FIRST_TURN: f64 = 1e-3;
+/// The bouncing has ended after the last step with |v_y| at least this fraction of
+/// the first impact speed: exactly, at impact k with e^(k - 1) >= this > e^k.
+pub const REST_SPEED: f64 = 1e-3;
 /// Mass ratios M / (rho A L) of the rigid mass striking the bar (unit bar: L = c = 1,
 /// rho A = 1, fixed far end, v0 = 1).
 pub const BAR_RATIOS: [f64; 3] = [0.5, 2.0, 10.0];
@@ -92,7 +101,7 @@ pub fn exact(scene: &str) -> Vec<(String, f64)> {
             q("apex ratio h1/h0", BOUNCE.e * BOUNCE.e),
             q("apex ratio h2/h1", BOUNCE.e * BOUNCE.e),
             q("apex ratio h3/h2", BOUNCE.e * BOUNCE.e),
-            q("bouncing ends", BOUNCE.rest_time()),
+            q("bouncing ends", BOUNCE.impact_time(last_bounce())),
         ],
         "two discs" => {
             let (u1, u2) = DISCS.after();
@@ -108,6 +117,7 @@ pub fn exact(scene: &str) -> Vec<(String, f64)> {
             vec![
                 q("outcome (0 slide, 1 tip)", outcome_value(b.outcome())),
                 q("first motion angle (deg)", b.threshold().to_degrees()),
+                q("pivot pre-slip at 0.9 threshold (m)", 0.0),
             ]
         }
         s if s.starts_with("mass on bar") => {
@@ -121,6 +131,12 @@ pub fn exact(scene: &str) -> Vec<(String, f64)> {
         }
         _ => Vec::new(),
     }
+}
+
+/// The impact at which the bouncing disc's rebound speed e^k v_impact first falls
+/// below [`REST_SPEED`] v_impact.
+pub fn last_bounce() -> u32 {
+    (1..).find(|&k| BOUNCE.e.powi(k) < REST_SPEED).expect("e < 1") as u32
 }
 
 /// The scene name of a tilting box.

@@ -147,8 +147,8 @@ pub fn incline(mu: f64, g: f64, s: &Setting) -> Measured {
 }
 
 /// A disc of radius 0.1 dropped from h0 (its bottom's height): the first three apex
-/// ratios and the time the bouncing ends (the first contact after which the apex
-/// stays below 1e-3 h0).
+/// ratios and the time the bouncing ends (after the last step with
+/// |v_y| >= [`problems::REST_SPEED`] v_impact).
 pub fn bounce(p: &Bounce, s: &Setting) -> Measured {
     let r = 0.1;
     let start = Instant::now();
@@ -160,10 +160,11 @@ pub fn bounce(p: &Bounce, s: &Setting) -> Measured {
     );
     let t_end = 1.5 * p.rest_time();
     let steps = (t_end / s.dt).ceil() as usize;
+    let v_impact = (2.0 * p.g * p.h0).sqrt();
     let mut apexes = Vec::new();
     let mut pen = 0.0f64;
     let mut vy_prev = 0.0;
-    let mut rest = f64::NAN;
+    let mut rest = 0.0;
     for k in 1..=steps {
         w.step();
         let body = &w.bodies[b];
@@ -173,13 +174,17 @@ pub fn bounce(p: &Bounce, s: &Setting) -> Measured {
         if vy_prev > 0.0 && vy <= 0.0 {
             apexes.push(y);
         }
-        if vy_prev < 0.0 && vy >= 0.0 && rest.is_nan() && vy < 1e-3 * (2.0 * p.g * p.h0).sqrt() {
+        if vy.abs() >= problems::REST_SPEED * v_impact {
             rest = k as f64 * s.dt;
         }
         vy_prev = vy;
     }
     let ratio = |k: usize| {
-        let prev = if k == 0 { p.h0 } else { apexes.get(k - 1).copied().unwrap_or(f64::NAN) };
+        let prev = if k == 0 {
+            p.h0
+        } else {
+            apexes.get(k - 1).copied().unwrap_or(f64::NAN)
+        };
         apexes.get(k).copied().unwrap_or(0.0) / prev
     };
     Measured::new(start, pen)
@@ -224,9 +229,14 @@ pub fn two_discs(p: &TwoDiscs, s: &Setting) -> Measured {
         .with("energy lost", ke0 - ke)
 }
 
-/// The box (w x h) on a plane tilted at [`problems::TILT_RATE`] from level: slide if
-/// it moves 1 cm along the plane before turning 0.02 rad, tip otherwise; and the
-/// angle at which it first moved.
+/// The box (w x h) on a plane tilted at [`problems::TILT_RATE`] from level (the
+/// downhill side is +x): it slid if its downhill bottom corner (the tipping pivot)
+/// moved 1 cm along the plane before the box turned 0.02 rad, else it tipped. The
+/// first motion angle is the plane's angle when that corner first slid at
+/// [`problems::FIRST_SLIP`] or the box first turned at [`problems::FIRST_TURN`]
+/// (rates: rapier's soft contacts let the pivot creep and the box lean in proportion
+/// to the tilt, well below these rates, long before the threshold); the pre-slip is
+/// the pivot's displacement at 0.9 times the exact threshold.
 pub fn tilting_box(p: &TiltingBox, g: f64, s: &Setting) -> Measured {
     let (hx, hy) = (0.5 * p.w, 0.5 * p.h);
     let start = Instant::now();
@@ -238,26 +248,42 @@ pub fn tilting_box(p: &TiltingBox, g: f64, s: &Setting) -> Measured {
     );
     let mut pen = 0.0f64;
     let mut k = 0usize;
-    let (outcome, angle) = loop {
+    let mut first = f64::NAN;
+    let mut pre_slip = f64::NAN;
+    let (mut pivot_prev, mut angle_prev) = (0.0, 0.0);
+    let outcome = loop {
         k += 1;
         let theta = problems::TILT_RATE * k as f64 * s.dt;
         w.gravity = Vector::new(g * theta.sin(), -g * theta.cos());
         w.step();
         let body = &w.bodies[b];
         pen = pen.max(-box_bottom(body, hx, hy));
-        if body.rotation().angle().abs() > 0.02 {
-            break (TiltOutcome::Tip, theta);
+        let angle = body.rotation().angle();
+        let pivot = body.translation().x + hx * angle.cos() + hy * angle.sin() - hx;
+        let slip_rate = (pivot - pivot_prev).abs() / s.dt;
+        let turn_rate = (angle - angle_prev).abs() / s.dt;
+        (pivot_prev, angle_prev) = (pivot, angle);
+        if first.is_nan() && (slip_rate > problems::FIRST_SLIP || turn_rate > problems::FIRST_TURN)
+        {
+            first = theta;
         }
-        if body.translation().x.abs() > 0.01 {
-            break (TiltOutcome::Slide, theta);
+        if pre_slip.is_nan() && theta >= 0.9 * p.threshold() {
+            pre_slip = pivot.abs();
+        }
+        if angle.abs() > 0.02 {
+            break TiltOutcome::Tip;
+        }
+        if pivot.abs() > 0.01 {
+            break TiltOutcome::Slide;
         }
         if theta > 1.2 {
-            break (TiltOutcome::Slide, f64::NAN);
+            break TiltOutcome::Slide;
         }
     };
     Measured::new(start, pen)
         .with("outcome (0 slide, 1 tip)", problems::outcome_value(outcome))
-        .with("first motion angle (deg)", angle.to_degrees())
+        .with("first motion angle (deg)", first.to_degrees())
+        .with("pivot pre-slip at 0.9 threshold (m)", pre_slip)
 }
 
 /// A stack of `n` unit boxes resting on the ground for `t_end` seconds: the drift of
