@@ -174,10 +174,13 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
         Command::Rigid { json, write_golden } => {
             use pqcontact_verification::rigid;
             if write_golden {
-                let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(rigid::GOLDEN);
+                let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                    .join("..")
+                    .join(rigid::GOLDEN);
                 let c = rigid::golden_data()?;
                 let text = serde_json::to_string_pretty(&c).expect("serialises");
-                return std::fs::write(&path, text + "\n").map_err(|e| pqcontact::error::Error::io(&path, e));
+                return std::fs::write(&path, text + "\n")
+                    .map_err(|e| pqcontact::error::Error::io(&path, e));
             }
             let c = rigid::full()?;
             if json {

@@ -42,7 +42,11 @@ fn rapier_version_matches_the_lock_file_and_the_golden_data() {
         "rapier_runs::VERSION = {} is not the locked version:{entry}",
         rigid::rapier_runs::VERSION
     );
-    assert_eq!(golden().rapier_version, rigid::rapier_runs::VERSION, "regenerate the golden data with `rigid --write-golden`");
+    assert_eq!(
+        golden().rapier_version,
+        rigid::rapier_runs::VERSION,
+        "regenerate the golden data with `rigid --write-golden`"
+    );
 }
 
 #[test]
@@ -52,7 +56,10 @@ fn rapier_behaves_as_its_golden_data() {
     assert_eq!(g.rows.len(), fresh.rows.len(), "rows");
     let mut changed = Vec::new();
     for (a, b) in fresh.rows.iter().zip(&g.rows) {
-        assert_eq!((&a.scene, &a.quantity, a.level), (&b.scene, &b.quantity, b.level));
+        assert_eq!(
+            (&a.scene, &a.quantity, a.level),
+            (&b.scene, &b.quantity, b.level)
+        );
         if !close(a.rapier, b.rapier) {
             changed.push(format!(
                 "{} / {} (level {}): rapier gives {:?}, golden {:?}",
@@ -75,7 +82,11 @@ fn rapier_behaves_as_its_golden_data() {
             }
         }
     }
-    assert!(changed.is_empty(), "rapier's behaviour changed:\n{}", changed.join("\n"));
+    assert!(
+        changed.is_empty(),
+        "rapier's behaviour changed:\n{}",
+        changed.join("\n")
+    );
 }
 
 #[test]
@@ -85,9 +96,17 @@ fn exact_light_mass_on_fixed_bar_by_hand() {
     // sigma = s / tau, V = e^(-sigma) (-2 sigma) and F ~ 2 - 2 sigma: separation at
     // sigma = 1, t = 2 + 0.01, V = -2 / e
     let light = MassOnBar::new(0.01, 1.0, 1.0, 1.0, 1.0, FarEnd::Fixed);
-    assert!((light.duration() - 2.01).abs() < 1e-12, "{}", light.duration());
+    assert!(
+        (light.duration() - 2.01).abs() < 1e-12,
+        "{}",
+        light.duration()
+    );
     let v = -2.0 / std::f64::consts::E;
-    assert!((light.velocity_after() - v).abs() < 1e-12, "{}", light.velocity_after());
+    assert!(
+        (light.velocity_after() - v).abs() < 1e-12,
+        "{}",
+        light.velocity_after()
+    );
     // the problem set's exact values are the ones the solutions give
     let m = problems::mass_on_bar(2.0);
     assert!(problems::exact(&problems::bar_name(2.0))[0].1 == m.duration());
@@ -106,7 +125,10 @@ fn pqcontact_block_slides_to_rest_and_converges_in_dt() {
         let d = m.get("stop distance").unwrap();
         let t = m.get("stop time").unwrap();
         // the stop is detected on the step grid
-        assert!((t - problems::SLIDE.stop_time()).abs() <= 1.5 * dt, "dt {dt}: stop time {t}");
+        assert!(
+            (t - problems::SLIDE.stop_time()).abs() <= 1.5 * dt,
+            "dt {dt}: stop time {t}"
+        );
         (d - exact).abs() / exact
     };
     let (coarse, fine) = (err(1e-2), err(2.5e-3));
@@ -127,7 +149,11 @@ fn pqcontact_block_on_the_incline_sticks_below_the_threshold() {
     assert!(creep < 1e-6, "{creep}");
     // sliding 5 deg above: g (sin - mu cos) to 0.1% (measured 1.8e-5)
     let a = m.get("acceleration 5 deg above").unwrap();
-    assert!((a - exact[2].1).abs() < 1e-3 * exact[2].1, "{a} vs {}", exact[2].1);
+    assert!(
+        (a - exact[2].1).abs() < 1e-3 * exact[2].1,
+        "{a} vs {}",
+        exact[2].1
+    );
 }
 
 #[test]
@@ -140,12 +166,18 @@ fn pqcontact_mass_on_bar_converges_to_the_characteristics_solution() {
         // the mass's rebound velocity from the impulse it received: 0.5% (measured
         // 0.27% and 0.05%)
         let v = m.get("mass velocity after").unwrap();
-        assert!((v - exact.velocity_after()).abs() < 5e-3 * exact.velocity_after().abs(), "{v}");
+        assert!(
+            (v - exact.velocity_after()).abs() < 5e-3 * exact.velocity_after().abs(),
+            "{v}"
+        );
     }
     // the duration within 1% at 100 elements (measured 0.61%; the FE bar's
     // dispersion lets it separate a few steps early)
     let d = fine.get("contact duration").unwrap();
-    assert!((d - exact.duration()).abs() < 0.01 * exact.duration(), "{d}");
+    assert!(
+        (d - exact.duration()).abs() < 0.01 * exact.duration(),
+        "{d}"
+    );
     // the force history converges (RMS error / peak: measured 0.106 -> 0.082)
     let e = |m: &problems::Measured| m.get("force history RMS error / peak").unwrap();
     assert!(e(&fine) < 0.9 * e(&coarse), "{} {}", e(&coarse), e(&fine));

@@ -1,3 +1,3 @@
 pub mod bar_impact;
-pub mod wedge;
 pub mod rigid;
+pub mod wedge;

@@ -359,12 +359,32 @@ mod tests {
         let mu = 0.3;
         let th = Incline::threshold(mu);
         let g = 9.81;
-        assert!(Incline { theta: th * (1.0 - 1e-9), mu, g }.sticks());
-        assert!(!Incline { theta: th * (1.0 + 1e-9), mu, g }.sticks());
+        assert!(Incline {
+            theta: th * (1.0 - 1e-9),
+            mu,
+            g
+        }
+        .sticks());
+        assert!(!Incline {
+            theta: th * (1.0 + 1e-9),
+            mu,
+            g
+        }
+        .sticks());
         // frictionless: a = g sin theta; at the threshold the acceleration is 0
-        let a = Incline { theta: 0.5, mu: 0.0, g }.acceleration();
+        let a = Incline {
+            theta: 0.5,
+            mu: 0.0,
+            g,
+        }
+        .acceleration();
         assert!((a - g * 0.5f64.sin()).abs() < 1e-14);
-        let a = Incline { theta: th * (1.0 + 1e-12), mu, g }.acceleration();
+        let a = Incline {
+            theta: th * (1.0 + 1e-12),
+            mu,
+            g,
+        }
+        .acceleration();
         assert!(a.abs() < 1e-9);
     }
 
@@ -400,13 +420,24 @@ mod tests {
         let ke = |a: f64, b: f64| 0.5 * c.m1 * a * a + 0.5 * c.m2 * b * b;
         assert!((ke(c.v1, c.v2) - ke(u1, u2) - c.energy_loss()).abs() < 1e-13);
         // equal masses, e = 1: the velocities are exchanged
-        let x = TwoDiscs { m1: 1.0, m2: 1.0, v1: 1.0, v2: 0.0, e: 1.0 }.after();
+        let x = TwoDiscs {
+            m1: 1.0,
+            m2: 1.0,
+            v1: 1.0,
+            v2: 0.0,
+            e: 1.0,
+        }
+        .after();
         assert_eq!(x, (0.0, 1.0));
     }
 
     #[test]
     fn tilting_box_outcome() {
-        let b = TiltingBox { w: 1.0, h: 2.0, mu: 0.3 };
+        let b = TiltingBox {
+            w: 1.0,
+            h: 2.0,
+            mu: 0.3,
+        };
         assert_eq!(b.outcome(), TiltOutcome::Slide);
         assert!((b.threshold() - 0.3f64.atan()).abs() < 1e-15);
         let b = TiltingBox { mu: 0.8, ..b };
@@ -477,7 +508,11 @@ mod tests {
             let (forces, t_end, v_end) = delay_ode(&m, n);
             let h = m.round_trip / n as f64;
             // duration to the grid, velocity to the RK4 step's accuracy
-            assert!((t_end - m.duration()).abs() <= 1.01 * h, "{ratio}: {t_end} vs {}", m.duration());
+            assert!(
+                (t_end - m.duration()).abs() <= 1.01 * h,
+                "{ratio}: {t_end} vs {}",
+                m.duration()
+            );
             assert!((v_end - m.velocity_after()).abs() < 2e-3, "{ratio}");
             let fmax = forces.iter().cloned().fold(0.0, f64::max);
             for (i, f) in forces.iter().enumerate().step_by(97) {
@@ -500,7 +535,11 @@ mod tests {
         let ratio = 400.0;
         let m = MassOnBar::new(ratio, 1.0, 1.0, 1.0, 1.0, FarEnd::Fixed);
         let t_spring = std::f64::consts::PI * ratio.sqrt();
-        assert!((m.duration() - t_spring).abs() < 0.03 * t_spring, "{}", m.duration());
+        assert!(
+            (m.duration() - t_spring).abs() < 0.03 * t_spring,
+            "{}",
+            m.duration()
+        );
         assert!((m.velocity_after() + 1.0).abs() < 0.05);
     }
 }

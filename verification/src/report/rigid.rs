@@ -224,7 +224,10 @@ fn findings(c: &Comparison) -> Vec<String> {
             .map(|p| (p.step_s, p.drift, p.jitter))
     };
     let n = *rigid::STACK_SIZES.last().expect("stack sizes");
-    for s in [rigid::rapier_runs::SETTINGS[0].name, rigid::rapier_runs::SETTINGS[2].name] {
+    for s in [
+        rigid::rapier_runs::SETTINGS[0].name,
+        rigid::rapier_runs::SETTINGS[2].name,
+    ] {
         if let Some((step, drift, jitter)) = cost(s, n) {
             out.push(format!("Stack of {n} boxes, rapier {s}: {step:.2e} s per step, top box drift {drift:.2e} m and jitter {jitter:.2e} m/s after {} s.", rigid::STACK_TIME));
         }
@@ -237,7 +240,9 @@ fn findings(c: &Comparison) -> Vec<String> {
 fn worst(c: &Comparison, scene: &str, quantity: &str, level: usize) -> Option<f64> {
     c.rows
         .iter()
-        .filter(|r| r.scene.starts_with(scene) && r.quantity.starts_with(quantity) && r.level == level)
+        .filter(|r| {
+            r.scene.starts_with(scene) && r.quantity.starts_with(quantity) && r.level == level
+        })
         .filter_map(|r| r.rapier_error)
         .reduce(f64::max)
 }

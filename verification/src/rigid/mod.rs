@@ -199,13 +199,36 @@ pub fn compare(plan: &Plan) -> Result<Comparison> {
         let block = |m: Result<Measured>| -> Result<Column> {
             Ok(Column::Ran(m?, format!("Q4 block, dt = {dt:e}")))
         };
-        let pq = if plan.pqcontact { block(pqcontact_runs::slide(dt))? } else { skip() };
-        rows.extend(rows_of("slide to rest", l, pq, ran(rapier_runs::slide(&SLIDE, s), l)));
-        let pq = if plan.pqcontact { block(pqcontact_runs::incline(dt))? } else { skip() };
+        let pq = if plan.pqcontact {
+            block(pqcontact_runs::slide(dt))?
+        } else {
+            skip()
+        };
+        rows.extend(rows_of(
+            "slide to rest",
+            l,
+            pq,
+            ran(rapier_runs::slide(&SLIDE, s), l),
+        ));
+        let pq = if plan.pqcontact {
+            block(pqcontact_runs::incline(dt))?
+        } else {
+            skip()
+        };
         let rp = ran(rapier_runs::incline(INCLINE_MU, G, s), l);
         rows.extend(rows_of("incline", l, pq, rp));
-        rows.extend(rows_of("bounce", l, rigid(), ran(rapier_runs::bounce(&BOUNCE, s), l)));
-        rows.extend(rows_of("two discs", l, rigid(), ran(rapier_runs::two_discs(&DISCS, s), l)));
+        rows.extend(rows_of(
+            "bounce",
+            l,
+            rigid(),
+            ran(rapier_runs::bounce(&BOUNCE, s), l),
+        ));
+        rows.extend(rows_of(
+            "two discs",
+            l,
+            rigid(),
+            ran(rapier_runs::two_discs(&DISCS, s), l),
+        ));
         for b in &TILTS {
             let rp = ran(rapier_runs::tilting_box(b, G, s), l);
             rows.extend(rows_of(&problems::tilt_name(b), l, rigid(), rp));
@@ -248,8 +271,16 @@ fn cell(x: Option<f64>, note: &Option<String>) -> String {
 /// The comparison as Markdown tables: the scenes, then the stack.
 pub fn markdown(c: &Comparison) -> String {
     let header = [
-        "scene", "quantity", "level", "exact", "pqcontact", "error", "wall (s)", "rapier",
-        "error", "wall (s)",
+        "scene",
+        "quantity",
+        "level",
+        "exact",
+        "pqcontact",
+        "error",
+        "wall (s)",
+        "rapier",
+        "error",
+        "wall (s)",
     ];
     let rows: Vec<Vec<String>> = c
         .rows
@@ -289,8 +320,14 @@ pub fn markdown(c: &Comparison) -> String {
             .collect();
         md += &crate::report::table(
             &[
-                "boxes", "rapier setting", "top drift (m)", "top lateral (m)",
-                "jitter (m/s)", "max penetration (m)", "wall per step (s)", "wall (s)",
+                "boxes",
+                "rapier setting",
+                "top drift (m)",
+                "top lateral (m)",
+                "jitter (m/s)",
+                "max penetration (m)",
+                "wall per step (s)",
+                "wall (s)",
             ],
             &rows,
         );

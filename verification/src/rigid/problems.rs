@@ -136,7 +136,9 @@ pub fn exact(scene: &str) -> Vec<(String, f64)> {
 /// The impact at which the bouncing disc's rebound speed e^k v_impact first falls
 /// below [`REST_SPEED`] v_impact.
 pub fn last_bounce() -> u32 {
-    (1..).find(|&k| BOUNCE.e.powi(k) < REST_SPEED).expect("e < 1") as u32
+    (1..)
+        .find(|&k| BOUNCE.e.powi(k) < REST_SPEED)
+        .expect("e < 1") as u32
 }
 
 /// The scene name of a tilting box.

@@ -54,7 +54,9 @@ fn world(s: &Setting, gravity: Vector) -> PhysicsWorld {
 fn ground(w: &mut PhysicsWorld, mu: f64, e: f64) {
     w.insert(
         RigidBodyBuilder::fixed().translation(Vector::new(0.0, -1.0)),
-        ColliderBuilder::cuboid(1000.0, 1.0).friction(mu).restitution(e),
+        ColliderBuilder::cuboid(1000.0, 1.0)
+            .friction(mu)
+            .restitution(e),
     );
 }
 
@@ -203,11 +205,17 @@ pub fn two_discs(p: &TwoDiscs, s: &Setting) -> Measured {
     let mut w = world(s, Vector::ZERO);
     let (a, _) = w.insert(
         dynamic(-1.0, 0.0, p.v1, 0.0),
-        ColliderBuilder::ball(r).density(p.m1 / area).restitution(p.e).friction(0.0),
+        ColliderBuilder::ball(r)
+            .density(p.m1 / area)
+            .restitution(p.e)
+            .friction(0.0),
     );
     let (b, _) = w.insert(
         dynamic(1.0, 0.0, p.v2, 0.0),
-        ColliderBuilder::ball(r).density(p.m2 / area).restitution(p.e).friction(0.0),
+        ColliderBuilder::ball(r)
+            .density(p.m2 / area)
+            .restitution(p.e)
+            .friction(0.0),
     );
     // closing from a 1.0 gap at v1 - v2, then as long again after the impact
     let t_end = 2.0 / (p.v1 - p.v2) + 0.5;
