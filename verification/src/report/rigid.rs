@@ -11,7 +11,7 @@ use serde_json::json;
 pub fn page(ctx: &Context) -> Result<Page> {
     let c = rigid::full()?;
     let mut md = format!(
-        "rapier2d-f64 {} against the exact solutions of verification/src/exact/rigid.rs, at rapier's default integration parameters (level 0: dt = 1/60, 4 solver iterations) and tuned ones (level 1: dt = 1/240, 8 iterations; level 2: dt = 1/960, 16 iterations), sleeping off. pqcontact runs, where it can model a problem today, on deformable bodies: a plane-strain Q4 block (E = 1e6, mass 1, its weight as nodal loads: the scene format has no gravity) on a rigid surface with Coulomb friction at dt = {:?} (levels 0-2), and the rigid mass as a point mass striking a fixed-end FE bar ({:?} elements, dt = h). Rigid bodies in pqcontact are issue 14 item 1: its column says so where they are needed. Errors are relative, absolute where the exact value is 0 (creep, penetration, the tip/slide outcome coded 0 slide, 1 tip). The incline's threshold is found on a 0.25 deg sweep centred on atan(mu) (an exact engine finds it exactly); a block slides if it moved more than 1 cm in 2 s. The tilting plane is a turned gravity vector at 0.02 rad/s (quasi-static); a box's first motion is when its downhill corner slides at 1e-4 m/s or it turns at 1e-3 rad/s (an exact sliding box is 0.035 deg late by that rule). The bouncing ends after the last step with |v_y| >= 1e-3 of the first impact speed (exactly: at the impact whose rebound falls below it). pqcontact's incline ramps the weight in over 0.1 s (a suddenly applied weight makes the elastic block's contact force swing between 0 and twice the weight, and it slips below the threshold); rapier's is applied at once. Wall times are one run each (release build, shared machine).\n\n",
+        "rapier2d-f64 {} against the exact solutions of verification/src/exact/rigid.rs, at rapier's default integration parameters (level 0: dt = 1/60, `num_solver_iterations` = 4, which rapier 0.36 runs as 4 substeps) and tuned ones (level 1: dt = 1/240, 8 substeps; level 2: dt = 1/960, 16 substeps), sleeping off. pqcontact runs, where it can model a problem today, on deformable bodies: a plane-strain Q4 block (E = 1e6, mass 1, its weight as nodal loads: the scene format has no gravity) on a rigid surface with Coulomb friction at dt = {:?} (levels 0-2), and the rigid mass as a point mass striking a fixed-end FE bar ({:?} elements, dt = h). Rigid bodies in pqcontact are issue 14 item 1: its column says so where they are needed. Errors are relative, absolute where the exact value is 0 (creep, penetration, the tip/slide outcome coded 0 slide, 1 tip). The incline's threshold is found on a 0.25 deg sweep centred on atan(mu) (an exact engine finds it exactly); a block slides if it moved more than 1 cm in 2 s. The tilting plane is a turned gravity vector at 0.02 rad/s (quasi-static); a box's first motion is when its downhill corner slides at 1e-4 m/s or it turns at 1e-3 rad/s (an exact sliding box is 0.035 deg late by that rule). The bouncing ends after the last step with |v_y| >= 1e-3 of the first impact speed (exactly: at the impact whose rebound falls below it). pqcontact's incline ramps the weight in over 0.1 s (with the weight applied at once the elastic block vibrates, its contact force swinging about the weight, and it slipped 0.125 deg below the threshold at dt = 2.5e-3 and 6.25e-4); rapier's is applied at once. Wall times are one run each (release build, shared machine).\n\n",
         c.rapier_version,
         rigid::BLOCK_DTS,
         rigid::BAR_ELEMENTS
@@ -289,7 +289,7 @@ fn verdict(c: &Comparison) -> Vec<String> {
             sci(w("bounce", "max penetration", 2)),
         ),
         format!(
-            "Wrong at every setting, by design: contacts are soft constraints (by default 30 Hz between bodies and 60 Hz against fixed ones, damping ratio 10: a property of the contact, not of dt or iterations). A resting block sinks {} m, a box on a tilting plane creeps {} m along it at 0.9 of its threshold before it slides or tips, and tuning barely changes this ({} m and {} m at level 2).",
+            "Wrong at every setting, by design: contacts are soft constraints (by default 30 Hz between bodies and 60 Hz against fixed ones, damping ratio 10: a property of the contact, not of dt or substeps). A resting block sinks {} m, a box on a tilting plane creeps {} m along it at 0.9 of its threshold before it slides or tips, and tuning barely changes this ({} m and {} m at level 2).",
             sci(w("slide to rest", "max penetration", 0)),
             sci(w("tilting box", "pivot pre-slip", 0)),
             sci(w("slide to rest", "max penetration", 2)),
@@ -328,7 +328,7 @@ fn headline(c: &Comparison) -> Vec<String> {
     let r = |s: &str, q: &str, l: usize| pct(row(c, s, q, l).and_then(|r| r.rapier_error));
     vec![
         format!(
-            "rapier {}: stop distance error {} (default) / {} (dt/16, 16 it); first apex ratio error {} / {}",
+            "rapier {}: stop distance error {} (default) / {} (dt/16, 16 substeps); first apex ratio error {} / {}",
             c.rapier_version,
             r("slide to rest", "stop distance", 0),
             r("slide to rest", "stop distance", 2),

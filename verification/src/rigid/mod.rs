@@ -133,7 +133,7 @@ fn rows_of(scene: &str, level: usize, pq: Column, rapier: Column) -> Vec<Row> {
 
 fn rapier_label(level: usize) -> String {
     let s = &SETTINGS[level];
-    format!("{}: dt = {:.3e}, {} iterations", s.name, s.dt, s.iterations)
+    format!("{}: dt = {:.3e}, {} substeps", s.name, s.dt, s.substeps)
 }
 
 /// The page's comparison: every scene at levels 0-2 with both engines, the stack at

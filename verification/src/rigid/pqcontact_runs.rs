@@ -24,8 +24,9 @@ const MASS: f64 = 1.0;
 
 /// The incline's weight grows linearly from 0 over this time (s), long against the
 /// block's elastic wave transits (0.5 m at c = sqrt(E / rho) = 707 m/s: 0.7 ms), so
-/// that it starts from rest with little vibration (a suddenly applied weight makes the elastic block's contact force
-/// swing between 0 and twice the weight, and it slips below the threshold).
+/// that it starts from rest with little vibration (with the weight applied at once
+/// the block vibrates, its contact force swinging about the weight, and it slipped
+/// 0.125 deg below the threshold at dt = 2.5e-3 and 6.25e-4).
 pub const RAMP: f64 = 0.1;
 
 /// The distance a block covers from rest by `t` >= `RAMP` under an acceleration

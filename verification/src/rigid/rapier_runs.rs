@@ -17,26 +17,28 @@ pub const VERSION: &str = "0.36.1";
 pub struct Setting {
     pub name: &'static str,
     pub dt: f64,
-    pub iterations: usize,
+    /// `num_solver_iterations`: in rapier 0.36 the number of substeps of a step (each
+    /// with its own PGS iteration and stabilisation pass).
+    pub substeps: usize,
 }
 
-/// rapier's defaults (dt = 1/60, 4 solver iterations), then dt / 4 with 8 iterations,
-/// then dt / 16 with 16.
+/// rapier's defaults (dt = 1/60, 4 substeps), then dt / 4 with 8 substeps, then
+/// dt / 16 with 16.
 pub const SETTINGS: [Setting; 3] = [
     Setting {
         name: "default",
         dt: 1.0 / 60.0,
-        iterations: 4,
+        substeps: 4,
     },
     Setting {
-        name: "dt/4, 8 it",
+        name: "dt/4, 8 substeps",
         dt: 1.0 / 240.0,
-        iterations: 8,
+        substeps: 8,
     },
     Setting {
-        name: "dt/16, 16 it",
+        name: "dt/16, 16 substeps",
         dt: 1.0 / 960.0,
-        iterations: 16,
+        substeps: 16,
     },
 ];
 
@@ -46,7 +48,7 @@ fn world(s: &Setting, gravity: Vector) -> PhysicsWorld {
         ..PhysicsWorld::default()
     };
     w.integration_parameters.dt = s.dt;
-    w.integration_parameters.num_solver_iterations = s.iterations;
+    w.integration_parameters.num_solver_iterations = s.substeps;
     w
 }
 
