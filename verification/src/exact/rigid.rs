@@ -190,9 +190,12 @@ pub struct MassOnBar {
     pub far_end: FarEnd,
     /// Per round trip k: (q_k, p_{k-1}) with V = v0 e^(-sigma) q_k and
     /// g = v0 e^(-sigma) r p_{k-1}; polynomial coefficients in sigma.
-    intervals: Vec<(Vec<f64>, Vec<f64>)>,
+    intervals: Vec<Interval>,
     duration: f64,
 }
+
+/// One round trip of [`MassOnBar`]: (q_k, p_{k-1}), polynomial coefficients in sigma.
+type Interval = (Vec<f64>, Vec<f64>);
 
 /// The value of the polynomial `c` (coefficients of 1, x, x^2, ...) at `x`.
 fn poly(c: &[f64], x: f64) -> f64 {
@@ -255,7 +258,7 @@ impl MassOnBar {
         }
     }
 
-    fn local(&self, t: f64) -> Option<(&(Vec<f64>, Vec<f64>), f64)> {
+    fn local(&self, t: f64) -> Option<(&Interval, f64)> {
         if !(0.0..=self.duration).contains(&t) {
             return None;
         }
