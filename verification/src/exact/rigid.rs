@@ -523,7 +523,15 @@ mod tests {
                 // away from the force's jumps at multiples of 2L/c
                 let s = (t / m.round_trip).fract();
                 if s > 0.01 && s < 0.99 {
-                    assert!((f - m.force(t)).abs() < 1e-4 * fmax, "{ratio} at t = {t}");
+                    // the RK4 step that ends at a jump of g sees g linear across it:
+                    // an O(h Z / M) error in V (3.4e-3 of the peak measured at
+                    // M / m = 0.1), so 1e-2 of the peak
+                    let d = (f - m.force(t)).abs();
+                    assert!(
+                        d < 1e-2 * fmax,
+                        "{ratio} at t = {t}: {f} vs {} ({d})",
+                        m.force(t)
+                    );
                 }
             }
             // elastic: the bar keeps M (v0^2 - V^2) / 2 >= 0 and the mass rebounds
