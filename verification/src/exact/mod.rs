@@ -1,2 +1,3 @@
 pub mod bar_impact;
+pub mod rigid;
 pub mod wedge;

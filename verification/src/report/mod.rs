@@ -9,6 +9,7 @@ mod lcp;
 mod methods;
 pub mod performance;
 mod punch;
+mod rigid;
 mod sections;
 
 use crate::parallel;
@@ -19,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The pages, in order: (name, title): the examples, the methods compared, the LCP solvers.
-pub const EXAMPLES: [(&str, &str); 7] = [
+pub const EXAMPLES: [(&str, &str); 8] = [
     ("bars", "Two-bar impact (paper Table 1, Figs. 3-4)"),
     (
         "h_structure",
@@ -41,6 +42,10 @@ pub const EXAMPLES: [(&str, &str); 7] = [
     (
         "chatter",
         "The chatter map: every method on the two-bar family against the exact solution",
+    ),
+    (
+        "rigid",
+        "Rigid-body problems: rapier against exact solutions, and pqcontact where it fits",
     ),
 ];
 
@@ -99,11 +104,12 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
         .filter(|(name, _)| cases.is_empty() || cases.iter().any(|c| c == name))
         .collect();
     // The pages are independent: built concurrently (their runs too, crate::parallel),
-    // then written in order. The performance page times the engines when it measures
-    // (`report performance`), so it is built alone, after the others.
+    // then written in order. The pages that time engines against each other (the
+    // performance page when it measures, the rigid page's wall times) are built
+    // alone, after the others, so no other run shares the machine with them.
     let start = Instant::now();
     let mut built = parallel::map(&selected, |&(name, _)| {
-        (name != "performance").then(|| build(&ctx, name, cases))
+        (!TIMED_PAGES.contains(&name)).then(|| build(&ctx, name, cases))
     });
     for (slot, &(name, _)) in built.iter_mut().zip(&selected) {
         slot.get_or_insert_with(|| build(&ctx, name, cases));
@@ -130,6 +136,9 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
     write_index(out, &summary)
 }
 
+/// Pages whose wall times compare engines: built alone (see [`write`]).
+const TIMED_PAGES: [&str; 2] = ["performance", "rigid"];
+
 /// Builds page `name` (`cases`: the pages asked for), and the seconds it took.
 fn build(ctx: &Context, name: &str, cases: &[String]) -> (Result<Page>, f64) {
     let start = Instant::now();
@@ -140,6 +149,7 @@ fn build(ctx: &Context, name: &str, cases: &[String]) -> (Result<Page>, f64) {
         "lcp" => lcp::page(ctx),
         "chatter" => chatter::page(ctx),
         "performance" => performance::page(ctx, !cases.is_empty()),
+        "rigid" => rigid::page(ctx),
         _ => punch::page(ctx),
     };
     (page, start.elapsed().as_secs_f64())
@@ -147,7 +157,14 @@ fn build(ctx: &Context, name: &str, cases: &[String]) -> (Result<Page>, f64) {
 
 fn write_index(out: &Path, summary: &Value) -> Result<()> {
     let mut md = String::from(
-        "# pqcontact verification reports\n\nThe paper's examples rerun with pqcontact: the paper's figures redrawn with exact or\nreference curves, convergence in dt and h with fitted orders, the penalty limit\neps -> infinity, and work-precision charts. Every number is in `summary.json`.\nRebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods|lcp|performance|chatter]`.\n\n",
+        "# pqcontact verification reports
+
+The paper's examples rerun with pqcontact: the paper's figures redrawn with exact or
+reference curves, convergence in dt and h with fitted orders, the penalty limit
+eps -> infinity, and work-precision charts. Every number is in `summary.json`.
+Rebuild: `cargo run --release -p pqcontact-verification -- report [bars|h_structure|punch|methods|lcp|performance|chatter|rigid]`.
+
+",
     );
     let mut total = 0.0;
     for (name, title) in EXAMPLES {
