@@ -1,9 +1,9 @@
 //! Benchmarks of the shipped scenes: whole runs (no file output) and their parts.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pqcontact::integrator::{Simulation, StepTimes};
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
+use pqcontact::time::{Simulation, StepTimes};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};

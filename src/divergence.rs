@@ -18,8 +18,8 @@
 //!   store and return it), while W_drive grows only with the forces, like sqrt(E).
 
 use crate::error::{Error, Result};
-use crate::integrator::{State, StepReport};
 use crate::model::{component_name, Model};
+use crate::time::{State, StepReport};
 use faer::sparse::SparseColMatRef;
 
 /// How many times the energy input E_in the total energy may reach.

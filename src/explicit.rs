@@ -13,9 +13,9 @@
 use crate::assembly::{diagonal_block, half_quadratic_form, mul_add};
 use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
-use crate::integrator::{ContactRecord, State, StepReport, Work};
 use crate::lanczos::{ritz_pairs, Symmetric};
 use crate::model::Model;
+use crate::time::{ContactRecord, State, StepReport, Work};
 use std::collections::HashMap;
 
 /// Lanczos steps of the stability estimate.

@@ -13,8 +13,8 @@
 
 use crate::contact::Contact;
 use crate::continuum::min_jacobian;
-use crate::integrator::StepReport;
 use crate::model::Model;
+use crate::time::StepReport;
 use serde::Serialize;
 
 /// At most this many warnings are kept (the counts cover all of them).

@@ -16,12 +16,12 @@ use crate::assembly::mul_add;
 use crate::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
-use crate::integrator::{
+use crate::lcp::{LcpStatus, Lemke};
+use crate::model::Model;
+use crate::time::{
     block_diagonal, combine, contact_rows, covering_for, lcp_failure, ContactRecord, LcpRecord,
     State, StepReport, Work,
 };
-use crate::lcp::{LcpStatus, Lemke};
-use crate::model::Model;
 
 /// The Moreau-Jean time loop.
 #[derive(Clone)]

@@ -5,8 +5,8 @@
 
 use crate::contact::ContactState;
 use crate::error::{Error, Result};
-use crate::integrator::StepReport;
 use crate::invariants::Invariants;
+use crate::time::StepReport;
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
@@ -130,7 +130,7 @@ pub struct Summary {
     pub invariants: Invariants,
 }
 
-/// The parts of [`crate::integrator::StepTimes`] in seconds, summed over the run.
+/// The parts of [`crate::time::StepTimes`] in seconds, summed over the run.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct WallTimeParts {
     pub free_increment_s: f64,
@@ -138,8 +138,8 @@ pub struct WallTimeParts {
     pub recovery_s: f64,
 }
 
-impl From<crate::integrator::StepTimes> for WallTimeParts {
-    fn from(t: crate::integrator::StepTimes) -> Self {
+impl From<crate::time::StepTimes> for WallTimeParts {
+    fn from(t: crate::time::StepTimes) -> Self {
         Self {
             free_increment_s: t.free_increment.as_secs_f64(),
             lcp_s: t.lcp.as_secs_f64(),
@@ -149,7 +149,7 @@ impl From<crate::integrator::StepTimes> for WallTimeParts {
 }
 
 /// Energy as written (`final` is a Rust keyword): kinetic + strain energy, and the
-/// work terms of [`crate::integrator::Work`] at the end.
+/// work terms of [`crate::time::Work`] at the end.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct EnergySummaryJson {
     pub initial: f64,

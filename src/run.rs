@@ -4,13 +4,13 @@
 use crate::contact::ContactState;
 use crate::divergence::Guard;
 use crate::error::{Error, Result};
-use crate::integrator::StepReport;
 use crate::invariants::Invariants;
 use crate::output::{fmt_f64, ContactSummary, HistoryWriter, Summary};
 use crate::plot::Series;
 use crate::run_folder::{Ending, RunFolder};
 use crate::scene::Scene;
 use crate::stepper::Stepper;
+use crate::time::StepReport;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;

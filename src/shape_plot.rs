@@ -4,10 +4,10 @@
 
 use crate::contact::{ContactState, Counterpart};
 use crate::error::Result;
-use crate::integrator::StepReport;
 use crate::model::Model;
 use crate::plot::{svg, Canvas, Drawn};
 use crate::stepper::Stepper;
+use crate::time::StepReport;
 use plotters::prelude::*;
 use std::path::Path;
 

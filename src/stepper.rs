@@ -1,15 +1,15 @@
 //! The time-stepping methods behind one interface, so the run loop, the output
 //! files and the studies drive any of them: PQP Newmark (with its remedies or the
-//! penalty law, [`crate::integrator::Simulation`]) and explicit central differences
+//! penalty law, [`crate::time::Simulation`]) and explicit central differences
 //! with penalty contact ([`crate::explicit::CentralDifference`]) and Moreau-Jean
 //! velocity impulses ([`crate::moreau_jean::MoreauJean`]).
 
 use crate::error::Result;
 use crate::explicit::CentralDifference;
-use crate::integrator::{Simulation, State, StepReport, StepTimes};
 use crate::model::Model;
 use crate::moreau_jean::MoreauJean;
 use crate::output::CriticalSteps;
+use crate::time::{Simulation, State, StepReport, StepTimes};
 
 /// One time-stepping method on one model.
 pub trait Stepper {

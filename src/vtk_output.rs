@@ -5,8 +5,8 @@
 use crate::contact::ContactState;
 use crate::continuum::{quad4_stress, tri3_stress};
 use crate::error::{Error, Result};
-use crate::integrator::StepReport;
 use crate::stepper::Stepper;
+use crate::time::StepReport;
 use crate::vtk::{write_vtu, CellKind, Collection, Field, Grid};
 use std::path::{Path, PathBuf};
 

@@ -10,13 +10,13 @@ use crate::contact::{Contact, ContactNormal, Counterpart, DeformableSurface, Rig
 use crate::continuum::{PlaneKind, PlaneMaterial};
 use crate::error::{Error, Result};
 use crate::frame::FrameSection;
-use crate::integrator::Newmark;
 use crate::lcp::{LcpMethod, Lemke};
 use crate::limits::Limits;
 use crate::mesh::{read_gmsh, rectangle, Grading, Mesh, XSide, YSide};
 use crate::model::{
     component_name, Bar, BaseExcitation, FrameElement, Link, ModelBuilder, NodalLoad, PlaneElement,
 };
+use crate::time::Newmark;
 use crate::timefn::TimeFunction;
 use std::collections::HashMap;
 

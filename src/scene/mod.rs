@@ -6,9 +6,9 @@ mod build;
 
 use crate::element::MassKind;
 use crate::error::{Error, Result};
-use crate::integrator::{Newmark, Scheme};
 use crate::lcp::{LcpMethod, Lemke};
 use crate::model::Model;
+use crate::time::{Newmark, Scheme};
 use crate::timefn::TimeFunction;
 use build::Builder;
 use serde::Deserialize;
@@ -124,7 +124,7 @@ pub enum ChatterRemedy {
     #[default]
     MassRedistribution,
     /// Contact-stabilised Newmark (Deuflhard, Krause, Ertel 2008); see
-    /// [`crate::integrator::Scheme::ContactStabilized`].
+    /// [`crate::time::Scheme::ContactStabilized`].
     ContactStabilized,
 }
 
@@ -569,8 +569,8 @@ impl Scene {
     }
 
     /// A simulation of this scene at t = 0 (K0bar factored, contacts condensed).
-    pub fn simulation(&self) -> Result<crate::integrator::Simulation> {
-        let sim = crate::integrator::Simulation::new(
+    pub fn simulation(&self) -> Result<crate::time::Simulation> {
+        let sim = crate::time::Simulation::new(
             self.model.clone(),
             self.newmark,
             self.scheme(),

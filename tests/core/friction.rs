@@ -4,7 +4,7 @@
 
 use crate::{block_on_floor, scene};
 use pqcontact::contact::ContactState;
-use pqcontact::integrator::Simulation;
+use pqcontact::time::Simulation;
 
 /// A unit point mass resting on a rigid floor, weight 10 (load -10 in y), mu = 0.3,
 /// horizontal load `fx`, initial velocity `v0`, dt = 0.01, contact-stabilised.

@@ -3,10 +3,10 @@
 
 use crate::repo_path;
 use pqcontact::contact::ContactState;
-use pqcontact::integrator::{ContactRecord, StepReport, Work};
 use pqcontact::invariants::Invariants;
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
+use pqcontact::time::{ContactRecord, StepReport, Work};
 
 fn record(normal_force: f64, tangential_force: f64, gap: f64) -> ContactRecord {
     ContactRecord {

@@ -2,7 +2,7 @@
 //! solutions.
 
 use crate::scene;
-use pqcontact::integrator::Simulation;
+use pqcontact::time::Simulation;
 
 fn oscillator(dt: f64, t_end: f64, extra: &str) -> Simulation {
     let s = scene(&format!(

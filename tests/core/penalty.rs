@@ -4,8 +4,8 @@
 
 use crate::{block_on_floor, scene, shipped};
 use pqcontact::contact::ContactState;
-use pqcontact::integrator::{Scheme, Simulation};
 use pqcontact::scene::Scene;
+use pqcontact::time::{Scheme, Simulation};
 
 /// A unit point mass on a rigid floor (mu = 0.3), weight 10, horizontal load `fx`,
 /// penalty `eps`, plain Newmark, dt = 0.01, Rayleigh damping C = `alpha` M.

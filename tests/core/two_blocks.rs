@@ -2,10 +2,10 @@
 //! two stacked plane-strain blocks, statically compressed and colliding.
 
 use crate::{scene, shipped};
-use pqcontact::integrator::{Simulation, StepReport};
 use pqcontact::model::Model;
 use pqcontact::run::{simulate, Totals};
 use pqcontact::scene::ChatterRemedy;
+use pqcontact::time::{Simulation, StepReport};
 
 /// E, nu of the static scenes; the constrained (uniaxial-strain) modulus
 /// E (1 - nu) / ((1 + nu)(1 - 2 nu)).

@@ -3,10 +3,10 @@
 
 use pqcontact::contact::ContactState;
 use pqcontact::error::{Error, Result};
-use pqcontact::integrator::StepReport;
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
 use pqcontact::stepper::Stepper;
+use pqcontact::time::StepReport;
 use serde::Serialize;
 
 /// Sampled histories of a run's quantities.

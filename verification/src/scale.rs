@@ -35,7 +35,7 @@ pub struct ScalePoint {
     /// Mean step over the whole runs, and over their last 10 steps.
     pub step_s: f64,
     pub late_step_s: f64,
-    /// The parts of the mean step ([`pqcontact::integrator::StepTimes`]): the
+    /// The parts of the mean step ([`pqcontact::time::StepTimes`]): the
     /// forward and back substitutions, the LCP, the correction for the forces.
     pub free_increment_s: f64,
     pub lcp_s: f64,

@@ -1,0 +1,268 @@
+//! The free increment and the contact solve of a step (docs/method.md section 4.6
+//! steps 1-4): Delta u_free from K0bar Delta u_free = Rbar on the contact dofs, the
+//! LCP w = M z + q on the contacts that carry force, warm-started (section 4.8), then
+//! the forces p_k and the recovery Delta u = Delta u_free - K0bar^-1 B^T p_k
+//! completed by the back substitution (section 4.7).
+
+use super::contact_rows::lcp_failure;
+use super::operators::{Operators, Pass, WarmStart};
+use super::{ContactRecord, LcpRecord, StepTimes};
+use crate::condense::{ContactOperator, FreeIncrement};
+use crate::contact::Contact;
+use crate::contact_lcp::{Block, ContactLcp};
+use crate::error::{Error, Result};
+use crate::lcp::{LcpMethod, LcpSolver, LcpStatus, Lemke};
+use crate::model::Model;
+use std::cell::RefCell;
+use std::path::PathBuf;
+
+/// What one step reads and does not change.
+pub(super) struct StepInput<'a> {
+    pub model: &'a Model,
+    /// delta_hat = {-tau . dd, delta_k-1 - n . dd} per contact, dd the counterpart's
+    /// prescribed increment (docs/method.md sections 1 and 5.1).
+    pub delta_hat: &'a [f64],
+    /// p_k-1 per contact row: the contacts that carried force start the LCP.
+    pub previous_forces: &'a [f64],
+    /// The external loads P_k and P_k-1.
+    pub load: &'a [f64],
+    pub previous_load: &'a [f64],
+    pub gap_tol: f64,
+    pub step: usize,
+    pub t: f64,
+}
+
+/// What a scheme's step leaves for the bookkeeping after it.
+pub(super) struct Solved {
+    pub records: Vec<ContactRecord>,
+    pub lcp: Option<LcpRecord>,
+    /// Newmark's Rbar, for K du ([`super::newmark::Products::update`]).
+    pub rbar: Option<Vec<f64>>,
+    /// The stabilised scheme's projected predictor velocity, for its work.
+    pub v_start: Option<Vec<f64>>,
+}
+
+/// What the contact solves record: the wall time of their parts and the export of
+/// every LCP.
+#[derive(Clone, Default)]
+pub(super) struct Diagnostics {
+    pub times: StepTimes,
+    pub export: Option<LcpExport>,
+}
+
+/// The contact solves of a run: the operators, apart from the warm start and the
+/// diagnostics the solves change.
+#[derive(Clone)]
+pub(super) struct ContactSolver {
+    pub ops: Operators,
+    pub warm: WarmStart,
+    pub diag: Diagnostics,
+}
+
+impl ContactSolver {
+    /// Step 1 (docs/method.md section 4.6): the forward half of
+    /// K0bar^-1 (Rbar_f - K0bar_fp du_p) with the condensation of `pass`, which gives
+    /// Delta u_free on the contact dofs only (section 4.7).
+    pub fn free_increment(&mut self, pass: Pass, rbar: &[f64], du: &mut [f64]) -> FreeIncrement {
+        let (condensation, _) = self.ops.of(pass);
+        (self.diag.times).timed(|t| &mut t.free_increment, || condensation.forward(rbar, du))
+    }
+
+    /// Steps 2-4 (docs/method.md section 4.6): corrects the free increment `free` of
+    /// `du` for contact with the operators of `pass`. s_free = B du + delta_hat, the LCP
+    /// on the contacts that carry force ([`ContactLcp::solve`], starting from those
+    /// that carried force in the previous step), then p and
+    /// du = du_free - K0bar^-1 B^T p: `free` is known on the contact dofs only until
+    /// its back substitution here, after the correction for p
+    /// ([`ContactOperator::apply_forces`]). Another solver than Lemke, or an export,
+    /// solves the full LCP. Returns the contact records (gap not yet filled).
+    pub fn solve(
+        &mut self,
+        pass: Pass,
+        input: &StepInput<'_>,
+        mut free: FreeIncrement,
+        du: &mut [f64],
+    ) -> Result<(Vec<ContactRecord>, Option<LcpRecord>)> {
+        let Self { ops, warm, diag } = self;
+        let (condensation, operator) = ops.of(pass);
+        let times = &mut diag.times;
+        if operator.n_rows() == 0 {
+            times.timed(|t| &mut t.free_increment, || condensation.back(free, du));
+            return Ok((Vec::new(), None));
+        }
+        let solved = times.timed(
+            |t| &mut t.lcp,
+            || {
+                let s_free = operator.contact_strain(du, input.delta_hat);
+                match (&ops.lcp, &mut diag.export) {
+                    (LcpMethod::Lemke(lemke), None) => {
+                        let (basis, cache) = warm.for_generation(ops.generation);
+                        restricted_lcp(operator, lemke, input, basis, cache, &s_free)
+                    }
+                    (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, &s_free),
+                }
+            },
+        );
+        let (p, lambda, pivots, residual) = solved?;
+        times.timed(
+            |t| &mut t.recovery,
+            || operator.apply_forces(condensation, &p, &mut free),
+        );
+        times.timed(|t| &mut t.free_increment, || condensation.back(free, du));
+        let records = records(&input.model.contacts, &p, &lambda, input.gap_tol);
+        Ok((records, Some(LcpRecord { pivots, residual })))
+    }
+}
+
+/// p, lambda, pivots and residual of a contact LCP.
+type LcpSolved = (Vec<f64>, Vec<f64>, usize, f64);
+
+/// The fast path (docs/method.md section 4.8): Lemke on the contacts that carry force,
+/// warm-started from the previous basis, the restricted operators from `cache`.
+fn restricted_lcp(
+    operator: &ContactOperator,
+    lemke: &Lemke,
+    input: &StepInput<'_>,
+    basis: &mut [bool],
+    cache: &mut crate::contact_lcp::RestrictedCache,
+    s_free: &[f64],
+) -> Result<LcpSolved> {
+    let contacts = &input.model.contacts;
+    let blocks: Vec<Block> = contacts
+        .iter()
+        .map(|c| Block {
+            frictional: c.is_frictional(),
+        })
+        .collect();
+    // the contacts that carried force in the previous step
+    let mut row = 0;
+    let guess: Vec<bool> = contacts
+        .iter()
+        .map(|c| {
+            let p = &input.previous_forces[row..row + c.n_rows()];
+            row += c.n_rows();
+            p.iter().any(|&x| x != 0.0)
+        })
+        .collect();
+    let (w, (a, g)) = (operator.delassus(), operator.law());
+    // `ContactLcp` borrows its cache through a RefCell: lend it this step's
+    let lent = RefCell::new(std::mem::take(cache));
+    let lcp = ContactLcp {
+        w,
+        a,
+        g,
+        blocks: &blocks,
+        lemke,
+        cache: &lent,
+    };
+    let sol = lcp.solve(s_free, &guess, basis);
+    *cache = lent.into_inner();
+    let sol = sol.map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
+    for (b, l) in basis.iter_mut().zip(&sol.lambda) {
+        *b = *l > 0.0;
+    }
+    Ok((sol.p, sol.lambda, sol.pivots, sol.residual))
+}
+
+/// Any other solver than Lemke, or an export: the full LCP (docs/method.md section
+/// 4.2), written to `export` if given.
+fn full_lcp(
+    operator: &ContactOperator,
+    lcp: &LcpMethod,
+    export: Option<&mut LcpExport>,
+    input: &StepInput<'_>,
+    s_free: &[f64],
+) -> Result<LcpSolved> {
+    let m = operator.lcp_matrix();
+    let q = operator.lcp_vector(s_free);
+    let sol = lcp.solve(m.as_ref(), &q);
+    let solved = sol.status == LcpStatus::Solved;
+    if let Some(export) = export {
+        export.write(m.as_ref(), &q, solved.then_some(&sol.z[..]), input.step)?;
+    }
+    if !solved {
+        return Err(lcp_failure(
+            input.step,
+            input.t,
+            sol.status,
+            sol.pivots,
+            sol.residual,
+        ));
+    }
+    Ok((
+        operator.forces(s_free, &sol.z),
+        sol.z,
+        sol.pivots,
+        sol.residual,
+    ))
+}
+
+/// Each contact's forces, slip and state from p and lambda (docs/method.md section 2,
+/// meaning of the unknowns); the gap is filled after the update.
+fn records(contacts: &[Contact], p: &[f64], lambda: &[f64], gap_tol: f64) -> Vec<ContactRecord> {
+    let mut records = Vec::with_capacity(contacts.len());
+    let (mut zi, mut pi) = (0, 0);
+    for c in contacts {
+        let lambda = &lambda[zi..zi + c.multipliers()];
+        let (tangential_force, normal_force) = if c.is_frictional() {
+            (p[pi], p[pi + 1])
+        } else {
+            (0.0, p[pi])
+        };
+        records.push(ContactRecord {
+            normal_force,
+            tangential_force,
+            gap: 0.0,
+            slip: if c.is_frictional() {
+                lambda[0] - lambda[1]
+            } else {
+                0.0
+            },
+            state: c.state(lambda, gap_tol),
+        });
+        zi += c.multipliers();
+        pi += c.n_rows();
+    }
+    records
+}
+
+/// The export of every per-step LCP (`--export-lcp`): the folder, and the (step,
+/// count) of the last LCP written.
+#[derive(Clone)]
+pub(super) struct LcpExport {
+    dir: PathBuf,
+    last: (usize, usize),
+}
+
+impl LcpExport {
+    pub fn new(dir: PathBuf) -> Self {
+        Self {
+            dir,
+            last: (usize::MAX, 0),
+        }
+    }
+
+    /// Writes (M, q) into `step_<n>.dat` (Siconos) and `step_<n>.json`
+    /// (docs/lcp-format.md) with the solution `z` when the solve succeeded; a second
+    /// LCP in the same step (the contact-stabilised corrector) is `step_<n>_2`.
+    fn write(
+        &mut self,
+        m: faer::MatRef<'_, f64>,
+        q: &[f64],
+        z: Option<&[f64]>,
+        step: usize,
+    ) -> Result<()> {
+        let (last_step, count) = self.last;
+        let count = if last_step == step { count + 1 } else { 1 };
+        self.last = (step, count);
+        let stem = if count == 1 {
+            format!("step_{step}")
+        } else {
+            format!("step_{step}_{count}")
+        };
+        let dat = self.dir.join(format!("{stem}.dat"));
+        crate::lcp::siconos::write_lcp(&dat, m, q).map_err(|e| Error::io(&dat, e))?;
+        let json = self.dir.join(format!("{stem}.json"));
+        crate::lcp::json::write_lcp_with_solution(&json, m, q, z).map_err(|e| Error::io(&json, e))
+    }
+}

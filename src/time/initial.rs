@@ -1,0 +1,126 @@
+//! The initial state (docs/method.md section 3, initial state): consistent
+//! accelerations a0 from M a0 = P(0) - C v0 - K u0, and the forces of the contacts
+//! resting at t = 0 from the acceleration-level LCP.
+
+use super::contact_rows::{
+    block_diagonal, column_entries, contact_rows, covering_for, lcp_failure,
+};
+use super::State;
+use crate::assembly::{mul_add, TripletAssembler};
+use crate::condense::Condensation;
+use crate::contact::SparseRow;
+use crate::error::{Error, Result};
+use crate::factor::Factor;
+use crate::lcp::{LcpStatus, Lemke};
+use crate::model::Model;
+
+/// Initial state: u = 0 (or the prescribed values), v = v0, and a0 from
+/// M a0 = P(0) - C v0 - K u0 on the dofs that carry mass (a0 = 0 on massless ones).
+pub(super) fn initial_state(model: &Model) -> Result<State> {
+    let nf = model.n_free();
+    let State { u, v, mut a, .. } = State::start(model);
+    let mut r = model.load_vector(0.0);
+    mul_add(model.damping.as_ref(), &v, -1.0, &mut r);
+    mul_add(model.stiffness.as_ref(), &u, -1.0, &mut r);
+    mul_add(model.mass.as_ref(), &a, -1.0, &mut r);
+
+    // restrict M to the free dofs that carry mass
+    let mut with_mass = vec![None; nf];
+    let mut count = 0;
+    for (j, col) in column_entries(&model.mass) {
+        if j < nf && col.iter().any(|&(i, v)| i == j && v > 0.0) {
+            with_mass[j] = Some(count);
+            count += 1;
+        }
+    }
+    if count > 0 {
+        let mut m = TripletAssembler::default();
+        for (j, col) in column_entries(&model.mass) {
+            for (i, val) in col {
+                if let (Some(Some(ri)), Some(Some(cj))) = (with_mass.get(i), with_mass.get(j)) {
+                    m.add(*ri, *cj, val);
+                }
+            }
+        }
+        let rows: Vec<usize> = (0..nf).filter(|&i| with_mass[i].is_some()).collect();
+        let mut acc: Vec<f64> = rows.iter().map(|&i| r[i]).collect();
+        let mm = m.build(count);
+        let factor = Factor::new(mm.as_ref()).map_err(|_| mass_not_spd())?;
+        factor.solve_in_place(&mut acc);
+        for (k, &i) in rows.iter().enumerate() {
+            a[i] = acc[k];
+        }
+    }
+    Ok(State { t: 0.0, u, v, a })
+}
+
+/// Contact forces at t = 0 for the contacts resting at rest (zero gap, zero relative
+/// velocity), and the accelerations they imply: the acceleration-level LCP on M,
+/// w = M_lcp z + q with s = B a_free (docs/method.md section 4 with K0bar -> M and
+/// delta_hat = 0), so a0 = a_free - M^-1 B^T p0. Newmark averages p_k with p_k-1,
+/// so starting a resting contact from p0 = 0 makes its force alternate between 0 and
+/// twice its value. Returns p0 per contact row (zeros where a contact is open,
+/// moving, or the mass matrix is singular on the free dofs).
+pub(super) fn resting_contact_forces(
+    model: &Model,
+    state: &mut State,
+    candidates: &[usize],
+    lemke: &Lemke,
+    gap_tol: f64,
+) -> Result<Vec<f64>> {
+    let (rows, frames) = contact_rows(model, &state.u, 0.0);
+    let mut p0 = vec![0.0; rows.len()];
+    let v_scale = state.v.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    let rate = |row: &SparseRow| row.iter().map(|&(d, c)| c * state.v[d]).sum::<f64>();
+    let (mut resting, mut sub_rows, mut a_blocks, mut g_blocks, mut contacts) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut r0 = 0;
+    for (c, f) in model.contacts.iter().zip(&frames) {
+        let mine = &rows[r0..r0 + c.n_rows()];
+        if f.gap <= gap_tol && mine.iter().all(|r| rate(r).abs() <= 1e-12 * v_scale) {
+            resting.extend(r0..r0 + c.n_rows());
+            sub_rows.extend(mine.iter().cloned());
+            let (a, g) = c.law_blocks();
+            a_blocks.push(a);
+            g_blocks.push(g);
+            contacts.push(c);
+        }
+        r0 += c.n_rows();
+    }
+    if resting.is_empty() {
+        return Ok(p0);
+    }
+    let Ok(cond) = Condensation::new(model.mass.clone(), model.n_free(), candidates) else {
+        return Ok(p0); // massless dofs: no inertia to be consistent with
+    };
+    let n = sub_rows.len();
+    let op = cond
+        .operator(
+            sub_rows,
+            block_diagonal(&a_blocks, n),
+            block_diagonal(&g_blocks, n),
+        )
+        .map_err(|_| Error::Model("the resting contacts at t = 0 are linearly dependent".into()))?;
+    let s = op.contact_strain(&state.a, &vec![0.0; n]);
+    let lemke = covering_for(lemke.clone(), contacts.iter().copied());
+    let sol = lemke.solve(op.lcp_matrix().as_ref(), &op.lcp_vector(&s));
+    if sol.status != LcpStatus::Solved {
+        return Err(lcp_failure(0, 0.0, sol.status, sol.pivots, sol.residual));
+    }
+    // a_free came from `initial_state`: the correction -M^-1 B^T p is the back
+    // substitution of -Y B_c^T p alone
+    let p = op.forces(&s, &sol.z);
+    let mut correction = cond.zero_increment();
+    op.apply_forces(&cond, &p, &mut correction);
+    let mut da = vec![0.0; state.a.len()];
+    cond.back(correction, &mut da);
+    (state.a.iter_mut().zip(&da).take(model.n_free())).for_each(|(a, d)| *a += d);
+    for (k, &r) in resting.iter().enumerate() {
+        p0[r] = p[k];
+    }
+    Ok(p0)
+}
+
+fn mass_not_spd() -> Error {
+    Error::Model("the mass matrix is not positive definite on the dofs that carry mass".into())
+}

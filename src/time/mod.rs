@@ -1,0 +1,36 @@
+//! Newmark time stepping in the total (residual) form with penalty-free PQP contact
+//! (docs/method.md sections 3 and 4). A step of [`Simulation::step`] reads like the
+//! method:
+//!
+//! 1. Newmark's coefficients and the effective stiffness K0bar, once (`newmark.rs`,
+//!    factored and condensed in `operators.rs`);
+//! 2. the effective load Rbar in total form (`newmark.rs`);
+//! 3. the free increment and the contact solve: LCP, forces, recovery
+//!    (`contact_solve.rs`);
+//! 4. the Newmark update of a and v (`newmark.rs`), then the work terms (`work.rs`).
+//!
+//! The contact-stabilised scheme (`stabilized.rs`) replaces 2-4 by its predictor and
+//! trapezoidal step; the initial state is in `initial.rs`, and the contact helpers
+//! (rows of B, law blocks, covering vector) in `contact_rows.rs`. The operators the
+//! solves read (`operators.rs`) are kept apart from what they change: the warm start
+//! of the LCP and the diagnostics.
+
+mod contact_rows;
+mod contact_solve;
+mod initial;
+mod newmark;
+mod operators;
+mod report;
+mod scheme;
+mod simulation;
+mod stabilized;
+mod state;
+mod work;
+
+pub(crate) use contact_rows::{block_diagonal, combine, contact_rows, covering_for, lcp_failure};
+pub use newmark::Newmark;
+pub use report::{ContactRecord, LcpRecord, StepReport, StepTimes};
+pub use scheme::Scheme;
+pub use simulation::Simulation;
+pub use state::State;
+pub use work::Work;

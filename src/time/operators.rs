@@ -1,0 +1,187 @@
+//! What the contact solve of a step reads and does not change: K0bar's factor and its
+//! condensation on the contact dofs, the contact operator W of the current rows of B
+//! (docs/method.md sections 4.2 and 4.7), the predictor's on M (section 5.7), the
+//! law matrices and the LCP solver. Apart from it, what the solves leave for the next
+//! step: the warm start (section 4.8).
+
+use super::contact_rows::{block_diagonal, contact_rows, rows_of};
+use super::newmark::{effective_stiffness, Coefficients};
+use super::Scheme;
+use crate::condense::{Condensation, CondenseError, ContactOperator};
+use crate::contact::{frames_agree, rows_agree, Frame};
+use crate::contact_lcp::RestrictedCache;
+use crate::error::{Error, Result};
+use crate::lcp::LcpMethod;
+use crate::model::Model;
+use faer::Mat;
+
+/// The operators of a step.
+#[derive(Clone)]
+pub(super) struct Operators {
+    /// K0bar factored and condensed on the candidate contact dofs.
+    pub condensation: Condensation,
+    /// W = B K0bar^-1 B^T (+ I/eps for penalty contact) of the current rows.
+    pub operator: ContactOperator,
+    /// The predictor's condensation on M and its operator (contact-stabilised
+    /// scheme only).
+    pub predictor: Option<(Condensation, ContactOperator)>,
+    /// The law blocks A and G, kept to rebuild operators when frames change.
+    pub law: (Mat<f64>, Mat<f64>),
+    /// 1/eps of penalty contact; 0 for the hard constraint.
+    pub compliance: f64,
+    /// The per-step LCP solver (Lemke with the friction covering vector by default).
+    pub lcp: LcpMethod,
+    /// The frames the contact operators were built from.
+    pub frames: Vec<Frame>,
+    /// How many contact operators were built (1 while the rows never change): the
+    /// generation that keys the caches built from them.
+    pub generation: usize,
+}
+
+/// Which condensation and operator a contact solve uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Pass {
+    /// K0bar's: the Newmark step, or the stabilised scheme's corrector.
+    Step,
+    /// M's: the stabilised scheme's predictor.
+    Predictor,
+}
+
+impl Operators {
+    /// Factors K0bar (and M for the contact-stabilised scheme) and condenses onto the
+    /// rows of B in the configuration `u` at t = 0 (docs/method.md sections 3, 4.2
+    /// and 4.7).
+    pub fn new(
+        model: &Model,
+        c: &Coefficients,
+        scheme: Scheme,
+        u: &[f64],
+        lcp: LcpMethod,
+    ) -> Result<Self> {
+        let compliance = scheme.compliance();
+        let (rows, frames) = contact_rows(model, u, 0.0);
+        let (mut a_blocks, mut g_blocks) = (Vec::new(), Vec::new());
+        for c in &model.contacts {
+            let (a, g) = c.law_blocks();
+            a_blocks.push(a);
+            g_blocks.push(g);
+        }
+        let (a, g) = (
+            block_diagonal(&a_blocks, rows.len()),
+            block_diagonal(&g_blocks, rows.len()),
+        );
+        let candidates = model.contact_candidate_dofs();
+        let condense = |k0, what: &str| -> Result<(Condensation, ContactOperator)> {
+            let map = |e| {
+                match e {
+                CondenseError::NotPositiveDefinite => Error::Model(format!(
+                    "{what} is not positive definite: check for negative masses or stiffnesses, or massless parts"
+                )),
+                CondenseError::DependentContactRows => Error::Model(
+                    "the contact constraints are linearly dependent (B must have full row rank): two contacts on the same dofs, or a contact between fixed or prescribed dofs only".into(),
+                ),
+            }
+            };
+            let c = Condensation::new(k0, model.n_free(), &candidates).map_err(map)?;
+            let op = c
+                .penalty_operator(rows.clone(), a.clone(), g.clone(), compliance)
+                .map_err(map)?;
+            Ok((c, op))
+        };
+        let (condensation, operator) = condense(
+            effective_stiffness(model, c),
+            "the effective stiffness M/(beta dt^2) + gamma C/(beta dt) + K",
+        )?;
+        let predictor = match scheme {
+            Scheme::Newmark | Scheme::Penalty { .. } => None,
+            Scheme::ContactStabilized => Some(condense(
+                model.mass.clone(),
+                "the mass matrix (the contact-stabilised scheme needs mass at every free dof)",
+            )?),
+        };
+        Ok(Self {
+            condensation,
+            operator,
+            predictor,
+            law: (a, g),
+            compliance,
+            lcp,
+            frames,
+            generation: 1,
+        })
+    }
+
+    /// The condensation and operator of `pass`.
+    pub fn of(&self, pass: Pass) -> (&Condensation, &ContactOperator) {
+        match (pass, &self.predictor) {
+            (Pass::Step, _) => (&self.condensation, &self.operator),
+            (Pass::Predictor, Some((c, op))) => (c, op),
+            (Pass::Predictor, None) => unreachable!("a predictor pass needs the stabilised scheme"),
+        }
+    }
+
+    /// Rebuilds the contact operators if the rows of `frames` differ from the
+    /// operator's beyond round-off (1e-12 in a coefficient: n, tau and shape
+    /// functions are O(1)); frames within 5e-13 of the operator's give such rows
+    /// without building them ([`frames_agree`]). Only W is rebuilt, not the factor
+    /// (docs/method.md section 4.7, changing frames).
+    pub fn follow(&mut self, model: &Model, frames: &[Frame], step: usize, t: f64) -> Result<()> {
+        if frames_agree(frames, &self.frames, 5e-13) {
+            return Ok(());
+        }
+        let rows = rows_of(model, frames);
+        if rows_agree(&rows, self.operator.rows(), 1e-12) {
+            return Ok(());
+        }
+        let fail = |_| {
+            Error::Numerical {
+            step,
+            time: t,
+            what: "the contact constraints became linearly dependent (B lost full row rank)".into(),
+            hint: "check for two contact nodes on the same dofs, or a node touching two surfaces at a corner".into(),
+        }
+        };
+        let (a, g) = &self.law;
+        self.operator = self
+            .condensation
+            .penalty_operator(rows.clone(), a.clone(), g.clone(), self.compliance)
+            .map_err(fail)?;
+        if let Some((c, op)) = &mut self.predictor {
+            *op = c.operator(rows, a.clone(), g.clone()).map_err(fail)?;
+        }
+        self.generation += 1;
+        self.frames = frames.to_vec();
+        Ok(())
+    }
+}
+
+/// What the contact solves leave for the next one (docs/method.md section 4.8).
+#[derive(Clone, Default)]
+pub(super) struct WarmStart {
+    /// lambda_j > 0 in the last contact LCP solved: its complementary basis, tried
+    /// first in the next one (one for both LCPs of the contact-stabilised scheme).
+    basis: Vec<bool>,
+    /// The restricted LCP operators of the last contact sets, and the generation of
+    /// the operators they were built from.
+    cache: (usize, RestrictedCache),
+}
+
+impl WarmStart {
+    pub fn new(n_multipliers: usize) -> Self {
+        Self {
+            basis: vec![false; n_multipliers],
+            cache: (0, RestrictedCache::default()),
+        }
+    }
+
+    /// The basis and the cache of the restricted operators, the cache emptied first
+    /// if it holds those of another generation of the contact operators.
+    pub fn for_generation(&mut self, generation: usize) -> (&mut [bool], &mut RestrictedCache) {
+        let (built_for, cache) = &mut self.cache;
+        if *built_for != generation {
+            cache.clear();
+            *built_for = generation;
+        }
+        (&mut self.basis, cache)
+    }
+}

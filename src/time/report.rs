@@ -1,0 +1,92 @@
+//! What a step reports: the contact records, the LCP's diagnostics, the energies and
+//! the work terms, and the wall time of the step's parts.
+
+use super::{State, Work};
+use crate::assembly::half_quadratic_form;
+use crate::contact::ContactState;
+use crate::model::Model;
+use std::time::{Duration, Instant};
+
+/// One contact after a step.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactRecord {
+    /// p_n, negative in compression (docs/method.md section 1).
+    pub normal_force: f64,
+    /// p_tau (zero for frictionless contacts).
+    pub tangential_force: f64,
+    /// Gap n . (x2 - x1) from the updated displacements; negative is penetration.
+    pub gap: f64,
+    /// Slip increment lambda_1 - lambda_2 over the step.
+    pub slip: f64,
+    pub state: ContactState,
+}
+
+/// Diagnostics of one step's LCP.
+#[derive(Debug, Clone, Copy)]
+pub struct LcpRecord {
+    pub pivots: usize,
+    pub residual: f64,
+}
+
+/// What a step produced.
+#[derive(Debug, Clone)]
+pub struct StepReport {
+    pub step: usize,
+    pub t: f64,
+    pub contacts: Vec<ContactRecord>,
+    /// `None` when the model has no contacts (no LCP is solved).
+    pub lcp: Option<LcpRecord>,
+    pub kinetic_energy: f64,
+    pub strain_energy: f64,
+    pub work: Work,
+}
+
+impl StepReport {
+    /// The report of `state` after `step`, with the kinetic and strain energies
+    /// v^T M v / 2 and u^T K u / 2 evaluated from the model's matrices.
+    pub fn measure(
+        model: &Model,
+        state: &State,
+        step: usize,
+        contacts: Vec<ContactRecord>,
+        lcp: Option<LcpRecord>,
+        work: Work,
+    ) -> Self {
+        Self {
+            step,
+            t: state.t,
+            contacts,
+            lcp,
+            kinetic_energy: half_quadratic_form(model.mass.as_ref(), &state.v),
+            strain_energy: half_quadratic_form(model.stiffness.as_ref(), &state.u),
+            work,
+        }
+    }
+}
+
+/// Wall time spent so far in the parts of [`super::Simulation::step`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepTimes {
+    /// The free increments: one forward/back substitution with the factor of K0bar
+    /// per solve (two per step for the contact-stabilised scheme).
+    pub free_increment: Duration,
+    /// Forming and solving the contact LCPs ([`crate::contact_lcp::ContactLcp::solve`]).
+    pub lcp: Duration,
+    /// The correction z -= Y B_c^T p of the free increment for the contact forces
+    /// ([`crate::condense::ContactOperator::apply_forces`]).
+    pub recovery: Duration,
+}
+
+impl StepTimes {
+    /// Runs `f`, adding its wall time to the part `part`.
+    pub(super) fn timed<R>(
+        &mut self,
+        part: fn(&mut Self) -> &mut Duration,
+        f: impl FnOnce() -> R,
+    ) -> R {
+        let start = Instant::now();
+        let out = f();
+        *part(self) += start.elapsed();
+        out
+    }
+}

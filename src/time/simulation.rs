@@ -1,0 +1,309 @@
+//! The PQP Newmark time loop (docs/method.md sections 3 and 4.6): set up once, then
+//! one step after the other.
+
+use super::contact_rows::{frames_of, row_forces, with_friction_covering};
+use super::contact_solve::{ContactSolver, Diagnostics, LcpExport, Solved, StepInput};
+use super::initial::{initial_state, resting_contact_forces};
+use super::newmark::{self, Coefficients, Newmark, Products};
+use super::operators::{Operators, WarmStart};
+use super::work::StepMotion;
+use super::{stabilized, ContactRecord, LcpRecord, Scheme, State, StepReport, StepTimes, Work};
+use crate::condense::{Condensation, ContactOperator};
+use crate::contact::{ContactState, Frame};
+use crate::error::Result;
+use crate::lcp::{LcpMethod, Lemke, Robust};
+use crate::model::Model;
+
+/// The time loop's state: model, integrator, cached condensation, current state.
+#[derive(Clone)]
+pub struct Simulation {
+    model: Model,
+    coefficients: Coefficients,
+    solver: ContactSolver,
+    state: State,
+    step: usize,
+    gap_tol: f64,
+    work: Work,
+    /// Contact forces p (one per contact row) of the previous step.
+    previous_forces: Vec<f64>,
+    /// External load P at the previous step.
+    previous_load: Vec<f64>,
+    products: Products,
+    /// The contact frames in the current configuration (u at t), evaluated once per
+    /// step: for the gaps it reports and the rows of the next step.
+    frames: Vec<Frame>,
+}
+
+impl Simulation {
+    /// Newmark's coefficients, the initial state (docs/method.md section 3), K0bar
+    /// factored and condensed onto the contact rows (sections 3, 4.2, 4.7), and the
+    /// forces of the contacts resting at t = 0.
+    pub fn new(
+        model: Model,
+        newmark: Newmark,
+        scheme: Scheme,
+        dt: f64,
+        lemke: Lemke,
+    ) -> Result<Self> {
+        scheme.check(newmark)?;
+        let coefficients = Coefficients::new(newmark, dt);
+        let mut state = initial_state(&model)?;
+        let lcp = LcpMethod::Lemke(with_friction_covering(lemke.clone(), &model));
+        let ops = Operators::new(&model, &coefficients, scheme, &state.u, lcp)?;
+        let gap_tol = 1e-12 * model.length_scale();
+        let previous_forces = match scheme {
+            Scheme::Newmark => resting_contact_forces(
+                &model,
+                &mut state,
+                &model.contact_candidate_dofs(),
+                &lemke,
+                gap_tol,
+            )?,
+            // the contact-stabilised scheme does not carry the previous force; a
+            // penalty spring at zero gap carries none
+            Scheme::ContactStabilized | Scheme::Penalty { .. } => {
+                vec![0.0; ops.operator.n_rows()]
+            }
+        };
+        let warm = WarmStart::new(ops.law.0.nrows());
+        Ok(Self {
+            previous_load: model.load_vector(0.0),
+            products: Products::new(&model, &state.u),
+            frames: ops.frames.clone(),
+            solver: ContactSolver {
+                ops,
+                warm,
+                diag: Diagnostics::default(),
+            },
+            coefficients,
+            previous_forces,
+            state,
+            step: 0,
+            gap_tol,
+            work: Work::default(),
+            model,
+        })
+    }
+
+    /// Advances one step (docs/method.md section 4.6): the contact operators of the
+    /// current frames, delta_hat and the load P_k, the scheme's step, then the work
+    /// terms, K u and the frames at t_k.
+    pub fn step(&mut self) -> Result<StepReport> {
+        let step = self.step + 1;
+        let t = step as f64 * self.coefficients.dt;
+        let stabilized = self.solver.ops.predictor.is_some();
+        // v_k, kept for the work of damping and of the stabilised scheme's jump
+        let v_old = (stabilized || !self.model.is_undamped()).then(|| self.state.v.clone());
+        self.solver.ops.follow(&self.model, &self.frames, step, t)?;
+        let delta_hat = self.delta_hat(t);
+        let load = self.model.load_vector(t);
+        let mut du = self.state.prescribed_increment(&self.model, t);
+        let input = StepInput {
+            model: &self.model,
+            delta_hat: &delta_hat,
+            load: &load,
+            previous_load: &self.previous_load,
+            previous_forces: &self.previous_forces,
+            gap_tol: self.gap_tol,
+            step,
+            t,
+        };
+        let (c, products, solver) = (&self.coefficients, &self.products, &mut self.solver);
+        let solved = if stabilized {
+            stabilized::step(c, products, solver, &mut self.state, &input, &mut du)?
+        } else {
+            newmark::step(c, products, solver, &mut self.state, &input, &mut du)?
+        };
+        self.account_work(&du, v_old.as_deref(), &load, &solved);
+        self.previous_load = load;
+        let rows = self.solver.ops.operator.rows();
+        let contact = (rows, &solved.records[..]);
+        let (model, c, rbar) = (&self.model, &self.coefficients, solved.rbar.as_deref());
+        (self.products).update(model, c, step, rbar, &self.state.u, &du, contact);
+        Ok(self.finish(step, t, solved))
+    }
+
+    /// The state at t_k and its frames, which give the reported gaps.
+    fn finish(&mut self, step: usize, t: f64, solved: Solved) -> StepReport {
+        self.state.t = t;
+        self.step = step;
+        self.frames = frames_of(&self.model, &self.state.u, t);
+        let mut records = solved.records;
+        for (rec, f) in records.iter_mut().zip(&self.frames) {
+            rec.gap = f.gap;
+        }
+        self.report(records, solved.lcp)
+    }
+
+    /// delta_hat of every contact in the frames at t_k-1 with its counterpart's
+    /// prescribed motion to `t` (docs/method.md sections 1 and 5.1). Penalty contact
+    /// carries the tangential force: its trial value p_t,k + eps s_t enters as the
+    /// shift p_t,k / eps of the tangent entry (docs/penalty.md).
+    fn delta_hat(&self, t: f64) -> Vec<f64> {
+        let (model, dt) = (&self.model, self.coefficients.dt);
+        let mut delta_hat: Vec<f64> = (model.contacts.iter().zip(&self.frames))
+            .flat_map(|(c, f)| c.delta_hat(f, c.counterpart_motion(model, t - dt, t)))
+            .collect();
+        let compliance = self.solver.ops.compliance;
+        if compliance != 0.0 {
+            let mut r = 0;
+            for c in &model.contacts {
+                if c.is_frictional() {
+                    delta_hat[r] += compliance * self.previous_forces[r];
+                }
+                r += c.n_rows();
+            }
+        }
+        delta_hat
+    }
+
+    /// Adds the step's work terms ([`Work::add_step`]), then keeps its forces as
+    /// p_k-1 of the next step.
+    fn account_work(&mut self, du: &[f64], v_old: Option<&[f64]>, load: &[f64], solved: &Solved) {
+        let motion = StepMotion {
+            du,
+            v_old,
+            v_new: &self.state.v,
+            load,
+            previous_load: &self.previous_load,
+            v_start: solved.v_start.as_deref(),
+        };
+        let rows = self.solver.ops.operator.rows();
+        (self.work).add_step(
+            &self.model,
+            self.coefficients.dt,
+            &motion,
+            rows,
+            &solved.records,
+            &self.previous_forces,
+        );
+        let forces = row_forces(&self.model.contacts, &solved.records);
+        for (previous, p) in self.previous_forces.iter_mut().zip(forces) {
+            *previous = p;
+        }
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The contact operator of the current contact rows.
+    pub fn operator(&self) -> &ContactOperator {
+        &self.solver.ops.operator
+    }
+
+    /// The factored K0bar and its condensation on the contact dofs.
+    pub fn condensation(&self) -> &Condensation {
+        &self.solver.ops.condensation
+    }
+
+    /// How many contact operators (W and its factor) were built: one at the start,
+    /// plus one at every step whose contact rows (pairing or frames) changed beyond
+    /// round-off.
+    pub fn operator_builds(&self) -> usize {
+        self.solver.ops.generation
+    }
+
+    /// Wall time spent in the parts of the steps so far.
+    pub fn times(&self) -> StepTimes {
+        self.solver.diag.times
+    }
+
+    /// What to try when the run diverges: a smaller dt and, for parameters that
+    /// make Newmark only conditionally stable (beta < gamma/2, docs/method.md
+    /// section 3), the unconditionally stable range.
+    pub fn divergence_hint(&self) -> String {
+        let Newmark { beta, gamma } = self.coefficients.newmark;
+        let penalty = if self.solver.ops.compliance > 0.0 {
+            ", or a smaller penalty stiffness"
+        } else {
+            ""
+        };
+        if beta < 0.5 * gamma {
+            format!(
+                "reduce dt, or take gamma >= 1/2 and beta >= gamma/2 = {:.4} (unconditionally stable; beta = (gamma + 1/2)^2/4 = {:.4} damps the highest modes most): beta = {beta}, gamma = {gamma} is stable only for small dt{penalty}",
+                0.5 * gamma,
+                (gamma + 0.5).powi(2) / 4.0
+            )
+        } else {
+            format!("reduce dt; check masses, stiffnesses and loads for extreme values{penalty}")
+        }
+    }
+
+    /// Solves the per-step LCPs with `method` instead of Lemke; Lemke (alone or as the
+    /// first stage of [`Robust`]) gets the friction covering vector.
+    pub fn with_lcp_solver(mut self, method: LcpMethod) -> Self {
+        self.solver.ops.lcp = match method {
+            LcpMethod::Lemke(l) => LcpMethod::Lemke(with_friction_covering(l, &self.model)),
+            LcpMethod::Robust(r) => LcpMethod::Robust(Robust {
+                lemke: with_friction_covering(r.lemke.clone(), &self.model),
+                ..r
+            }),
+            other => other,
+        };
+        self
+    }
+
+    /// Writes every per-step LCP (M, q) into `dir` as `step_<n>.dat` (Siconos) and
+    /// `step_<n>.json` (docs/lcp-format.md), with the solution `z` when the solve
+    /// succeeded; a second LCP in the same step (the contact-stabilised corrector) is
+    /// `step_<n>_2`. The LCPs are then solved in full, not on the contacts that carry
+    /// force.
+    pub fn with_lcp_export(mut self, dir: std::path::PathBuf) -> Self {
+        self.solver.diag.export = Some(LcpExport::new(dir));
+        self
+    }
+
+    /// The report of the initial state (step 0): contacts closed when their gap is
+    /// within round-off of zero, no forces.
+    pub fn initial_report(&self) -> StepReport {
+        let mut row = 0;
+        let contacts = self
+            .model
+            .contacts
+            .iter()
+            .zip(&self.frames)
+            .map(|(c, f)| {
+                let p = &self.previous_forces[row..row + c.n_rows()];
+                row += c.n_rows();
+                let (tangential_force, normal_force) = match p {
+                    [t, n] => (*t, *n),
+                    [n] => (0.0, *n),
+                    _ => unreachable!("one or two rows per contact"),
+                };
+                let gap = f.gap;
+                let state = if gap > self.gap_tol {
+                    ContactState::Open
+                } else if c.is_frictional() {
+                    ContactState::Stick
+                } else {
+                    ContactState::Closed
+                };
+                ContactRecord {
+                    normal_force,
+                    tangential_force,
+                    gap,
+                    slip: 0.0,
+                    state,
+                }
+            })
+            .collect();
+        self.report(contacts, None)
+    }
+
+    fn report(&self, contacts: Vec<ContactRecord>, lcp: Option<LcpRecord>) -> StepReport {
+        StepReport {
+            step: self.step,
+            t: self.state.t,
+            contacts,
+            lcp,
+            kinetic_energy: self.products.kinetic_energy(&self.model, &self.state.v),
+            strain_energy: self.products.strain_energy(&self.state.u),
+            work: self.work,
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! The contact-stabilised Newmark scheme (docs/method.md section 5.7; Deuflhard,
+//! Krause, Ertel 2008): the predictor u + dt v projected M-orthogonally onto the
+//! linearised admissible set, then the trapezoidal step from the projection, without
+//! the previous contact force. Its contact solves are those of
+//! [`super::contact_solve`], the predictor's with M in place of K0bar.
+
+use super::contact_solve::{ContactSolver, Solved, StepInput};
+use super::newmark::{Coefficients, Products};
+use super::operators::Pass;
+use super::{ContactRecord, State};
+use crate::assembly::mul_add;
+use crate::error::Result;
+use crate::model::Model;
+
+/// One contact-stabilised step: the predictor projected onto the admissible set with
+/// M in place of K0bar, then the trapezoidal step from it, each with its free
+/// increment and contact solve.
+pub(super) fn step(
+    c: &Coefficients,
+    products: &Products,
+    solver: &mut ContactSolver,
+    state: &mut State,
+    input: &StepInput<'_>,
+    du: &mut [f64],
+) -> Result<Solved> {
+    let (model, dt) = (input.model, c.dt);
+    let (rbar, mut d_pred) = predictor(model, &state.v, dt);
+    let free = solver.free_increment(Pass::Predictor, &rbar, &mut d_pred);
+    solver.solve(Pass::Predictor, input, free, &mut d_pred)?;
+    let rbar = residual(
+        model,
+        input.load,
+        input.previous_load,
+        &products.ku,
+        &d_pred,
+        dt,
+    );
+    let free = solver.free_increment(Pass::Step, &rbar, du);
+    let (mut records, lcp) = solver.solve(Pass::Step, input, free, du)?;
+    halve_forces(&mut records);
+    update(state, du, &d_pred, dt);
+    Ok(Solved {
+        records,
+        lcp,
+        rbar: None,
+        v_start: Some(d_pred.iter().map(|d| d / dt).collect()),
+    })
+}
+
+/// The predictor's problem argmin |w - (u + dt v)|_M: its right-hand side M (dt v)
+/// and the start dt v of its increment (the prescribed dofs are predicted by dt v
+/// too, so they end trapezoidal).
+fn predictor(model: &Model, v: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+    let d_pred: Vec<f64> = v.iter().map(|v| dt * v).collect();
+    let mut rbar = vec![0.0; model.n_dofs()];
+    mul_add(model.mass.as_ref(), v, dt, &mut rbar);
+    (rbar, d_pred)
+}
+
+/// The trapezoidal step from the projected predictor `d_pred`:
+/// (4M/dt^2 + 2C/dt + K) du = P_k+1 + P_k - 2 K u + 4/dt^2 M d_pred - B^T p; returns
+/// its right-hand side without the contact term.
+fn residual(
+    model: &Model,
+    load: &[f64],
+    previous_load: &[f64],
+    ku: &[f64],
+    d_pred: &[f64],
+    dt: f64,
+) -> Vec<f64> {
+    let mut rbar: Vec<f64> = load.iter().zip(previous_load).map(|(a, b)| a + b).collect();
+    rbar.iter_mut().zip(ku).for_each(|(r, k)| *r -= 2.0 * k);
+    mul_add(model.mass.as_ref(), d_pred, 4.0 / (dt * dt), &mut rbar);
+    rbar
+}
+
+/// The multiplier stands for p_k + p_k+1 of the trapezoidal rule: the mean contact
+/// force over the step is half of it.
+fn halve_forces(records: &mut [ContactRecord]) {
+    for r in records {
+        r.normal_force *= 0.5;
+        r.tangential_force *= 0.5;
+    }
+}
+
+/// v from the corrected displacement, v_k+1 = v_k + (2/dt)(du - d_pred), a from the
+/// trapezoidal rule, u_k+1 = u_k + du.
+fn update(state: &mut State, du: &[f64], d_pred: &[f64], dt: f64) {
+    let State { u, v, a, .. } = state;
+    for i in 0..du.len() {
+        let v_new = v[i] + 2.0 / dt * (du[i] - d_pred[i]);
+        a[i] = 2.0 * (v_new - v[i]) / dt - a[i];
+        v[i] = v_new;
+    }
+    for (u, d) in u.iter_mut().zip(du) {
+        *u += d;
+    }
+}

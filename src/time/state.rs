@@ -1,0 +1,42 @@
+//! The state the time step advances.
+
+use crate::model::Model;
+
+/// Displacement, velocity and acceleration on the numbered dofs at time `t`.
+#[derive(Debug, Clone)]
+pub struct State {
+    pub t: f64,
+    pub u: Vec<f64>,
+    pub v: Vec<f64>,
+    pub a: Vec<f64>,
+}
+
+impl State {
+    /// The state at t = 0 before any equation is solved: u = 0, v = v0, a = 0, and on
+    /// the prescribed dofs their functions' value and derivatives at 0.
+    pub fn start(model: &Model) -> Self {
+        let n = model.n_dofs();
+        let mut state = Self {
+            t: 0.0,
+            u: vec![0.0; n],
+            v: model.v0.clone(),
+            a: vec![0.0; n],
+        };
+        for (d, f) in &model.prescribed {
+            state.u[*d] = f.value(0.0);
+            state.v[*d] = f.derivative(0.0);
+            state.a[*d] = f.second_derivative(0.0);
+        }
+        state
+    }
+
+    /// The increment to time `t`: the prescribed dofs' increments f(t) - u, zeros
+    /// elsewhere (docs/method.md section 3, prescribed dofs).
+    pub(super) fn prescribed_increment(&self, model: &Model, t: f64) -> Vec<f64> {
+        let mut du = vec![0.0; model.n_dofs()];
+        for (d, f) in &model.prescribed {
+            du[*d] = f.value(t) - self.u[*d];
+        }
+        du
+    }
+}

@@ -1,0 +1,109 @@
+//! The energy bookkeeping of a step (docs/method.md section 3, energy bookkeeping):
+//! the external work, the viscous dissipation and the contact work, each by the
+//! trapezoidal rule over the increment.
+
+use super::contact_rows::row_forces;
+use super::ContactRecord;
+use crate::assembly::mul_add;
+use crate::contact::SparseRow;
+use crate::model::Model;
+
+/// Work and dissipation summed from t = 0, each step by the trapezoidal rule over
+/// the increment du (exact energy bookkeeping for beta = 1/4, gamma = 1/2: then
+/// kinetic + strain energy - initial = external - dissipated + contact).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Work {
+    /// sum du_f^T (P_k + P_k-1)/2 over the free dofs (loads and base excitation;
+    /// reactions at prescribed dofs are not included).
+    pub external: f64,
+    /// sum du^T C (v_k + v_k-1)/2.
+    pub dissipated: f64,
+    /// sum -(B du)^T (p_k + p_k-1)/2: zero for persistent contact, nonzero at the
+    /// steps where a contact closes or opens.
+    pub contact: f64,
+}
+
+/// One step's motion and loads, as the work terms need them.
+pub(super) struct StepMotion<'a> {
+    pub du: &'a [f64],
+    /// v_k-1, kept with damping or for the stabilised scheme only.
+    pub v_old: Option<&'a [f64]>,
+    pub v_new: &'a [f64],
+    pub load: &'a [f64],
+    pub previous_load: &'a [f64],
+    /// The projected predictor's velocity v* = d_pred/dt of the contact-stabilised
+    /// scheme; `None` for Newmark.
+    pub v_start: Option<&'a [f64]>,
+}
+
+impl Work {
+    /// Adds this step's external work, dissipation and contact work; `rows` are those
+    /// of B in the step, `records` its contact forces p_k and `previous_forces` p_k-1
+    /// per row.
+    ///
+    /// Newmark: dissipation du^T C (v_k + v_k+1)/2, contact work
+    /// -(B du)^T (p_k + p_k+1)/2. Contact-stabilised scheme, from its momentum balance
+    /// (2/dt) M (v_k+1 - v_k) = P_k + P_k+1 - K (u_k + u_k+1) - (2/dt) C du - B^T 2p with
+    /// du = (dt/2)(v_k + v_k+1) + dt (v* - v_k): dissipation du^T C du / dt and contact
+    /// work -(B du)^T p - (v* - v_k)^T M (v_k+1 - v_k), where v* = d_pred/dt is the
+    /// projected predictor's velocity (`v_start`). Both close the energy balance
+    /// exactly for beta = 1/4, gamma = 1/2.
+    pub(super) fn add_step(
+        &mut self,
+        model: &Model,
+        dt: f64,
+        m: &StepMotion<'_>,
+        rows: &[SparseRow],
+        records: &[ContactRecord],
+        previous_forces: &[f64],
+    ) {
+        let du = m.du;
+        let stabilized = m.v_start.is_some();
+        let nf = model.n_free();
+        self.external += (du[..nf]
+            .iter()
+            .zip(&m.load[..nf])
+            .zip(&m.previous_load[..nf]))
+        .map(|((d, p), q)| d * 0.5 * (p + q))
+        .sum::<f64>();
+        if !model.is_undamped() {
+            let v_mid: Vec<f64> = if stabilized {
+                du.iter().map(|d| d / dt).collect()
+            } else {
+                m.v_old
+                    .expect("v_k is kept with damping")
+                    .iter()
+                    .zip(m.v_new)
+                    .map(|(a, b)| 0.5 * (a + b))
+                    .collect()
+            };
+            let mut cv = vec![0.0; du.len()];
+            mul_add(model.damping.as_ref(), &v_mid, 1.0, &mut cv);
+            self.dissipated += dot(du, &cv);
+        }
+        if records.is_empty() {
+            return;
+        }
+        // (B du)^T p_mean row by row
+        let mut contact_work = 0.0;
+        let forces = row_forces(&model.contacts, records);
+        for ((row, p), previous) in (rows.iter().zip(forces)).zip(previous_forces) {
+            let bdu: f64 = row.iter().map(|&(i, b)| b * du[i]).sum();
+            let mean = if stabilized { p } else { 0.5 * (p + *previous) };
+            contact_work += bdu * mean;
+        }
+        self.contact -= contact_work;
+        if let Some(v_start) = m.v_start {
+            let v_old = m.v_old.expect("v_k is kept for the stabilised scheme");
+            let jump: Vec<f64> = v_start.iter().zip(v_old).map(|(a, b)| a - b).collect();
+            let dv: Vec<f64> = m.v_new.iter().zip(v_old).map(|(a, b)| a - b).collect();
+            let mut m_dv = vec![0.0; dv.len()];
+            mul_add(model.mass.as_ref(), &dv, 1.0, &mut m_dv);
+            self.contact -= dot(&jump, &m_dv);
+        }
+    }
+}
+
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
