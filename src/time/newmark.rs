@@ -85,9 +85,10 @@ pub(super) fn effective_stiffness(model: &Model, c: &Coefficients) -> SparseMatr
     )
 }
 
-/// Rbar = P_k - K u_k-1 + M (v_k-1/(beta dt) + (1/(2 beta) - 1) a_k-1)
-/// + C ((gamma/beta - 1) v_k-1 + dt (gamma/(2 beta) - 1) a_k-1), the effective load of
-/// the step in total form (docs/method.md section 3); `ku` is K u_k-1 (section 4.7).
+/// The effective load of the step in total form (docs/method.md section 3),
+/// Rbar = P_k - K u_k-1 + M (v_k-1/(beta dt) + (1/(2 beta) - 1) a_k-1) +
+/// C ((gamma/beta - 1) v_k-1 + dt (gamma/(2 beta) - 1) a_k-1), with K u_k-1 kept in
+/// `products` (section 4.7).
 pub(super) fn residual(
     c: &Coefficients,
     model: &Model,
