@@ -9,8 +9,8 @@
 use crate::contact::{Contact, Frame, Law, SparseRow, Surfaces};
 use crate::contact_lcp::{lay_out, Block, Slot};
 use crate::dofs::{DofMap, Node};
-use crate::integrator::ContactRecord;
 use crate::lcp::{CoveringVector, Lemke};
+use crate::time::ContactRecord;
 use faer::Mat;
 use std::ops::Deref;
 

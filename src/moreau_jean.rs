@@ -16,9 +16,9 @@ use crate::assembly::mul_add;
 use crate::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
-use crate::integrator::{combine, lcp_failure, ContactRecord, LcpRecord, State, StepReport, Work};
 use crate::lcp::{LcpStatus, Lemke};
 use crate::model::Model;
+use crate::time::{combine, lcp_failure, ContactRecord, LcpRecord, State, StepReport, Work};
 
 /// The Moreau-Jean time loop.
 #[derive(Clone)]

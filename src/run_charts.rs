@@ -3,12 +3,12 @@
 //! `plots`).
 
 use crate::error::Result;
-use crate::integrator::StepReport;
 use crate::plot::Series;
 use crate::run::{base_displacement, Totals};
 use crate::scene::Scene;
 use crate::shape_plot::Snapshot;
 use crate::stepper::Stepper;
+use crate::time::StepReport;
 use std::path::Path;
 
 /// The curves and deformed shapes a run's charts draw.

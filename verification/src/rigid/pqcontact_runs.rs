@@ -13,10 +13,10 @@
 use super::problems::{self, Measured, G, INCLINE_MU, SLIDE};
 use crate::exact::rigid::Incline;
 use pqcontact::error::Result;
-use pqcontact::integrator::StepReport;
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
 use pqcontact::stepper::Stepper;
+use pqcontact::time::StepReport;
 use std::time::Instant;
 
 /// The block's mass (density 2, 1 x 0.5, unit thickness).
