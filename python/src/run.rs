@@ -87,8 +87,14 @@ fn run_in_memory(mut scene: pqcontact::scene::Scene) -> Result<Outcome, Error> {
 fn run_in(scene: &pqcontact::scene::Scene, out: &Path, keep: bool) -> Result<Outcome, Error> {
     let stop = AtomicUsize::new(0);
     let run = pqcontact::run::run_to_dir(scene, out, |_, _| {}, &stop)?;
+    // a run that did not complete keeps its rows as history.incomplete.csv
+    let file = if run.error.is_none() {
+        "history.csv"
+    } else {
+        "history.incomplete.csv"
+    };
     let history = if scene.write_history {
-        read_history(&run.dir.join("history.csv"))?
+        read_history(&run.dir.join(file))?
     } else {
         Vec::new()
     };

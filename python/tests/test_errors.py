@@ -28,7 +28,7 @@ def cli_error(cli, scene_path, tmp_path):
 @pytest.mark.parametrize(
     "edit",
     [
-        ("dt = 0.005", "dt = -0.005"),  # a value out of range: names field and value
+        ("\ndt = 0.005", "\ndt = -0.005"),  # a value out of range: names field and value
         ("elements = 40", "elements = 0"),
         ("velocity = 0.1", 'velocity = "fast"'),  # a type error: line and column
         ("[time]", "[time"),  # not TOML

@@ -73,7 +73,7 @@ def test_run_writes_files_only_when_asked(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
     written = pqcontact.run(scene, out=tmp_path / "out")
     assert written.dir == tmp_path / "out"
-    assert sorted(p.name for p in written.dir.iterdir()) >= ["history.csv", "summary.json"]
+    assert {"history.csv", "summary.json"} <= {p.name for p in written.dir.iterdir()}
     for name in run.history:
         assert np.array_equal(run.history[name], written.history[name]), name
 
