@@ -1,7 +1,8 @@
 //! The library's errors as Python exceptions carrying the CLI's one-line message
 //! (what `pqcontact` prints after `error: `).
 
-use pqcontact::error::{printable, Error};
+use pqcontact::error::printable;
+use pqcontact::Error;
 use pyo3::exceptions::{PyArithmeticError, PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::{create_exception, PyErr};
 

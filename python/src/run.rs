@@ -4,23 +4,45 @@
 use crate::errors::to_py;
 use crate::scene::Scene;
 use numpy::{PyArray1, PyArray2};
-use pqcontact::error::Error;
+use pqcontact::{Column, Error, History};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::AtomicUsize;
 
-/// A history column: numbers, or contact states (`open`, `closed`, `stick`, `slip`).
-enum Column {
+/// History columns by name: numbers, or contact states as history.csv writes them.
+type Columns = Vec<(String, Col)>;
+
+enum Col {
     Numbers(Vec<f64>),
     States(Vec<String>),
 }
 
-/// What a run returns: the summary (summary.json's content), the history columns,
-/// the folder written (with `out`) and the error that stopped the run.
+/// The library's in-memory [`History`] as columns (a run that stopped before its
+/// first row has names but no columns: empty ones).
+fn columns(history: &History) -> Columns {
+    history
+        .names()
+        .iter()
+        .map(|name| {
+            let col = match history.column(name) {
+                Some(Column::Numbers(v)) => Col::Numbers(v.clone()),
+                Some(Column::States(v)) => {
+                    Col::States(v.iter().map(|s| s.as_str().to_string()).collect())
+                }
+                None if name.ends_with(".state") => Col::States(Vec::new()),
+                None => Col::Numbers(Vec::new()),
+            };
+            (name.clone(), col)
+        })
+        .collect()
+}
+
+/// What a run returns: the summary (summary.json's content), the history, the
+/// folder written (with `out`) and the error that stopped the run.
 struct Outcome {
-    summary: pqcontact::output::Summary,
-    history: Vec<(String, Column)>,
+    summary: pqcontact::Summary,
+    history: Columns,
     dir: Option<PathBuf>,
     error: Option<Error>,
 }
@@ -47,11 +69,12 @@ pub fn run<'py>(
         std::fs::create_dir_all(dir).map_err(|e| to_py(Error::io(dir, e)))?;
     }
     scene.lcp_export = export_lcp;
-    let outcome = py.detach(|| match &out {
-        Some(dir) => run_in(&scene, dir, true),
-        None => run_in_memory(scene),
-    });
-    let outcome = outcome.map_err(to_py)?;
+    let outcome = py
+        .detach(|| match &out {
+            Some(dir) => run_to_dir(&scene, dir),
+            None => Ok(run_in_memory(&scene)),
+        })
+        .map_err(to_py)?;
     let summary = summary_dict(py, &outcome.summary)?;
     let history = history_dict(py, &outcome.history)?;
     match outcome.error {
@@ -67,27 +90,24 @@ pub fn run<'py>(
     }
 }
 
-/// A run with no files left behind: the history goes through a temporary folder.
-fn run_in_memory(mut scene: pqcontact::scene::Scene) -> Result<Outcome, Error> {
-    static RUNS: AtomicUsize = AtomicUsize::new(0);
-    scene.write_history = true;
-    scene.write_plot = false;
-    scene.vtk_every = None;
-    let tmp = std::env::temp_dir().join(format!(
-        "pqcontact-py-{}-{}",
-        std::process::id(),
-        RUNS.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = run_in(&scene, &tmp.join("run"), false);
-    let _ = std::fs::remove_dir_all(&tmp);
-    result
+/// A run in memory ([`pqcontact::run`]): no file is written.
+fn run_in_memory(scene: &pqcontact::Scene) -> Outcome {
+    let run = pqcontact::run(scene);
+    Outcome {
+        summary: run.summary,
+        history: columns(&run.history),
+        dir: None,
+        error: run.error,
+    }
 }
 
-/// Runs `scene` into `out`; `keep` reports the folder (else it is temporary).
-fn run_in(scene: &pqcontact::scene::Scene, out: &Path, keep: bool) -> Result<Outcome, Error> {
+/// A run writing its files into `out` ([`pqcontact::run_to_dir`], as `pqcontact run
+/// --out`); the history is read back from the history.csv it wrote (empty if the
+/// scene writes none). A run that did not complete keeps its rows in
+/// history.incomplete.csv.
+fn run_to_dir(scene: &pqcontact::Scene, out: &Path) -> Result<Outcome, Error> {
     let stop = AtomicUsize::new(0);
-    let run = pqcontact::run::run_to_dir(scene, out, |_, _| {}, &stop)?;
-    // a run that did not complete keeps its rows as history.incomplete.csv
+    let run = pqcontact::run_to_dir(scene, out, |_, _| {}, &stop)?;
     let file = if run.error.is_none() {
         "history.csv"
     } else {
@@ -101,40 +121,40 @@ fn run_in(scene: &pqcontact::scene::Scene, out: &Path, keep: bool) -> Result<Out
     Ok(Outcome {
         summary: run.summary,
         history,
-        dir: keep.then_some(run.dir),
+        dir: Some(run.dir),
         error: run.error,
     })
 }
 
-/// history.csv's columns: `<contact>.state` as strings, every other one as f64
-/// (the file holds each float in its shortest round-trip form, so parsing is exact).
-fn read_history(path: &Path) -> Result<Vec<(String, Column)>, Error> {
-    let bad = |e: csv::Error| Error::io(path, std::io::Error::other(e.to_string()));
-    let mut reader = csv::Reader::from_path(path).map_err(bad)?;
-    let mut columns: Vec<(String, Column)> = reader
+/// history.csv's columns: `<contact>.state` as text, every other column as f64
+/// (the file holds each float in its shortest round-trip form, so parsing recovers
+/// the computed value exactly).
+fn read_history(path: &Path) -> Result<Columns, Error> {
+    let bad = |what: String| Error::io(path, std::io::Error::other(what));
+    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+    let mut columns: Columns = reader
         .headers()
-        .map_err(bad)?
+        .map_err(|e| bad(e.to_string()))?
         .iter()
         .map(|name| {
-            let column = if name.ends_with(".state") {
-                Column::States(Vec::new())
+            let col = if name.ends_with(".state") {
+                Col::States(Vec::new())
             } else {
-                Column::Numbers(Vec::new())
+                Col::Numbers(Vec::new())
             };
-            (name.to_string(), column)
+            (name.to_string(), col)
         })
         .collect();
     for record in reader.records() {
-        let record = record.map_err(bad)?;
-        for ((name, column), field) in columns.iter_mut().zip(record.iter()) {
-            match column {
-                Column::States(v) => v.push(field.to_string()),
-                Column::Numbers(v) => v.push(field.parse().map_err(|_| {
-                    Error::io(
-                        path,
-                        std::io::Error::other(format!("{name} = {field}: not a number")),
-                    )
-                })?),
+        let record = record.map_err(|e| bad(e.to_string()))?;
+        for ((name, col), field) in columns.iter_mut().zip(record.iter()) {
+            match col {
+                Col::States(v) => v.push(field.to_string()),
+                Col::Numbers(v) => v.push(
+                    field
+                        .parse()
+                        .map_err(|_| bad(format!("{name} = {field}: not a number")))?,
+                ),
             }
         }
     }
@@ -142,25 +162,19 @@ fn read_history(path: &Path) -> Result<Vec<(String, Column)>, Error> {
 }
 
 /// summary.json's content as a dict (through JSON, so the floats are the file's).
-fn summary_dict<'py>(
-    py: Python<'py>,
-    summary: &pqcontact::output::Summary,
-) -> PyResult<Bound<'py, PyAny>> {
+fn summary_dict<'py>(py: Python<'py>, summary: &pqcontact::Summary) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(summary).expect("a summary serialises");
     py.import("json")?.call_method1("loads", (text,))
 }
 
 /// The history as `{name: numpy array}`: float64, or str for the state columns.
-fn history_dict<'py>(
-    py: Python<'py>,
-    columns: &[(String, Column)],
-) -> PyResult<Bound<'py, PyDict>> {
+fn history_dict<'py>(py: Python<'py>, columns: &Columns) -> PyResult<Bound<'py, PyDict>> {
     let numpy = py.import("numpy")?;
     let dict = PyDict::new(py);
-    for (name, column) in columns {
-        match column {
-            Column::Numbers(v) => dict.set_item(name, PyArray1::from_slice(py, v))?,
-            Column::States(v) => {
+    for (name, col) in columns {
+        match col {
+            Col::Numbers(v) => dict.set_item(name, PyArray1::from_slice(py, v))?,
+            Col::States(v) => {
                 let list = PyList::new(py, v)?;
                 dict.set_item(name, numpy.call_method1("array", (list, "U6"))?)?
             }

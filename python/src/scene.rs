@@ -12,15 +12,14 @@ use std::path::PathBuf;
 /// `Scene.from_toml(text)`; it is immutable (edit the dict and build a new one).
 #[pyclass(module = "pqcontact._native", frozen)]
 pub struct Scene {
-    pub inner: pqcontact::scene::Scene,
+    pub inner: pqcontact::Scene,
     /// The TOML text, the file name used in messages and the default name.
     source: (String, String, String),
 }
 
 impl Scene {
     fn parse(text: String, file: String, default_name: String) -> PyResult<Self> {
-        let inner =
-            pqcontact::scene::Scene::from_toml(&text, &file, &default_name).map_err(to_py)?;
+        let inner = pqcontact::Scene::from_toml(&text, &file, &default_name).map_err(to_py)?;
         Ok(Self {
             inner,
             source: (text, file, default_name),
@@ -122,10 +121,9 @@ impl Scene {
 /// with the CLI's message for a bad scene, `OSError` for a file that cannot be read.
 #[pyfunction]
 pub fn load_scene(path: PathBuf) -> PyResult<Scene> {
-    let inner = pqcontact::scene::Scene::load(&path).map_err(to_py)?;
+    let inner = pqcontact::Scene::load(&path).map_err(to_py)?;
     // the text again, for pickling (load has just read it: it is UTF-8 and small)
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| to_py(pqcontact::error::Error::io(&path, e)))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| to_py(pqcontact::Error::io(&path, e)))?;
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
