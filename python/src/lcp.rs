@@ -45,15 +45,15 @@ pub fn lcp_solve<'py>(
     Ok(dict)
 }
 
+/// `(M, q)` as numpy arrays.
+type Lcp<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// Reads `(M, q)` from an LCP file: our JSON (`.json`) or Siconos text (anything
 /// else), as written by `run(..., export_lcp=dir)` (`step_<n>.json`, `step_<n>.dat`)
 /// and read by `pqcontact lcp solve` (docs/lcp-format.md). Raises ValueError with
 /// the CLI's message for a malformed file.
 #[pyfunction]
-pub fn read_lcp<'py>(
-    py: Python<'py>,
-    path: PathBuf,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+pub fn read_lcp<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Lcp<'py>> {
     let is_json = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
