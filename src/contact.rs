@@ -201,7 +201,7 @@ impl RigidSurface {
     /// position `x0` with displacement `u`, outward body normal `e`, the surface at
     /// time `t`: n = -e, tau = (n_y, -n_x), and with g_s = n_s . (x0 - a) the
     /// distance of x0 from the line of the face that the line through x0 along e
-    /// crosses ([`Self::face_along`]), the gap along e
+    /// crosses (`face_along`), the gap along e
     /// delta = g_s / (n_s . n) + n . u. A translation dd of the surface changes it by
     /// -(n_s / (n_s . n)) . dd (docs/method.md sections 5 and 7).
     pub fn body_frame_at(&self, x0: [f64; 2], u: [f64; 2], e: [f64; 2], t: f64) -> Frame {

@@ -8,7 +8,7 @@
 //! G_C^T lambda_C). The rows E then give the final strains s_E = s_free_E - W_EC p_C,
 //! and lambda_E = {max(s_t, 0), max(-s_t, 0), s_n} (G^T lambda = s) with w_E = -A_E p_E
 //! = 0 completes a solution of the full LCP exactly when every s_n >= 0 on E. So
-//! [`solve`] solves the LCP of C, adds the contacts of E that would penetrate, and
+//! [`ContactLcp::solve`] solves the LCP of C, adds the contacts of E that would penetrate, and
 //! repeats; C only grows, so it ends after at most one pass per contact. Its cost is
 //! that of the LCP of the contacts near the surface, not of all candidates. Each LCP
 //! of C first tries the complementary basis of the previous step (z_j basic where

@@ -161,7 +161,7 @@ fn incline_run(theta: f64, t: f64, dt: f64) -> Result<(f64, f64, f64, f64)> {
 
 /// The incline, measured as in [`super::rapier_runs::incline`], the weight ramped
 /// over [`RAMP`] (the acceleration from the distance by
-/// [`ramped_distance_per_acceleration`]).
+/// `ramped_distance_per_acceleration`).
 pub fn incline(dt: f64) -> Result<Measured> {
     let exact = Incline::threshold(INCLINE_MU);
     let (mut pen, mut wall) = (0.0f64, 0.0);
