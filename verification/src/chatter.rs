@@ -221,7 +221,7 @@ impl Cell {
 #[derive(Debug, Clone, Serialize)]
 pub struct Map {
     pub grid: Grid,
-    pub exact: Vec<((f64, f64), Exact)>,
+    pub exact: Vec<PairExact>,
     pub cells: Vec<Cell>,
     pub wall_time_s: f64,
 }
@@ -423,13 +423,16 @@ pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
     })
 }
 
+/// A (Z1/Z2, L1/L2) pair and its exact figures.
+pub type PairExact = ((f64, f64), Exact);
+
 /// The exact figures and the map's cells of one (Z1/Z2, L1/L2) pair.
 fn pair_cells(
     base: &SceneFile,
     grid: &Grid,
     z: f64,
     l: f64,
-) -> Result<(((f64, f64), Exact), Vec<Cell>)> {
+) -> Result<(PairExact, Vec<Cell>)> {
     let problem = BarImpact::paper_family(z, l);
     let release = release_of(&problem)?;
     let (_, e) = exact_figures(&problem, RUN_SPAN * release)?;
