@@ -427,12 +427,7 @@ pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
 pub type PairExact = ((f64, f64), Exact);
 
 /// The exact figures and the map's cells of one (Z1/Z2, L1/L2) pair.
-fn pair_cells(
-    base: &SceneFile,
-    grid: &Grid,
-    z: f64,
-    l: f64,
-) -> Result<(PairExact, Vec<Cell>)> {
+fn pair_cells(base: &SceneFile, grid: &Grid, z: f64, l: f64) -> Result<(PairExact, Vec<Cell>)> {
     let problem = BarImpact::paper_family(z, l);
     let release = release_of(&problem)?;
     let (_, e) = exact_figures(&problem, RUN_SPAN * release)?;
