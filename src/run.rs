@@ -72,10 +72,9 @@ pub struct Run {
 
 /// Runs `scene` to its end time in memory, writing no file.
 pub fn run(scene: &Scene) -> Run {
-    let steps = scene.steps();
     let mut history = History::new(history_header(scene));
     let (summary, error) = simulate(scene, |sim, report| {
-        if report.step % scene.output_every == 0 || report.step == steps {
+        if scene.history_step(report.step) {
             history.push(&history_row(scene, sim, report));
         }
         Ok(())
@@ -158,7 +157,7 @@ fn write_run(
     let mut charts = crate::run_charts::RunCharts::new(scene, steps);
     let (summary, error) = simulate(scene, |sim, report| {
         if let Some(h) = history.as_mut() {
-            if report.step % scene.output_every == 0 || report.step == steps {
+            if scene.history_step(report.step) {
                 h.row(&history_row(scene, sim, report))?;
             }
         }

@@ -536,6 +536,12 @@ impl Scene {
         (self.t_end / self.dt - 1e-6).ceil().max(0.0) as usize
     }
 
+    /// Whether step `step` is a row of the history: every `output.every`-th step and
+    /// the last (`history.csv` and [`crate::run()`] keep the same rows).
+    pub fn history_step(&self, step: usize) -> bool {
+        step.is_multiple_of(self.output_every) || step == self.steps()
+    }
+
     /// The time-stepping scheme: the remedy's, or Newmark with penalty contact.
     pub fn scheme(&self) -> Scheme {
         match self.penalty {

@@ -264,7 +264,7 @@ fn verdict(c: &Comparison) -> Vec<String> {
             "Right at every setting: the two-disc impact (velocities, momentum and energy loss to {} relative at default, {} at level 2: a single impact's Newton restitution is exact to round-off); the incline's stick threshold (error {} deg at default) with no creep below it ({} m/s); the tip/slide outcome of the tilting box ({}), its first motion within {} (default) and {} (level 2) of the exact angle.",
             sci(discs(0)),
             sci(discs(2)),
-            sci(row(c, "incline", "threshold angle (deg)", 0).and_then(|r| r.rapier).zip(row(c, "incline", "threshold angle (deg)", 0).and_then(|r| r.exact)).map(|(a, b)| (a - b).abs())),
+            sci(row(c, "incline", "threshold angle (deg)", 0).and_then(|r| r.rapier.zip(r.exact)).map(|(a, b)| (a - b).abs())),
             sci(w("incline", "creep", 0)),
             if outcomes_right(0) && outcomes_right(2) { "right at both levels" } else { "WRONG at some level: see the table" },
             pct(w("tilting box", "first motion", 0)),
