@@ -58,7 +58,9 @@ fn h_structure(c: &mut Criterion) {
         )
     });
     c.bench_function("h_structure_4hz/modes (5)", |b| {
-        b.iter(|| black_box(pqcontact::modes::model_modes(&scene.model, 5).expect("modes")))
+        b.iter(|| {
+            black_box(pqcontact::analysis::modal::model_modes(&scene.model, 5).expect("modes"))
+        })
     });
 }
 
@@ -77,7 +79,7 @@ fn modal_scale(c: &mut Criterion) {
     }
     let k = SparseColMat::try_new_from_triplets(n, n, &k).unwrap();
     let m = SparseColMat::try_new_from_triplets(n, n, &m).unwrap();
-    let settings = pqcontact::modal::ModalSettings {
+    let settings = pqcontact::linalg::shift_invert::ModalSettings {
         count: 10,
         ..Default::default()
     };
@@ -85,7 +87,10 @@ fn modal_scale(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("chain of 1e5 dofs (10 modes)", |b| {
         b.iter(|| {
-            black_box(pqcontact::modal::lowest_modes(k.as_ref(), m.as_ref(), &settings).unwrap())
+            black_box(
+                pqcontact::linalg::shift_invert::lowest_modes(k.as_ref(), m.as_ref(), &settings)
+                    .unwrap(),
+            )
         })
     });
     group.finish();

@@ -1,4 +1,4 @@
-"""Contact frames, rows of B and delta_hat as src/contact.rs computes them
+"""Contact frames, rows of B and delta_hat as src/contact/mod.rs computes them
 (docs/method.md sections 1 and 5), over the free dofs of a reference model."""
 
 import math
@@ -30,7 +30,7 @@ class NodePair:
         return Linearisation(self.row.copy(), self.gap(u, t0))
 
 
-SNAP = 1e-12  # src/closest.rs SNAP
+SNAP = 1e-12  # src/contact/closest.rs SNAP
 
 
 def _left_normal(d):
@@ -40,7 +40,7 @@ def _left_normal(d):
 
 def closest_feature(x, segments, neighbour):
     """(normal, gap) of the feature of a polyline closest to x, the rule of
-    src/closest.rs (docs/method.md section 1), operation for operation:
+    src/contact/closest.rs (docs/method.md section 1), operation for operation:
 
     - the interior of segment a -> b: its left normal n, gap n . (x - a);
     - a vertex v shared with a neighbouring segment: n = s (x - v) / |x - v|,
@@ -132,7 +132,7 @@ class RigidSurface:
 
     def frame(self, x, t):
         """(normal, tangent, gap) of the closest feature to x with the surface at d(t)
-        (closest_feature, as src/contact.rs RigidSurface::closest): segment i from
+        (closest_feature, as src/contact/mod.rs RigidSurface::closest): segment i from
         point i to i + 1, closed when the first and last points coincide."""
         off = self.offset(t)
         pts = [[p[0] + off[0], p[1] + off[1]] for p in self.points]

@@ -5,7 +5,7 @@ stiffness assembled by scikit-fem or DOLFINx.
 The model is the one of docs/penalty.md on the free dofs: K and the lumped (or
 consistent) mass as src/scene/build.rs builds them, with the scene's chatter remedy
 (`none`, or `mass_redistribution`: the contact nodes carry no mass, their lumped
-mass shared equally by the element's other nodes, src/model.rs), the penalty law at
+mass shared equally by the element's other nodes, src/fem/model.rs), the penalty law at
 stiffness eps, Newmark with the scene's dt, beta, gamma. Contact rows are kept over
 the contact dofs only (`contact_dofs`, indices into the free dofs): the
 contact_frames.py objects are built on that small space, so a step's frames cost
@@ -82,7 +82,7 @@ def scene_remedy(scene):
 def q4_lumped_mass(block, mat, massless):
     """Lumped Q4 mass per node: rho t A/4 at each node of each (rectangular) element,
     and, with `massless` nodes, an element's massless share given equally to its other
-    nodes (src/model.rs PlaneElement::mass). Returns (with, without) redistribution."""
+    nodes (src/fem/model.rs PlaneElement::mass). Returns (with, without) redistribution."""
     nx, ny = block["nx"], block["ny"]
     xs, ys = rectangle_axes(block)
     t = block.get("thickness", 1.0)
@@ -180,7 +180,7 @@ def punch(scene, n, eps, assemble_q4):
 def bars(scene, eps, assemble_bar):
     """The axial bar scene (bar_model.py's numbering) as a sparse model; with mass
     redistribution the element next to a contact node is lumped with all its mass on
-    its other node (src/element.rs bar_mass)."""
+    its other node (src/fem/element.rs bar_mass)."""
     import bar_model
 
     plain = dict(scene, contact_method={"law": "penalty", "penalty": eps, "remedy": "none"})

@@ -3,7 +3,7 @@
 Only what the reference models use is interpreted: the time stepping, materials,
 bars, frames, blocks (structured rectangles), rigid surfaces with linear or constant
 motion, and the penalty contact method of docs/penalty.md. Node positions follow
-pqcontact's own arithmetic (src/scene/build.rs body_nodes, src/mesh.rs rectangle),
+pqcontact's own arithmetic (src/scene/build.rs body_nodes, src/fem/mesh.rs rectangle),
 so that the reference meshes are the same to the last bit.
 """
 
@@ -62,7 +62,7 @@ def bar_points(bar):
 
 def rectangle_points(block):
     """Nodes of a uniform structured block, node (i, j) at index j (nx + 1) + i
-    (mesh.rs rectangle with grading ratio 1: start + length k/n)."""
+    (src/fem/mesh.rs rectangle with grading ratio 1: start + length k/n)."""
     assert "mesh" not in block and "grading" not in block, "only uniform rectangles"
     (x0, y0), (lx, ly) = block["origin"], block["size"]
     nx, ny = block["nx"], block["ny"]
@@ -72,7 +72,7 @@ def rectangle_points(block):
 
 
 def rectangle_sets(block):
-    """The node sets bottom, right, top, left of a rectangle, in mesh.rs's order."""
+    """The node sets bottom, right, top, left of a rectangle, in src/fem/mesh.rs's order."""
     nx, ny = block["nx"], block["ny"]
 
     def node(i, j):
@@ -87,7 +87,7 @@ def rectangle_sets(block):
 
 
 def time_function(f, t):
-    """f(t) for the `constant` and `linear` kinds (src/timefn.rs)."""
+    """f(t) for the `constant` and `linear` kinds (src/fem/time_function.rs)."""
     if f is None:
         return 0.0
     if f["kind"] == "constant":

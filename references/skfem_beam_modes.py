@@ -2,15 +2,15 @@
 """Independent reference: natural frequencies of the clamped-clamped frame of
 references/scenes/beam_clamped.toml in scikit-fem; writes golden/beam_clamped_skfem.json.
 
-Model: pqcontact's plane frame (src/frame.rs) along x splits into bending (Euler-
+Model: pqcontact's plane frame (src/fem/beam.rs) along x splits into bending (Euler-
 Bernoulli, transverse v and rotation theta) and axial (u) problems. Bending: MeshLine of
 the frame's nodes with ElementLineHermite, stiffness E I v'' w'', consistent mass
-rho A v w (the cubic Hermite mass m/420 [...] of frame.rs); axial: ElementLineP1,
+rho A v w (the cubic Hermite mass m/420 [...] of src/fem/beam.rs); axial: ElementLineP1,
 E A u' w', rho A u w. Both ends clamped (all dofs). Frequencies from scipy.linalg.eigh
 on the dense free blocks; the union of both spectra is sorted and each mode labelled
 "bending" or "axial".
 
-Checks asserted: skfem's matrices give the same frequencies as the closed-form frame.rs
+Checks asserted: skfem's matrices give the same frequencies as the closed-form src/fem/beam.rs
 element matrices assembled here (1e-12 relative); the six lowest modes are all bending;
 the lowest bending frequencies approach the continuum clamped-clamped values
 (beta_n L from cos(b) cosh(b) = 1) from above, within the Hermite element's O(h^4)
@@ -44,7 +44,7 @@ def eig_hz(K, M, free, count):
 
 
 def closed_form(x, E, A, I, rho):
-    """frame.rs element matrices along x, assembled: bending on (v, theta) per node,
+    """src/fem/beam.rs element matrices along x, assembled: bending on (v, theta) per node,
     axial on u per node."""
     n = len(x)
     Kb, Mb = np.zeros((2 * n, 2 * n)), np.zeros((2 * n, 2 * n))
@@ -95,7 +95,7 @@ def main():
     assert all(kind == "bending" for _, kind in modes), modes
     assert fa[0] > fb[N_MODES - 1]
 
-    # closed-form frame.rs matrices: node-major (v, theta) as skfem's nodal dofs
+    # closed-form src/fem/beam.rs matrices: node-major (v, theta) as skfem's nodal dofs
     Kbc, Mbc, Kac, Mac = closed_form(x, E, A, I, rho)
     order = hb.nodal_dofs.T.ravel()  # closed-form dof k -> skfem dof
     assert len(order) == hb.N

@@ -9,12 +9,12 @@ command line, or all).
 Model (as src/scene/build.rs builds the scene): the block's (nx + 1) x (ny + 1) nodes
 in pqcontact's order (node (i, j) at index j (nx + 1) + i, dofs x, y per node), Q4 plane strain
 (skfem ElementQuad1, 2 x 2 Gauss), mass lumped by row sums of the consistent mass
-(src/continuum.rs: m_aa = rho t sum_g N_a det J, the same numbers), the bottom fixed,
-x held on x = 0. Contact candidates: body.top in mesh.rs order (x = 10 down to 0); each
+(src/fem/continuum.rs: m_aa = rho t sum_g N_a det J, the same numbers), the bottom fixed,
+x held on x = 0. Contact candidates: body.top in src/fem/mesh.rs order (x = 10 down to 0); each
 step a node is paired with the closest feature of the punch at d(t_k), a face's
 interior or the apex (normal from the apex to the node; the bisector at the apex and
 inside it where the two faces are tied), frame and gap from u_k
-(contact_frames.py closest_feature, the rule of src/closest.rs); the node on x = 0 (held in x) keeps
+(contact_frames.py closest_feature, the rule of src/contact/closest.rs); the node on x = 0 (held in x) keeps
 its normal row only and is frictionless. Penalty law and Newmark: docs/penalty.md
 (penalty_newmark.py, active-set iterations on the full system).
 
@@ -195,7 +195,7 @@ def main():
             "frames": "closest feature of the punch at d(t_k) from u_k: a face's interior "
                       "(its normal) or the apex (normal from the apex to the node, sign "
                       "by the faces' pseudo-normal), the first of exactly equal ones "
-                      "(contact_frames.closest_feature, src/closest.rs); "
+                      "(contact_frames.closest_feature, src/contact/closest.rs); "
                       "delta_hat = {-tau . dd, delta_k - n . dd}",
             "initial_state": "u0 = v0 = 0, a0 = 0",
             "solver": "active-set iterations on (K0bar + B^T D B) du = Rbar - B^T c "

@@ -50,7 +50,7 @@ pub enum Error {
     Plot { file: PathBuf, message: String },
     /// A VTK file was not written (the message names the file).
     #[error("{0}")]
-    Vtk(#[from] crate::vtk::VtkError),
+    Vtk(#[from] crate::io::vtk::VtkError),
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

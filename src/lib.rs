@@ -45,52 +45,20 @@
 
 pub use contact::ContactState;
 pub use error::{Error, Result};
-pub use history::{Column, History, Value};
-pub use model::{Model, ModelBuilder};
-pub use output::Summary;
+pub use fem::model::{Model, ModelBuilder};
+pub use io::history::{Column, History, Value};
+pub use io::output::Summary;
 pub use run::{run, run_to_dir, simulate, Run, RunOutput};
 pub use scene::Scene;
-pub use stepper::Stepper;
-pub use time::{Newmark, Scheme, Simulation, State, StepReport};
+pub use time::{Newmark, Scheme, Simulation, State, StepReport, Stepper};
 
-pub mod assembly;
-pub mod closest;
-pub mod condense;
+pub mod analysis;
 pub mod contact;
-pub mod contact_lcp;
-pub mod contact_set;
-pub mod continuum;
-pub mod divergence;
-pub mod dofs;
-pub mod element;
 pub mod error;
-pub mod explicit;
-pub mod factor;
-pub mod frame;
-pub mod history;
-pub mod invariants;
-pub(crate) mod lanczos;
+pub mod fem;
+pub mod io;
 pub mod lcp;
-pub mod limits;
-pub mod mesh;
-pub mod modal;
-pub mod model;
-pub mod modes;
-pub mod moreau_jean;
-pub mod output;
-#[cfg(feature = "plots")]
-pub mod plot;
+pub mod linalg;
 pub mod run;
-#[cfg(feature = "plots")]
-mod run_charts;
-pub mod run_folder;
 pub mod scene;
-#[cfg(feature = "plots")]
-pub mod shape_plot;
-pub mod static_contact;
-pub mod statics;
-pub mod stepper;
 pub mod time;
-pub mod timefn;
-pub mod vtk;
-pub mod vtk_output;

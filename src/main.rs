@@ -90,7 +90,7 @@ enum LcpCommand {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if cli.allow_large {
-        pqcontact::limits::allow_large();
+        pqcontact::io::limits::allow_large();
     }
     let result = match cli.command {
         Command::Run {
@@ -159,7 +159,7 @@ fn modes(
 ) -> pqcontact::error::Result<()> {
     let scene = Scene::load(path)?;
     let model = &scene.model;
-    let modes = pqcontact::modes::model_modes(model, count)?;
+    let modes = pqcontact::analysis::modal::model_modes(model, count)?;
     let freqs = modes.frequencies_hz();
     if json {
         let list: Vec<_> = freqs
@@ -177,7 +177,7 @@ fn modes(
         }
     }
     if let Some(file) = shapes {
-        pqcontact::modes::write_shapes(model, &modes, file)?;
+        pqcontact::analysis::modal::write_shapes(model, &modes, file)?;
     }
     Ok(())
 }
@@ -193,7 +193,7 @@ fn run(
         std::fs::create_dir_all(dir).map_err(|e| pqcontact::error::Error::io(dir, e))?;
     }
     scene.lcp_export = export_lcp;
-    let out = out.unwrap_or_else(|| pqcontact::run_folder::default_out_dir(&scene.name));
+    let out = out.unwrap_or_else(|| pqcontact::io::run_folder::default_out_dir(&scene.name));
     let stop = Arc::new(AtomicUsize::new(0));
     for signal in [SIGINT, SIGTERM] {
         // the run stops between two steps with the signal's number in `stop`

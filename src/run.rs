@@ -1,15 +1,15 @@
 //! Runs a scene: the time loop, the summary, and (optionally) the files of
-//! [`crate::output`].
+//! [`crate::io::output`].
 
 use crate::contact::ContactState;
-use crate::divergence::Guard;
 use crate::error::{Error, Result};
-use crate::history::{History, Value};
-use crate::invariants::Invariants;
-use crate::output::{ContactSummary, HistoryWriter, Summary};
-use crate::run_folder::{Ending, RunFolder};
+use crate::io::history::{History, Value};
+use crate::io::output::{ContactSummary, HistoryWriter, Summary};
+use crate::io::run_folder::{Ending, RunFolder};
 use crate::scene::Scene;
-use crate::stepper::Stepper;
+use crate::time::divergence::Guard;
+use crate::time::invariants::Invariants;
+use crate::time::stepper::Stepper;
 use crate::time::StepReport;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -97,7 +97,7 @@ fn check_invariants(scene: &Scene, sim: &dyn Stepper, summary: &mut Summary, r: 
 pub struct RunOutput {
     pub summary: Summary,
     /// Where the files are: `--out` if complete, else the marked folder beside it
-    /// ([`crate::run_folder`]).
+    /// ([`crate::io::run_folder`]).
     pub dir: PathBuf,
     /// What stopped the run, if it did not complete.
     pub error: Option<Error>,
@@ -105,7 +105,7 @@ pub struct RunOutput {
 
 /// Runs `scene` and puts its files (`history.csv` if enabled, `summary.json`, the
 /// plots and VTK files) in `out` or, if the run fails or is interrupted, in the
-/// marked folder beside it ([`crate::run_folder`]). `progress(step, steps)` is
+/// marked folder beside it ([`crate::io::run_folder`]). `progress(step, steps)` is
 /// called after each step; a nonzero `stop` (a signal number) stops the run between
 /// two steps. An `Err` is an output folder that cannot be written.
 pub fn run_to_dir(
@@ -151,10 +151,10 @@ fn write_run(
     let steps = scene.steps();
     let mut vtk = scene
         .vtk_every
-        .map(|every| crate::vtk_output::VtkSeries::new(dir, every))
+        .map(|every| crate::io::run_vtk::VtkSeries::new(dir, every))
         .transpose()?;
     #[cfg(feature = "plots")]
-    let mut charts = crate::run_charts::RunCharts::new(scene, steps);
+    let mut charts = crate::io::run_charts::RunCharts::new(scene, steps);
     let (summary, error) = simulate(scene, |sim, report| {
         if let Some(h) = history.as_mut() {
             if scene.history_step(report.step) {
@@ -355,13 +355,13 @@ fn empty_summary(scene: &Scene) -> Summary {
 }
 
 /// Momentum / mass of each body: 1^T M v / 1^T M 1 over its dofs.
-fn body_velocities(scene: &Scene, sim: &dyn Stepper) -> Vec<crate::output::BodySummary> {
+fn body_velocities(scene: &Scene, sim: &dyn Stepper) -> Vec<crate::io::output::BodySummary> {
     let model = sim.model();
     let n = model.n_dofs();
     let mut mv = vec![0.0; n];
     let mut m1 = vec![0.0; n];
-    crate::assembly::mul_add(model.mass.as_ref(), &sim.state().v, 1.0, &mut mv);
-    crate::assembly::mul_add(model.mass.as_ref(), &vec![1.0; n], 1.0, &mut m1);
+    crate::fem::assembly::mul_add(model.mass.as_ref(), &sim.state().v, 1.0, &mut mv);
+    crate::fem::assembly::mul_add(model.mass.as_ref(), &vec![1.0; n], 1.0, &mut m1);
     scene
         .bodies
         .iter()
@@ -373,7 +373,7 @@ fn body_velocities(scene: &Scene, sim: &dyn Stepper) -> Vec<crate::output::BodyS
                 .collect();
             let mass: f64 = dofs.iter().map(|&d| m1[d]).sum();
             let momentum: f64 = dofs.iter().map(|&d| mv[d]).sum();
-            crate::output::BodySummary {
+            crate::io::output::BodySummary {
                 name: b.name.clone(),
                 mass,
                 velocity: momentum / mass,

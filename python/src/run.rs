@@ -190,7 +190,7 @@ fn history_dict<'py>(py: Python<'py>, columns: &Columns) -> PyResult<Bound<'py, 
 #[pyo3(signature = (scene, count = 10))]
 pub fn modes<'py>(py: Python<'py>, scene: &Scene, count: usize) -> PyResult<Bound<'py, PyDict>> {
     let modes = py
-        .detach(|| pqcontact::modes::model_modes(&scene.inner.model, count))
+        .detach(|| pqcontact::analysis::modal::model_modes(&scene.inner.model, count))
         .map_err(to_py)?;
     let dict = PyDict::new(py);
     dict.set_item(

@@ -132,10 +132,10 @@ pub fn write_lcp(path: &Path, m: MatRef<'_, f64>, q: &[f64]) -> std::io::Result<
 }
 
 /// The bytes of a problem file: a regular file within
-/// [`crate::limits::Limits::problem_bytes`].
+/// [`crate::io::limits::Limits::problem_bytes`].
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, SiconosError> {
-    let limit = crate::limits::Limits::current().problem_bytes;
-    crate::limits::read_file(path, "problem", limit).map_err(|source| SiconosError::Io {
+    let limit = crate::io::limits::Limits::current().problem_bytes;
+    crate::io::limits::read_file(path, "problem", limit).map_err(|source| SiconosError::Io {
         path: path.to_path_buf(),
         source,
     })

@@ -7,17 +7,17 @@ use super::{
     Vector,
 };
 use crate::contact::{Contact, ContactNormal, Counterpart, DeformableSurface, RigidSurface};
-use crate::continuum::{PlaneKind, PlaneMaterial};
 use crate::error::{Error, Result};
-use crate::frame::FrameSection;
-use crate::lcp::{LcpMethod, Lemke};
-use crate::limits::Limits;
-use crate::mesh::{read_gmsh, rectangle, Grading, Mesh, XSide, YSide};
-use crate::model::{
-    component_name, Bar, BaseExcitation, FrameElement, Link, ModelBuilder, NodalLoad, PlaneElement,
+use crate::fem::beam::BeamSection;
+use crate::fem::continuum::{PlaneKind, PlaneMaterial};
+use crate::fem::mesh::{read_gmsh, rectangle, Grading, Mesh, XSide, YSide};
+use crate::fem::model::{
+    component_name, Bar, BaseExcitation, BeamElement, Link, ModelBuilder, NodalLoad, PlaneElement,
 };
+use crate::fem::time_function::TimeFunction;
+use crate::io::limits::Limits;
+use crate::lcp::{LcpMethod, Lemke};
 use crate::time::Newmark;
-use crate::timefn::TimeFunction;
 use std::collections::HashMap;
 
 pub(super) struct Builder<'a> {
@@ -94,7 +94,7 @@ impl<'a> Builder<'a> {
         count: f64,
         limit: f64,
     ) -> Result<()> {
-        match crate::limits::over(&format!("{what} in the scene"), count, limit) {
+        match crate::io::limits::over(&format!("{what} in the scene"), count, limit) {
             Some(reason) => Err(self.err(field, value, &reason)),
             None => Ok(()),
         }
@@ -119,7 +119,7 @@ impl<'a> Builder<'a> {
 
     /// Elements of the model so far.
     fn model_elements(&self) -> usize {
-        self.model.bars.len() + self.model.frames.len() + self.model.plane_elements.len()
+        self.model.bars.len() + self.model.beams.len() + self.model.plane_elements.len()
     }
 
     fn non_negative(&self, field: impl Into<String>, v: f64) -> Result<f64> {
@@ -535,7 +535,7 @@ impl<'a> Builder<'a> {
             ));
         }
         if let Some(reason) =
-            crate::limits::over("steps (t_end / dt)", t_end / dt, self.limits.steps)
+            crate::io::limits::over("steps (t_end / dt)", t_end / dt, self.limits.steps)
         {
             return Err(self.err("time.dt", num(dt), &reason));
         }
@@ -675,7 +675,7 @@ impl<'a> Builder<'a> {
             if fr.elements == 0 {
                 return Err(self.err(format!("{f}.elements"), 0, "must be at least 1"));
             }
-            let section = FrameSection {
+            let section = BeamSection {
                 youngs_modulus: self
                     .material(format!("{f}.material"), materials, &fr.material)?
                     .youngs_modulus,
@@ -690,7 +690,7 @@ impl<'a> Builder<'a> {
             self.body_size(format!("{f}.elements"), fr.elements, n + 1.0, n)?;
             let first = self.body_nodes(&fr.name, fr.start, fr.end, fr.elements);
             for k in 0..fr.elements {
-                self.model.frames.push(FrameElement {
+                self.model.beams.push(BeamElement {
                     nodes: [first + k, first + k + 1],
                     section,
                     mass: fr.mass,
@@ -876,7 +876,7 @@ impl<'a> Builder<'a> {
             fx * fy,
         )?;
         rectangle(origin, size, nx, ny, grading).map_err(|e| match e {
-            crate::mesh::MeshError::Argument {
+            crate::fem::mesh::MeshError::Argument {
                 field,
                 value,
                 reason,
@@ -1465,7 +1465,7 @@ fn history_size(file: &str, limit: f64, scene: &Scene) -> Result<()> {
     }
     let columns = crate::run::history_header(scene).len();
     let values = scene.steps() as f64 * columns as f64;
-    let reason = crate::limits::over(
+    let reason = crate::io::limits::over(
         &format!(
             "history values ({} steps x {columns} columns)",
             scene.steps()

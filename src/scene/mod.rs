@@ -4,12 +4,12 @@
 
 mod build;
 
-use crate::element::MassKind;
 use crate::error::{Error, Result};
+use crate::fem::element::MassKind;
+use crate::fem::model::Model;
+use crate::fem::time_function::TimeFunction;
 use crate::lcp::{LcpMethod, Lemke};
-use crate::model::Model;
 use crate::time::{Newmark, Scheme};
-use crate::timefn::TimeFunction;
 use build::Builder;
 use serde::Deserialize;
 use std::path::Path;
@@ -108,9 +108,9 @@ pub enum TimeMethod {
     /// Implicit Newmark with the PQP contact LCP or the penalty law.
     #[default]
     Newmark,
-    /// Explicit central differences with penalty contact (src/explicit.rs).
+    /// Explicit central differences with penalty contact (src/time/explicit.rs).
     CentralDifference,
-    /// Moreau-Jean velocity-impulse time stepping (src/moreau_jean.rs).
+    /// Moreau-Jean velocity-impulse time stepping (src/time/moreau_jean.rs).
     MoreauJean,
 }
 
@@ -260,7 +260,7 @@ pub enum PlaneKindSection {
     PlaneStress,
 }
 
-/// Element size ratios away from the fine sides (see [`crate::mesh::Grading`]).
+/// Element size ratios away from the fine sides (see [`crate::fem::mesh::Grading`]).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GradingSection {
@@ -551,20 +551,20 @@ impl Scene {
     }
 
     /// The scene's time-stepping method at t = 0.
-    pub fn stepper(&self) -> Result<Box<dyn crate::stepper::Stepper>> {
+    pub fn stepper(&self) -> Result<Box<dyn crate::time::stepper::Stepper>> {
         match self.method {
             TimeMethod::Newmark => Ok(Box::new(self.simulation()?)),
             TimeMethod::CentralDifference => {
                 // without contacts the stiffness is unused (the builder requires
                 // the penalty law when there are contacts)
                 let eps = self.penalty.unwrap_or(1.0);
-                Ok(Box::new(crate::explicit::CentralDifference::new(
+                Ok(Box::new(crate::time::explicit::CentralDifference::new(
                     self.model.clone(),
                     self.dt,
                     eps,
                 )?))
             }
-            TimeMethod::MoreauJean => Ok(Box::new(crate::moreau_jean::MoreauJean::new(
+            TimeMethod::MoreauJean => Ok(Box::new(crate::time::moreau_jean::MoreauJean::new(
                 self.model.clone(),
                 self.dt,
                 self.theta,
@@ -591,12 +591,12 @@ impl Scene {
     }
 
     /// Reads and checks a scene file (a regular file within
-    /// [`crate::limits::Limits::scene_bytes`]).
+    /// [`crate::io::limits::Limits::scene_bytes`]).
     pub fn load(path: &Path) -> Result<Self> {
         let file = path.display().to_string();
-        let limit = crate::limits::Limits::current().scene_bytes;
+        let limit = crate::io::limits::Limits::current().scene_bytes;
         let bytes =
-            crate::limits::read_file(path, "scene", limit).map_err(|e| Error::io(path, e))?;
+            crate::io::limits::read_file(path, "scene", limit).map_err(|e| Error::io(path, e))?;
         let text = String::from_utf8(bytes).map_err(|e| {
             Error::io(
                 path,

@@ -4,11 +4,11 @@
 //! 4.5), the error of a failed contact LCP, and the sparse sums the steppers build
 //! their effective matrices from.
 
-use crate::assembly::TripletAssembler;
 use crate::contact::{Contact, ContactRows, Frame, SparseRow};
 use crate::error::Error;
+use crate::fem::assembly::TripletAssembler;
+use crate::fem::model::Model;
 use crate::lcp::{CoveringVector, LcpStatus, Lemke};
-use crate::model::Model;
 use faer::Mat;
 
 use super::ContactRecord;
@@ -53,9 +53,9 @@ pub(crate) fn rows_of(model: &Model, frames: &[Frame]) -> Vec<SparseRow> {
 
 /// Sum of scaled sparse matrices of size `n`.
 pub(crate) fn combine(
-    terms: &[(&crate::assembly::SparseMatrix, f64)],
+    terms: &[(&crate::fem::assembly::SparseMatrix, f64)],
     n: usize,
-) -> crate::assembly::SparseMatrix {
+) -> crate::fem::assembly::SparseMatrix {
     let mut out = TripletAssembler::default();
     for (matrix, coef) in terms {
         for (j, col) in column_entries(matrix) {
@@ -69,7 +69,7 @@ pub(crate) fn combine(
 
 /// Columns of a compressed-column matrix as `(col, [(row, value)])`.
 pub(crate) fn column_entries(
-    a: &crate::assembly::SparseMatrix,
+    a: &crate::fem::assembly::SparseMatrix,
 ) -> impl Iterator<Item = (usize, Vec<(usize, f64)>)> + '_ {
     let s = a.symbolic();
     (0..a.ncols()).map(move |j| {

@@ -7,12 +7,12 @@
 use super::contact_rows::lcp_failure;
 use super::operators::{Operators, Pass, WarmStart};
 use super::{ContactRecord, LcpRecord, StepTimes};
-use crate::condense::{ContactOperator, FreeIncrement};
+use crate::contact::condense::{ContactOperator, FreeIncrement};
+use crate::contact::step_lcp::{Block, ContactLcp};
 use crate::contact::Contact;
-use crate::contact_lcp::{Block, ContactLcp};
 use crate::error::{Error, Result};
+use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, LcpSolver, LcpStatus, Lemke};
-use crate::model::Model;
 use std::cell::RefCell;
 use std::path::PathBuf;
 
@@ -124,7 +124,7 @@ fn restricted_lcp(
     lemke: &Lemke,
     input: &StepInput<'_>,
     basis: &mut [bool],
-    cache: &mut crate::contact_lcp::RestrictedCache,
+    cache: &mut crate::contact::step_lcp::RestrictedCache,
     s_free: &[f64],
 ) -> Result<LcpSolved> {
     let contacts = &input.model.contacts;

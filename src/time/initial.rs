@@ -6,13 +6,13 @@ use super::contact_rows::{
     block_diagonal, column_entries, contact_rows, covering_for, lcp_failure,
 };
 use super::State;
-use crate::assembly::{mul_add, TripletAssembler};
-use crate::condense::Condensation;
+use crate::contact::condense::Condensation;
 use crate::contact::SparseRow;
 use crate::error::{Error, Result};
-use crate::factor::Factor;
+use crate::fem::assembly::{mul_add, TripletAssembler};
+use crate::fem::model::Model;
 use crate::lcp::{LcpStatus, Lemke};
-use crate::model::Model;
+use crate::linalg::factor::Factor;
 
 /// Initial state: u = 0 (or the prescribed values), v = v0, and a0 from
 /// M a0 = P(0) - C v0 - K u0 on the dofs that carry mass (a0 = 0 on massless ones).

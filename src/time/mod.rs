@@ -14,10 +14,19 @@
 //! (rows of B, law blocks, covering vector) in `contact_rows.rs`. The operators the
 //! solves read (`operators.rs`) are kept apart from what they change: the warm start
 //! of the LCP and the diagnostics.
+//!
+//! The other time-stepping methods sit beside it: central differences
+//! (`explicit.rs`) and Moreau-Jean (`moreau_jean.rs`), all behind the one
+//! [`Stepper`] interface (`stepper.rs`), with the divergence guard and the per-step
+//! invariants that every method shares (`divergence.rs`, `invariants.rs`).
 
 mod contact_rows;
 mod contact_solve;
+pub mod divergence;
+pub mod explicit;
 mod initial;
+pub mod invariants;
+pub mod moreau_jean;
 mod newmark;
 mod operators;
 mod report;
@@ -25,6 +34,7 @@ mod scheme;
 mod simulation;
 mod stabilized;
 mod state;
+pub mod stepper;
 mod work;
 
 pub(crate) use contact_rows::{combine, lcp_failure};
@@ -33,4 +43,5 @@ pub use report::{ContactRecord, LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;
 pub use simulation::Simulation;
 pub use state::State;
+pub use stepper::Stepper;
 pub use work::Work;

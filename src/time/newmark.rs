@@ -8,10 +8,10 @@ use super::contact_rows::combine;
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::operators::Pass;
 use super::{ContactRecord, State};
-use crate::assembly::{diagonal_block, half_quadratic_form, mul_add, SparseMatrix};
 use crate::contact::SparseRow;
 use crate::error::Result;
-use crate::model::Model;
+use crate::fem::assembly::{diagonal_block, half_quadratic_form, mul_add, SparseMatrix};
+use crate::fem::model::Model;
 use serde::Deserialize;
 
 /// Newmark parameters (docs/method.md section 3).

@@ -7,12 +7,12 @@
 use super::contact_rows::{block_diagonal, contact_rows, rows_of};
 use super::newmark::{effective_stiffness, Coefficients};
 use super::Scheme;
-use crate::condense::{Condensation, CondenseError, ContactOperator};
+use crate::contact::condense::{Condensation, CondenseError, ContactOperator};
+use crate::contact::step_lcp::RestrictedCache;
 use crate::contact::{frames_agree, rows_agree, Frame};
-use crate::contact_lcp::RestrictedCache;
 use crate::error::{Error, Result};
+use crate::fem::model::Model;
 use crate::lcp::LcpMethod;
-use crate::model::Model;
 use faer::Mat;
 
 /// The operators of a step.

@@ -2,9 +2,9 @@
 //! the work terms, and the wall time of the step's parts.
 
 use super::{State, Work};
-use crate::assembly::half_quadratic_form;
 use crate::contact::ContactState;
-use crate::model::Model;
+use crate::fem::assembly::half_quadratic_form;
+use crate::fem::model::Model;
 use std::time::{Duration, Instant};
 
 /// One contact after a step.
@@ -70,10 +70,10 @@ pub struct StepTimes {
     /// The free increments: one forward/back substitution with the factor of K0bar
     /// per solve (two per step for the contact-stabilised scheme).
     pub free_increment: Duration,
-    /// Forming and solving the contact LCPs ([`crate::contact_lcp::ContactLcp::solve`]).
+    /// Forming and solving the contact LCPs ([`crate::contact::step_lcp::ContactLcp::solve`]).
     pub lcp: Duration,
     /// The correction z -= Y B_c^T p of the free increment for the contact forces
-    /// ([`crate::condense::ContactOperator::apply_forces`]).
+    /// ([`crate::contact::condense::ContactOperator::apply_forces`]).
     pub recovery: Duration,
 }
 

@@ -8,11 +8,11 @@ use super::newmark::{self, Coefficients, Newmark, Products};
 use super::operators::{Operators, WarmStart};
 use super::work::StepMotion;
 use super::{stabilized, ContactRecord, LcpRecord, Scheme, State, StepReport, StepTimes, Work};
-use crate::condense::{Condensation, ContactOperator};
+use crate::contact::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, Frame};
 use crate::error::Result;
+use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, Lemke, Robust};
-use crate::model::Model;
 
 /// The time loop's state: model, integrator, cached condensation, current state.
 #[derive(Clone)]

@@ -8,9 +8,9 @@ use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::newmark::{Coefficients, Products};
 use super::operators::Pass;
 use super::{ContactRecord, State};
-use crate::assembly::mul_add;
 use crate::error::Result;
-use crate::model::Model;
+use crate::fem::assembly::mul_add;
+use crate::fem::model::Model;
 
 /// One contact-stabilised step: the predictor projected onto the admissible set with
 /// M in place of K0bar, then the trapezoidal step from it, each with its free

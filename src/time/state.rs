@@ -1,6 +1,6 @@
 //! The state the time step advances.
 
-use crate::model::Model;
+use crate::fem::model::Model;
 
 /// Displacement, velocity and acceleration on the numbered dofs at time `t`.
 #[derive(Debug, Clone)]

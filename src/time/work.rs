@@ -4,9 +4,9 @@
 
 use super::contact_rows::row_forces;
 use super::ContactRecord;
-use crate::assembly::mul_add;
 use crate::contact::SparseRow;
-use crate::model::Model;
+use crate::fem::assembly::mul_add;
+use crate::fem::model::Model;
 
 /// Work and dissipation summed from t = 0, each step by the trapezoidal rule over
 /// the increment du (exact energy bookkeeping for beta = 1/4, gamma = 1/2: then

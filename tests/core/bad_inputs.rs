@@ -87,7 +87,7 @@ fn bad_input_corpus() {
         Scene::load(file).expect_err("rejected").to_string()
     }));
     insta::glob!("../bad_inputs", "mesh/*.msh", |path| case(path, |file| {
-        pqcontact::mesh::read_gmsh(file)
+        pqcontact::fem::mesh::read_gmsh(file)
             .expect_err("rejected")
             .to_string()
     }));

@@ -2,7 +2,7 @@
 //! dt = 0.005), against the exact solution of docs/method.md section 6.
 
 use crate::shipped;
-use pqcontact::output::Summary;
+use pqcontact::io::output::Summary;
 use pqcontact::run::simulate;
 use pqcontact::scene::{ChatterRemedy, Scene};
 

@@ -1,12 +1,12 @@
-//! Node-to-rigid-surface contact with `normal = "body"` (src/contact.rs,
+//! Node-to-rigid-surface contact with `normal = "body"` (src/contact/mod.rs,
 //! ContactNormal::Body): the small-slope kinematics of docs/method.md section 7,
 //! against the default face-normal kinematics of section 5.
 
 use crate::{plate_block, scene};
+use pqcontact::analysis::static_contact::StaticContactSolver;
 use pqcontact::contact::{Contact, ContactNormal, Counterpart, RigidSurface};
+use pqcontact::fem::time_function::TimeFunction;
 use pqcontact::scene::Scene;
-use pqcontact::static_contact::StaticContactSolver;
-use pqcontact::timefn::TimeFunction;
 
 /// Slope of the plate of [`block`].
 const SLOPE: f64 = 0.5;

@@ -2,7 +2,7 @@
 
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
-use pqcontact::condense::Condensation;
+use pqcontact::contact::condense::Condensation;
 use proptest::prelude::*;
 
 /// A chain of `n` dofs with springs `k[i]` between neighbours and masses `m[i]`
@@ -154,7 +154,7 @@ fn plate(m: usize) -> SparseColMat<usize, f64> {
     SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
 }
 
-/// The split solve (docs/method.md section 4; src/factor.rs) on a small (simplicial)
+/// The split solve (docs/method.md section 4; src/linalg/factor.rs) on a small (simplicial)
 /// and a large (supernodal) factor, against faer's own sparse Cholesky solve:
 /// - forward + back solves K x = r to 1e-12 relative residual;
 /// - the forward half alone gives x on the candidate dofs (Y^T z) to 1e-12;

@@ -1,11 +1,11 @@
-//! The contact LCP solved on the contacts that carry force (src/contact_lcp.rs,
+//! The contact LCP solved on the contacts that carry force (src/contact/step_lcp.rs,
 //! docs/method.md section 4) and the warm start from a basis (src/lcp/basis.rs)
 //! against cold Lemke on the full LCP.
 
 use crate::lcp::{enumerate_solutions, inf_dist, inf_norm};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
-use pqcontact::contact_lcp::{Block, ContactLcp, ContactSolution};
+use pqcontact::contact::step_lcp::{Block, ContactLcp, ContactSolution};
 use pqcontact::lcp::{
     complementarity_residual, solve_by_exchanges, solve_on_basis, CoveringVector, LcpStatus, Lemke,
 };
@@ -14,7 +14,7 @@ use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestCaseErr
 use std::cell::Cell;
 
 /// The full PQP LCP of `blocks`: A, G block diagonal (law blocks of
-/// src/contact.rs), M = A W^-1 G^T, q = -A W^-1 s_free, and the covering vector
+/// src/contact/mod.rs), M = A W^-1 G^T, q = -A W^-1 s_free, and the covering vector
 /// (1 + mu, 1 + mu, 1) per frictional contact, 1 per frictionless one.
 struct FullLcp {
     a: Mat<f64>,
@@ -24,7 +24,7 @@ struct FullLcp {
     w_inv: Mat<f64>,
     lemke: Lemke,
     /// A fresh cache of restricted operators per problem.
-    cache: std::cell::RefCell<pqcontact::contact_lcp::RestrictedCache>,
+    cache: std::cell::RefCell<pqcontact::contact::step_lcp::RestrictedCache>,
 }
 
 fn full_lcp(w: MatRef<'_, f64>, s_free: &[f64], blocks: &[Block], mu: f64) -> FullLcp {

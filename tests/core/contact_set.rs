@@ -5,10 +5,10 @@
 //! no rounding), so equality is asserted.
 
 use crate::scene;
+use pqcontact::contact::step_lcp::Slot;
 use pqcontact::contact::ContactState;
-use pqcontact::contact_lcp::Slot;
+use pqcontact::fem::model::Model;
 use pqcontact::lcp::{CoveringVector, Lemke};
-use pqcontact::model::Model;
 
 /// Point masses "a" at (0, 0.1) and "b" at (1, 0.2) above the floor y = 0: "a" with
 /// Coulomb friction mu = 0.5, "b" frictionless.

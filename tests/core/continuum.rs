@@ -3,11 +3,11 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
-use pqcontact::continuum::{
+use pqcontact::fem::continuum::{
     quad4_mass, quad4_stiffness, quad4_stress, signed_area, tri3_mass, tri3_stiffness, tri3_stress,
     ElementError, PlaneKind, PlaneMaterial,
 };
-use pqcontact::element::{LocalMatrix, MassKind};
+use pqcontact::fem::element::{LocalMatrix, MassKind};
 
 /// Steel-like material (SI units), 10 mm thick.
 fn steel(kind: PlaneKind) -> PlaneMaterial {

@@ -1,10 +1,10 @@
-//! Explicit central differences with penalty contact (src/explicit.rs): the
+//! Explicit central differences with penalty contact (src/time/explicit.rs): the
 //! estimated critical time step against the measured stability limit, and second
 //! order convergence to the implicit penalty solution.
 
 use crate::{block_on_floor, repo_path, scene};
-use pqcontact::explicit::{sdof_critical_step, CentralDifference};
 use pqcontact::scene::Scene;
+use pqcontact::time::explicit::{sdof_critical_step, CentralDifference};
 
 /// A shipped bar scene with lumped mass and no chatter remedy.
 fn lumped_bars(name: &str) -> Scene {
@@ -18,7 +18,13 @@ fn lumped_bars(name: &str) -> Scene {
 
 /// Whether `steps` steps of size `dt` stay bounded: energy below 10 times the
 /// largest energy of the exact motion `bound` (and finite).
-fn stable(model: &pqcontact::model::Model, dt: f64, eps: f64, steps: usize, bound: f64) -> bool {
+fn stable(
+    model: &pqcontact::fem::model::Model,
+    dt: f64,
+    eps: f64,
+    steps: usize,
+    bound: f64,
+) -> bool {
     let mut sim = CentralDifference::new(model.clone(), dt, eps).unwrap();
     (0..steps).all(|_| {
         sim.step()
@@ -29,7 +35,7 @@ fn stable(model: &pqcontact::model::Model, dt: f64, eps: f64, steps: usize, boun
 /// The measured stability limit: bisection on dt between 0.5 and 2 times the
 /// estimate, 2000 steps per trial (a growth factor per step of 1.0012 already
 /// reaches 10x: the measured limit is sharp to about 1e-4).
-fn measured_limit(model: &pqcontact::model::Model, eps: f64, bound: f64) -> f64 {
+fn measured_limit(model: &pqcontact::fem::model::Model, eps: f64, bound: f64) -> f64 {
     let est = CentralDifference::new(model.clone(), 1.0, eps)
         .unwrap()
         .critical_time_step();
@@ -167,7 +173,7 @@ fn needs_lumped_mass_and_warns_above_the_critical_step() {
 }
 
 /// Spectral radius of one step of the scheme on u'' + 2 xi omega u' + omega^2 u = 0
-/// (src/explicit.rs, [`sdof_critical_step`]): on (u_n, dt w_n), w_n the half-step
+/// (src/time/explicit.rs, [`sdof_critical_step`]): on (u_n, dt w_n), w_n the half-step
 /// velocity v* that the damping sees, [[1, 1], [-W^2, 1 - 2 xi W - W^2]], W = omega dt,
 /// its eigenvalues computed by faer.
 fn sdof_spectral_radius(omega: f64, xi: f64, dt: f64) -> f64 {
@@ -200,7 +206,7 @@ fn sdof_critical_step_is_where_the_spectral_radius_passes_one() {
 /// Whether 20000 steps of size `dt` stay bounded: the largest energy over the second
 /// 10000 at most twice that over the first (a stable, possibly decaying motion
 /// repeats or shrinks; an unstable one grows by its radius^10000).
-fn bounded(model: &pqcontact::model::Model, dt: f64) -> bool {
+fn bounded(model: &pqcontact::fem::model::Model, dt: f64) -> bool {
     let mut sim = CentralDifference::new(model.clone(), dt, 1.0).unwrap();
     let mut max = [0.0f64; 2];
     for k in 0..20_000 {

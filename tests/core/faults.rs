@@ -1,12 +1,12 @@
 //! Faults end in a marked result (issue 12): a diverged run of any time scheme
 //! stops as failed with the step, the time, the quantity and what to try
-//! (src/divergence.rs); the run loop never calls a blow-up complete.
+//! (src/time/divergence.rs); the run loop never calls a blow-up complete.
 
 use crate::{bar_impact_with, scene};
-use pqcontact::divergence::ENERGY_BOUND;
 use pqcontact::error::Error;
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
+use pqcontact::time::divergence::ENERGY_BOUND;
 
 /// scenes/bar_impact.toml with `edits` ([`bar_impact_with`]).
 fn bars_with(edits: &[(&str, &str)]) -> Scene {
@@ -14,7 +14,7 @@ fn bars_with(edits: &[(&str, &str)]) -> Scene {
 }
 
 /// Runs `scene` and returns its failure: (summary, step, time, what, hint).
-fn failure(scene: &Scene) -> (pqcontact::output::Summary, usize, f64, String, String) {
+fn failure(scene: &Scene) -> (pqcontact::io::output::Summary, usize, f64, String, String) {
     let (summary, error) = simulate(scene, |_, _| Ok(()));
     match error {
         Some(Error::Numerical {
@@ -174,11 +174,11 @@ fn prescribed_motion_counts_as_energy_input() {
     assert!(summary.energy.max > 0.0);
 }
 
-/// The default output folder's name (src/run_folder.rs): always one safe component
+/// The default output folder's name (src/io/run_folder.rs): always one safe component
 /// directly under results/.
 #[test]
 fn default_output_folder_names_are_made_safe() {
-    use pqcontact::run_folder::default_out_dir;
+    use pqcontact::io::run_folder::default_out_dir;
     for (name, safe) in [
         ("bar_impact", "bar_impact"),
         ("../../x", "___.._x"),

@@ -3,11 +3,11 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
-use pqcontact::element::{LocalMatrix, MassKind};
-use pqcontact::frame::{frame_mass, frame_stiffness, FrameSection};
+use pqcontact::fem::beam::{beam_mass, beam_stiffness, BeamSection};
+use pqcontact::fem::element::{LocalMatrix, MassKind};
 
 /// Steel-like rectangular section 50 x 20 mm (SI units).
-const STEEL: FrameSection = FrameSection {
+const STEEL: BeamSection = BeamSection {
     youngs_modulus: 2.1e11,
     area: 1.0e-3,
     inertia: 0.05 * 0.02 * 0.02 * 0.02 / 12.0,
@@ -15,7 +15,7 @@ const STEEL: FrameSection = FrameSection {
 };
 
 /// H-structure beams of docs/verification.md section 2 (in, lb, s).
-const H_BEAM: FrameSection = FrameSection {
+const H_BEAM: BeamSection = BeamSection {
     youngs_modulus: 1.03e7,
     area: 0.015,
     inertia: 1.125e-6,
@@ -42,12 +42,12 @@ fn line_nodes(n: usize, length: f64, angle: f64) -> Vec<[f64; 2]> {
 }
 
 /// Global dense K and M of a chain of frame elements joining consecutive nodes.
-fn assemble(section: &FrameSection, nodes: &[[f64; 2]], kind: MassKind) -> (Mat<f64>, Mat<f64>) {
+fn assemble(section: &BeamSection, nodes: &[[f64; 2]], kind: MassKind) -> (Mat<f64>, Mat<f64>) {
     let n = 3 * nodes.len();
     let (mut k, mut m) = (Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
     for (e, pair) in nodes.windows(2).enumerate() {
-        let ke = frame_stiffness(section, pair[0], pair[1]);
-        let me = frame_mass(section, pair[0], pair[1], kind);
+        let ke = beam_stiffness(section, pair[0], pair[1]);
+        let me = beam_mass(section, pair[0], pair[1], kind);
         for i in 0..6 {
             for j in 0..6 {
                 k[(3 * e + i, 3 * e + j)] += ke.get(i, j);
@@ -86,7 +86,7 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn rigid_body_motions_give_zero_force() {
     let (p1, p2) = ([0.3, -1.2], [2.1, 0.7]);
-    let k = frame_stiffness(&STEEL, p1, p2);
+    let k = beam_stiffness(&STEEL, p1, p2);
     // rotation about an arbitrary point q: u = theta x (p - q), theta = 1
     let q = [-0.4, 0.9];
     let rot = |p: [f64; 2]| [-(p[1] - q[1]), p[0] - q[0], 1.0];
@@ -108,7 +108,7 @@ fn rigid_body_motions_give_zero_force() {
 #[test]
 fn stiffness_is_symmetric_semidefinite_with_three_zero_eigenvalues() {
     for (p1, p2) in [([0.0, 0.0], [1.5, 0.0]), ([0.3, -1.2], [2.1, 0.7])] {
-        let k = frame_stiffness(&STEEL, p1, p2);
+        let k = beam_stiffness(&STEEL, p1, p2);
         let scale = max_abs(&k);
         for i in 0..6 {
             for j in 0..6 {
@@ -134,7 +134,7 @@ fn mass_is_symmetric_positive_definite_and_keeps_total_mass() {
     let length = (p2[0] - p1[0]).hypot(p2[1] - p1[1]);
     let total = STEEL.density * STEEL.area * length;
     for kind in [MassKind::Lumped, MassKind::Consistent] {
-        let m = frame_mass(&STEEL, p1, p2, kind);
+        let m = beam_mass(&STEEL, p1, p2, kind);
         let scale = max_abs(&m);
         for i in 0..6 {
             for j in 0..6 {
@@ -167,8 +167,8 @@ fn lumped_mass_is_hrz_and_rotation_free() {
     let (p1, p2): ([f64; 2], [f64; 2]) = ([0.3, -1.2], [2.1, 0.7]);
     let length = (p2[0] - p1[0]).hypot(p2[1] - p1[1]);
     let m = STEEL.density * STEEL.area * length;
-    let lumped = frame_mass(&STEEL, p1, p2, MassKind::Lumped);
-    let along_x = frame_mass(&STEEL, [0.0, 0.0], [length, 0.0], MassKind::Lumped);
+    let lumped = beam_mass(&STEEL, p1, p2, MassKind::Lumped);
+    let along_x = beam_mass(&STEEL, [0.0, 0.0], [length, 0.0], MassKind::Lumped);
     for i in 0..6 {
         let expected = if i % 3 == 2 {
             m * length * length / 78.0
@@ -265,7 +265,7 @@ fn modes(k: &Mat<f64>, m: &Mat<f64>, free: &[usize], c: f64, s: f64) -> Vec<(f64
 /// axial modes below the fifth. Axial modes (more than half of their squared nodal
 /// translations along the axis) are skipped.
 fn bending_frequencies(
-    section: &FrameSection,
+    section: &BeamSection,
     length: f64,
     n: usize,
     angle: f64,
@@ -298,7 +298,7 @@ const CLAMPED_CLAMPED: [f64; 5] = [4.730041, 7.853205, 10.995608, 14.137165, 17.
 const CANTILEVER: [f64; 5] = [1.875104, 4.694091, 7.854757, 10.995541, 14.137168];
 
 /// omega_i = (beta_i L)^2 sqrt(EI / (rho A L^4)) of the first five bending modes.
-fn analytic(section: &FrameSection, length: f64, clamped_clamped: bool) -> [f64; 5] {
+fn analytic(section: &BeamSection, length: f64, clamped_clamped: bool) -> [f64; 5] {
     let beta_l = if clamped_clamped {
         CLAMPED_CLAMPED
     } else {
@@ -403,7 +403,7 @@ fn h_structure_beam_frequencies() {
 fn stiffness_matches_the_closed_form_of_an_inclined_element() {
     let (l, angle) = (1.7, 30f64.to_radians());
     let (c, s) = (angle.cos(), angle.sin());
-    let k = frame_stiffness(&STEEL, [0.3, -0.2], [0.3 + l * c, -0.2 + l * s]);
+    let k = beam_stiffness(&STEEL, [0.3, -0.2], [0.3 + l * c, -0.2 + l * s]);
     let (e, i) = (STEEL.youngs_modulus, STEEL.inertia);
     let a = e * STEEL.area / l;
     let (b, d, ee, f) = (

@@ -62,7 +62,7 @@ fn scene(bytes: &[u8]) {
 }
 
 fn mesh(path: &Path) {
-    if let Err(e) = pqcontact::mesh::read_gmsh(path) {
+    if let Err(e) = pqcontact::fem::mesh::read_gmsh(path) {
         assert!(!e.to_string().chars().any(char::is_control), "{e}");
     }
 }

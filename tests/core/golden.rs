@@ -4,9 +4,9 @@
 //! (docs/penalty.md) on both sides, so the codes differ only by round-off.
 
 use crate::{repo_path, scene};
-use pqcontact::modes::model_modes;
+use pqcontact::analysis::linear_static;
+use pqcontact::analysis::modal::model_modes;
 use pqcontact::scene::Scene;
-use pqcontact::statics;
 use serde_json::Value;
 
 fn golden(name: &str) -> Value {
@@ -175,7 +175,7 @@ fn punch_difference(scene: &Scene, ours: &Run, golden: &Value) -> f64 {
 /// codes agree as closely as the problem allows. At 40 x 40
 /// (references/scenes/punch_penalty_40.toml: 37 elements next to the apex invert,
 /// top nodes pass under the apex, where both codes pair with the vertex,
-/// src/closest.rs) the difference is 8.4e-9 with a sensitivity of 8.0e-9, and the
+/// src/contact/closest.rs) the difference is 8.4e-9 with a sensitivity of 8.0e-9, and the
 /// total force at t = 0.03 agrees to 8.7e-9 (-1263.692301 against -1263.692313).
 #[test]
 fn penalty_punch_matches_scikit_fem() {
@@ -297,7 +297,7 @@ fn q4_block_matches(golden: &Value) {
     }
     let s = scene(&text);
     let model = &s.model;
-    let u = statics::solve(model, 0.0).unwrap();
+    let u = linear_static::solve(model, 0.0).unwrap();
     let nodes = golden["nodes"].as_array().unwrap();
     let disp = golden["displacement"].as_array().unwrap();
     assert_eq!(nodes.len(), model.nodes.len());

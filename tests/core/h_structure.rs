@@ -2,7 +2,7 @@
 //! excitation in the steady regime, no penetration, and the energy balance.
 
 use crate::shipped;
-use pqcontact::output::Summary;
+use pqcontact::io::output::Summary;
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
 

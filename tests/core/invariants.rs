@@ -1,11 +1,11 @@
-//! The invariants checked in every run (src/invariants.rs): complementarity of the
+//! The invariants checked in every run (src/time/invariants.rs): complementarity of the
 //! reported contact records and the validity of the mesh.
 
 use crate::repo_path;
 use pqcontact::contact::ContactState;
-use pqcontact::invariants::Invariants;
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
+use pqcontact::time::invariants::Invariants;
 use pqcontact::time::{ContactRecord, StepReport, Work};
 
 fn record(normal_force: f64, tangential_force: f64, gap: f64) -> ContactRecord {

@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use pqcontact::mesh::{read_gmsh, rectangle, CellKind, Grading, Mesh, MeshError, XSide, YSide};
+use pqcontact::fem::mesh::{
+    read_gmsh, rectangle, CellKind, Grading, Mesh, MeshError, XSide, YSide,
+};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -4,7 +4,9 @@
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
-use pqcontact::modal::{lowest_modes, lowest_modes_dense, ModalError, ModalSettings, Modes};
+use pqcontact::linalg::shift_invert::{
+    lowest_modes, lowest_modes_dense, ModalError, ModalSettings, Modes,
+};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::f64::consts::PI;

@@ -2,7 +2,7 @@
 //! beam frequencies, and the H structure against the paper's Table 2.
 
 use crate::scene;
-use pqcontact::modes::model_modes;
+use pqcontact::analysis::modal::model_modes;
 use pqcontact::scene::Scene;
 
 /// A single frame of `elements` elements along y, L = 3.95, the H structure's

@@ -1,4 +1,4 @@
-//! Moreau-Jean velocity-impulse time stepping (src/moreau_jean.rs): the bar impact
+//! Moreau-Jean velocity-impulse time stepping (src/time/moreau_jean.rs): the bar impact
 //! against the exact solution, Coulomb sliding to rest, and Newton's impact law.
 
 use crate::{block_on_floor, floor_contact, repo_path, scene};

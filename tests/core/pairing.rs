@@ -1,4 +1,4 @@
-//! Pairing at vertices (src/closest.rs, docs/method.md section 1): the gap of a node
+//! Pairing at vertices (src/contact/closest.rs, docs/method.md section 1): the gap of a node
 //! against a rigid polyline or a deformable surface is the exact signed distance,
 //! computed here independently (point-to-segment distances, and inside/outside by
 //! the graph's height or by ray crossing, no normals), and a node outside the body
@@ -268,7 +268,7 @@ fn concave_corner_pairs_inside_with_the_vertex() {
 
 /// Inside a convex vertex, on its bisector, both faces are equally near: the node is
 /// paired with the vertex, normal along the bisector (n_1 + n_2)/|n_1 + n_2| and gap
-/// minus its distance to the faces, on both sides of gap 0 alike (src/closest.rs,
+/// minus its distance to the faces, on both sides of gap 0 alike (src/contact/closest.rs,
 /// the convex-vertex tie). A wedge of half-angle atan(1/m) opening upward, apex at
 /// (cx, cy), and its mirror image (traversed the other way, so the faces come in
 /// the other order): the same normal mirrored, the same gap. A node off the bisector
@@ -335,7 +335,7 @@ fn convex_vertex_tie_takes_the_bisector() {
     }
 }
 
-/// The same tie on a deformable surface (one rule, src/closest.rs): a node on the
+/// The same tie on a deformable surface (one rule, src/contact/closest.rs): a node on the
 /// bisector inside a convex corner is paired with the corner node alone.
 #[test]
 fn convex_vertex_tie_on_a_deformable_surface() {

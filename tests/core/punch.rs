@@ -6,7 +6,7 @@ use pqcontact::run::{simulate, Totals};
 use pqcontact::scene::Scene;
 
 /// (t, total normal force -sum p_n, totals) at every step.
-fn run(scene: &Scene) -> (pqcontact::output::Summary, Vec<(f64, f64, Totals)>) {
+fn run(scene: &Scene) -> (pqcontact::io::output::Summary, Vec<(f64, f64, Totals)>) {
     let mut out = Vec::new();
     let (summary, err) = simulate(scene, |_, r| {
         let t = Totals::of(r);
@@ -125,7 +125,8 @@ fn updated_stiffness_product_matches_direct() {
     for step in 1..=64 {
         let report = sim.step().unwrap();
         let u = &sim.state().u;
-        let direct = pqcontact::assembly::half_quadratic_form(scene.model.stiffness.as_ref(), u);
+        let direct =
+            pqcontact::fem::assembly::half_quadratic_form(scene.model.stiffness.as_ref(), u);
         let rel = (report.strain_energy - direct).abs() / direct;
         assert!(
             rel < 1e-12,

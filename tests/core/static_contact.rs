@@ -2,7 +2,7 @@
 //! hand solutions.
 
 use crate::{plate_block, scene};
-use pqcontact::static_contact::StaticContactSolver;
+use pqcontact::analysis::static_contact::StaticContactSolver;
 
 /// A 2 x 1 plane-strain block (E = 1000, nu = 0.3) on rollers (bottom held in y, left
 /// in x) under a flat rigid surface at height `top` moving down at 0.01 per second.

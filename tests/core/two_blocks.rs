@@ -2,7 +2,7 @@
 //! two stacked plane-strain blocks, statically compressed and colliding.
 
 use crate::{scene, shipped};
-use pqcontact::model::Model;
+use pqcontact::fem::model::Model;
 use pqcontact::run::{simulate, Totals};
 use pqcontact::scene::ChatterRemedy;
 use pqcontact::time::{Simulation, StepReport};
@@ -249,12 +249,12 @@ fn pairing_and_rows_follow_the_configuration() {
 }
 
 /// y velocity (momentum / mass) of the nodes `range` of a body.
-fn mean_vy(sim: &dyn pqcontact::stepper::Stepper, range: std::ops::Range<usize>) -> f64 {
+fn mean_vy(sim: &dyn pqcontact::time::stepper::Stepper, range: std::ops::Range<usize>) -> f64 {
     let model = sim.model();
     let n = model.n_dofs();
     let (mut mv, mut m1) = (vec![0.0; n], vec![0.0; n]);
-    pqcontact::assembly::mul_add(model.mass.as_ref(), &sim.state().v, 1.0, &mut mv);
-    pqcontact::assembly::mul_add(model.mass.as_ref(), &vec![1.0; n], 1.0, &mut m1);
+    pqcontact::fem::assembly::mul_add(model.mass.as_ref(), &sim.state().v, 1.0, &mut mv);
+    pqcontact::fem::assembly::mul_add(model.mass.as_ref(), &vec![1.0; n], 1.0, &mut m1);
     let dofs: Vec<usize> = range.filter_map(|nd| model.dofs.dof(nd, 1)).collect();
     dofs.iter().map(|&d| mv[d]).sum::<f64>() / dofs.iter().map(|&d| m1[d]).sum::<f64>()
 }

@@ -2,7 +2,7 @@
 //! exact, bad input is a one-line error naming the field, and meshio reads them
 //! (when it is installed).
 
-use pqcontact::vtk::{write_vtu, CellKind, Collection, Field, Grid, VtkError};
+use pqcontact::io::vtk::{write_vtu, CellKind, Collection, Field, Grid, VtkError};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -3,8 +3,8 @@
 
 use crate::exact::bar_impact::{Bar, BarImpact, ExactSolution};
 use crate::parallel;
-use pqcontact::element::MassKind;
 use pqcontact::error::{Error, Result};
+use pqcontact::fem::element::MassKind;
 use pqcontact::run::simulate;
 use pqcontact::scene::{ChatterRemedy, Scene, SceneFile};
 use serde::Serialize;

@@ -12,8 +12,8 @@
 
 use crate::exact::bar_impact::{BarImpact, ExactSolution, PAPER_BAR};
 use crate::methods::Method;
-use pqcontact::element::MassKind;
 use pqcontact::error::{Error, Result};
+use pqcontact::fem::element::MassKind;
 use pqcontact::run::simulate;
 use pqcontact::scene::{ChatterRemedy, MaterialSection, Scene, SceneFile, TimeMethod};
 use serde::Serialize;

@@ -2,10 +2,10 @@
 //! item 1): how each one is set on a scene file, and the per-example settings of the
 //! comparison (penalty scale, Courant scale, stability window).
 
-use pqcontact::element::MassKind;
 use pqcontact::error::Result;
-use pqcontact::explicit::CentralDifference;
+use pqcontact::fem::element::MassKind;
 use pqcontact::scene::{ChatterRemedy, Scene, SceneFile, TimeMethod};
+use pqcontact::time::explicit::CentralDifference;
 use serde::Serialize;
 
 /// One compared method.
@@ -22,9 +22,9 @@ pub enum Method {
     PqpDissipative,
     /// Implicit trapezoidal Newmark with penalty springs (docs/penalty.md).
     Penalty,
-    /// Explicit central differences with penalty contact (src/explicit.rs).
+    /// Explicit central differences with penalty contact (src/time/explicit.rs).
     CentralDifference,
-    /// Moreau-Jean velocity impulses, theta = 1/2, e = 0 (src/moreau_jean.rs).
+    /// Moreau-Jean velocity impulses, theta = 1/2, e = 0 (src/time/moreau_jean.rs).
     MoreauJean,
 }
 

@@ -5,7 +5,7 @@ use pqcontact::contact::ContactState;
 use pqcontact::error::{Error, Result};
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
-use pqcontact::stepper::Stepper;
+use pqcontact::time::stepper::Stepper;
 use pqcontact::time::StepReport;
 use serde::Serialize;
 

@@ -5,12 +5,12 @@
 
 use crate::methods::{self, Method, Setting};
 use crate::parallel;
-use pqcontact::assembly::half_quadratic_form;
 use pqcontact::error::{Error, Result};
-use pqcontact::output::Summary;
+use pqcontact::fem::assembly::half_quadratic_form;
+use pqcontact::fem::time_function::TimeFunction;
+use pqcontact::io::output::Summary;
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
-use pqcontact::timefn::TimeFunction;
 use serde::Serialize;
 
 /// Courant numbers of the maps (dt over [`methods::courant_step`]): 3 per decade.

@@ -4,9 +4,9 @@
 //! below the deformed surface at the datums b against the half-plane's.
 
 use crate::exact::wedge::Wedge;
+use pqcontact::analysis::static_contact::StaticContactSolver;
 use pqcontact::error::{Error, Result};
 use pqcontact::scene::{ContactNormalSection, PlaneKindSection, Scene, SceneFile};
-use pqcontact::static_contact::StaticContactSolver;
 use serde::Serialize;
 
 /// One depth of a wedge study.

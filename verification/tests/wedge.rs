@@ -6,9 +6,9 @@
 //! the body's (the formula's small-slope kinematics), and a slow dynamic punch
 //! against the static solve. About 12 to 20 s in the test profile.
 
+use pqcontact::analysis::static_contact::StaticContactSolver;
 use pqcontact::run::simulate;
 use pqcontact::scene::{ContactNormalSection, Scene, SceneFile};
-use pqcontact::static_contact::StaticContactSolver;
 use pqcontact_verification::wedge::{self, WedgePoint};
 
 const TIMES: [f64; 3] = [1.0, 2.0, 3.0];

@@ -14,7 +14,7 @@
 //! second order in tan(theta), independently of nu. The formula's own kinematics,
 //! force and gap along the body's normal with the gap linearised at the undeformed
 //! abscissa, w = delta - tan(theta) |x|, and no shear traction, is the contact
-//! option `normal = "body"` (src/contact.rs, ContactNormal::Body).
+//! option `normal = "body"` (src/contact/mod.rs, ContactNormal::Body).
 
 /// The wedge problem: plane-strain modulus E* = E/(1 - nu^2) (E for plane stress)
 /// and the face slope tan(theta).

@@ -10,7 +10,7 @@ use crate::observe::observe;
 use crate::parallel;
 use crate::penalty_limit;
 use pqcontact::error::{Error, Result};
-use pqcontact::plot::{line_chart, Series};
+use pqcontact::io::chart::{line_chart, Series};
 use pqcontact::scene::{ChatterRemedy, SceneFile};
 use serde_json::{json, Value};
 

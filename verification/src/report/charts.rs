@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 use pqcontact::error::Result;
-use pqcontact::plot::{labelled_line, legend, svg};
+use pqcontact::io::chart::{labelled_line, legend, svg};
 use std::path::Path;
 
 /// One curve of a log-log chart; `slope` draws the least-squares line of that slope

@@ -9,7 +9,7 @@ use crate::h_structure::{probe, with_dt, DTS, H_STUDY_DT, QUANTITIES, SAMPLE, WI
 use crate::observe::observe;
 use crate::parallel;
 use pqcontact::error::{Error, Result};
-use pqcontact::plot::{line_chart, Series};
+use pqcontact::io::chart::{line_chart, Series};
 use pqcontact::run::simulate;
 use pqcontact::scene::{ChatterRemedy, Scene, SceneFile};
 use serde_json::json;
@@ -107,7 +107,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
 /// (antisymmetric) one has a node at midspan.
 fn table2(raw: &SceneFile, file: &str) -> Result<(String, serde_json::Value)> {
     let scene = Scene::from_raw(raw.clone(), file, "h_structure")?;
-    let ours = pqcontact::modes::model_modes(&scene.model, 5)?.frequencies_hz();
+    let ours = pqcontact::analysis::modal::model_modes(&scene.model, 5)?.frequencies_hz();
     let f = &raw.frames[0];
     let m = raw
         .materials

@@ -9,9 +9,9 @@ use crate::observe::observe;
 use crate::parallel;
 use crate::punch::{probe, with_dt, DTS, QUANTITIES, SAMPLE};
 use pqcontact::error::{Error, Result};
-use pqcontact::plot::{line_chart, Series};
+use pqcontact::io::chart::{line_chart, Series};
+use pqcontact::io::shape_chart::{deformed_shapes, snapshot_steps, Snapshot};
 use pqcontact::scene::{ChatterRemedy, Scene, SceneFile};
-use pqcontact::shape_plot::{deformed_shapes, snapshot_steps, Snapshot};
 use serde_json::{json, Value};
 
 pub fn page(ctx: &Context) -> Result<Page> {

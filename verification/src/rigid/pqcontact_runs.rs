@@ -15,7 +15,7 @@ use crate::exact::rigid::Incline;
 use pqcontact::error::Result;
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
-use pqcontact::stepper::Stepper;
+use pqcontact::time::stepper::Stepper;
 use pqcontact::time::StepReport;
 use std::time::Instant;
 

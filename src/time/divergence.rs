@@ -2,7 +2,7 @@
 //! ([`crate::run::simulate`]) checks the initial state and every step with one
 //! [`Guard`], and a diverged run ends as `"status": "failed"` with the step, the
 //! time, the quantity and the method's advice
-//! ([`crate::stepper::Stepper::divergence_hint`]).
+//! ([`crate::time::stepper::Stepper::divergence_hint`]).
 //!
 //! Two tests (docs/scene-format.md, "Divergence"):
 //! - every value of u, v, a, the contact forces, the energies and the work is finite;
@@ -18,7 +18,7 @@
 //!   store and return it), while W_drive grows only with the forces, like sqrt(E).
 
 use crate::error::{Error, Result};
-use crate::model::{component_name, Model};
+use crate::fem::model::{component_name, Model};
 use crate::time::{State, StepReport};
 use faer::sparse::SparseColMatRef;
 

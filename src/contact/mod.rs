@@ -2,11 +2,16 @@
 //! deformable body's surface: frames and gaps,
 //! kinematics B^e, the contact law with its A and G blocks, and the per-step state
 //! (docs/method.md sections 1, 2, 4 and 5). The set of a model's contacts, with
-//! their offsets in B and in lambda, is [`crate::contact_set::ContactSet`].
+//! their offsets in B and in lambda, is [`crate::contact::set::ContactSet`].
 
-use crate::closest::{Closest, Neighbours, Polyline, Segments};
-use crate::dofs::{DofMap, Node};
-use crate::timefn::TimeFunction;
+pub mod closest;
+pub mod condense;
+pub mod set;
+pub mod step_lcp;
+
+use crate::contact::closest::{Closest, Neighbours, Polyline, Segments};
+use crate::fem::dofs::{DofMap, Node};
+use crate::fem::time_function::TimeFunction;
 use serde::Serialize;
 
 /// A sparse row of B over the numbered dofs: `(dof, coefficient)`.
@@ -38,7 +43,7 @@ pub enum Law {
 }
 
 /// Rows of B and LCP multipliers of a contact with and without friction: the
-/// shape shared by [`Law`] and [`crate::contact_lcp::Block`].
+/// shape shared by [`Law`] and [`crate::contact::step_lcp::Block`].
 pub(crate) const fn shape(frictional: bool) -> (usize, usize) {
     if frictional {
         (2, 3)
@@ -263,7 +268,7 @@ impl RigidSurface {
     }
 
     /// Frame of the closest feature (a segment's interior or a vertex,
-    /// [`crate::closest`]) to the point `x` with the surface displaced by `offset` (no
+    /// [`crate::contact::closest`]) to the point `x` with the surface displaced by `offset` (no
     /// body-1 nodes: the surface's motion is prescribed).
     fn closest(&self, x: [f64; 2], offset: [f64; 2]) -> Frame {
         let near = self
@@ -339,7 +344,7 @@ impl DeformableSurface {
     }
 
     /// Frame of the closest feature (a segment's interior or a shared vertex,
-    /// [`crate::closest`]) to the point `x`, the nodes at `position(node)`
+    /// [`crate::contact::closest`]) to the point `x`, the nodes at `position(node)`
     /// (x = X + u): n, tau and the gap, and body 1's shape functions
     /// N^(1) = {(a, 1 - xi), (b, xi)} at the closest point (a vertex: its node with
     /// weight 1) (docs/method.md sections 1 and 5).

@@ -65,7 +65,7 @@ const EXCHANGE_BASES: usize = 4;
 /// Shape of one contact in B and in lambda, that of its [`Law`]: 2 rows (tangent,
 /// normal) and 3 multipliers with friction, 1 row and 1 multiplier without; the
 /// normal row and the opening multiplier lambda_3 come last
-/// ([`crate::contact_set::ContactSet::blocks`]).
+/// ([`crate::contact::set::ContactSet::blocks`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Block {
     pub frictional: bool,

@@ -3,11 +3,11 @@
 //! `plots`).
 
 use crate::error::Result;
-use crate::plot::Series;
+use crate::io::chart::Series;
+use crate::io::shape_chart::Snapshot;
 use crate::run::{base_displacement, Totals};
 use crate::scene::Scene;
-use crate::shape_plot::Snapshot;
-use crate::stepper::Stepper;
+use crate::time::stepper::Stepper;
 use crate::time::StepReport;
 use std::path::Path;
 
@@ -24,8 +24,8 @@ pub(crate) struct RunCharts {
 
 impl RunCharts {
     pub(crate) fn new(scene: &Scene, steps: usize) -> Self {
-        let shapes_at = if scene.write_plot && crate::shape_plot::applies(&scene.model) {
-            crate::shape_plot::snapshot_steps(steps)
+        let shapes_at = if scene.write_plot && crate::io::shape_chart::applies(&scene.model) {
+            crate::io::shape_chart::snapshot_steps(steps)
         } else {
             Vec::new()
         };
@@ -67,14 +67,14 @@ impl RunCharts {
         } else {
             format!("{} (incomplete)", scene.name)
         };
-        crate::shape_plot::deformed_shapes(
+        crate::io::shape_chart::deformed_shapes(
             &dir.join("deformed.svg"),
             &format!("{title}: deformed shapes"),
             &scene.model,
             &self.shapes,
         )?;
         if scene.write_plot && !self.curves.is_empty() {
-            crate::plot::line_chart(
+            crate::io::chart::line_chart(
                 &dir.join("history.svg"),
                 &title,
                 "displacement (x)",
@@ -82,7 +82,7 @@ impl RunCharts {
             )?;
         }
         if scene.write_plot && scene.model.contacts.len() > 1 {
-            crate::plot::line_chart(
+            crate::io::chart::line_chart(
                 &dir.join("contact_force.svg"),
                 &scene.name,
                 "force",

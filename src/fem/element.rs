@@ -1,5 +1,5 @@
 //! Element (local) matrices: bars, springs, dashpots. Global assembly is in
-//! [`crate::assembly`]; elements know nothing of dof numbers.
+//! [`crate::fem::assembly`]; elements know nothing of dof numbers.
 //!
 //! Local dof order for a two-node element in `dim` dimensions:
 //! `[u1_x, (u1_y), u2_x, (u2_y)]`.

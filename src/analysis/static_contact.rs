@@ -3,11 +3,11 @@
 //! u = 0), used to check contact against static exact solutions such as the wedge
 //! of docs/method.md section 7.
 
-use crate::condense::{Condensation, CondenseError};
+use crate::contact::condense::{Condensation, CondenseError};
 use crate::contact::Frame;
 use crate::error::{Error, Result};
+use crate::fem::model::Model;
 use crate::lcp::{LcpStatus, Lemke};
-use crate::model::Model;
 
 /// One contact of a static solution.
 #[derive(Debug, Clone)]

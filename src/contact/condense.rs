@@ -12,9 +12,9 @@
 //! contact forces correct z by Y B_c^T p ([`ContactOperator::apply_forces`]), and
 //! the back one gives the whole corrected increment ([`Condensation::back`]).
 
-use crate::assembly::{free_block, SparseMatrix};
 use crate::contact::SparseRow;
-use crate::factor::{Factor, SparseColumns};
+use crate::fem::assembly::{free_block, SparseMatrix};
+use crate::linalg::factor::{Factor, SparseColumns};
 use faer::linalg::solvers::{Llt as DenseLlt, Solve};
 use faer::{Mat, MatMut, Side};
 

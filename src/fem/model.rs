@@ -1,17 +1,17 @@
 //! The discrete model: nodes and their dofs, elements, loads, supports and contacts,
 //! assembled into sparse M, C, K (docs/method.md section 3).
 
-use crate::assembly::{SparseMatrix, TripletAssembler};
+use crate::contact::set::ContactSet;
 use crate::contact::{Contact, DeformableSurface, Frame, RigidSurface, Surfaces};
-use crate::contact_set::ContactSet;
-use crate::continuum::{
+use crate::error::{Error, Result};
+use crate::fem::assembly::{SparseMatrix, TripletAssembler};
+use crate::fem::beam::{beam_mass, beam_stiffness, BeamSection};
+use crate::fem::continuum::{
     quad4_mass, quad4_stiffness, tri3_mass, tri3_stiffness, ElementError, PlaneMaterial,
 };
-pub use crate::dofs::{component_name, DofMap, Node};
-use crate::element::{axial_link, bar_mass, LocalMatrix, MassKind};
-use crate::error::{Error, Result};
-use crate::frame::{frame_mass, frame_stiffness, FrameSection};
-use crate::timefn::TimeFunction;
+pub use crate::fem::dofs::{component_name, DofMap, Node};
+use crate::fem::element::{axial_link, bar_mass, LocalMatrix, MassKind};
+use crate::fem::time_function::TimeFunction;
 use std::collections::HashSet;
 
 /// A two-node bar: axial stiffness EA/L along the element, mass rho A L.
@@ -24,11 +24,11 @@ pub struct Bar {
     pub mass: MassKind,
 }
 
-/// A plane frame (Euler-Bernoulli) element between two nodes.
+/// A plane beam (Euler-Bernoulli frame) element between two nodes.
 #[derive(Debug, Clone)]
-pub struct FrameElement {
+pub struct BeamElement {
     pub nodes: [usize; 2],
-    pub section: FrameSection,
+    pub section: BeamSection,
     pub mass: MassKind,
     /// Element damping c^e = stiffness_damping k^e.
     pub stiffness_damping: f64,
@@ -133,11 +133,11 @@ pub struct NodalLoad {
 pub struct ModelBuilder {
     /// Translational dofs per node: 1 (axial problems) or 2 (plane).
     pub dim: usize,
-    /// Whether nodes carry a rotation dof (frame models); nodes on no frame have it fixed.
+    /// Whether nodes carry a rotation dof (beam models); nodes on no beam have it fixed.
     pub rotations: bool,
     pub nodes: Vec<Node>,
     pub bars: Vec<Bar>,
-    pub frames: Vec<FrameElement>,
+    pub beams: Vec<BeamElement>,
     pub plane_elements: Vec<PlaneElement>,
     pub springs: Vec<Link>,
     pub dashpots: Vec<Link>,
@@ -248,19 +248,19 @@ impl ModelBuilder {
                 ),
             );
         }
-        for f in &self.frames {
+        for f in &self.beams {
             let [a, b] = f.nodes;
             let gdofs: Vec<Option<usize>> = [a, b]
                 .iter()
                 .flat_map(|&nd| dofs.all_node_dofs(nd).to_vec())
                 .collect();
             let (pa, pb) = (self.nodes[a].position, self.nodes[b].position);
-            let ke = frame_stiffness(&f.section, pa, pb);
+            let ke = beam_stiffness(&f.section, pa, pb);
             k.add_local(&gdofs, &ke);
             if f.stiffness_damping > 0.0 {
                 c.add_local(&gdofs, &ke.scaled(f.stiffness_damping));
             }
-            m.add_local(&gdofs, &frame_mass(&f.section, pa, pb, f.mass));
+            m.add_local(&gdofs, &beam_mass(&f.section, pa, pb, f.mass));
         }
         for (i, e) in self.plane_elements.iter().enumerate() {
             let gdofs: Vec<Option<usize>> = e
@@ -338,7 +338,7 @@ impl ModelBuilder {
                 }
             }
             let mut mr = vec![0.0; n];
-            crate::assembly::mul_add(mass.as_ref(), &r, 1.0, &mut mr);
+            crate::fem::assembly::mul_add(mass.as_ref(), &r, 1.0, &mut mr);
             (b, mr)
         });
         let model = Model {
@@ -362,7 +362,7 @@ impl ModelBuilder {
                 .bars
                 .iter()
                 .map(|b| b.nodes)
-                .chain(self.frames.iter().map(|f| f.nodes))
+                .chain(self.beams.iter().map(|f| f.nodes))
                 .collect(),
             v0,
             rayleigh: self.rayleigh,
@@ -383,7 +383,7 @@ impl ModelBuilder {
             .map(|&(nd, c)| nd * per_node + c)
             .collect();
         if self.rotations {
-            let on_frame: HashSet<usize> = self.frames.iter().flat_map(|f| f.nodes).collect();
+            let on_frame: HashSet<usize> = self.beams.iter().flat_map(|f| f.nodes).collect();
             fixed.extend(
                 (0..self.nodes.len())
                     .filter(|nd| !on_frame.contains(nd))

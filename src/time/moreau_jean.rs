@@ -12,12 +12,12 @@
 //! at velocity level: the LCP of docs/method.md section 4 with W = B Mhat^-1 B^T and
 //! s_free = B v_free + w + {0, e U_n,k} in place of the displacement increments.
 
-use crate::assembly::mul_add;
-use crate::condense::{Condensation, ContactOperator};
+use crate::contact::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, SparseRow};
 use crate::error::{Error, Result};
+use crate::fem::assembly::mul_add;
+use crate::fem::model::Model;
 use crate::lcp::{LcpStatus, Lemke};
-use crate::model::Model;
 use crate::time::{combine, lcp_failure, ContactRecord, LcpRecord, State, StepReport, Work};
 
 /// The Moreau-Jean time loop.

@@ -6,9 +6,9 @@
 //! contacts or for a subset (an active or closed set), each an LCP of those
 //! contacts alone in the set's order.
 
+use crate::contact::step_lcp::{lay_out, Block, Slot};
 use crate::contact::{Contact, Frame, Law, SparseRow, Surfaces};
-use crate::contact_lcp::{lay_out, Block, Slot};
-use crate::dofs::{DofMap, Node};
+use crate::fem::dofs::{DofMap, Node};
 use crate::lcp::{CoveringVector, Lemke};
 use crate::time::ContactRecord;
 use faer::Mat;
@@ -84,7 +84,7 @@ impl ContactSet {
 
     /// The contacts `which` (indices into the set, in order) with their rows and
     /// multipliers in the LCP of those contacts alone: the walk of the offsets
-    /// shared with [`crate::contact_lcp::ContactLcp::solve`].
+    /// shared with [`crate::contact::step_lcp::ContactLcp::solve`].
     pub fn layout<'a, I>(&'a self, which: I) -> impl Iterator<Item = Slot> + 'a
     where
         I: IntoIterator<Item = usize>,
@@ -211,7 +211,7 @@ impl ContactSet {
         self.with_covering(lemke, &(0..self.len()).collect::<Vec<_>>())
     }
 
-    /// The laws' shapes for [`crate::contact_lcp::ContactLcp`].
+    /// The laws' shapes for [`crate::contact::step_lcp::ContactLcp`].
     pub fn blocks(&self) -> Vec<Block> {
         self.contacts.iter().map(|c| c.law().into()).collect()
     }

@@ -1,14 +1,14 @@
 //! The time-stepping methods behind one interface, so the run loop, the output
 //! files and the studies drive any of them: PQP Newmark (with its remedies or the
 //! penalty law, [`crate::time::Simulation`]) and explicit central differences
-//! with penalty contact ([`crate::explicit::CentralDifference`]) and Moreau-Jean
-//! velocity impulses ([`crate::moreau_jean::MoreauJean`]).
+//! with penalty contact ([`crate::time::explicit::CentralDifference`]) and Moreau-Jean
+//! velocity impulses ([`crate::time::moreau_jean::MoreauJean`]).
 
 use crate::error::Result;
-use crate::explicit::CentralDifference;
-use crate::model::Model;
-use crate::moreau_jean::MoreauJean;
-use crate::output::CriticalSteps;
+use crate::fem::model::Model;
+use crate::io::output::CriticalSteps;
+use crate::time::explicit::CentralDifference;
+use crate::time::moreau_jean::MoreauJean;
 use crate::time::{Simulation, State, StepReport, StepTimes};
 
 /// One time-stepping method on one model.
@@ -26,7 +26,7 @@ pub trait Stepper {
     fn warning(&self) -> Option<String>;
     /// An explicit method's estimated critical time steps; `None` for the implicit ones.
     fn critical_steps(&self) -> Option<CriticalSteps>;
-    /// What to try when the run diverges ([`crate::divergence`]): the method's
+    /// What to try when the run diverges ([`crate::time::divergence`]): the method's
     /// stability condition.
     fn divergence_hint(&self) -> String;
     /// Wall time spent so far in the parts of the steps (Newmark schemes); `None`
@@ -36,7 +36,7 @@ pub trait Stepper {
     }
     /// Whether the forces are complementary to the reported gaps (the PQP and
     /// penalty laws); Moreau-Jean's impulses are complementary to the normal
-    /// velocities instead ([`crate::invariants::Invariants::check_contacts`]).
+    /// velocities instead ([`crate::time::invariants::Invariants::check_contacts`]).
     fn positional_complementarity(&self) -> bool {
         true
     }

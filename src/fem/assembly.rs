@@ -1,7 +1,7 @@
 //! Global sparse assembly from local matrices (local/global split), and the few
 //! sparse kernels the time loop needs.
 
-use crate::element::LocalMatrix;
+use crate::fem::element::LocalMatrix;
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
 
 /// Sparse matrix type used throughout: compressed columns, `usize` indices.

@@ -1,8 +1,8 @@
 //! Lanczos with full (two-pass Gram-Schmidt) reorthogonalisation for an operator T
 //! self-adjoint in the inner product x^T B y, B symmetric positive semi-definite:
 //! the Krylov basis, its extension, thick restarts, locking and the Ritz pairs.
-//! Two users: the modal analysis (crate::modal: T = (K - sigma M)^-1 M, B = M, with
-//! thick restarts) and the explicit solver's stability estimate (crate::explicit:
+//! Two users: the modal analysis (crate::linalg::shift_invert: T = (K - sigma M)^-1 M, B = M, with
+//! thick restarts) and the explicit solver's stability estimate (crate::time::explicit:
 //! T = M^-1/2 (K + eps B^T B) M^-1/2, B = I, a fixed number of steps, [`ritz_pairs`]).
 
 use faer::linalg::matmul::matmul;

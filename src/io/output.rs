@@ -5,7 +5,7 @@
 
 use crate::contact::ContactState;
 use crate::error::{Error, Result};
-use crate::invariants::Invariants;
+use crate::time::invariants::Invariants;
 use crate::time::StepReport;
 use serde::Serialize;
 use std::fs::File;
@@ -81,7 +81,7 @@ pub struct BodySummary {
     pub velocity: f64,
 }
 
-/// Central differences' estimated critical time steps (src/explicit.rs).
+/// Central differences' estimated critical time steps (src/time/explicit.rs).
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct CriticalSteps {
     /// With every penalty contact closed at the initial frames.
@@ -126,7 +126,7 @@ pub struct Summary {
     pub lcp: LcpSummary,
     pub bodies: Vec<BodySummary>,
     /// Complementarity and mesh validity checked after every step
-    /// ([`crate::invariants`]).
+    /// ([`crate::time::invariants`]).
     pub invariants: Invariants,
 }
 
@@ -215,7 +215,7 @@ pub struct HistoryWriter {
 
 impl HistoryWriter {
     /// Opens `dir/history.csv.part` (`dir` is a run's fresh folder,
-    /// [`crate::run_folder`]) and writes the header.
+    /// [`crate::io::run_folder`]) and writes the header.
     pub fn create(dir: &Path, header: &[String]) -> Result<Self> {
         let part = dir.join("history.csv.part");
         let file = File::create(&part).map_err(|e| Error::io(&part, e))?;
@@ -228,7 +228,7 @@ impl HistoryWriter {
         })
     }
 
-    pub fn row(&mut self, fields: &[crate::history::Value]) -> Result<()> {
+    pub fn row(&mut self, fields: &[crate::io::history::Value]) -> Result<()> {
         self.out
             .write_record(fields.iter().map(|v| v.to_csv()))
             .map_err(|e| csv_err(&self.part, e))

@@ -10,11 +10,11 @@
 //! initial frames ([`CentralDifference::critical_time_step`]) or with the contacts
 //! closed during the run ([`CentralDifference::closed_critical_time_step`]).
 
-use crate::assembly::{diagonal_block, half_quadratic_form, mul_add};
 use crate::contact::{ContactState, Law, SparseRow};
 use crate::error::{Error, Result};
-use crate::lanczos::{ritz_pairs, Symmetric};
-use crate::model::Model;
+use crate::fem::assembly::{diagonal_block, half_quadratic_form, mul_add};
+use crate::fem::model::Model;
+use crate::linalg::lanczos::{ritz_pairs, Symmetric};
 use crate::time::{ContactRecord, State, StepReport, Work};
 use std::collections::HashMap;
 
@@ -386,7 +386,7 @@ fn diagonal_inverse(model: &Model) -> Result<Vec<f64>> {
             return Err(Error::Model(format!(
                 "central differences need mass at every free dof; node {} ({}) has none (point masses, or remedy = \"none\" instead of mass_redistribution)",
                 model.nodes[node].name,
-                crate::model::component_name(c)
+                crate::fem::model::component_name(c)
             )));
         }
         inv.push(inv_j);

@@ -1,9 +1,9 @@
 //! Linear static solution without contact: K_ff u_f = P_f(t) - K_fp u_p(t).
 
-use crate::assembly::{free_block, mul_add};
 use crate::error::{Error, Result};
-use crate::factor::Factor;
-use crate::model::Model;
+use crate::fem::assembly::{free_block, mul_add};
+use crate::fem::model::Model;
+use crate::linalg::factor::Factor;
 
 /// Displacements on the numbered dofs under the loads and prescribed values at `t`.
 pub fn solve(model: &Model, t: f64) -> Result<Vec<f64>> {

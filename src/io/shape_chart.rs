@@ -4,9 +4,9 @@
 
 use crate::contact::{ContactState, Counterpart};
 use crate::error::Result;
-use crate::model::Model;
-use crate::plot::{svg, Canvas, Drawn};
-use crate::stepper::Stepper;
+use crate::fem::model::Model;
+use crate::io::chart::{svg, Canvas, Drawn};
+use crate::time::stepper::Stepper;
 use crate::time::StepReport;
 use plotters::prelude::*;
 use std::path::Path;

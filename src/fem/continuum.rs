@@ -6,7 +6,7 @@
 //!
 //! The element functions trust the material: call [`PlaneMaterial::validate`] first.
 
-use crate::element::{LocalMatrix, MassKind};
+use crate::fem::element::{LocalMatrix, MassKind};
 use nalgebra::{Matrix2, Matrix2x4, Matrix3, Matrix3x2, Matrix4x2, SMatrix, SVector};
 
 /// Plane idealisation of the 3D body.

@@ -1,16 +1,16 @@
-//! Plane frame (Euler-Bernoulli) element: two nodes, three dofs per node in global
+//! Plane beam (Euler-Bernoulli) element, a scene's `[[frames]]`: two nodes, three dofs per node in global
 //! axes, local dof order `[u1_x, u1_y, theta1, u2_x, u2_y, theta2]` (theta
 //! counter-clockwise). Matrices are built in the element axes (axial, transverse,
 //! rotation) and rotated to global axes as `T^T k T`, with `T` block-diagonal of
 //! `[[c, s, 0], [-s, c, 0], [0, 0, 1]]`, where `(c, s)` is the unit vector from
 //! node 1 to node 2.
 
-use crate::element::{LocalMatrix, MassKind};
+use crate::fem::element::{LocalMatrix, MassKind};
 use nalgebra::{Matrix3, Matrix6, Vector6};
 
-/// Section and material of a frame element.
+/// Cross-section and material of a beam element.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrameSection {
+pub struct BeamSection {
     pub youngs_modulus: f64,
     pub area: f64,
     /// Second moment of area about the bending axis.
@@ -50,7 +50,7 @@ fn to_global(k: &Matrix6<f64>, c: f64, s: f64) -> LocalMatrix {
 /// axial `EA/L [[1, -1], [-1, 1]]` on `(u1, u2)` and Euler-Bernoulli bending on
 /// `(v1, theta1, v2, theta2)`:
 /// `EI/L^3 [[12, 6L, -12, 6L], [6L, 4L^2, -6L, 2L^2], [-12, -6L, 12, -6L], [6L, 2L^2, -6L, 4L^2]]`.
-pub fn frame_stiffness(section: &FrameSection, p1: [f64; 2], p2: [f64; 2]) -> LocalMatrix {
+pub fn beam_stiffness(section: &BeamSection, p1: [f64; 2], p2: [f64; 2]) -> LocalMatrix {
     let (l, c, s) = axis(p1, p2);
     let a = section.youngs_modulus * section.area / l;
     let ei = section.youngs_modulus * section.inertia;
@@ -82,12 +82,7 @@ pub fn frame_stiffness(section: &FrameSection, p1: [f64; 2], p2: [f64; 2]) -> Lo
 ///   Engng Struct. Dyn. 4, 245-249), the consistent diagonal scaled to keep the mass
 ///   `m` per direction: `diag(m/2, m/2, m L^2/78, m/2, m/2, m L^2/78)`. The
 ///   translational part is isotropic, so the rotation leaves it unchanged.
-pub fn frame_mass(
-    section: &FrameSection,
-    p1: [f64; 2],
-    p2: [f64; 2],
-    kind: MassKind,
-) -> LocalMatrix {
+pub fn beam_mass(section: &BeamSection, p1: [f64; 2], p2: [f64; 2], kind: MassKind) -> LocalMatrix {
     let (l, c, s) = axis(p1, p2);
     let m = section.density * section.area * l;
     match kind {

@@ -3,11 +3,11 @@
 //! plane elements (lines for bars and frames carry zero stress).
 
 use crate::contact::ContactState;
-use crate::continuum::{quad4_stress, tri3_stress};
 use crate::error::{Error, Result};
-use crate::stepper::Stepper;
+use crate::fem::continuum::{quad4_stress, tri3_stress};
+use crate::io::vtk::{write_vtu, CellKind, Collection, Field, Grid};
+use crate::time::stepper::Stepper;
 use crate::time::StepReport;
-use crate::vtk::{write_vtu, CellKind, Collection, Field, Grid};
 use std::path::{Path, PathBuf};
 
 /// Writes the VTK files of a run as it goes.

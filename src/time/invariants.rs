@@ -12,8 +12,8 @@
 //!   of the small-strain model; O(elements) per step, four cross products per Q4.
 
 use crate::contact::Contact;
-use crate::continuum::min_jacobian;
-use crate::model::Model;
+use crate::fem::continuum::min_jacobian;
+use crate::fem::model::Model;
 use crate::time::StepReport;
 use serde::Serialize;
 

@@ -1,10 +1,10 @@
 //! Modal analysis of a model with every contact open: K phi = omega^2 M phi on the
-//! free dofs (the solver is [`crate::modal`]), and mode-shape output.
+//! free dofs (the solver is [`crate::linalg::shift_invert`]), and mode-shape output.
 
-use crate::assembly::free_block;
 use crate::error::{Error, Result};
-use crate::modal::{lowest_modes, ModalError, ModalSettings, Modes};
-use crate::model::{component_name, Model};
+use crate::fem::assembly::free_block;
+use crate::fem::model::{component_name, Model};
+use crate::linalg::shift_invert::{lowest_modes, ModalError, ModalSettings, Modes};
 use std::io::Write;
 use std::path::Path;
 

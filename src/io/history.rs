@@ -3,7 +3,7 @@
 //! are filled from the same rows ([`Value`]), so they hold the same numbers.
 
 use crate::contact::ContactState;
-use crate::output::fmt_f64;
+use crate::io::output::fmt_f64;
 
 /// One entry of a history row.
 #[derive(Debug, Clone, Copy, PartialEq)]

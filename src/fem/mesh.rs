@@ -284,14 +284,15 @@ fn cell_defect(points: &[[f64; 2]]) -> Option<String> {
 ///   also becomes an edge set of its line elements, each oriented like the cell
 ///   that owns it. Groups of one name but different dimensions share their sets.
 ///
-/// The file must be a regular file within [`crate::limits::Limits::mesh_bytes`];
+/// The file must be a regular file within [`crate::io::limits::Limits::mesh_bytes`];
 /// every number must be finite.
 pub fn read_gmsh(path: &Path) -> Result<Mesh, MeshError> {
-    let limit = crate::limits::Limits::current().mesh_bytes;
-    let bytes = crate::limits::read_file(path, "mesh", limit).map_err(|source| MeshError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let limit = crate::io::limits::Limits::current().mesh_bytes;
+    let bytes =
+        crate::io::limits::read_file(path, "mesh", limit).map_err(|source| MeshError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let raw = Reader::new(path, &bytes).read()?;
     raw.into_mesh(path)
 }

@@ -9,15 +9,15 @@
 //! Cholesky). The operator T = A^-1 M is self-adjoint in the M inner product and
 //! K phi = lambda M phi <=> T phi = theta phi with theta = 1 / (lambda - sigma), so
 //! the lowest lambda are the largest theta and infinite ones map to theta = 0.
-//! Lanczos on T (crate::lanczos) with full (two-pass Gram-Schmidt)
+//! Lanczos on T (crate::linalg::lanczos) with full (two-pass Gram-Schmidt)
 //! M-reorthogonalisation and thick restarts; every Lanczos vector lies in the range of T, which leaves out the
 //! null space of M. Ritz vectors y are purified, phi = T y / theta, and omega^2 is
 //! the Rayleigh quotient phi^T K phi. Small problems use a dense solver instead.
 //!
 //! Matrices are square, compressed-column, with both triangles stored.
 
-use crate::factor::Factor;
-use crate::lanczos::{dot, m_orthogonalise, Extension, Krylov, Operator, Ritz, XorShift};
+use crate::linalg::factor::Factor;
+use crate::linalg::lanczos::{dot, m_orthogonalise, Extension, Krylov, Operator, Ritz, XorShift};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };

@@ -1,0 +1,6 @@
+//! Sparse linear algebra: every sparse Cholesky ([`factor`]), one Lanczos
+//! ([`lanczos`]) and the shift-invert eigensolver built on both ([`shift_invert`]).
+
+pub mod factor;
+pub(crate) mod lanczos;
+pub mod shift_invert;
