@@ -43,7 +43,7 @@
 //! - `plots` (default): SVG charts of a run (plotters). Without it a run writes its
 //!   CSV, JSON and VTK files and no chart.
 
-pub use contact::ContactState;
+pub use contact::{ContactRecord, ContactState};
 pub use error::{Error, Result};
 pub use fem::model::{Model, ModelBuilder};
 pub use io::history::{Column, History, Value};

@@ -9,6 +9,8 @@ pub mod condense;
 pub mod set;
 pub mod step_lcp;
 
+pub use set::{ContactRecord, ContactSet};
+
 use crate::contact::closest::{Closest, Neighbours, Polyline, Segments};
 use crate::fem::dofs::{DofMap, Node};
 use crate::fem::time_function::TimeFunction;

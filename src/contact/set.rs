@@ -7,12 +7,26 @@
 //! contacts alone in the set's order.
 
 use crate::contact::step_lcp::{lay_out, Block, Slot};
-use crate::contact::{Contact, Frame, Law, SparseRow, Surfaces};
+use crate::contact::{Contact, ContactState, Frame, Law, SparseRow, Surfaces};
 use crate::fem::dofs::{DofMap, Node};
 use crate::lcp::{CoveringVector, Lemke};
-use crate::time::ContactRecord;
 use faer::Mat;
 use std::ops::Deref;
+
+/// One contact after a step: its part of the set's LCP solution ([`ContactSet::records`])
+/// and its gap in the updated configuration.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactRecord {
+    /// p_n, negative in compression (docs/method.md section 1).
+    pub normal_force: f64,
+    /// p_tau (zero for frictionless contacts).
+    pub tangential_force: f64,
+    /// Gap n . (x2 - x1) from the updated displacements; negative is penetration.
+    pub gap: f64,
+    /// Slip increment lambda_1 - lambda_2 over the step.
+    pub slip: f64,
+    pub state: ContactState,
+}
 
 /// A model's contacts with their surfaces and their offsets in B and in lambda.
 #[derive(Debug, Clone, Default)]

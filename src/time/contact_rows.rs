@@ -11,7 +11,7 @@ use crate::fem::model::Model;
 use crate::lcp::{CoveringVector, LcpStatus, Lemke};
 use faer::Mat;
 
-use super::ContactRecord;
+use crate::contact::ContactRecord;
 
 /// The force p of each row of B in the order of the rows (tangent, then normal, per
 /// contact), from the contacts' records of a step.

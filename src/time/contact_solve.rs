@@ -6,10 +6,10 @@
 
 use super::contact_rows::lcp_failure;
 use super::operators::{Operators, Pass, WarmStart};
-use super::{ContactRecord, LcpRecord, StepTimes};
+use super::{LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
 use crate::contact::step_lcp::{Block, ContactLcp};
-use crate::contact::Contact;
+use crate::contact::{Contact, ContactRecord};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, LcpSolver, LcpStatus, Lemke};

@@ -10,12 +10,12 @@
 //! initial frames ([`CentralDifference::critical_time_step`]) or with the contacts
 //! closed during the run ([`CentralDifference::closed_critical_time_step`]).
 
-use crate::contact::{ContactState, Law, SparseRow};
+use crate::contact::{ContactRecord, ContactState, Law, SparseRow};
 use crate::error::{Error, Result};
 use crate::fem::assembly::{diagonal_block, half_quadratic_form, mul_add};
 use crate::fem::model::Model;
 use crate::linalg::lanczos::{ritz_pairs, Symmetric};
-use crate::time::{ContactRecord, State, StepReport, Work};
+use crate::time::{State, StepReport, Work};
 use std::collections::HashMap;
 
 /// Lanczos steps of the stability estimate.

@@ -39,7 +39,7 @@ mod work;
 
 pub(crate) use contact_rows::{combine, lcp_failure};
 pub use newmark::Newmark;
-pub use report::{ContactRecord, LcpRecord, StepReport, StepTimes};
+pub use report::{LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;
 pub use simulation::Simulation;
 pub use state::State;

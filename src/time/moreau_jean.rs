@@ -13,12 +13,12 @@
 //! s_free = B v_free + w + {0, e U_n,k} in place of the displacement increments.
 
 use crate::contact::condense::{Condensation, ContactOperator};
-use crate::contact::{ContactState, SparseRow};
+use crate::contact::{ContactRecord, ContactState, SparseRow};
 use crate::error::{Error, Result};
 use crate::fem::assembly::mul_add;
 use crate::fem::model::Model;
 use crate::lcp::{LcpStatus, Lemke};
-use crate::time::{combine, lcp_failure, ContactRecord, LcpRecord, State, StepReport, Work};
+use crate::time::{combine, lcp_failure, LcpRecord, State, StepReport, Work};
 
 /// The Moreau-Jean time loop.
 #[derive(Clone)]

@@ -7,8 +7,8 @@
 use super::contact_rows::combine;
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::operators::Pass;
-use super::{ContactRecord, State};
-use crate::contact::SparseRow;
+use super::State;
+use crate::contact::{ContactRecord, SparseRow};
 use crate::error::Result;
 use crate::fem::assembly::{diagonal_block, half_quadratic_form, mul_add, SparseMatrix};
 use crate::fem::model::Model;

@@ -2,24 +2,10 @@
 //! the work terms, and the wall time of the step's parts.
 
 use super::{State, Work};
-use crate::contact::ContactState;
+use crate::contact::ContactRecord;
 use crate::fem::assembly::half_quadratic_form;
 use crate::fem::model::Model;
 use std::time::{Duration, Instant};
-
-/// One contact after a step.
-#[derive(Debug, Clone, Copy)]
-pub struct ContactRecord {
-    /// p_n, negative in compression (docs/method.md section 1).
-    pub normal_force: f64,
-    /// p_tau (zero for frictionless contacts).
-    pub tangential_force: f64,
-    /// Gap n . (x2 - x1) from the updated displacements; negative is penetration.
-    pub gap: f64,
-    /// Slip increment lambda_1 - lambda_2 over the step.
-    pub slip: f64,
-    pub state: ContactState,
-}
 
 /// Diagnostics of one step's LCP.
 #[derive(Debug, Clone, Copy)]

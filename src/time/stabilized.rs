@@ -7,7 +7,8 @@
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::newmark::{Coefficients, Products};
 use super::operators::Pass;
-use super::{ContactRecord, State};
+use super::State;
+use crate::contact::ContactRecord;
 use crate::error::Result;
 use crate::fem::assembly::mul_add;
 use crate::fem::model::Model;

@@ -3,8 +3,7 @@
 //! trapezoidal rule over the increment.
 
 use super::contact_rows::row_forces;
-use super::ContactRecord;
-use crate::contact::SparseRow;
+use crate::contact::{ContactRecord, SparseRow};
 use crate::fem::assembly::mul_add;
 use crate::fem::model::Model;
 

@@ -2,11 +2,11 @@
 //! reported contact records and the validity of the mesh.
 
 use crate::repo_path;
-use pqcontact::contact::ContactState;
+use pqcontact::contact::{ContactRecord, ContactState};
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
 use pqcontact::time::invariants::Invariants;
-use pqcontact::time::{ContactRecord, StepReport, Work};
+use pqcontact::time::{StepReport, Work};
 
 fn record(normal_force: f64, tangential_force: f64, gap: f64) -> ContactRecord {
     ContactRecord {
