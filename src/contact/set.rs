@@ -247,7 +247,24 @@ impl ContactSet {
         lambda: &[f64],
         gap_tol: f64,
     ) -> Vec<ContactRecord> {
-        self.layout(which.iter().copied())
+        self.records_of(self.layout(which.iter().copied()), p, lambda, gap_tol)
+    }
+
+    /// [`Self::records`] of every contact from the solution of the LCP of every
+    /// contact (docs/method.md section 2, meaning of the unknowns).
+    pub fn all_records(&self, p: &[f64], lambda: &[f64], gap_tol: f64) -> Vec<ContactRecord> {
+        self.records_of(self.slots.iter().cloned(), p, lambda, gap_tol)
+    }
+
+    /// The records of the contacts at `slots` in an LCP solution (p, lambda).
+    fn records_of(
+        &self,
+        slots: impl Iterator<Item = Slot>,
+        p: &[f64],
+        lambda: &[f64],
+        gap_tol: f64,
+    ) -> Vec<ContactRecord> {
+        slots
             .map(|s| {
                 let law = self.law(s.contact);
                 let lambda = &lambda[s.multipliers.clone()];
@@ -262,13 +279,15 @@ impl ContactSet {
             .collect()
     }
 
-    /// The force p of each row of B, in order, from every contact's `records`.
-    pub fn row_forces(&self, records: &[ContactRecord]) -> Vec<f64> {
-        (self.contacts.iter().zip(records))
-            .flat_map(|(c, r)| {
-                let tangent = c.is_frictional().then_some(r.tangential_force);
-                tangent.into_iter().chain([r.normal_force])
-            })
-            .collect()
+    /// The force p of each row of B, in order (tangent, then normal, per contact),
+    /// from every contact's `records`.
+    pub fn row_forces<'a>(
+        &'a self,
+        records: &'a [ContactRecord],
+    ) -> impl Iterator<Item = f64> + 'a {
+        (self.contacts.iter().zip(records)).flat_map(|(c, r)| {
+            let tangent = c.is_frictional().then_some(r.tangential_force);
+            tangent.into_iter().chain([r.normal_force])
+        })
     }
 }

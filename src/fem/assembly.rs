@@ -1,5 +1,5 @@
 //! Global sparse assembly from local matrices (local/global split), and the few
-//! sparse kernels the time loop needs.
+//! sparse kernels the time loop needs (products, quadratic forms, blocks, sums).
 
 use crate::fem::element::LocalMatrix;
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
@@ -114,4 +114,26 @@ pub fn free_block(a: &SparseMatrix, n: usize) -> SparseMatrix {
         }
     }
     SparseColMat::try_new_from_triplets(n, n, &t).expect("indices in range")
+}
+
+/// Sum of scaled sparse matrices of size `n`: sum of coef * A over `terms`.
+pub fn combine(terms: &[(&SparseMatrix, f64)], n: usize) -> SparseMatrix {
+    let mut out = TripletAssembler::default();
+    for (matrix, coef) in terms {
+        for (j, col) in column_entries(matrix) {
+            for (i, v) in col {
+                out.add(i, j, coef * v);
+            }
+        }
+    }
+    out.build(n)
+}
+
+/// Columns of a compressed-column matrix as `(col, [(row, value)])`.
+pub fn column_entries(a: &SparseMatrix) -> impl Iterator<Item = (usize, Vec<(usize, f64)>)> + '_ {
+    let s = a.symbolic();
+    (0..a.ncols()).map(move |j| {
+        let range = s.col_ptr()[j]..s.col_ptr()[j + 1];
+        (j, range.map(|k| (s.row_idx()[k], a.val()[k])).collect())
+    })
 }

@@ -4,12 +4,11 @@
 //! the forces p_k and the recovery Delta u = Delta u_free - K0bar^-1 B^T p_k
 //! completed by the back substitution (section 4.7).
 
-use super::contact_rows::lcp_failure;
 use super::operators::{Operators, Pass, WarmStart};
-use super::{LcpRecord, StepTimes};
+use super::{lcp_failure, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
-use crate::contact::step_lcp::{Block, ContactLcp};
-use crate::contact::{Contact, ContactRecord};
+use crate::contact::step_lcp::{ContactLcp, RestrictedCache};
+use crate::contact::ContactRecord;
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, LcpSolver, LcpStatus, Lemke};
@@ -109,7 +108,7 @@ impl ContactSolver {
             || operator.apply_forces(condensation, &p, &mut free),
         );
         times.timed(|t| &mut t.free_increment, || condensation.back(free, du));
-        let records = records(&input.model.contacts, &p, &lambda, input.gap_tol);
+        let records = (input.model.contacts).all_records(&p, &lambda, input.gap_tol);
         Ok((records, Some(LcpRecord { pivots, residual })))
     }
 }
@@ -124,26 +123,13 @@ fn restricted_lcp(
     lemke: &Lemke,
     input: &StepInput<'_>,
     basis: &mut [bool],
-    cache: &mut crate::contact::step_lcp::RestrictedCache,
+    cache: &mut RestrictedCache,
     s_free: &[f64],
 ) -> Result<LcpSolved> {
     let contacts = &input.model.contacts;
-    let blocks: Vec<Block> = contacts
-        .iter()
-        .map(|c| Block {
-            frictional: c.is_frictional(),
-        })
-        .collect();
+    let blocks = contacts.blocks();
     // the contacts that carried force in the previous step
-    let mut row = 0;
-    let guess: Vec<bool> = contacts
-        .iter()
-        .map(|c| {
-            let p = &input.previous_forces[row..row + c.n_rows()];
-            row += c.n_rows();
-            p.iter().any(|&x| x != 0.0)
-        })
-        .collect();
+    let guess = contacts.carrying(input.previous_forces);
     let (w, (a, g)) = (operator.delassus(), operator.law());
     // `ContactLcp` borrows its cache through a RefCell: lend it this step's
     let lent = RefCell::new(std::mem::take(cache));
@@ -195,35 +181,6 @@ fn full_lcp(
         sol.pivots,
         sol.residual,
     ))
-}
-
-/// Each contact's forces, slip and state from p and lambda (docs/method.md section 2,
-/// meaning of the unknowns); the gap is filled after the update.
-fn records(contacts: &[Contact], p: &[f64], lambda: &[f64], gap_tol: f64) -> Vec<ContactRecord> {
-    let mut records = Vec::with_capacity(contacts.len());
-    let (mut zi, mut pi) = (0, 0);
-    for c in contacts {
-        let lambda = &lambda[zi..zi + c.multipliers()];
-        let (tangential_force, normal_force) = if c.is_frictional() {
-            (p[pi], p[pi + 1])
-        } else {
-            (0.0, p[pi])
-        };
-        records.push(ContactRecord {
-            normal_force,
-            tangential_force,
-            gap: 0.0,
-            slip: if c.is_frictional() {
-                lambda[0] - lambda[1]
-            } else {
-                0.0
-            },
-            state: c.state(lambda, gap_tol),
-        });
-        zi += c.multipliers();
-        pi += c.n_rows();
-    }
-    records
 }
 
 /// The export of every per-step LCP (`--export-lcp`): the folder, and the (step,

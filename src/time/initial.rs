@@ -2,14 +2,11 @@
 //! accelerations a0 from M a0 = P(0) - C v0 - K u0, and the forces of the contacts
 //! resting at t = 0 from the acceleration-level LCP.
 
-use super::contact_rows::{
-    block_diagonal, column_entries, contact_rows, covering_for, lcp_failure,
-};
-use super::State;
+use super::{lcp_failure, State};
 use crate::contact::condense::Condensation;
 use crate::contact::SparseRow;
 use crate::error::{Error, Result};
-use crate::fem::assembly::{mul_add, TripletAssembler};
+use crate::fem::assembly::{column_entries, mul_add, TripletAssembler};
 use crate::fem::model::Model;
 use crate::lcp::{LcpStatus, Lemke};
 use crate::linalg::factor::Factor;
@@ -68,41 +65,31 @@ pub(super) fn resting_contact_forces(
     lemke: &Lemke,
     gap_tol: f64,
 ) -> Result<Vec<f64>> {
-    let (rows, frames) = contact_rows(model, &state.u, 0.0);
+    let contacts = &model.contacts;
+    let (rows, frames) = contacts.rows_at(&model.nodes, &model.dofs, &state.u, 0.0);
     let mut p0 = vec![0.0; rows.len()];
     let v_scale = state.v.iter().fold(1.0f64, |m, x| m.max(x.abs()));
     let rate = |row: &SparseRow| row.iter().map(|&(d, c)| c * state.v[d]).sum::<f64>();
-    let (mut resting, mut sub_rows, mut a_blocks, mut g_blocks, mut contacts) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut r0 = 0;
-    for (c, f) in model.contacts.iter().zip(&frames) {
-        let mine = &rows[r0..r0 + c.n_rows()];
-        if f.gap <= gap_tol && mine.iter().all(|r| rate(r).abs() <= 1e-12 * v_scale) {
-            resting.extend(r0..r0 + c.n_rows());
-            sub_rows.extend(mine.iter().cloned());
-            let (a, g) = c.law_blocks();
-            a_blocks.push(a);
-            g_blocks.push(g);
-            contacts.push(c);
-        }
-        r0 += c.n_rows();
-    }
+    let resting: Vec<usize> = (contacts.slots().iter().zip(&frames))
+        .filter(|(s, f)| {
+            f.gap <= gap_tol && rows[s.rows.clone()].iter().all(|r| rate(r).abs() <= 1e-12 * v_scale)
+        })
+        .map(|(s, _)| s.contact)
+        .collect();
     if resting.is_empty() {
         return Ok(p0);
     }
     let Ok(cond) = Condensation::new(model.mass.clone(), model.n_free(), candidates) else {
         return Ok(p0); // massless dofs: no inertia to be consistent with
     };
+    let sub_rows = contacts.select_rows(&rows, &resting);
     let n = sub_rows.len();
+    let (a, g) = contacts.law_matrices(&resting);
     let op = cond
-        .operator(
-            sub_rows,
-            block_diagonal(&a_blocks, n),
-            block_diagonal(&g_blocks, n),
-        )
+        .operator(sub_rows, a, g)
         .map_err(|_| Error::Model("the resting contacts at t = 0 are linearly dependent".into()))?;
     let s = op.contact_strain(&state.a, &vec![0.0; n]);
-    let lemke = covering_for(lemke.clone(), contacts.iter().copied());
+    let lemke = contacts.with_covering(lemke.clone(), &resting);
     let sol = lemke.solve(op.lcp_matrix().as_ref(), &op.lcp_vector(&s));
     if sol.status != LcpStatus::Solved {
         return Err(lcp_failure(0, 0.0, sol.status, sol.pivots, sol.residual));
@@ -115,8 +102,9 @@ pub(super) fn resting_contact_forces(
     let mut da = vec![0.0; state.a.len()];
     cond.back(correction, &mut da);
     (state.a.iter_mut().zip(&da).take(model.n_free())).for_each(|(a, d)| *a += d);
-    for (k, &r) in resting.iter().enumerate() {
-        p0[r] = p[k];
+    let resting_rows = resting.iter().flat_map(|&k| contacts.slot(k).rows.clone());
+    for (r, p) in resting_rows.zip(p) {
+        p0[r] = p;
     }
     Ok(p0)
 }

@@ -20,7 +20,6 @@
 //! [`Stepper`] interface (`stepper.rs`), with the divergence guard and the per-step
 //! invariants that every method shares (`divergence.rs`, `invariants.rs`).
 
-mod contact_rows;
 mod contact_solve;
 pub mod divergence;
 pub mod explicit;
@@ -37,7 +36,7 @@ mod state;
 pub mod stepper;
 mod work;
 
-pub(crate) use contact_rows::{combine, lcp_failure};
+pub(crate) use report::lcp_failure;
 pub use newmark::Newmark;
 pub use report::{LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;

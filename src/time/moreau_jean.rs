@@ -15,10 +15,10 @@
 use crate::contact::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactRecord, ContactState, SparseRow};
 use crate::error::{Error, Result};
-use crate::fem::assembly::mul_add;
+use crate::fem::assembly::{combine, mul_add};
 use crate::fem::model::Model;
 use crate::lcp::{LcpStatus, Lemke};
-use crate::time::{combine, lcp_failure, LcpRecord, State, StepReport, Work};
+use crate::time::{lcp_failure, LcpRecord, State, StepReport, Work};
 
 /// The Moreau-Jean time loop.
 #[derive(Clone)]

@@ -4,13 +4,12 @@
 //! increment and the contact solve of `contact_solve.rs`), and the update of a and v
 //! from it.
 
-use super::contact_rows::combine;
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::operators::Pass;
 use super::State;
 use crate::contact::{ContactRecord, SparseRow};
 use crate::error::Result;
-use crate::fem::assembly::{diagonal_block, half_quadratic_form, mul_add, SparseMatrix};
+use crate::fem::assembly::{combine, diagonal_block, half_quadratic_form, mul_add, SparseMatrix};
 use crate::fem::model::Model;
 use serde::Deserialize;
 
@@ -235,7 +234,7 @@ impl Products {
                 .sum::<f64>();
         }
         let (rows, records) = contact;
-        let forces = super::contact_rows::row_forces(&model.contacts, records);
+        let forces = model.contacts.row_forces(records);
         for (row, p) in rows.iter().zip(forces) {
             for &(d, b) in row.iter().filter(|&&(d, _)| d < nf) {
                 self.ku[d] -= b * p;

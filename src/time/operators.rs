@@ -4,7 +4,6 @@
 //! law matrices and the LCP solver. Apart from it, what the solves leave for the next
 //! step: the warm start (section 4.8).
 
-use super::contact_rows::{block_diagonal, contact_rows, rows_of};
 use super::newmark::{effective_stiffness, Coefficients};
 use super::Scheme;
 use crate::contact::condense::{Condensation, CondenseError, ContactOperator};
@@ -59,18 +58,10 @@ impl Operators {
         lcp: LcpMethod,
     ) -> Result<Self> {
         let compliance = scheme.compliance();
-        let (rows, frames) = contact_rows(model, u, 0.0);
-        let (mut a_blocks, mut g_blocks) = (Vec::new(), Vec::new());
-        for c in &model.contacts {
-            let (a, g) = c.law_blocks();
-            a_blocks.push(a);
-            g_blocks.push(g);
-        }
-        let (a, g) = (
-            block_diagonal(&a_blocks, rows.len()),
-            block_diagonal(&g_blocks, rows.len()),
-        );
-        let candidates = model.contact_candidate_dofs();
+        let contacts = &model.contacts;
+        let (rows, frames) = contacts.rows_at(&model.nodes, &model.dofs, u, 0.0);
+        let (a, g) = contacts.all_law_matrices();
+        let candidates = contacts.candidate_dofs(&model.dofs);
         let condense = |k0, what: &str| -> Result<(Condensation, ContactOperator)> {
             let map = |e| {
                 match e {
@@ -129,7 +120,7 @@ impl Operators {
         if frames_agree(frames, &self.frames, 5e-13) {
             return Ok(());
         }
-        let rows = rows_of(model, frames);
+        let rows = model.contacts.rows(&model.dofs, frames);
         if rows_agree(&rows, self.operator.rows(), 1e-12) {
             return Ok(());
         }

@@ -1,10 +1,13 @@
 //! What a step reports: the contact records, the LCP's diagnostics, the energies and
-//! the work terms, and the wall time of the step's parts.
+//! the work terms, and the wall time of the step's parts; and what a step that
+//! failed in its contact LCP reports ([`lcp_failure`]).
 
 use super::{State, Work};
 use crate::contact::ContactRecord;
+use crate::error::Error;
 use crate::fem::assembly::half_quadratic_form;
 use crate::fem::model::Model;
+use crate::lcp::LcpStatus;
 use std::time::{Duration, Instant};
 
 /// Diagnostics of one step's LCP.
@@ -74,5 +77,35 @@ impl StepTimes {
         let out = f();
         *part(self) += start.elapsed();
         out
+    }
+}
+
+/// A failed contact LCP as a numerical error with advice.
+pub(crate) fn lcp_failure(
+    step: usize,
+    time: f64,
+    status: LcpStatus,
+    pivots: usize,
+    residual: f64,
+) -> Error {
+    let (what, hint) = match status {
+        LcpStatus::RayTermination => (
+            format!("the contact LCP has no solution that Lemke can find (ray termination after {pivots} pivots)"),
+            "reduce dt, or the friction coefficient (existence is guaranteed only for small mu)",
+        ),
+        LcpStatus::MaxPivots => (
+            format!("the contact LCP hit the pivot limit ({pivots} pivots)"),
+            "raise lcp.max_pivots, or check for nearly parallel contact constraints",
+        ),
+        _ => (
+            format!("the contact LCP failed numerically (residual {residual:.3e} after {pivots} pivots)"),
+            "reduce dt; check for extreme ratios of stiffness or mass at the contact nodes",
+        ),
+    };
+    Error::Numerical {
+        step,
+        time,
+        what,
+        hint: hint.into(),
     }
 }

@@ -1,7 +1,6 @@
 //! The PQP Newmark time loop (docs/method.md sections 3 and 4.6): set up once, then
 //! one step after the other.
 
-use super::contact_rows::{frames_of, row_forces, with_friction_covering};
 use super::contact_solve::{ContactSolver, Diagnostics, LcpExport, Solved, StepInput};
 use super::initial::{initial_state, resting_contact_forces};
 use super::newmark::{self, Coefficients, Newmark, Products};
@@ -48,14 +47,14 @@ impl Simulation {
         scheme.check(newmark)?;
         let coefficients = Coefficients::new(newmark, dt);
         let mut state = initial_state(&model)?;
-        let lcp = LcpMethod::Lemke(with_friction_covering(lemke.clone(), &model));
+        let lcp = LcpMethod::Lemke(model.contacts.with_all_covering(lemke.clone()));
         let ops = Operators::new(&model, &coefficients, scheme, &state.u, lcp)?;
         let gap_tol = 1e-12 * model.length_scale();
         let previous_forces = match scheme {
             Scheme::Newmark => resting_contact_forces(
                 &model,
                 &mut state,
-                &model.contact_candidate_dofs(),
+                &model.contacts.candidate_dofs(&model.dofs),
                 &lemke,
                 gap_tol,
             )?,
@@ -127,7 +126,8 @@ impl Simulation {
     fn finish(&mut self, step: usize, t: f64, solved: Solved) -> StepReport {
         self.state.t = t;
         self.step = step;
-        self.frames = frames_of(&self.model, &self.state.u, t);
+        let model = &self.model;
+        self.frames = (model.contacts).frames(&model.nodes, &model.dofs, &self.state.u, t);
         let mut records = solved.records;
         for (rec, f) in records.iter_mut().zip(&self.frames) {
             rec.gap = f.gap;
@@ -141,17 +141,11 @@ impl Simulation {
     /// shift p_t,k / eps of the tangent entry (docs/penalty.md).
     fn delta_hat(&self, t: f64) -> Vec<f64> {
         let (model, dt) = (&self.model, self.coefficients.dt);
-        let mut delta_hat: Vec<f64> = (model.contacts.iter().zip(&self.frames))
-            .flat_map(|(c, f)| c.delta_hat(f, c.counterpart_motion(model, t - dt, t)))
-            .collect();
+        let mut delta_hat = model.contacts.delta_hat(&self.frames, t - dt, t);
         let compliance = self.solver.ops.compliance;
         if compliance != 0.0 {
-            let mut r = 0;
-            for c in &model.contacts {
-                if c.is_frictional() {
-                    delta_hat[r] += compliance * self.previous_forces[r];
-                }
-                r += c.n_rows();
+            for r in model.contacts.slots().iter().filter_map(|s| s.tangent()) {
+                delta_hat[r] += compliance * self.previous_forces[r];
             }
         }
         delta_hat
@@ -177,7 +171,7 @@ impl Simulation {
             &solved.records,
             &self.previous_forces,
         );
-        let forces = row_forces(&self.model.contacts, &solved.records);
+        let forces = self.model.contacts.row_forces(&solved.records);
         for (previous, p) in self.previous_forces.iter_mut().zip(forces) {
             *previous = p;
         }
@@ -237,10 +231,11 @@ impl Simulation {
     /// Solves the per-step LCPs with `method` instead of Lemke; Lemke (alone or as the
     /// first stage of [`Robust`]) gets the friction covering vector.
     pub fn with_lcp_solver(mut self, method: LcpMethod) -> Self {
+        let contacts = &self.model.contacts;
         self.solver.ops.lcp = match method {
-            LcpMethod::Lemke(l) => LcpMethod::Lemke(with_friction_covering(l, &self.model)),
+            LcpMethod::Lemke(l) => LcpMethod::Lemke(contacts.with_all_covering(l)),
             LcpMethod::Robust(r) => LcpMethod::Robust(Robust {
-                lemke: with_friction_covering(r.lemke.clone(), &self.model),
+                lemke: contacts.with_all_covering(r.lemke.clone()),
                 ..r
             }),
             other => other,
@@ -261,31 +256,20 @@ impl Simulation {
     /// The report of the initial state (step 0): contacts closed when their gap is
     /// within round-off of zero, no forces.
     pub fn initial_report(&self) -> StepReport {
-        let mut row = 0;
-        let contacts = self
-            .model
-            .contacts
-            .iter()
-            .zip(&self.frames)
-            .map(|(c, f)| {
-                let p = &self.previous_forces[row..row + c.n_rows()];
-                row += c.n_rows();
-                let (tangential_force, normal_force) = match p {
-                    [t, n] => (*t, *n),
-                    [n] => (0.0, *n),
-                    _ => unreachable!("one or two rows per contact"),
-                };
+        let (set, p) = (&self.model.contacts, &self.previous_forces);
+        let contacts = (set.slots().iter().zip(&self.frames))
+            .map(|(s, f)| {
                 let gap = f.gap;
                 let state = if gap > self.gap_tol {
                     ContactState::Open
-                } else if c.is_frictional() {
+                } else if set.law(s.contact).is_frictional() {
                     ContactState::Stick
                 } else {
                     ContactState::Closed
                 };
                 ContactRecord {
-                    normal_force,
-                    tangential_force,
+                    normal_force: p[s.normal()],
+                    tangential_force: s.tangent().map_or(0.0, |r| p[r]),
                     gap,
                     slip: 0.0,
                     state,

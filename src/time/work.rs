@@ -2,7 +2,6 @@
 //! the external work, the viscous dissipation and the contact work, each by the
 //! trapezoidal rule over the increment.
 
-use super::contact_rows::row_forces;
 use crate::contact::{ContactRecord, SparseRow};
 use crate::fem::assembly::mul_add;
 use crate::fem::model::Model;
@@ -85,7 +84,7 @@ impl Work {
         }
         // (B du)^T p_mean row by row
         let mut contact_work = 0.0;
-        let forces = row_forces(&model.contacts, records);
+        let forces = model.contacts.row_forces(records);
         for ((row, p), previous) in (rows.iter().zip(forces)).zip(previous_forces) {
             let bdu: f64 = row.iter().map(|&(i, b)| b * du[i]).sum();
             let mean = if stabilized { p } else { 0.5 * (p + *previous) };
