@@ -48,7 +48,7 @@ impl<'a> StaticContactSolver<'a> {
             return Err(Error::Model(format!(
                 "contact {}: friction = {}: the static contact solve is frictionless (the Coulomb law is incremental: use the time-stepping solver)",
                 c.name,
-                c.law().friction()
+                c.law.friction()
             )));
         }
         let candidates = model.contact_candidate_dofs();

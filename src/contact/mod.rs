@@ -29,8 +29,8 @@ pub struct Contact {
     pub node: usize,
     /// Body 1.
     pub counterpart: Counterpart,
-    /// Coulomb coefficient mu; 0 is frictionless ([`Contact::law`]).
-    pub friction: f64,
+    /// Signorini's condition alone, or with Coulomb's friction law.
+    pub law: Law,
 }
 
 /// The contact law (docs/method.md section 2): Signorini's condition alone, or
@@ -55,7 +55,8 @@ pub(crate) const fn shape(frictional: bool) -> (usize, usize) {
 }
 
 impl Law {
-    /// The law of the friction coefficient `mu` (>= 0): Coulomb's for mu > 0.
+    /// The law of a friction coefficient `mu` >= 0 as a scene gives it (the one
+    /// reading of a number as a law): Coulomb's for mu > 0, 0 frictionless.
     pub fn with_friction(mu: f64) -> Self {
         if mu > 0.0 {
             Self::Coulomb { mu }
@@ -475,25 +476,10 @@ impl ContactState {
 }
 
 impl Contact {
-    /// The contact's law, from its friction coefficient.
-    pub fn law(&self) -> Law {
-        Law::with_friction(self.friction)
-    }
-
     /// Whether the contact carries the Coulomb law (three multipliers) or only
     /// Signorini's (one, lambda_3).
     pub fn is_frictional(&self) -> bool {
-        self.law().is_frictional()
-    }
-
-    /// Number of LCP unknowns ([`Law::multipliers`]).
-    pub fn multipliers(&self) -> usize {
-        self.law().multipliers()
-    }
-
-    /// Number of rows of B^e ([`Law::n_rows`]).
-    pub fn n_rows(&self) -> usize {
-        self.law().n_rows()
+        self.law.is_frictional()
     }
 
     /// The nodes the contact may involve: body 2's, then body 1's (a node, or every
@@ -624,15 +610,5 @@ impl Contact {
             tangent,
             normal: row(&frame.normal),
         }
-    }
-
-    /// This contact's blocks of A and G ([`Law::blocks`]).
-    pub fn law_blocks(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-        self.law().blocks()
-    }
-
-    /// State from the multipliers ([`Law::state`]).
-    pub fn state(&self, lambda: &[f64], gap_tol: f64) -> ContactState {
-        self.law().state(lambda, gap_tol)
     }
 }

@@ -73,7 +73,7 @@ impl ContactSet {
 
     /// Contact `k`'s law.
     pub fn law(&self, k: usize) -> Law {
-        self.contacts[k].law()
+        self.contacts[k].law
     }
 
     /// Contact `k`'s rows and multipliers in the LCP of every contact.
@@ -105,7 +105,7 @@ impl ContactSet {
         I::IntoIter: 'a,
     {
         lay_out(which.into_iter().map(|k| {
-            let law = self.contacts[k].law();
+            let law = self.contacts[k].law;
             (k, law.n_rows(), law.multipliers())
         }))
     }
@@ -227,7 +227,7 @@ impl ContactSet {
 
     /// The laws' shapes for [`crate::contact::step_lcp::ContactLcp`].
     pub fn blocks(&self) -> Vec<Block> {
-        self.contacts.iter().map(|c| c.law().into()).collect()
+        self.contacts.iter().map(|c| c.law.into()).collect()
     }
 
     /// Which contacts carry force in `p` (one entry per row of B): any nonzero row.

@@ -6,7 +6,9 @@ use super::{
     LinkSection, MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, TimeMethod,
     Vector,
 };
-use crate::contact::{Contact, ContactNormal, Counterpart, DeformableSurface, RigidSurface};
+use crate::contact::{
+    Contact, ContactNormal, Counterpart, DeformableSurface, Law, RigidSurface,
+};
 use crate::error::{Error, Result};
 use crate::fem::beam::BeamSection;
 use crate::fem::continuum::{PlaneKind, PlaneMaterial};
@@ -471,7 +473,7 @@ impl<'a> Builder<'a> {
                     .enumerate()
                     .map(|(i, c)| (format!("surface_contacts[{i}]"), c.friction)),
             )
-            .find(|(_, f)| *f > 0.0)
+            .find(|(_, f)| Law::with_friction(*f).is_frictional())
             .map(|(table, f)| format!("{table}.friction = {f}"))
             .unwrap_or_default();
         Err(self.err(
@@ -1121,7 +1123,7 @@ impl<'a> Builder<'a> {
                     normal,
                     initial_gap: gap,
                 },
-                friction,
+                law: Law::with_friction(friction),
             });
         }
         Ok(())
@@ -1232,12 +1234,11 @@ impl<'a> Builder<'a> {
                     &format!("\"{}\"", rc.nodes[k]),
                     &contact_name,
                 )?;
-                let friction = self.allowed_friction(node, friction);
                 let contact = Contact {
                     name: contact_name,
                     node,
                     counterpart: Counterpart::Surface { surface, normal },
-                    friction,
+                    law: self.allowed_law(node, friction),
                 };
                 let position = self.model.nodes[node].position;
                 let rigid = &self.model.rigid_surfaces[surface];
@@ -1332,10 +1333,10 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
-    /// The friction coefficient a contact node may carry: a node held in a direction
-    /// (a symmetry plane) keeps only the normal row, frictionless, since B must keep
-    /// full row rank (docs/method.md section 5).
-    fn allowed_friction(&self, node: usize, friction: f64) -> f64 {
+    /// The law a contact node of friction coefficient `friction` may carry: a node
+    /// held in a direction (a symmetry plane) keeps only the normal row,
+    /// frictionless, since B must keep full row rank (docs/method.md section 5).
+    fn allowed_law(&self, node: usize, friction: f64) -> Law {
         let held = (0..self.dim).any(|c| {
             self.model.fixed.contains(&(node, c))
                 || self
@@ -1345,9 +1346,9 @@ impl<'a> Builder<'a> {
                     .any(|p| p.node == node && p.component == c)
         });
         if held {
-            0.0
+            Law::Frictionless
         } else {
-            friction
+            Law::with_friction(friction)
         }
     }
 
@@ -1431,7 +1432,7 @@ impl<'a> Builder<'a> {
                     name: contact_name,
                     node,
                     counterpart: Counterpart::Deformable(index),
-                    friction: self.allowed_friction(node, friction),
+                    law: self.allowed_law(node, friction),
                 });
             }
             self.model.deformable_surfaces.push(surface);

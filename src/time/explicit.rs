@@ -217,7 +217,7 @@ impl CentralDifference {
                     ContactState::Closed
                 },
             };
-            if let (Some(tangent), Law::Coulomb { mu }) = (&rows.tangent, c.law()) {
+            if let (Some(tangent), Law::Coulomb { mu }) = (&rows.tangent, c.law) {
                 let motion = contacts.motion(c, t_old, t);
                 let dd: f64 = frame.tangent.iter().zip(motion).map(|(a, b)| a * b).sum();
                 let s: f64 = tangent.iter().map(|&(d, k)| k * du[d]).sum::<f64>() - dd;

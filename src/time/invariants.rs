@@ -154,7 +154,8 @@ impl Invariants {
                     r.step, r.t, c.name
                 ));
             }
-            let excess = rec.tangential_force.abs() - c.friction * p_n.abs();
+            let bound = c.law.friction() * p_n.abs();
+            let excess = rec.tangential_force.abs() - bound;
             if excess > force_tol {
                 self.outside_cone += 1;
                 if worse(&self.max_cone_excess, excess) {
@@ -162,7 +163,7 @@ impl Invariants {
                 }
                 self.warn(format!(
                     "step {}, t = {:e}: contact {}: |p_tau| = {:e} exceeds mu |p_n| = {:e} (outside the friction cone)",
-                    r.step, r.t, c.name, rec.tangential_force.abs(), c.friction * p_n.abs()
+                    r.step, r.t, c.name, rec.tangential_force.abs(), bound
                 ));
             }
         }

@@ -4,7 +4,7 @@
 
 use crate::{plate_block, scene};
 use pqcontact::analysis::static_contact::StaticContactSolver;
-use pqcontact::contact::{Contact, ContactNormal, Counterpart, RigidSurface};
+use pqcontact::contact::{Contact, ContactNormal, Counterpart, Law, RigidSurface};
 use pqcontact::fem::time_function::TimeFunction;
 use pqcontact::scene::Scene;
 
@@ -72,7 +72,7 @@ fn body_normal_gap_update_follows_the_translated_face() {
             surface: 0,
             normal: ContactNormal::Body([0.0, 1.0]),
         },
-        friction: 0.0,
+        law: Law::Frictionless,
     };
     let (x0, u, e) = ([0.5, 1.0], [0.0, -0.1], [0.0, 1.0]);
     let start = plate(0.3, -0.2).body_frame_at(x0, u, e, 0.0);

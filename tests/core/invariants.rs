@@ -33,7 +33,7 @@ fn complementarity_violations_are_reported() {
         .take(6)
         .collect();
     assert_eq!(k.len(), 6);
-    let mu = model.contacts[k[0]].friction;
+    let mu = model.contacts[k[0]].law.friction();
     let mut contacts = vec![record(0.0, 0.0, 1.0); model.contacts.len()];
     contacts[k[0]] = record(-100.0, 0.5 * mu * 100.0, 0.0); // closed, inside the cone
     contacts[k[1]] = record(-50.0, 0.0, 0.25); // force on an open gap

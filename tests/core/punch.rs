@@ -2,6 +2,7 @@
 //! friction pushed into a plane-strain Q4 block, half model.
 
 use crate::shipped;
+use pqcontact::contact::Law;
 use pqcontact::run::{simulate, Totals};
 use pqcontact::scene::Scene;
 
@@ -75,8 +76,12 @@ fn symmetry_node_is_frictionless() {
     let scene = shipped("punch_friction");
     let axis = scene.model.node_index("body.110").unwrap();
     for c in &scene.model.contacts {
-        let expected = if c.node == axis { 0.0 } else { 0.3 };
-        assert_eq!(c.friction, expected, "{}", c.name);
+        let expected = if c.node == axis {
+            Law::Frictionless
+        } else {
+            Law::Coulomb { mu: 0.3 }
+        };
+        assert_eq!(c.law, expected, "{}", c.name);
     }
     let (s, _) = run(&scene);
     let axis_contact = s
