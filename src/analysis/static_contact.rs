@@ -51,7 +51,7 @@ impl<'a> StaticContactSolver<'a> {
                 c.law.friction()
             )));
         }
-        let candidates = model.contact_candidate_dofs();
+        let candidates = model.contacts.candidate_dofs(&model.dofs);
         let condensation = Condensation::new(model.stiffness.clone(), model.n_free(), &candidates)
             .map_err(condense_error)?;
         Ok(Self {
@@ -110,7 +110,7 @@ impl<'a> StaticContactSolver<'a> {
         let p = operator.recover(&self.condensation, free, &s_free, &sol.z, &mut u);
         let contacts = frames
             .into_iter()
-            .zip(model.contact_frames(&u, t))
+            .zip((model.contacts).frames(&model.nodes, &model.dofs, &u, t))
             .zip(p)
             .map(|((frame, deformed), normal_force)| StaticContact {
                 normal_force,

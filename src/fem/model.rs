@@ -2,7 +2,7 @@
 //! assembled into sparse M, C, K (docs/method.md section 3).
 
 use crate::contact::set::ContactSet;
-use crate::contact::{Contact, DeformableSurface, Frame, RigidSurface, Surfaces};
+use crate::contact::{Contact, DeformableSurface, RigidSurface, Surfaces};
 use crate::error::{Error, Result};
 use crate::fem::assembly::{SparseMatrix, TripletAssembler};
 use crate::fem::beam::{beam_mass, beam_stiffness, BeamSection};
@@ -473,17 +473,6 @@ impl Model {
         p
     }
 
-    /// The condensation's candidate dofs ([`ContactSet::candidate_dofs`]).
-    pub fn contact_candidate_dofs(&self) -> Vec<usize> {
-        self.contacts.candidate_dofs(&self.dofs)
-    }
-
-    /// Every contact's frame in the configuration `u` at time `t`
-    /// ([`ContactSet::frames`]).
-    pub fn contact_frames(&self, u: &[f64], t: f64) -> Vec<Frame> {
-        self.contacts.frames(&self.nodes, &self.dofs, u, t)
-    }
-
     pub fn n_free(&self) -> usize {
         self.dofs.n_free
     }
@@ -552,20 +541,5 @@ impl Model {
             }
         }
         (0..2).map(|i| hi[i] - lo[i]).fold(1e-300, f64::max)
-    }
-}
-
-/// A contact's geometry evaluated on its model, for the Newmark `Simulation`
-/// (integrator.rs) until it addresses contacts through [`ContactSet`].
-impl Contact {
-    /// Frame and gap in the configuration `u` at time `t` ([`Contact::frame_in`]).
-    pub fn frame(&self, model: &Model, u: &[f64], t: f64) -> Frame {
-        model.contacts.frame(self, &model.nodes, &model.dofs, u, t)
-    }
-
-    /// The counterpart's prescribed displacement increment over (t0, t1)
-    /// ([`Contact::motion_in`]).
-    pub fn counterpart_motion(&self, model: &Model, t0: f64, t1: f64) -> [f64; 2] {
-        model.contacts.motion(self, t0, t1)
     }
 }

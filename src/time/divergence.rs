@@ -92,11 +92,11 @@ impl Guard {
         let now = forces(report);
         let (t0, before) = &self.previous_forces;
         for ((c, &(pt, pn)), &(pt0, pn0)) in model.contacts.iter().zip(&now).zip(before) {
-            let dd = c.counterpart_motion(model, *t0, report.t);
+            let dd = model.contacts.motion(c, *t0, report.t);
             if dd == [0.0; 2] {
                 continue;
             }
-            let f = c.frame(model, &state.u, report.t);
+            let f = (model.contacts).frame(c, &model.nodes, &model.dofs, &state.u, report.t);
             let along = |v: [f64; 2]| v[0] * dd[0] + v[1] * dd[1];
             self.drive -=
                 0.5 * ((pn + pn0) * along(f.motion_normal) + (pt + pt0) * along(f.tangent));

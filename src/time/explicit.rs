@@ -202,7 +202,7 @@ impl CentralDifference {
         let mut records = Vec::new();
         let mut forces = Vec::new();
         let mut all_rows = Vec::new();
-        let frames = self.model.contact_frames(u, t);
+        let frames = contacts.frames(&self.model.nodes, &self.model.dofs, u, t);
         for ((c, slot), frame) in contacts.iter().zip(contacts.slots()).zip(frames) {
             let rows = c.rows(&self.model.dofs, &frame);
             let normal = self.eps * frame.gap.min(0.0);

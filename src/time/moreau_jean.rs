@@ -60,7 +60,7 @@ impl MoreauJean {
             ],
             model.n_dofs(),
         );
-        let candidates = model.contact_candidate_dofs();
+        let candidates = model.contacts.candidate_dofs(&model.dofs);
         let condensation = Condensation::new(mhat, model.n_free(), &candidates).map_err(|_| {
             Error::Model(
                 "M + h theta C + h^2 theta^2 K is not positive definite: Moreau-Jean needs mass at every free dof (remedy = \"none\")".into(),
@@ -98,7 +98,8 @@ impl MoreauJean {
     }
 
     pub fn initial_report(&self) -> StepReport {
-        let contacts = (self.model.contact_frames(&self.state.u, 0.0))
+        let model = &self.model;
+        let contacts = (model.contacts.frames(&model.nodes, &model.dofs, &self.state.u, 0.0))
             .iter()
             .map(|f| ContactRecord {
                 normal_force: 0.0,
@@ -277,7 +278,8 @@ impl MoreauJean {
         u_new: &[f64],
         t: f64,
     ) -> Vec<ContactRecord> {
-        let frames = self.model.contact_frames(u_new, t);
+        let model = &self.model;
+        let frames = model.contacts.frames(&model.nodes, &model.dofs, u_new, t);
         let mut out = Vec::new();
         for ((slot, imp), f) in (self.model.contacts.slots().iter().zip(impulses)).zip(frames) {
             let mut rec = ContactRecord {

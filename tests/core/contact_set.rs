@@ -111,7 +111,6 @@ fn rows_frames_and_delta_hat_of_the_set() {
     );
     assert_eq!(frames.iter().map(|f| f.gap).collect::<Vec<_>>(), [0.1, 0.2]);
     assert_eq!(set.delta_hat(&frames, 0.0, 0.01), [0.0, 0.1, 0.2]);
-    assert_eq!(model.contact_frames(&u, 0.0), frames);
 }
 
 /// A and G are block diagonal with the Coulomb blocks [[1, mu], [-1, mu], [0, 1]]

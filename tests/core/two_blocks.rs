@@ -227,7 +227,7 @@ fn pairing_and_rows_follow_the_configuration() {
     for (shift, weights) in [(0.0, [0.4, 0.6, 0.0]), (0.4, [0.0, 0.6, 0.4])] {
         let mut u = vec![0.0; model.n_dofs()];
         u[dof(p, 0)] = shift;
-        let frame = contact.frame(model, &u, 0.0);
+        let frame = (model.contacts).frame(contact, &model.nodes, &model.dofs, &u, 0.0);
         assert_eq!(frame.normal, [0.0, 1.0]);
         assert_eq!(frame.tangent, [1.0, 0.0]);
         assert!((frame.gap - 0.1).abs() < 1e-15);
@@ -348,11 +348,7 @@ fn agreeing_frames_give_agreeing_rows() {
     let scene = shipped("two_blocks");
     let model = &scene.model;
     let u = vec![0.0; model.n_dofs()];
-    let frames: Vec<_> = model
-        .contacts
-        .iter()
-        .map(|c| c.frame(model, &u, 0.0))
-        .collect();
+    let frames = (model.contacts).frames(&model.nodes, &model.dofs, &u, 0.0);
     let rows = |frames: &[pqcontact::contact::Frame]| -> Vec<Vec<(usize, f64)>> {
         (model.contacts.iter().zip(frames))
             .flat_map(|(c, f)| c.rows(&model.dofs, f).iter().cloned().collect::<Vec<_>>())
