@@ -1,10 +1,18 @@
 //! The contacts of a model as one set (docs/method.md sections 1, 2 and 4): the
-//! contacts, the surfaces they refer to, and where each contact's rows sit in B
-//! (tangent first with friction, then normal) and its multipliers in lambda. It
-//! builds the assembled B, A, G and delta_hat of the step's LCP, Lemke's covering
-//! vector, and unpacks an LCP solution into per-contact records, for all its
-//! contacts or for a subset (an active or closed set), each an LCP of those
-//! contacts alone in the set's order.
+//! contacts, each with its [`Law`], the surfaces they refer to, and where each
+//! contact's rows sit in B (tangent first with friction, then normal) and its
+//! multipliers in lambda ([`Slot`]). It builds the frames, the assembled B, A, G and
+//! delta_hat of the step's LCP, the candidate dofs of the condensation, Lemke's
+//! covering vector and the laws' shapes of [`crate::contact::step_lcp::ContactLcp`],
+//! and unpacks an LCP solution into per-contact [`ContactRecord`]s (and records back
+//! into the forces per row), for all its contacts or for a subset (an active or
+//! closed set), each an LCP of those contacts alone in the set's order.
+//!
+//! The model holds it as `Model::contacts`, and every method reads its contacts
+//! through it: the Newmark step (`crate::time`: the operators, the step's LCP, the
+//! initial resting forces), central differences, Moreau-Jean and the static contact
+//! solve. It needs only the dofs and the nodes' positions (`crate::fem::dofs`), not
+//! the model.
 
 use crate::contact::step_lcp::{lay_out, Block, Slot};
 use crate::contact::{Contact, ContactState, Frame, Law, SparseRow, Surfaces};

@@ -6,9 +6,7 @@ use super::{
     LinkSection, MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, TimeMethod,
     Vector,
 };
-use crate::contact::{
-    Contact, ContactNormal, Counterpart, DeformableSurface, Law, RigidSurface,
-};
+use crate::contact::{Contact, ContactNormal, Counterpart, DeformableSurface, Law, RigidSurface};
 use crate::error::{Error, Result};
 use crate::fem::beam::BeamSection;
 use crate::fem::continuum::{PlaneKind, PlaneMaterial};

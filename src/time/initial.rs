@@ -70,10 +70,9 @@ pub(super) fn resting_contact_forces(
     let mut p0 = vec![0.0; rows.len()];
     let v_scale = state.v.iter().fold(1.0f64, |m, x| m.max(x.abs()));
     let rate = |row: &SparseRow| row.iter().map(|&(d, c)| c * state.v[d]).sum::<f64>();
+    let still = |rows: &[SparseRow]| rows.iter().all(|r| rate(r).abs() <= 1e-12 * v_scale);
     let resting: Vec<usize> = (contacts.slots().iter().zip(&frames))
-        .filter(|(s, f)| {
-            f.gap <= gap_tol && rows[s.rows.clone()].iter().all(|r| rate(r).abs() <= 1e-12 * v_scale)
-        })
+        .filter(|(s, f)| f.gap <= gap_tol && still(&rows[s.rows.clone()]))
         .map(|(s, _)| s.contact)
         .collect();
     if resting.is_empty() {

@@ -10,10 +10,16 @@
 //! 4. the Newmark update of a and v (`newmark.rs`), then the work terms (`work.rs`).
 //!
 //! The contact-stabilised scheme (`stabilized.rs`) replaces 2-4 by its predictor and
-//! trapezoidal step; the initial state is in `initial.rs`, and the contact helpers
-//! (rows of B, law blocks, covering vector) in `contact_rows.rs`. The operators the
-//! solves read (`operators.rs`) are kept apart from what they change: the warm start
-//! of the LCP and the diagnostics.
+//! trapezoidal step; the initial state is in `initial.rs`, and what a step reports
+//! (its contact records, LCP diagnostics and energies, or the error of a failed LCP)
+//! in `report.rs`. The operators the solves read (`operators.rs`) are kept apart
+//! from what they change: the warm start of the LCP and the diagnostics.
+//!
+//! Every method addresses its contacts through the model's
+//! [`crate::contact::ContactSet`] (`model.contacts`): the frames, the rows of B, the
+//! law matrices A and G, delta_hat, Lemke's covering vector, and the records
+//! unpacked from an LCP solution, for every contact or for an active subset; no
+//! stepper walks the per-contact offsets itself.
 //!
 //! The other time-stepping methods sit beside it: central differences
 //! (`explicit.rs`) and Moreau-Jean (`moreau_jean.rs`), all behind the one
@@ -36,8 +42,8 @@ mod state;
 pub mod stepper;
 mod work;
 
-pub(crate) use report::lcp_failure;
 pub use newmark::Newmark;
+pub(crate) use report::lcp_failure;
 pub use report::{LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;
 pub use simulation::Simulation;

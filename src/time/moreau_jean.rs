@@ -99,7 +99,8 @@ impl MoreauJean {
 
     pub fn initial_report(&self) -> StepReport {
         let model = &self.model;
-        let contacts = (model.contacts.frames(&model.nodes, &model.dofs, &self.state.u, 0.0))
+        let frames = (model.contacts).frames(&model.nodes, &model.dofs, &self.state.u, 0.0);
+        let contacts = frames
             .iter()
             .map(|f| ContactRecord {
                 normal_force: 0.0,
