@@ -1,6 +1,6 @@
 //! What a step reports: the contact records, the LCP's diagnostics, the energies and
 //! the work terms, and the wall time of the step's parts; and what a step that
-//! failed in its contact LCP reports ([`lcp_failure`]).
+//! failed in its contact LCP reports (`lcp_failure`).
 
 use super::{State, Work};
 use crate::contact::ContactRecord;
