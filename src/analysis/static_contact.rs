@@ -48,10 +48,10 @@ impl<'a> StaticContactSolver<'a> {
             return Err(Error::Model(format!(
                 "contact {}: friction = {}: the static contact solve is frictionless (the Coulomb law is incremental: use the time-stepping solver)",
                 c.name,
-                c.law().friction()
+                c.law.friction()
             )));
         }
-        let candidates = model.contact_candidate_dofs();
+        let candidates = model.contacts.candidate_dofs(&model.dofs);
         let condensation = Condensation::new(model.stiffness.clone(), model.n_free(), &candidates)
             .map_err(condense_error)?;
         Ok(Self {
@@ -110,7 +110,7 @@ impl<'a> StaticContactSolver<'a> {
         let p = operator.recover(&self.condensation, free, &s_free, &sol.z, &mut u);
         let contacts = frames
             .into_iter()
-            .zip(model.contact_frames(&u, t))
+            .zip((model.contacts).frames(&model.nodes, &model.dofs, &u, t))
             .zip(p)
             .map(|((frame, deformed), normal_force)| StaticContact {
                 normal_force,

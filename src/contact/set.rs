@@ -1,18 +1,40 @@
 //! The contacts of a model as one set (docs/method.md sections 1, 2 and 4): the
-//! contacts, the surfaces they refer to, and where each contact's rows sit in B
-//! (tangent first with friction, then normal) and its multipliers in lambda. It
-//! builds the assembled B, A, G and delta_hat of the step's LCP, Lemke's covering
-//! vector, and unpacks an LCP solution into per-contact records, for all its
-//! contacts or for a subset (an active or closed set), each an LCP of those
-//! contacts alone in the set's order.
+//! contacts, each with its [`Law`], the surfaces they refer to, and where each
+//! contact's rows sit in B (tangent first with friction, then normal) and its
+//! multipliers in lambda ([`Slot`]). It builds the frames, the assembled B, A, G and
+//! delta_hat of the step's LCP, the candidate dofs of the condensation, Lemke's
+//! covering vector and the laws' shapes of [`crate::contact::step_lcp::ContactLcp`],
+//! and unpacks an LCP solution into per-contact [`ContactRecord`]s (and records back
+//! into the forces per row), for all its contacts or for a subset (an active or
+//! closed set), each an LCP of those contacts alone in the set's order.
+//!
+//! The model holds it as `Model::contacts`, and every method reads its contacts
+//! through it: the Newmark step (`crate::time`: the operators, the step's LCP, the
+//! initial resting forces), central differences, Moreau-Jean and the static contact
+//! solve. It needs only the dofs and the nodes' positions (`crate::fem::dofs`), not
+//! the model.
 
 use crate::contact::step_lcp::{lay_out, Block, Slot};
-use crate::contact::{Contact, Frame, Law, SparseRow, Surfaces};
+use crate::contact::{Contact, ContactState, Frame, Law, SparseRow, Surfaces};
 use crate::fem::dofs::{DofMap, Node};
 use crate::lcp::{CoveringVector, Lemke};
-use crate::time::ContactRecord;
 use faer::Mat;
 use std::ops::Deref;
+
+/// One contact after a step: its part of the set's LCP solution ([`ContactSet::records`])
+/// and its gap in the updated configuration.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactRecord {
+    /// p_n, negative in compression (docs/method.md section 1).
+    pub normal_force: f64,
+    /// p_tau (zero for frictionless contacts).
+    pub tangential_force: f64,
+    /// Gap n . (x2 - x1) from the updated displacements; negative is penetration.
+    pub gap: f64,
+    /// Slip increment lambda_1 - lambda_2 over the step.
+    pub slip: f64,
+    pub state: ContactState,
+}
 
 /// A model's contacts with their surfaces and their offsets in B and in lambda.
 #[derive(Debug, Clone, Default)]
@@ -59,7 +81,7 @@ impl ContactSet {
 
     /// Contact `k`'s law.
     pub fn law(&self, k: usize) -> Law {
-        self.contacts[k].law()
+        self.contacts[k].law
     }
 
     /// Contact `k`'s rows and multipliers in the LCP of every contact.
@@ -91,7 +113,7 @@ impl ContactSet {
         I::IntoIter: 'a,
     {
         lay_out(which.into_iter().map(|k| {
-            let law = self.contacts[k].law();
+            let law = self.contacts[k].law;
             (k, law.n_rows(), law.multipliers())
         }))
     }
@@ -213,7 +235,7 @@ impl ContactSet {
 
     /// The laws' shapes for [`crate::contact::step_lcp::ContactLcp`].
     pub fn blocks(&self) -> Vec<Block> {
-        self.contacts.iter().map(|c| c.law().into()).collect()
+        self.contacts.iter().map(|c| c.law.into()).collect()
     }
 
     /// Which contacts carry force in `p` (one entry per row of B): any nonzero row.
@@ -233,7 +255,24 @@ impl ContactSet {
         lambda: &[f64],
         gap_tol: f64,
     ) -> Vec<ContactRecord> {
-        self.layout(which.iter().copied())
+        self.records_of(self.layout(which.iter().copied()), p, lambda, gap_tol)
+    }
+
+    /// [`Self::records`] of every contact from the solution of the LCP of every
+    /// contact (docs/method.md section 2, meaning of the unknowns).
+    pub fn all_records(&self, p: &[f64], lambda: &[f64], gap_tol: f64) -> Vec<ContactRecord> {
+        self.records_of(self.slots.iter().cloned(), p, lambda, gap_tol)
+    }
+
+    /// The records of the contacts at `slots` in an LCP solution (p, lambda).
+    fn records_of(
+        &self,
+        slots: impl Iterator<Item = Slot>,
+        p: &[f64],
+        lambda: &[f64],
+        gap_tol: f64,
+    ) -> Vec<ContactRecord> {
+        slots
             .map(|s| {
                 let law = self.law(s.contact);
                 let lambda = &lambda[s.multipliers.clone()];
@@ -248,13 +287,15 @@ impl ContactSet {
             .collect()
     }
 
-    /// The force p of each row of B, in order, from every contact's `records`.
-    pub fn row_forces(&self, records: &[ContactRecord]) -> Vec<f64> {
-        (self.contacts.iter().zip(records))
-            .flat_map(|(c, r)| {
-                let tangent = c.is_frictional().then_some(r.tangential_force);
-                tangent.into_iter().chain([r.normal_force])
-            })
-            .collect()
+    /// The force p of each row of B, in order (tangent, then normal, per contact),
+    /// from every contact's `records`.
+    pub fn row_forces<'a>(
+        &'a self,
+        records: &'a [ContactRecord],
+    ) -> impl Iterator<Item = f64> + 'a {
+        (self.contacts.iter().zip(records)).flat_map(|(c, r)| {
+            let tangent = c.is_frictional().then_some(r.tangential_force);
+            tangent.into_iter().chain([r.normal_force])
+        })
     }
 }

@@ -10,12 +10,12 @@
 //! initial frames ([`CentralDifference::critical_time_step`]) or with the contacts
 //! closed during the run ([`CentralDifference::closed_critical_time_step`]).
 
-use crate::contact::{ContactState, Law, SparseRow};
+use crate::contact::{ContactRecord, ContactState, Law, SparseRow};
 use crate::error::{Error, Result};
 use crate::fem::assembly::{diagonal_block, half_quadratic_form, mul_add};
 use crate::fem::model::Model;
 use crate::linalg::lanczos::{ritz_pairs, Symmetric};
-use crate::time::{ContactRecord, State, StepReport, Work};
+use crate::time::{State, StepReport, Work};
 use std::collections::HashMap;
 
 /// Lanczos steps of the stability estimate.
@@ -202,7 +202,7 @@ impl CentralDifference {
         let mut records = Vec::new();
         let mut forces = Vec::new();
         let mut all_rows = Vec::new();
-        let frames = self.model.contact_frames(u, t);
+        let frames = contacts.frames(&self.model.nodes, &self.model.dofs, u, t);
         for ((c, slot), frame) in contacts.iter().zip(contacts.slots()).zip(frames) {
             let rows = c.rows(&self.model.dofs, &frame);
             let normal = self.eps * frame.gap.min(0.0);
@@ -217,7 +217,7 @@ impl CentralDifference {
                     ContactState::Closed
                 },
             };
-            if let (Some(tangent), Law::Coulomb { mu }) = (&rows.tangent, c.law()) {
+            if let (Some(tangent), Law::Coulomb { mu }) = (&rows.tangent, c.law) {
                 let motion = contacts.motion(c, t_old, t);
                 let dd: f64 = frame.tangent.iter().zip(motion).map(|(a, b)| a * b).sum();
                 let s: f64 = tangent.iter().map(|&(d, k)| k * du[d]).sum::<f64>() - dd;

@@ -10,17 +10,22 @@
 //! 4. the Newmark update of a and v (`newmark.rs`), then the work terms (`work.rs`).
 //!
 //! The contact-stabilised scheme (`stabilized.rs`) replaces 2-4 by its predictor and
-//! trapezoidal step; the initial state is in `initial.rs`, and the contact helpers
-//! (rows of B, law blocks, covering vector) in `contact_rows.rs`. The operators the
-//! solves read (`operators.rs`) are kept apart from what they change: the warm start
-//! of the LCP and the diagnostics.
+//! trapezoidal step; the initial state is in `initial.rs`, and what a step reports
+//! (its contact records, LCP diagnostics and energies, or the error of a failed LCP)
+//! in `report.rs`. The operators the solves read (`operators.rs`) are kept apart
+//! from what they change: the warm start of the LCP and the diagnostics.
+//!
+//! Every method addresses its contacts through the model's
+//! [`crate::contact::ContactSet`] (`model.contacts`): the frames, the rows of B, the
+//! law matrices A and G, delta_hat, Lemke's covering vector, and the records
+//! unpacked from an LCP solution, for every contact or for an active subset; no
+//! stepper walks the per-contact offsets itself.
 //!
 //! The other time-stepping methods sit beside it: central differences
 //! (`explicit.rs`) and Moreau-Jean (`moreau_jean.rs`), all behind the one
 //! [`Stepper`] interface (`stepper.rs`), with the divergence guard and the per-step
 //! invariants that every method shares (`divergence.rs`, `invariants.rs`).
 
-mod contact_rows;
 mod contact_solve;
 pub mod divergence;
 pub mod explicit;
@@ -37,9 +42,9 @@ mod state;
 pub mod stepper;
 mod work;
 
-pub(crate) use contact_rows::{combine, lcp_failure};
 pub use newmark::Newmark;
-pub use report::{ContactRecord, LcpRecord, StepReport, StepTimes};
+pub(crate) use report::lcp_failure;
+pub use report::{LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;
 pub use simulation::Simulation;
 pub use state::State;

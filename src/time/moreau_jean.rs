@@ -13,12 +13,12 @@
 //! s_free = B v_free + w + {0, e U_n,k} in place of the displacement increments.
 
 use crate::contact::condense::{Condensation, ContactOperator};
-use crate::contact::{ContactState, SparseRow};
+use crate::contact::{ContactRecord, ContactState, SparseRow};
 use crate::error::{Error, Result};
-use crate::fem::assembly::mul_add;
+use crate::fem::assembly::{combine, mul_add};
 use crate::fem::model::Model;
 use crate::lcp::{LcpStatus, Lemke};
-use crate::time::{combine, lcp_failure, ContactRecord, LcpRecord, State, StepReport, Work};
+use crate::time::{lcp_failure, LcpRecord, State, StepReport, Work};
 
 /// The Moreau-Jean time loop.
 #[derive(Clone)]
@@ -60,7 +60,7 @@ impl MoreauJean {
             ],
             model.n_dofs(),
         );
-        let candidates = model.contact_candidate_dofs();
+        let candidates = model.contacts.candidate_dofs(&model.dofs);
         let condensation = Condensation::new(mhat, model.n_free(), &candidates).map_err(|_| {
             Error::Model(
                 "M + h theta C + h^2 theta^2 K is not positive definite: Moreau-Jean needs mass at every free dof (remedy = \"none\")".into(),
@@ -98,7 +98,9 @@ impl MoreauJean {
     }
 
     pub fn initial_report(&self) -> StepReport {
-        let contacts = (self.model.contact_frames(&self.state.u, 0.0))
+        let model = &self.model;
+        let frames = (model.contacts).frames(&model.nodes, &model.dofs, &self.state.u, 0.0);
+        let contacts = frames
             .iter()
             .map(|f| ContactRecord {
                 normal_force: 0.0,
@@ -277,7 +279,8 @@ impl MoreauJean {
         u_new: &[f64],
         t: f64,
     ) -> Vec<ContactRecord> {
-        let frames = self.model.contact_frames(u_new, t);
+        let model = &self.model;
+        let frames = model.contacts.frames(&model.nodes, &model.dofs, u_new, t);
         let mut out = Vec::new();
         for ((slot, imp), f) in (self.model.contacts.slots().iter().zip(impulses)).zip(frames) {
             let mut rec = ContactRecord {

@@ -111,7 +111,6 @@ fn rows_frames_and_delta_hat_of_the_set() {
     );
     assert_eq!(frames.iter().map(|f| f.gap).collect::<Vec<_>>(), [0.1, 0.2]);
     assert_eq!(set.delta_hat(&frames, 0.0, 0.01), [0.0, 0.1, 0.2]);
-    assert_eq!(model.contact_frames(&u, 0.0), frames);
 }
 
 /// A and G are block diagonal with the Coulomb blocks [[1, mu], [-1, mu], [0, 1]]
@@ -181,7 +180,7 @@ fn records_unpack_the_lcp_solution() {
             (0.0, 0.0, 0.0, ContactState::Open)
         ]
     );
-    assert_eq!(set.row_forces(&records), p);
+    assert_eq!(set.row_forces(&records).collect::<Vec<_>>(), p);
     assert_eq!(set.carrying(&p), [true, false]);
     let closed = set.records(&[1], &[-1.0], &[0.0], 1e-12);
     assert_eq!(

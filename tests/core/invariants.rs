@@ -2,11 +2,11 @@
 //! reported contact records and the validity of the mesh.
 
 use crate::repo_path;
-use pqcontact::contact::ContactState;
+use pqcontact::contact::{ContactRecord, ContactState};
 use pqcontact::run::simulate;
 use pqcontact::scene::Scene;
 use pqcontact::time::invariants::Invariants;
-use pqcontact::time::{ContactRecord, StepReport, Work};
+use pqcontact::time::{StepReport, Work};
 
 fn record(normal_force: f64, tangential_force: f64, gap: f64) -> ContactRecord {
     ContactRecord {
@@ -33,7 +33,7 @@ fn complementarity_violations_are_reported() {
         .take(6)
         .collect();
     assert_eq!(k.len(), 6);
-    let mu = model.contacts[k[0]].friction;
+    let mu = model.contacts[k[0]].law.friction();
     let mut contacts = vec![record(0.0, 0.0, 1.0); model.contacts.len()];
     contacts[k[0]] = record(-100.0, 0.5 * mu * 100.0, 0.0); // closed, inside the cone
     contacts[k[1]] = record(-50.0, 0.0, 0.25); // force on an open gap
