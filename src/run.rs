@@ -249,6 +249,9 @@ pub fn history_header(scene: &Scene) -> Vec<String> {
             }
         }
     }
+    for body in &scene.model.rigid_bodies {
+        h.extend(body.columns());
+    }
     h.extend(
         [
             "kinetic_energy",
@@ -310,6 +313,16 @@ fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<Value> {
         if let Some((b, _)) = base {
             row.extend((0..dim).map(|c| Number(u[c] + ug * b.direction[c])));
         }
+    }
+    for body in &scene.model.rigid_bodies {
+        let state = sim.state();
+        let slot = |x: &[f64], c: usize| dofs.dof(body.node, c).map_or(0.0, |d| x[d]);
+        let (u, v) = (
+            [0, 1, 2].map(|c| slot(&state.u, c)),
+            [0, 1, 2].map(|c| slot(&state.v, c)),
+        );
+        let x0 = sim.model().nodes[body.node].position;
+        row.extend(body.values(x0, u, v).map(Number));
     }
     let (k, s, w) = (r.kinetic_energy, r.strain_energy, r.work);
     row.extend([k, s, k + s, w.external, w.dissipated, w.contact].map(Number));

@@ -6,10 +6,12 @@
 
 pub mod closest;
 pub mod condense;
+pub mod rigid;
 pub mod set;
 pub mod step_lcp;
 
 use crate::contact::closest::{Closest, Neighbours, Polyline, Segments};
+use crate::contact::rigid::{rotation_coefficient, ContactPoint};
 use crate::fem::dofs::{DofMap, Node};
 use crate::fem::time_function::TimeFunction;
 use serde::Serialize;
@@ -23,8 +25,11 @@ pub type SparseRow = Vec<(usize, f64)>;
 #[derive(Debug, Clone)]
 pub struct Contact {
     pub name: String,
-    /// Body 2: the contact node.
+    /// Body 2: the contact node (a rigid body's reference node for a rigid point).
     pub node: usize,
+    /// Which point of body 2 touches: the node, or a rigid body's vertex or rim
+    /// ([`crate::contact::rigid`]).
+    pub point: ContactPoint,
     /// Body 1.
     pub counterpart: Counterpart,
     /// Coulomb coefficient mu; 0 is frictionless ([`Contact::law`]).
@@ -219,6 +224,7 @@ impl RigidSurface {
             gap: line_gap / cos + n[0] * u[0] + n[1] * u[1],
             motion_normal: [normal[0] / cos, normal[1] / cos],
             master: Vec::new(),
+            arm: [0.0; 2],
         }
     }
 
@@ -372,6 +378,7 @@ fn frame_of(near: &Closest, master: Vec<(usize, f64)>) -> Frame {
         gap: near.gap,
         motion_normal: [nx, ny],
         master,
+        arm: [0.0; 2],
     }
 }
 
@@ -391,6 +398,10 @@ pub struct Frame {
     /// `(node, weight)`: the node of a pair (weight 1), a segment's ends (1 - xi, xi),
     /// none for a rigid surface (docs/method.md section 1).
     pub master: Vec<(usize, f64)>,
+    /// Body 2's lever arm r' from its rigid body's reference node to the contact
+    /// point, in the current configuration; zero for a node
+    /// ([`crate::contact::rigid`]).
+    pub arm: [f64; 2],
 }
 
 /// Whether two sets of frames give rows of B that agree to `2 tol` in every
@@ -404,6 +415,7 @@ pub fn frames_agree(a: &[Frame], b: &[Frame], tol: f64) -> bool {
         && a.iter().zip(b).all(|(fa, fb)| {
             close(&fa.normal, &fb.normal)
                 && close(&fa.tangent, &fb.tangent)
+                && close(&fa.arm, &fb.arm)
                 && fa.master.len() == fb.master.len()
                 && (fa.master.iter().zip(&fb.master))
                     .all(|(&(na, wa), &(nb, wb))| na == nb && (wa - wb).abs() <= tol)
@@ -512,7 +524,8 @@ impl Contact {
     /// delta = delta_0 + n . (u2 - u1); surfaces the nearest segment's frame and
     /// delta = n . (x - a), x = X + u, with a rigid segment displaced by d(t) and a
     /// deformable one in its current configuration X + u, so that
-    /// delta = n . (x_2 - x_1(xi)) (docs/method.md sections 1 and 5).
+    /// delta = n . (x_2 - x_1(xi)) (docs/method.md sections 1 and 5). x_2 is a rigid
+    /// body's vertex or rim point for such a contact ([`ContactPoint`]).
     pub fn frame_in(
         &self,
         surfaces: &Surfaces,
@@ -526,7 +539,13 @@ impl Contact {
             let p = nodes[node].position;
             [p[0] + disp(node, 0), p[1] + disp(node, 1)]
         };
-        match &self.counterpart {
+        let phi = if self.point.is_rigid() {
+            disp(self.node, dofs.dim())
+        } else {
+            0.0
+        };
+        let body2 = self.point.pairing_position(current(self.node), phi);
+        let frame = match &self.counterpart {
             Counterpart::Node {
                 node,
                 normal,
@@ -549,12 +568,13 @@ impl Contact {
                     gap,
                     motion_normal: normal,
                     master: vec![(*node, 1.0)],
+                    arm: [0.0; 2],
                 }
             }
             Counterpart::Surface {
                 surface,
                 normal: ContactNormal::Surface,
-            } => surfaces.rigid[*surface].frame_at(current(self.node), t),
+            } => surfaces.rigid[*surface].frame_at(body2, t),
             Counterpart::Surface {
                 surface,
                 normal: ContactNormal::Body(e),
@@ -563,10 +583,9 @@ impl Contact {
                 let x0 = nodes[self.node].position;
                 surfaces.rigid[*surface].body_frame_at(x0, u, *e, t)
             }
-            Counterpart::Deformable(s) => {
-                surfaces.deformable[*s].frame_at(current(self.node), current)
-            }
-        }
+            Counterpart::Deformable(s) => surfaces.deformable[*s].frame_at(body2, current),
+        };
+        self.point.complete(frame, phi)
     }
 
     /// The counterpart's prescribed displacement increment over (t0, t1): a
@@ -598,7 +617,9 @@ impl Contact {
     /// B^e = R^e [-N^(1) N^(2)] in `frame` (docs/method.md section 1): with body 1's
     /// shape functions `frame.master`, the row along d is
     /// d . (u_2 - sum_a N_a u_a), e.g. n . (u_s - (1 - xi) u_a - xi u_b) for a
-    /// segment; fixed dofs, zero shape functions and rigid counterparts drop out.
+    /// segment; fixed dofs, zero shape functions and rigid counterparts drop out. A
+    /// rigid body's point adds d . (e_z x r') on the body's rotation dof
+    /// ([`crate::contact::rigid`]).
     pub fn rows(&self, dofs: &DofMap, frame: &Frame) -> ContactRows {
         let row = |dir: &[f64; 2]| -> SparseRow {
             let mut r = SparseRow::with_capacity(2 * (frame.master.len() + 1));
@@ -613,6 +634,12 @@ impl Contact {
                 }
                 if let Some(i) = dofs.dof(self.node, c) {
                     r.push((i, d));
+                }
+            }
+            if self.point.is_rigid() {
+                let coefficient = rotation_coefficient(*dir, frame.arm);
+                if let (Some(i), true) = (dofs.dof(self.node, dofs.dim()), coefficient != 0.0) {
+                    r.push((i, coefficient));
                 }
             }
             r

@@ -99,12 +99,17 @@ impl ContactSet {
     /// Every translational dof of every node a contact involves (body 1's surface
     /// nodes included): the candidates of the condensation (docs/method.md
     /// section 4), since frames and pairings may turn from step to step.
+    /// A rigid body's point adds its body's rotation dof.
     pub fn candidate_dofs(&self, dofs: &DofMap) -> Vec<usize> {
-        self.contacts
+        let translations = self
+            .contacts
             .iter()
             .flat_map(|c| c.nodes(&self.surfaces.deformable))
-            .flat_map(|nd| dofs.node_dofs(nd).iter().flatten().copied())
-            .collect()
+            .flat_map(|nd| dofs.node_dofs(nd).iter().flatten().copied());
+        let rotations = (self.contacts.iter())
+            .filter(|c| c.point.is_rigid())
+            .filter_map(|c| dofs.dof(c.node, dofs.dim()));
+        translations.chain(rotations).collect()
     }
 
     /// Contact `c`'s frame in the configuration `u` at time `t` ([`Contact::frame_in`]

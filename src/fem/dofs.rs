@@ -56,6 +56,11 @@ impl DofMap {
         &self.numbers[node * self.per_node..(node + 1) * self.per_node]
     }
 
+    /// Translational dofs per node (the rotation, if any, is the slot after them).
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
     /// Dof slots per node.
     pub fn per_node(&self) -> usize {
         self.per_node

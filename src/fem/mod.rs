@@ -10,4 +10,5 @@ pub mod dofs;
 pub mod element;
 pub mod mesh;
 pub mod model;
+pub mod rigid;
 pub mod time_function;

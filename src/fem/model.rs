@@ -11,6 +11,7 @@ use crate::fem::continuum::{
 };
 pub use crate::fem::dofs::{component_name, DofMap, Node};
 use crate::fem::element::{axial_link, bar_mass, LocalMatrix, MassKind};
+use crate::fem::rigid::RigidBody;
 use crate::fem::time_function::TimeFunction;
 use std::collections::HashSet;
 
@@ -159,6 +160,11 @@ pub struct ModelBuilder {
     /// Remove the mass of contact nodes (docs/method.md section 5.6).
     pub mass_redistribution: bool,
     pub base_excitation: Option<BaseExcitation>,
+    /// Rigid bodies (docs/method.md section 5.13): each on its own node, which needs
+    /// `rotations`.
+    pub rigid_bodies: Vec<RigidBody>,
+    /// Gravity (g_x, g_y): the load M r_g on every mass (docs/method.md section 5.13).
+    pub gravity: Option<[f64; 2]>,
 }
 
 /// The assembled model over the numbered dofs.
@@ -186,6 +192,10 @@ pub struct Model {
     pub rayleigh: (f64, f64),
     /// Base excitation: its acceleration and M r, the load per unit a_g.
     pub base_excitation: Option<(BaseExcitation, Vec<f64>)>,
+    /// The rigid bodies, kept for outputs.
+    pub rigid_bodies: Vec<RigidBody>,
+    /// The gravity load M r_g (r_g: g on every node's translational dofs), constant.
+    pub gravity_load: Option<Vec<f64>>,
 }
 
 impl ModelBuilder {
@@ -295,6 +305,13 @@ impl ModelBuilder {
                 m.add(d, d, mass);
             }
         }
+        for body in &self.rigid_bodies {
+            for (d, mass) in dofs.all_node_dofs(body.node).iter().zip(body.mass_block()) {
+                if let Some(d) = d {
+                    m.add(*d, *d, mass);
+                }
+            }
+        }
         let (alpha, beta) = self.rayleigh;
         for t in m.entries() {
             c.add(t.row, t.col, alpha * t.val);
@@ -327,7 +344,25 @@ impl ModelBuilder {
                 }
             }
         }
+        for body in &self.rigid_bodies {
+            if let Some(d) = dofs.dof(body.node, dim) {
+                v0[d] = body.angular_velocity;
+            }
+        }
         let mass = m.build(n);
+        let gravity_load = self.gravity.map(|g| {
+            let mut r = vec![0.0; n];
+            for node in 0..self.nodes.len() {
+                for (comp, d) in dofs.node_dofs(node).iter().enumerate() {
+                    if let Some(d) = d {
+                        r[*d] = g[comp];
+                    }
+                }
+            }
+            let mut mg = vec![0.0; n];
+            crate::fem::assembly::mul_add(mass.as_ref(), &r, 1.0, &mut mg);
+            mg
+        });
         let base_excitation = self.base_excitation.map(|b| {
             let mut r = vec![0.0; n];
             for node in 0..self.nodes.len() {
@@ -367,6 +402,8 @@ impl ModelBuilder {
             v0,
             rayleigh: self.rayleigh,
             base_excitation,
+            rigid_bodies: self.rigid_bodies,
+            gravity_load,
         };
         model.check_free_dofs()?;
         Ok(model)
@@ -383,7 +420,9 @@ impl ModelBuilder {
             .map(|&(nd, c)| nd * per_node + c)
             .collect();
         if self.rotations {
-            let on_frame: HashSet<usize> = self.beams.iter().flat_map(|f| f.nodes).collect();
+            let on_frame: HashSet<usize> = (self.beams.iter().flat_map(|f| f.nodes))
+                .chain(self.rigid_bodies.iter().map(|b| b.node))
+                .collect();
             fixed.extend(
                 (0..self.nodes.len())
                     .filter(|nd| !on_frame.contains(nd))
@@ -458,7 +497,7 @@ impl Model {
     }
 
     /// External load P(t) on the numbered dofs: nodal loads plus the base
-    /// excitation's effective load -M r a_g(t).
+    /// excitation's effective load -M r a_g(t) and gravity M r_g.
     pub fn load_vector(&self, t: f64) -> Vec<f64> {
         let mut p = vec![0.0; self.n_dofs()];
         for (d, f) in &self.loads {
@@ -468,6 +507,11 @@ impl Model {
             let ag = base.acceleration.value(t);
             for (pi, m) in p.iter_mut().zip(mr) {
                 *pi -= m * ag;
+            }
+        }
+        if let Some(mg) = &self.gravity_load {
+            for (pi, w) in p.iter_mut().zip(mg) {
+                *pi += w;
             }
         }
         p

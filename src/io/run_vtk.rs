@@ -1,6 +1,7 @@
 //! A run's VTK output: one `.vtu` per written step in `vtk/` and `history.pvd`,
 //! with displacement, velocity and contact state on the nodes and stress on the
-//! plane elements (lines for bars and frames carry zero stress).
+//! plane elements (lines for bars and frames carry zero stress). Rigid bodies are
+//! polygons of their outline's points (a disc's rim by 32 points) with zero stress.
 
 use crate::contact::ContactState;
 use crate::error::{Error, Result};
@@ -45,9 +46,9 @@ impl VtkSeries {
             out
         };
         let n = model.nodes.len();
-        let points: Vec<[f64; 2]> = model.nodes.iter().map(|nd| nd.position).collect();
-        let displacement: Vec<[f64; 2]> = (0..n).map(|i| node_value(&state.u, i)).collect();
-        let velocity: Vec<[f64; 2]> = (0..n).map(|i| node_value(&state.v, i)).collect();
+        let mut points: Vec<[f64; 2]> = model.nodes.iter().map(|nd| nd.position).collect();
+        let mut displacement: Vec<[f64; 2]> = (0..n).map(|i| node_value(&state.u, i)).collect();
+        let mut velocity: Vec<[f64; 2]> = (0..n).map(|i| node_value(&state.v, i)).collect();
         let mut contact = vec![-1i32; n];
         for (c, rec) in model.contacts.iter().zip(&report.contacts) {
             contact[c.node] = match rec.state {
@@ -79,6 +80,18 @@ impl VtkSeries {
         }
         for nodes in model.line_elements() {
             cells.push((CellKind::Line, nodes.to_vec()));
+            stress.push([0.0; 3]);
+        }
+        for body in &model.rigid_bodies {
+            let outline = crate::fem::rigid::outline_motion(body, model, &state.u, &state.v);
+            let first = points.len();
+            for (x0, u, v) in outline {
+                points.push(x0);
+                displacement.push(u);
+                velocity.push(v);
+                contact.push(-1);
+            }
+            cells.push((CellKind::Polygon, (first..points.len()).collect()));
             stress.push([0.0; 3]);
         }
         let file = format!("step_{:06}.vtu", report.step);

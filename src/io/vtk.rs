@@ -25,26 +25,31 @@ pub enum CellKind {
     Line,
     Triangle,
     Quad,
+    /// A polygon of three or more nodes in order (a rigid body's outline).
+    Polygon,
 }
 
 impl CellKind {
-    /// The VTK cell type number (`VTK_VERTEX`, `VTK_LINE`, `VTK_TRIANGLE`, `VTK_QUAD`).
+    /// The VTK cell type number (`VTK_VERTEX`, `VTK_LINE`, `VTK_TRIANGLE`, `VTK_QUAD`,
+    /// `VTK_POLYGON`).
     pub const fn vtk_type(self) -> u8 {
         match self {
             Self::Vertex => 1,
             Self::Line => 3,
             Self::Triangle => 5,
             Self::Quad => 9,
+            Self::Polygon => 7,
         }
     }
 
-    /// Number of nodes.
+    /// Number of nodes (a polygon's least number).
     pub const fn nodes(self) -> usize {
         match self {
             Self::Vertex => 1,
             Self::Line => 2,
             Self::Triangle => 3,
             Self::Quad => 4,
+            Self::Polygon => 3,
         }
     }
 }
@@ -157,7 +162,11 @@ pub fn write_vtu(
             cell,
             reason,
         };
-        if nodes.len() != kind.nodes() {
+        let fits = match kind {
+            CellKind::Polygon => nodes.len() >= kind.nodes(),
+            _ => nodes.len() == kind.nodes(),
+        };
+        if !fits {
             return Err(bad(format!(
                 "{kind:?} needs {} nodes, got {}",
                 kind.nodes(),

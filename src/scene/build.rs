@@ -6,6 +6,9 @@ use super::{
     LinkSection, MaterialSection, PlaneKindSection, Scene, SceneFile, SupportSection, TimeMethod,
     Vector,
 };
+mod rigid;
+
+use crate::contact::rigid::ContactPoint;
 use crate::contact::{Contact, ContactNormal, Counterpart, DeformableSurface, RigidSurface};
 use crate::error::{Error, Result};
 use crate::fem::beam::BeamSection;
@@ -39,6 +42,8 @@ pub(super) struct Builder<'a> {
     contact_tables: HashMap<String, String>,
     /// Where each contact name (as written in history.csv) comes from.
     contact_names: HashMap<String, String>,
+    /// Rigid body names and their index in the model's rigid bodies.
+    rigid: HashMap<String, usize>,
     limits: Limits,
 }
 
@@ -55,6 +60,7 @@ impl<'a> Builder<'a> {
             body_names: HashMap::new(),
             contact_tables: HashMap::new(),
             contact_names: HashMap::new(),
+            rigid: HashMap::new(),
             limits: Limits::current(),
         }
     }
@@ -288,16 +294,17 @@ impl<'a> Builder<'a> {
             d => return Err(self.err("dimension", d, "must be 1 (axial) or 2 (plane)")),
         };
         self.model.dim = self.dim;
-        self.model.rotations = !raw.frames.is_empty();
+        self.model.rotations = !raw.frames.is_empty() || !raw.rigid_bodies.is_empty();
         if raw.bars.is_empty()
             && raw.frames.is_empty()
             && raw.nodes.is_empty()
             && raw.blocks.is_empty()
+            && raw.rigid_bodies.is_empty()
         {
             return Err(self.err(
                 "blocks",
                 "[]",
-                "the scene has no bars, frames, blocks or nodes",
+                "the scene has no bars, frames, blocks, nodes or rigid bodies",
             ));
         }
         self.model.mass_redistribution =
@@ -307,6 +314,7 @@ impl<'a> Builder<'a> {
         self.frames(&raw, &materials)?;
         self.blocks(&raw, &materials)?;
         self.nodes(&raw)?;
+        self.rigid_bodies(&raw)?;
         self.point_masses(&raw)?;
         self.links(&raw.springs, "springs", "stiffness")?;
         self.links(&raw.dashpots, "dashpots", "damping")?;
@@ -315,6 +323,7 @@ impl<'a> Builder<'a> {
         self.contacts(&raw)?;
         self.rigid_contacts(&raw)?;
         self.surface_contacts(&raw)?;
+        self.rigid_rows()?;
         self.base_excitation(&raw)?;
         let d = &raw.damping;
         self.model.rayleigh = (
@@ -1116,6 +1125,7 @@ impl<'a> Builder<'a> {
             self.model.contacts.push(Contact {
                 name: c.name.clone(),
                 node: n2,
+                point: ContactPoint::Node,
                 counterpart: Counterpart::Node {
                     node: n1,
                     normal,
@@ -1210,22 +1220,39 @@ impl<'a> Builder<'a> {
             let mut nodes = Vec::new();
             for (k, name) in rc.nodes.iter().enumerate() {
                 let field = format!("{f}.nodes[{k}]");
+                if let Some((node, points)) = self.rigid_points(name) {
+                    if rc.normal != ContactNormalSection::Surface {
+                        return Err(self.err(
+                            format!("{f}.normal"),
+                            "\"body\"",
+                            &format!("'{name}' is a rigid body: its contacts take the surface normal (normal = \"surface\")"),
+                        ));
+                    }
+                    nodes.extend(
+                        (points.into_iter())
+                            .map(|(p, point)| (k, node, ContactNormal::Surface, point, Some(p))),
+                    );
+                    continue;
+                }
                 match rc.normal {
                     ContactNormalSection::Surface => nodes.extend(
                         self.node_list_entry(field, name)?
                             .into_iter()
-                            .map(|n| (k, n, ContactNormal::Surface)),
+                            .map(|n| (k, n, ContactNormal::Surface, ContactPoint::Node, None)),
                     ),
                     ContactNormalSection::Body => {
                         for (n, e) in self.outward_normals(&field, name)? {
                             self.facing(&format!("{f}.normal"), surface, n, e)?;
-                            nodes.push((k, n, ContactNormal::Body(e)));
+                            nodes.push((k, n, ContactNormal::Body(e), ContactPoint::Node, None));
                         }
                     }
                 }
             }
-            for (k, node, normal) in nodes {
-                let name = self.model.nodes[node].name.clone();
+            for (k, node, normal, point, suffix) in nodes {
+                let name = match suffix {
+                    Some(p) => format!("{}.{p}", self.model.nodes[node].name),
+                    None => self.model.nodes[node].name.clone(),
+                };
                 let contact_name = format!("{}.{name}", rc.name);
                 self.contact_made(
                     format!("{f}.nodes[{k}]"),
@@ -1236,13 +1263,17 @@ impl<'a> Builder<'a> {
                 let contact = Contact {
                     name: contact_name,
                     node,
+                    point,
                     counterpart: Counterpart::Surface { surface, normal },
                     friction,
                 };
                 let position = self.model.nodes[node].position;
                 let rigid = &self.model.rigid_surfaces[surface];
                 let gap = match normal {
-                    ContactNormal::Surface => rigid.frame_at(position, 0.0),
+                    ContactNormal::Surface => point.complete(
+                        rigid.frame_at(point.pairing_position(position, 0.0), 0.0),
+                        0.0,
+                    ),
                     ContactNormal::Body(e) => rigid.body_frame_at(position, [0.0; 2], e, 0.0),
                 }
                 .gap;
@@ -1396,15 +1427,26 @@ impl<'a> Builder<'a> {
             let mut nodes = Vec::new();
             for (k, name) in sc.nodes.iter().enumerate() {
                 let field = format!("{f}.nodes[{k}]");
+                if let Some((node, points)) = self.rigid_points(name) {
+                    nodes.extend(
+                        points
+                            .into_iter()
+                            .map(|(p, point)| (k, node, point, Some(p))),
+                    );
+                    continue;
+                }
                 nodes.extend(
                     self.node_list_entry(field, name)?
                         .into_iter()
-                        .map(|n| (k, n)),
+                        .map(|n| (k, n, ContactPoint::Node, None)),
                 );
             }
             let index = self.model.deformable_surfaces.len();
-            for (k, node) in nodes {
-                let name = self.model.nodes[node].name.clone();
+            for (k, node, point, suffix) in nodes {
+                let name = match suffix {
+                    Some(p) => format!("{}.{p}", self.model.nodes[node].name),
+                    None => self.model.nodes[node].name.clone(),
+                };
                 if master.contains(&node) {
                     return Err(self.err(
                         format!("{f}.nodes[{k}]"),
@@ -1413,7 +1455,8 @@ impl<'a> Builder<'a> {
                     ));
                 }
                 let position = |n: usize| self.model.nodes[n].position;
-                let gap = surface.frame_at(position(node), position).gap;
+                let x = point.pairing_position(position(node), 0.0);
+                let gap = point.complete(surface.frame_at(x, position), 0.0).gap;
                 if gap < -1e-12 * (1.0 + gap.abs()) {
                     return Err(self.err(
                         format!("{f}.nodes[{k}]"),
@@ -1430,6 +1473,7 @@ impl<'a> Builder<'a> {
                 self.model.contacts.push(Contact {
                     name: contact_name,
                     node,
+                    point,
                     counterpart: Counterpart::Deformable(index),
                     friction: self.allowed_friction(node, friction),
                 });

@@ -3,6 +3,7 @@
 //! the field and the value. The format is documented in docs/scene-format.md.
 
 mod build;
+pub mod rigid;
 
 use crate::error::{Error, Result};
 use crate::fem::element::MassKind;
@@ -61,6 +62,10 @@ pub struct SceneFile {
     #[serde(default)]
     pub surface_contacts: Vec<SurfaceContactSection>,
     pub base_excitation: Option<BaseExcitationSection>,
+    #[serde(default)]
+    pub rigid_bodies: Vec<rigid::RigidBodySection>,
+    /// Gravity (g_x, g_y), a load on every mass.
+    pub gravity: Option<[f64; 2]>,
     #[serde(default)]
     pub output: OutputSection,
 }

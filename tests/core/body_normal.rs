@@ -68,6 +68,7 @@ fn body_normal_gap_update_follows_the_translated_face() {
     let contact = Contact {
         name: "c".into(),
         node: 0,
+        point: Default::default(),
         counterpart: Counterpart::Surface {
             surface: 0,
             normal: ContactNormal::Body([0.0, 1.0]),
