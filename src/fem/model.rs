@@ -585,10 +585,21 @@ impl Model {
         self.nodes.iter().position(|n| n.name == name)
     }
 
-    /// A length scale of the model (largest extent of the nodes, at least 1e-300).
+    /// A length scale of the model (largest extent of the nodes and the rigid bodies'
+    /// outlines at t = 0, at least 1e-300).
     pub fn length_scale(&self) -> f64 {
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
+        let outlines = self
+            .rigid_bodies
+            .iter()
+            .flat_map(|b| (b.shape).outline(self.nodes[b.node].position, b.angle, 4));
+        for position in outlines {
+            for i in 0..2 {
+                lo[i] = lo[i].min(position[i]);
+                hi[i] = hi[i].max(position[i]);
+            }
+        }
         for n in &self.nodes {
             for i in 0..2 {
                 lo[i] = lo[i].min(n.position[i]);

@@ -28,6 +28,7 @@ mod newmark;
 mod pairing;
 mod penalty;
 mod punch;
+mod rigid;
 mod scene_errors;
 mod snapshots;
 mod static_contact;
