@@ -292,3 +292,55 @@ fn bad_rigid_bodies_are_one_line_errors() {
         "{msg}"
     );
 }
+
+/// The contact interval of the rigid mass on the bar: the first and last steps with a
+/// force on either corner.
+fn contact_interval(run: &pqcontact::Run) -> (f64, f64) {
+    let t = column(run, "t");
+    let f0 = column(run, "impact.mass.v0.normal_force");
+    let f1 = column(run, "impact.mass.v1.normal_force");
+    let on: Vec<f64> = (0..t.len())
+        .filter(|&k| f0[k] != 0.0 || f1[k] != 0.0)
+        .map(|k| t[k])
+        .collect();
+    (on[0], *on.last().unwrap())
+}
+
+/// A rigid box (M = 0.5) striking a fixed-end FE bar (rho A L = 1, c = 1, Z = 1) at
+/// v0: by characteristics the force is Z V(t) on the first round trip T = 2 L / c and
+/// Z (V(t) + 2 V(t - T)) after it, V = v0 exp(-t / tau) then
+/// v0 exp(-t / tau) (1 - (2 / tau) exp(T / tau) (t - T)), tau = M / Z, so contact ends at
+/// t = T + tau (1 + exp(-T / tau) / 2) = 2.50458. With the FE bar (Q4, consistent
+/// mass, dt = h) the last step with a force is 2.52 at 100 elements and 2.50 at 200
+/// (measured): asked within 2 dt, and the rebound speed (V at the end, from the same
+/// closed form; measured 0.14% and 0.04% off) within 1%. (Lumped mass disperses
+/// the reflected front more: 2.47 and 2.48, 3.5 and 4.9 dt early.)
+#[test]
+fn rigid_mass_strikes_an_elastic_bar() {
+    let (tau, big_t, v0) = (0.5f64, 2.0f64, 0.01);
+    let end = big_t + tau * (1.0 + (-big_t / tau).exp() / 2.0);
+    let v_end = v0 * (-end / tau).exp() * (1.0 - (2.0 / tau) * (big_t / tau).exp() * (end - big_t));
+    for (n, dt) in [(100, 0.01), (200, 0.005)] {
+        let scene = edited(
+            "mass_on_bar",
+            &[
+                ("ny = 100", &format!("ny = {n}")),
+                ("dt = 0.01", &format!("dt = {dt:?}")),
+            ],
+        );
+        let run = pqcontact::run(&scene);
+        assert_eq!(run.summary.status, "complete");
+        let (first, last) = contact_interval(&run);
+        assert!(first <= 1.1 * dt, "contact from the first step: {first}");
+        assert!(
+            (last - end).abs() <= 2.0 * dt,
+            "{n} elements: ends {last}, exact {end}"
+        );
+        let k = column(&run, "t").len() - 1;
+        let v = -column(&run, "mass.vy")[k];
+        assert!(
+            (v - v_end).abs() < 0.01 * v_end.abs(),
+            "rebound {v} exact {v_end}"
+        );
+    }
+}

@@ -38,17 +38,28 @@ fn stable(v: &mut Value) {
 
 #[test]
 fn shipped_scene_summaries() {
-    let mut names: Vec<String> = std::fs::read_dir(repo_path("scenes"))
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.unwrap().path();
-            (p.extension()? == "toml").then(|| p.file_stem().unwrap().to_string_lossy().into())
+    // the scenes in scenes/ and scenes/rigid/, as paths below scenes/ without .toml
+    let mut names: Vec<String> = ["", "rigid/"]
+        .iter()
+        .flat_map(|dir| {
+            std::fs::read_dir(repo_path(&format!("scenes/{dir}")))
+                .unwrap()
+                .filter_map(move |e| {
+                    let p = e.unwrap().path();
+                    let stem = p.file_stem().unwrap().to_string_lossy();
+                    (p.extension()? == "toml").then(|| format!("{dir}{stem}"))
+                })
         })
         .collect();
     names.sort();
     assert!(names.len() >= 6, "{names:?}");
-    for name in names {
-        let scene = Scene::load(&repo_path(&format!("scenes/{name}.toml"))).unwrap();
+    assert!(
+        names.iter().filter(|n| n.starts_with("rigid/")).count() >= 5,
+        "{names:?}"
+    );
+    for path in names {
+        let scene = Scene::load(&repo_path(&format!("scenes/{path}.toml"))).unwrap();
+        let name = path.replace('/', "_");
         let (summary, err) = simulate(&scene, |_, _| Ok(()));
         assert!(err.is_none(), "{name}: {err:?}");
         let mut v = serde_json::to_value(&summary).unwrap();
