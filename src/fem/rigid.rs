@@ -87,7 +87,8 @@ impl Shape {
             .iter()
             .map(|p| p[0].abs().max(p[1].abs()))
             .fold(0.0, f64::max);
-        if !(area.abs() > 1e-12 * scale * scale) {
+        // NaN areas (non-finite vertices) are degenerate too
+        if area.is_nan() || area.abs() <= 1e-12 * scale * scale {
             return Err(ShapeError::Degenerate(None));
         }
         let sign = area.signum();

@@ -225,15 +225,9 @@ nodes = ["box.v0", "box.v1"]
     }
 }
 
+/// [`crate::scene_errors::rejected`] on the scene `name` of scenes/rigid/.
 fn rejected(name: &str, from: &str, to: &str) -> String {
-    let t = text(name);
-    assert!(t.contains(from), "test edit `{from}` not found");
-    let err = Scene::from_toml(&t.replacen(from, to, 1), "bad.toml", "bad")
-        .expect_err("the edited scene must be rejected");
-    let msg = err.to_string();
-    assert!(!msg.contains('\n'), "one line: {msg}");
-    assert!(msg.contains("bad.toml: "), "names the file: {msg}");
-    msg
+    crate::scene_errors::rejected(&format!("rigid/{name}"), from, to)
 }
 
 #[test]
@@ -343,4 +337,33 @@ fn rigid_mass_strikes_an_elastic_bar() {
             "rebound {v} exact {v_end}"
         );
     }
+}
+
+/// The VTK output draws each rigid body as one polygon (VTK type 7) of its outline:
+/// two discs, 32 rim points each, beside their two reference nodes.
+#[test]
+fn rigid_bodies_are_vtk_polygons() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rigid_vtk");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut t = text("two_discs");
+    t.push_str("\n[output]\nvtk_every = 250\n");
+    let scene = Scene::from_toml(&t, "two_discs.toml", "two_discs").unwrap();
+    let stop = std::sync::atomic::AtomicUsize::new(0);
+    pqcontact::run_to_dir(&scene, &dir, |_, _| {}, &stop).unwrap();
+    let vtu = std::fs::read_to_string(dir.join("vtk/step_000500.vtu")).unwrap();
+    assert!(
+        vtu.contains("NumberOfPoints=\"66\" NumberOfCells=\"2\""),
+        "{vtu}"
+    );
+    let types = vtu
+        .split("Name=\"types\" format=\"ascii\">")
+        .nth(1)
+        .unwrap();
+    let types: Vec<&str> = types
+        .split("</DataArray>")
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert_eq!(types, ["7", "7"]);
 }

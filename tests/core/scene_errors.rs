@@ -6,7 +6,7 @@ use pqcontact::scene::Scene;
 /// Loads the shipped scene `scene` with `from` replaced by `to` (the text must
 /// contain `from`) and returns the error line, checking it is one line naming the
 /// file.
-fn rejected(scene: &str, from: &str, to: &str) -> String {
+pub(crate) fn rejected(scene: &str, from: &str, to: &str) -> String {
     let text = std::fs::read_to_string(repo_path(&format!("scenes/{scene}.toml"))).unwrap();
     assert!(text.contains(from), "test edit `{from}` not found");
     let err = Scene::from_toml(&text.replacen(from, to, 1), "bad.toml", "bad")
