@@ -1,5 +1,5 @@
 //! Sparse linear algebra: every sparse Cholesky ([`factor`]), one Lanczos
-//! ([`lanczos`]) and the shift-invert eigensolver built on both ([`shift_invert`]).
+//! (`lanczos`, crate-private) and the shift-invert eigensolver built on both ([`shift_invert`]).
 
 pub mod factor;
 pub(crate) mod lanczos;
