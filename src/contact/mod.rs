@@ -42,16 +42,6 @@ pub enum Law {
     Coulomb { mu: f64 },
 }
 
-/// Rows of B and LCP multipliers of a contact with and without friction: the
-/// shape shared by [`Law`] and [`crate::contact::step_lcp::Block`].
-pub(crate) const fn shape(frictional: bool) -> (usize, usize) {
-    if frictional {
-        (2, 3)
-    } else {
-        (1, 1)
-    }
-}
-
 impl Law {
     /// The law of the friction coefficient `mu` (>= 0): Coulomb's for mu > 0.
     pub fn with_friction(mu: f64) -> Self {
@@ -76,12 +66,20 @@ impl Law {
 
     /// Rows of B^e: 2 (tangent, normal) with friction, else 1.
     pub fn n_rows(self) -> usize {
-        shape(self.is_frictional()).0
+        if self.is_frictional() {
+            2
+        } else {
+            1
+        }
     }
 
     /// LCP unknowns: 3 (lambda_1, lambda_2, lambda_3) with friction, else 1.
     pub fn multipliers(self) -> usize {
-        shape(self.is_frictional()).1
+        if self.is_frictional() {
+            3
+        } else {
+            1
+        }
     }
 
     /// The blocks of A and G (docs/method.md section 2) as dense rows over the

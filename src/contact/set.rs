@@ -6,7 +6,7 @@
 //! contacts or for a subset (an active or closed set), each an LCP of those
 //! contacts alone in the set's order.
 
-use crate::contact::step_lcp::{lay_out, Block, Slot};
+use crate::contact::step_lcp::{lay_out, Slot};
 use crate::contact::{Contact, Frame, Law, SparseRow, Surfaces};
 use crate::fem::dofs::{DofMap, Node};
 use crate::lcp::{CoveringVector, Lemke};
@@ -211,9 +211,9 @@ impl ContactSet {
         self.with_covering(lemke, &(0..self.len()).collect::<Vec<_>>())
     }
 
-    /// The laws' shapes for [`crate::contact::step_lcp::ContactLcp`].
-    pub fn blocks(&self) -> Vec<Block> {
-        self.contacts.iter().map(|c| c.law().into()).collect()
+    /// Every contact's law, for [`crate::contact::step_lcp::ContactLcp`].
+    pub fn laws(&self) -> Vec<Law> {
+        self.contacts.iter().map(Contact::law).collect()
     }
 
     /// Which contacts carry force in `p` (one entry per row of B): any nonzero row.

@@ -14,80 +14,47 @@
 //! of C first tries the complementary basis of the previous step (z_j basic where
 //! lambda_j > 0 then; a contact that carried no force enters closed and sticking, all
 //! its multipliers nonbasic), exchanges the variables of wrong sign from it a few
-//! times ([`solve_by_exchanges`]) and runs Lemke only if that gives no solution. The restricted operators (W_CC's factor, W_CC^-1 G_C^T, M_C) are
-//! kept in a [`RestrictedCache`] and reused while C and W stay the same, so a step
-//! with an unchanged contact set costs O(l^2) dense work here.
+//! times ([`solve_by_exchanges`]) and runs Lemke only if that gives no solution.
+//!
+//! The restricted operators (W_CC^-1, M_C and the LU of the last basis block) are
+//! kept in a [`RestrictedCache`] per W, keyed by the generation of W: a step with an
+//! unchanged contact set costs O(l^2) dense work here, and one where contacts join
+//! or leave C updates W_CC^-1 in O(k^2 r) for r rows joining or leaving (a bordered
+//! inverse, [`PrincipalInverse`]) instead of refactoring it in O(k^3).
 
-use crate::contact::{shape, Law};
+use crate::contact::Law;
+use crate::linalg::principal::PrincipalInverse;
 use crate::lcp::{solve_by_exchanges, BasisFactor, LcpSolution, LcpStatus, Lemke};
-use faer::linalg::solvers::{DenseSolveCore, Solve};
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, MatRef};
 use std::cell::RefCell;
 use std::ops::Range;
 
-/// The restricted operators of the last contact sets solved, keyed by the rows of C
-/// and the address of the W they were built from; clear it when W changes.
+/// The restricted operators of the last contact set solved on one W (one cache per
+/// W: the contact-stabilised scheme has two), and the generation of the W they were
+/// built from: a [`ContactLcp`] of another generation starts afresh.
 #[derive(Clone, Default)]
 pub struct RestrictedCache {
-    entries: Vec<Restricted>,
+    entry: Option<Restricted>,
 }
 
-impl RestrictedCache {
-    /// Forgets every entry (W was rebuilt).
-    pub fn clear(&mut self) {
-        self.entries.clear();
-    }
-}
-
-/// W_CC = L L^T, W_CC^-1 G_C^T, the nonzeros of A_C per multiplier, M_C, and the
-/// LU of M_C's block on the last basis solved.
+/// W_CC^-1 (kept under changes of C, [`PrincipalInverse`]), the nonzeros of A_C and
+/// G_C per multiplier, M_C = A_C W_CC^-1 G_C^T, and the LU of M_C's block on the last
+/// basis solved; rows and multipliers in the order of the contacts.
 #[derive(Clone)]
 struct Restricted {
-    w_id: usize,
-    rows: Vec<usize>,
+    generation: usize,
     mults: Vec<usize>,
-    llt: faer::linalg::solvers::Llt<f64>,
-    winv_gt: Mat<f64>,
+    w_cc_inv: PrincipalInverse,
     a_c: Vec<Vec<(usize, f64)>>,
+    g_c: Vec<Vec<(usize, f64)>>,
     m_c: Mat<f64>,
     basis: Option<BasisFactor>,
 }
-
-/// At most this many contact sets are kept (two LCPs per step in the
-/// contact-stabilised scheme, each with its own W).
-const CACHED_SETS: usize = 4;
 
 /// Bases tried by [`solve_by_exchanges`] before Lemke: a contact closing or a
 /// stick/slip change is one exchange from the previous basis, and each basis costs
 /// one LU of its basic block, less than Lemke's final LU of the whole basis.
 const EXCHANGE_BASES: usize = 4;
-
-/// Shape of one contact in B and in lambda, that of its [`Law`]: 2 rows (tangent,
-/// normal) and 3 multipliers with friction, 1 row and 1 multiplier without; the
-/// normal row and the opening multiplier lambda_3 come last
-/// ([`crate::contact::set::ContactSet::blocks`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Block {
-    pub frictional: bool,
-}
-
-impl Block {
-    fn n_rows(self) -> usize {
-        shape(self.frictional).0
-    }
-
-    fn multipliers(self) -> usize {
-        shape(self.frictional).1
-    }
-}
-
-impl From<Law> for Block {
-    fn from(law: Law) -> Self {
-        Self {
-            frictional: law.is_frictional(),
-        }
-    }
-}
 
 /// Where one contact sits in an LCP of a sequence of contacts.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -152,7 +119,12 @@ pub struct ContactLcp<'a> {
     /// The block-diagonal law matrices A and G (n_lambda x n_rows).
     pub a: MatRef<'a, f64>,
     pub g: MatRef<'a, f64>,
-    pub blocks: &'a [Block],
+    /// Each contact's law: its rows of B and multipliers ([`Law::n_rows`],
+    /// [`Law::multipliers`]), in the order of W's rows.
+    pub laws: &'a [Law],
+    /// Identifies W: the same W for the same generation (the caller counts the
+    /// operators it builds); the cache is rebuilt for another.
+    pub generation: usize,
     /// The solver of the full LCP (its covering vector is restricted to the
     /// multipliers solved for).
     pub lemke: &'a Lemke,
@@ -173,7 +145,7 @@ impl ContactLcp<'_> {
         basis: &[bool],
     ) -> Result<ContactSolution, LcpSolution> {
         let slots: Vec<Slot> = lay_out(
-            (self.blocks.iter().enumerate()).map(|(c, b)| (c, b.n_rows(), b.multipliers())),
+            (self.laws.iter().enumerate()).map(|(c, l)| (c, l.n_rows(), l.multipliers())),
         )
         .collect();
         let (r, m) = slots
@@ -190,15 +162,16 @@ impl ContactLcp<'_> {
         }
         let mut pivots = 0;
         loop {
+            let carried: Vec<&Slot> = slots.iter().filter(|s| carrying[s.contact]).collect();
             let (mut rows, mut mults) = (Vec::with_capacity(r), Vec::with_capacity(m));
-            for s in slots.iter().filter(|s| carrying[s.contact]) {
+            for s in &carried {
                 rows.extend(s.rows.clone());
                 mults.extend(s.multipliers.clone());
             }
             let (lambda_c, p_c, residual) = if rows.is_empty() {
                 (Vec::new(), Vec::new(), 0.0)
             } else {
-                let (sol, p_c) = self.restricted_lcp(&rows, &mults, s_free, &start)?;
+                let (sol, p_c) = self.restricted_lcp(&carried, (&rows, &mults), s_free, &start)?;
                 pivots += sol.pivots;
                 (sol.z, p_c, sol.residual)
             };
@@ -246,108 +219,117 @@ impl ContactLcp<'_> {
         }
     }
 
-    /// The LCP of the rows `rows` and multipliers `mults` with W_CC in place of W,
+    /// The LCP of the contacts `carried`, of rows `rows` and multipliers `mults`, with
+    /// W_CC in place of W,
     /// solved by exchanges from the basis `basis` or else by Lemke: returns its solution and
     /// p_C = W_CC^-1 (s_free_C - G_C^T lambda_C).
     fn restricted_lcp(
         &self,
-        rows: &[usize],
-        mults: &[usize],
+        carried: &[&Slot],
+        (rows, mults): (&[usize], &[usize]),
         s_free: &[f64],
         basis: &[bool],
     ) -> Result<(LcpSolution, Vec<f64>), LcpSolution> {
         let lemke = self.lemke;
-        let (k, l) = (rows.len(), mults.len());
-        let w_id = self.w.as_ptr() as usize;
         let mut cache = self.cache.borrow_mut();
-        let position = cache
-            .entries
-            .iter()
-            .position(|e| e.w_id == w_id && e.rows == rows && e.mults == mults);
-        let entry = match position {
-            Some(i) => &mut cache.entries[i],
-            None => {
-                let Some(built) = self.restricted(rows, mults) else {
-                    return Err(LcpSolution {
-                        z: Vec::new(),
-                        w: Vec::new(),
-                        status: LcpStatus::NumericalFailure,
-                        pivots: 0,
-                        residual: f64::INFINITY,
-                    });
-                };
-                if cache.entries.len() == CACHED_SETS {
-                    cache.entries.remove(0);
-                }
-                cache.entries.push(built);
-                cache.entries.last_mut().expect("just pushed")
-            }
+        let Some(entry) = self.restricted(&mut cache.entry, carried, (rows, mults)) else {
+            return Err(LcpSolution {
+                z: Vec::new(),
+                w: Vec::new(),
+                status: LcpStatus::NumericalFailure,
+                pivots: 0,
+                residual: f64::INFINITY,
+            });
         };
-        let (llt, winv_gt, a_c, m_c) = (&entry.llt, &entry.winv_gt, &entry.a_c, &entry.m_c);
-        let factor = &mut entry.basis;
-        let mut winv_s = Mat::from_fn(k, 1, |i, _| s_free[rows[i]]);
-        llt.solve_in_place(winv_s.as_mut());
-        let q_c: Vec<f64> = (a_c.iter())
+        let w_cc_inv = entry.w_cc_inv.inverse();
+        let s_c = Mat::from_fn(rows.len(), 1, |i, _| s_free[rows[i]]);
+        let winv_s = w_cc_inv * &s_c;
+        let q_c: Vec<f64> = (entry.a_c.iter())
             .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
             .collect();
         let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
-        let sol = solve_by_exchanges(m_c.as_ref(), &q_c, &basis_c, EXCHANGE_BASES, factor)
+        let m_c = entry.m_c.as_ref();
+        let sol = solve_by_exchanges(m_c, &q_c, &basis_c, EXCHANGE_BASES, &mut entry.basis)
             .unwrap_or_else(|| {
                 let mut lemke_c = lemke.clone();
                 lemke_c.covering = lemke.covering.restricted(mults);
-                lemke_c.solve(m_c.as_ref(), &q_c)
+                lemke_c.solve(m_c, &q_c)
             });
         if sol.status != LcpStatus::Solved {
             return Err(sol);
         }
-        let p_c = (0..k)
-            .map(|i| winv_s[(i, 0)] - (0..l).map(|j| winv_gt[(i, j)] * sol.z[j]).sum::<f64>())
+        // p_C = W_CC^-1 s_C - W_CC^-1 (G_C^T lambda_C)
+        let mut gt_z = Mat::<f64>::zeros(rows.len(), 1);
+        for (row, z) in entry.g_c.iter().zip(&sol.z) {
+            for &(r, v) in row {
+                gt_z[(r, 0)] += v * z;
+            }
+        }
+        let winv_gt_z = w_cc_inv * gt_z;
+        let p_c = (0..rows.len())
+            .map(|i| winv_s[(i, 0)] - winv_gt_z[(i, 0)])
             .collect();
         Ok((sol, p_c))
     }
 
-    /// The restricted operators of the rows `rows` and multipliers `mults` (`None` if
-    /// W_CC is not positive definite). A_C and G_C have one or two nonzeros per row
-    /// (block-diagonal law blocks), so M_C = A_C W_CC^-1 G_C^T costs O(k^3) for
-    /// W_CC^-1 and O(l^2) after it.
-    fn restricted(&self, rows: &[usize], mults: &[usize]) -> Option<Restricted> {
+    /// The restricted operators of the contacts `carried` (their rows `rows` and
+    /// multipliers `mults`, in order) in `entry`,
+    /// moved there from the set it holds for this W (W_CC^-1 updated,
+    /// [`PrincipalInverse::move_to`]) or built afresh for another W; `None` if W_CC
+    /// is not positive definite (and `entry` cleared). A_C and G_C have one or two
+    /// nonzeros per row (block-diagonal law blocks), so M_C = A_C W_CC^-1 G_C^T costs
+    /// O(l^2) after W_CC^-1.
+    fn restricted<'e>(
+        &self,
+        entry: &'e mut Option<Restricted>,
+        carried: &[&Slot],
+        (rows, mults): (&[usize], &[usize]),
+    ) -> Option<&'e mut Restricted> {
         let (w, a, g) = (self.w, self.a, self.g);
-        let (k, l) = (rows.len(), mults.len());
-        let w_cc = Mat::from_fn(k, k, |i, j| w[(rows[i], rows[j])]);
-        let llt = w_cc.llt(Side::Lower).ok()?;
+        let current = (entry.as_ref())
+            .is_some_and(|e| e.generation == self.generation && e.w_cc_inv.index() == rows && e.mults == mults);
+        if current {
+            return entry.as_mut();
+        }
+        let w_cc_inv = match entry.take() {
+            Some(mut e) if e.generation == self.generation => {
+                e.w_cc_inv.move_to(w, rows)?;
+                e.w_cc_inv
+            }
+            _ => PrincipalInverse::new(w, rows)?,
+        };
+        // A and G are block diagonal: a multiplier's nonzeros lie in its contact's rows
         let nonzeros = |x: MatRef<'_, f64>| -> Vec<Vec<(usize, f64)>> {
-            mults
-                .iter()
-                .map(|&i| {
-                    (rows.iter().enumerate())
-                        .filter_map(|(c, &j)| (x[(i, j)] != 0.0).then_some((c, x[(i, j)])))
-                        .collect()
-                })
-                .collect()
+            let mut out = Vec::with_capacity(mults.len());
+            let mut first_row = 0;
+            for s in carried {
+                for i in s.multipliers.clone() {
+                    let row = (s.rows.clone().enumerate())
+                        .filter(|&(_, j)| x[(i, j)] != 0.0)
+                        .map(|(c, j)| (first_row + c, x[(i, j)]));
+                    out.push(row.collect());
+                }
+                first_row += s.rows.len();
+            }
+            out
         };
         let (a_c, g_c) = (nonzeros(a), nonzeros(g));
-        let w_cc_inv = llt.inverse();
-        let winv_gt = Mat::from_fn(k, l, |r, j| {
-            g_c[j]
-                .iter()
-                .map(|&(c, v)| w_cc_inv[(r, c)] * v)
-                .sum::<f64>()
-        });
-        let m_c = Mat::from_fn(l, l, |i, j| {
+        let h = w_cc_inv.inverse();
+        let m_c = Mat::from_fn(mults.len(), mults.len(), |i, j| {
             a_c[i]
                 .iter()
-                .map(|&(r, v)| v * winv_gt[(r, j)])
+                .map(|&(r, v)| v * g_c[j].iter().map(|&(c, u)| h[(r, c)] * u).sum::<f64>())
                 .sum::<f64>()
         });
-        Some(Restricted {
-            w_id: w.as_ptr() as usize,
-            rows: rows.to_vec(),
+        *entry = Some(Restricted {
+            generation: self.generation,
             mults: mults.to_vec(),
-            llt,
-            winv_gt,
+            w_cc_inv,
             a_c,
+            g_c,
             m_c,
             basis: None,
-        })
+        });
+        entry.as_mut()
     }
 }

@@ -1,6 +1,8 @@
-//! Sparse linear algebra: every sparse Cholesky ([`factor`]), one Lanczos
-//! ([`lanczos`]) and the shift-invert eigensolver built on both ([`shift_invert`]).
+//! Linear algebra: every sparse Cholesky ([`factor`]), one Lanczos ([`lanczos`]),
+//! the shift-invert eigensolver built on both ([`shift_invert`]), and the inverse of
+//! a principal block kept while its index set changes ([`principal`]).
 
 pub mod factor;
 pub(crate) mod lanczos;
+pub mod principal;
 pub mod shift_invert;

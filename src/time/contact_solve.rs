@@ -8,8 +8,8 @@ use super::contact_rows::lcp_failure;
 use super::operators::{Operators, Pass, WarmStart};
 use super::{ContactRecord, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
-use crate::contact::step_lcp::{Block, ContactLcp};
-use crate::contact::Contact;
+use crate::contact::step_lcp::{ContactLcp, RestrictedCache};
+use crate::contact::{Contact, Law};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, LcpSolver, LcpStatus, Lemke};
@@ -96,8 +96,9 @@ impl ContactSolver {
                 let s_free = operator.contact_strain(du, input.delta_hat);
                 match (&ops.lcp, &mut diag.export) {
                     (LcpMethod::Lemke(lemke), None) => {
-                        let (basis, cache) = warm.for_generation(ops.generation);
-                        restricted_lcp(operator, lemke, input, basis, cache, &s_free)
+                        let (basis, cache) = warm.for_pass(pass);
+                        let lent = (basis, cache, ops.generation);
+                        restricted_lcp(operator, lemke, input, lent, &s_free)
                     }
                     (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, &s_free),
                 }
@@ -118,22 +119,18 @@ impl ContactSolver {
 type LcpSolved = (Vec<f64>, Vec<f64>, usize, f64);
 
 /// The fast path (docs/method.md section 4.8): Lemke on the contacts that carry force,
-/// warm-started from the previous basis, the restricted operators from `cache`.
+/// warm-started from the previous basis, the restricted operators from the cache
+/// (`warm`: the basis, the cache of this pass and the operators' generation).
 fn restricted_lcp(
     operator: &ContactOperator,
     lemke: &Lemke,
     input: &StepInput<'_>,
-    basis: &mut [bool],
-    cache: &mut crate::contact::step_lcp::RestrictedCache,
+    warm: (&mut [bool], &mut RestrictedCache, usize),
     s_free: &[f64],
 ) -> Result<LcpSolved> {
+    let (basis, cache, generation) = warm;
     let contacts = &input.model.contacts;
-    let blocks: Vec<Block> = contacts
-        .iter()
-        .map(|c| Block {
-            frictional: c.is_frictional(),
-        })
-        .collect();
+    let laws: Vec<Law> = contacts.iter().map(Contact::law).collect();
     // the contacts that carried force in the previous step
     let mut row = 0;
     let guess: Vec<bool> = contacts
@@ -151,7 +148,8 @@ fn restricted_lcp(
         w,
         a,
         g,
-        blocks: &blocks,
+        laws: &laws,
+        generation,
         lemke,
         cache: &lent,
     };

@@ -161,27 +161,25 @@ pub(super) struct WarmStart {
     /// lambda_j > 0 in the last contact LCP solved: its complementary basis, tried
     /// first in the next one (one for both LCPs of the contact-stabilised scheme).
     basis: Vec<bool>,
-    /// The restricted LCP operators of the last contact sets, and the generation of
-    /// the operators they were built from.
-    cache: (usize, RestrictedCache),
+    /// The restricted LCP operators of the last contact set of each pass's W (each
+    /// keyed by the generation of the operators it was built from).
+    caches: [RestrictedCache; 2],
 }
 
 impl WarmStart {
     pub fn new(n_multipliers: usize) -> Self {
         Self {
             basis: vec![false; n_multipliers],
-            cache: (0, RestrictedCache::default()),
+            caches: Default::default(),
         }
     }
 
-    /// The basis and the cache of the restricted operators, the cache emptied first
-    /// if it holds those of another generation of the contact operators.
-    pub fn for_generation(&mut self, generation: usize) -> (&mut [bool], &mut RestrictedCache) {
-        let (built_for, cache) = &mut self.cache;
-        if *built_for != generation {
-            cache.clear();
-            *built_for = generation;
-        }
+    /// The basis and the cache of the restricted operators of `pass`'s W.
+    pub fn for_pass(&mut self, pass: Pass) -> (&mut [bool], &mut RestrictedCache) {
+        let cache = match pass {
+            Pass::Step => &mut self.caches[0],
+            Pass::Predictor => &mut self.caches[1],
+        };
         (&mut self.basis, cache)
     }
 }

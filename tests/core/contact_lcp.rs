@@ -5,7 +5,8 @@
 use crate::lcp::{enumerate_solutions, inf_dist, inf_norm};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
-use pqcontact::contact::step_lcp::{Block, ContactLcp, ContactSolution};
+use pqcontact::contact::step_lcp::{ContactLcp, ContactSolution};
+use pqcontact::contact::Law;
 use pqcontact::lcp::{
     complementarity_residual, solve_by_exchanges, solve_on_basis, CoveringVector, LcpStatus, Lemke,
 };
@@ -13,7 +14,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestCaseError, TestRunner};
 use std::cell::Cell;
 
-/// The full PQP LCP of `blocks`: A, G block diagonal (law blocks of
+/// The full PQP LCP of contacts of the laws `laws`: A, G block diagonal (law blocks of
 /// src/contact/mod.rs), M = A W^-1 G^T, q = -A W^-1 s_free, and the covering vector
 /// (1 + mu, 1 + mu, 1) per frictional contact, 1 per frictionless one.
 struct FullLcp {
@@ -27,17 +28,14 @@ struct FullLcp {
     cache: std::cell::RefCell<pqcontact::contact::step_lcp::RestrictedCache>,
 }
 
-fn full_lcp(w: MatRef<'_, f64>, s_free: &[f64], blocks: &[Block], mu: f64) -> FullLcp {
+fn full_lcp(w: MatRef<'_, f64>, s_free: &[f64], laws: &[Law]) -> FullLcp {
     let nr = s_free.len();
-    let nm: usize = blocks
-        .iter()
-        .map(|b| if b.frictional { 3 } else { 1 })
-        .sum();
+    let nm: usize = laws.iter().map(|l| l.multipliers()).sum();
     let (mut a, mut g) = (Mat::zeros(nm, nr), Mat::zeros(nm, nr));
     let mut d = Vec::new();
     let (mut i, mut j) = (0, 0);
-    for b in blocks {
-        if b.frictional {
+    for law in laws {
+        if let Law::Coulomb { mu } = *law {
             for (k, (ak, gk)) in [([1.0, mu], [1.0, 0.0]), ([-1.0, mu], [-1.0, 0.0])]
                 .into_iter()
                 .enumerate()
@@ -112,12 +110,13 @@ fn assert_solves_full(
     Ok(())
 }
 
-fn contact_lcp<'a>(lcp: &'a FullLcp, w: MatRef<'a, f64>, blocks: &'a [Block]) -> ContactLcp<'a> {
+fn contact_lcp<'a>(lcp: &'a FullLcp, w: MatRef<'a, f64>, laws: &'a [Law]) -> ContactLcp<'a> {
     ContactLcp {
         w,
         a: lcp.a.as_ref(),
         g: lcp.g.as_ref(),
-        blocks,
+        laws,
+        generation: 1,
         lemke: &lcp.lemke,
         cache: &lcp.cache,
     }
@@ -173,9 +172,11 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
     cfg.max_global_rejects = cases / 50;
     let mut runner = TestRunner::new(cfg);
     let result = runner.run(&strategy, |(fric, l, s_free, guess, basis, mu)| {
-        let blocks: Vec<Block> = fric.iter().map(|&f| Block { frictional: f }).collect();
+        let laws: Vec<Law> = (fric.iter())
+            .map(|&f| if f { Law::Coulomb { mu } } else { Law::Frictionless })
+            .collect();
         let w = delassus(&l, s_free.len());
-        let lcp = full_lcp(w.as_ref(), &s_free, &blocks, mu);
+        let lcp = full_lcp(w.as_ref(), &s_free, &laws);
         let sols = enumerate_solutions(lcp.m.as_ref(), &lcp.q);
         if sols.is_empty() {
             return Err(TestCaseError::reject("no complementary basic solution"));
@@ -189,7 +190,7 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
             return Err(TestCaseError::reject("contact force not unique"));
         }
         let basis = &basis[..lcp.q.len()];
-        let sol = contact_lcp(&lcp, w.as_ref(), &blocks)
+        let sol = contact_lcp(&lcp, w.as_ref(), &laws)
             .solve(&s_free, &guess, basis)
             .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
         assert_solves_full(&lcp, &s_free, &sol)?;
@@ -204,8 +205,8 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
         prop_assert_eq!(cold.status, LcpStatus::Solved);
         prop_assert!(inf_dist(&forces(&lcp, &s_free, &cold.z).0, &p) <= tol);
         let mut row = 0;
-        for b in &blocks {
-            let n = 1 + usize::from(b.frictional);
+        for law in &laws {
+            let n = law.n_rows();
             let counter = if sol.p[row..row + n].iter().all(|&x| x == 0.0) {
                 &open
             } else {
@@ -249,10 +250,10 @@ fn proptest_restricted_lcp_frictionless_equals_cold_lemke() {
         ),
     ));
     let result = runner.run(&strategy, |(l, s_free, guess, basis)| {
-        let blocks = vec![Block { frictional: false }; s_free.len()];
+        let laws = vec![Law::Frictionless; s_free.len()];
         let w = delassus(&l, s_free.len());
-        let lcp = full_lcp(w.as_ref(), &s_free, &blocks, 0.0);
-        let sol = contact_lcp(&lcp, w.as_ref(), &blocks)
+        let lcp = full_lcp(w.as_ref(), &s_free, &laws);
+        let sol = contact_lcp(&lcp, w.as_ref(), &laws)
             .solve(&s_free, &guess, &basis)
             .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
         assert_solves_full(&lcp, &s_free, &sol)?;
@@ -405,4 +406,73 @@ fn proptest_solve_by_exchanges_matches_cold_lemke() {
         random_solved.get(),
         random_declined.get()
     );
+}
+
+/// One cache carried across the solves of a run, whose contact sets change from
+/// solve to solve (W_CC^-1 bordered and reduced, src/linalg/principal.rs), gives
+/// the solutions of a fresh cache: 3 to 16 frictionless contacts (unique solution)
+/// on one random SPD W, 16 solves each with random free strains and guesses. The
+/// multipliers must agree within 1e-10 of their scale and both must solve the full
+/// LCP; the set of contacts carrying force must change in some solves.
+#[test]
+fn proptest_carried_cache_equals_fresh_cache() {
+    let strategy = (3usize..=16).prop_flat_map(|k| {
+        (
+            prop::collection::vec(-1.0..1.0f64, k * k),
+            prop::collection::vec(
+                (
+                    prop::collection::vec(-1.0..1.0f64, k),
+                    prop::collection::vec(any::<bool>(), k),
+                ),
+                16,
+            ),
+        )
+    });
+    let changed = Cell::new(0u32);
+    let mut runner = TestRunner::new(config(
+        64,
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/contact_lcp_carried.txt"
+        ),
+    ));
+    let result = runner.run(&strategy, |(l, solves)| {
+        let k = solves[0].0.len();
+        let laws = vec![Law::Frictionless; k];
+        let w = delassus(&l, k);
+        let carried = std::cell::RefCell::default();
+        let mut basis = vec![false; k];
+        let mut last_set: Option<Vec<bool>> = None;
+        for (s_free, guess) in solves {
+            let lcp = full_lcp(w.as_ref(), &s_free, &laws);
+            let on_carried = ContactLcp {
+                cache: &carried,
+                ..contact_lcp(&lcp, w.as_ref(), &laws)
+            };
+            let sol = (on_carried.solve(&s_free, &guess, &basis))
+                .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+            let fresh = (contact_lcp(&lcp, w.as_ref(), &laws).solve(&s_free, &guess, &basis))
+                .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+            assert_solves_full(&lcp, &s_free, &sol)?;
+            assert_solves_full(&lcp, &s_free, &fresh)?;
+            let tol = 1e-10 * inf_norm(&fresh.lambda).max(1.0);
+            prop_assert!(
+                inf_dist(&sol.lambda, &fresh.lambda) <= tol,
+                "{:?} vs {:?}",
+                sol.lambda,
+                fresh.lambda
+            );
+            let set: Vec<bool> = sol.p.iter().map(|&p| p != 0.0).collect();
+            if last_set.as_ref().is_some_and(|s| *s != set) {
+                changed.set(changed.get() + 1);
+            }
+            last_set = Some(set);
+            basis = sol.lambda.iter().map(|&x| x > 0.0).collect();
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(changed.get() > 0, "the contact set never changed");
 }

@@ -27,6 +27,7 @@ mod moreau_jean;
 mod newmark;
 mod pairing;
 mod penalty;
+mod principal_inverse;
 mod punch;
 mod scene_errors;
 mod snapshots;
