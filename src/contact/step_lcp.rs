@@ -23,8 +23,8 @@
 //! inverse, [`PrincipalInverse`]) instead of refactoring it in O(k^3).
 
 use crate::contact::Law;
-use crate::linalg::principal::PrincipalInverse;
 use crate::lcp::{solve_by_exchanges, BasisFactor, LcpSolution, LcpStatus, Lemke};
+use crate::linalg::principal::PrincipalInverse;
 use faer::{Mat, MatRef};
 use std::cell::RefCell;
 use std::ops::Range;
@@ -144,10 +144,9 @@ impl ContactLcp<'_> {
         guess: &[bool],
         basis: &[bool],
     ) -> Result<ContactSolution, LcpSolution> {
-        let slots: Vec<Slot> = lay_out(
-            (self.laws.iter().enumerate()).map(|(c, l)| (c, l.n_rows(), l.multipliers())),
-        )
-        .collect();
+        let slots: Vec<Slot> =
+            lay_out((self.laws.iter().enumerate()).map(|(c, l)| (c, l.n_rows(), l.multipliers())))
+                .collect();
         let (r, m) = slots
             .last()
             .map_or((0, 0), |s| (s.rows.end, s.multipliers.end));
@@ -286,8 +285,9 @@ impl ContactLcp<'_> {
         (rows, mults): (&[usize], &[usize]),
     ) -> Option<&'e mut Restricted> {
         let (w, a, g) = (self.w, self.a, self.g);
-        let current = (entry.as_ref())
-            .is_some_and(|e| e.generation == self.generation && e.w_cc_inv.index() == rows && e.mults == mults);
+        let current = (entry.as_ref()).is_some_and(|e| {
+            e.generation == self.generation && e.w_cc_inv.index() == rows && e.mults == mults
+        });
         if current {
             return entry.as_mut();
         }

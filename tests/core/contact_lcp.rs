@@ -173,7 +173,13 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
     let mut runner = TestRunner::new(cfg);
     let result = runner.run(&strategy, |(fric, l, s_free, guess, basis, mu)| {
         let laws: Vec<Law> = (fric.iter())
-            .map(|&f| if f { Law::Coulomb { mu } } else { Law::Frictionless })
+            .map(|&f| {
+                if f {
+                    Law::Coulomb { mu }
+                } else {
+                    Law::Frictionless
+                }
+            })
             .collect();
         let w = delassus(&l, s_free.len());
         let lcp = full_lcp(w.as_ref(), &s_free, &laws);

@@ -7,7 +7,7 @@ use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef, Side};
 use pqcontact::linalg::principal::PrincipalInverse;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestCaseError, TestRunner};
+use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner};
 use std::cell::Cell;
 
 /// W_SS^-1 by a fresh Cholesky factorisation, in the order of S.
@@ -128,6 +128,6 @@ fn a_join_that_is_not_positive_definite_is_refused() {
     let mut h = PrincipalInverse::new(w.as_ref(), &[0, 1]).expect("SPD block");
     assert!(h.move_to(w.as_ref(), &[0, 1, 2]).is_none());
     assert_eq!(h.index(), &[0, 1]);
-    assert_eq!(h.inverse()[(1, 1)], 0.5);
+    assert!((h.inverse()[(1, 1)] - 0.5).abs() <= 1e-15);
     assert!(PrincipalInverse::new(w.as_ref(), &[2]).is_none());
 }
