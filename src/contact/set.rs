@@ -14,7 +14,7 @@
 //! solve. It needs only the dofs and the nodes' positions (`crate::fem::dofs`), not
 //! the model.
 
-use crate::contact::step_lcp::{lay_out, Block, Slot};
+use crate::contact::step_lcp::{lay_out, Slot};
 use crate::contact::{Contact, ContactState, Frame, Law, SparseRow, Surfaces};
 use crate::fem::dofs::{DofMap, Node};
 use crate::lcp::{CoveringVector, Lemke};
@@ -238,9 +238,9 @@ impl ContactSet {
         self.with_covering(lemke, &(0..self.len()).collect::<Vec<_>>())
     }
 
-    /// The laws' shapes for [`crate::contact::step_lcp::ContactLcp`].
-    pub fn blocks(&self) -> Vec<Block> {
-        self.contacts.iter().map(|c| c.law.into()).collect()
+    /// Every contact's law, for [`crate::contact::step_lcp::ContactLcp`].
+    pub fn laws(&self) -> Vec<Law> {
+        self.contacts.iter().map(|c| c.law).collect()
     }
 
     /// Which contacts carry force in `p` (one entry per row of B): any nonzero row.

@@ -95,8 +95,9 @@ impl ContactSolver {
                 let s_free = operator.contact_strain(du, input.delta_hat);
                 match (&ops.lcp, &mut diag.export) {
                     (LcpMethod::Lemke(lemke), None) => {
-                        let (basis, cache) = warm.for_generation(ops.generation);
-                        restricted_lcp(operator, lemke, input, basis, cache, &s_free)
+                        let (basis, cache) = warm.for_pass(pass);
+                        let lent = (basis, cache, ops.generation);
+                        restricted_lcp(operator, lemke, input, lent, &s_free)
                     }
                     (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, &s_free),
                 }
@@ -117,17 +118,18 @@ impl ContactSolver {
 type LcpSolved = (Vec<f64>, Vec<f64>, usize, f64);
 
 /// The fast path (docs/method.md section 4.8): Lemke on the contacts that carry force,
-/// warm-started from the previous basis, the restricted operators from `cache`.
+/// warm-started from the previous basis, the restricted operators from the cache
+/// (`warm`: the basis, the cache of this pass and the operators' generation).
 fn restricted_lcp(
     operator: &ContactOperator,
     lemke: &Lemke,
     input: &StepInput<'_>,
-    basis: &mut [bool],
-    cache: &mut RestrictedCache,
+    warm: (&mut [bool], &mut RestrictedCache, usize),
     s_free: &[f64],
 ) -> Result<LcpSolved> {
+    let (basis, cache, generation) = warm;
     let contacts = &input.model.contacts;
-    let blocks = contacts.blocks();
+    let laws = contacts.laws();
     // the contacts that carried force in the previous step
     let guess = contacts.carrying(input.previous_forces);
     let (w, (a, g)) = (operator.delassus(), operator.law());
@@ -137,7 +139,8 @@ fn restricted_lcp(
         w,
         a,
         g,
-        blocks: &blocks,
+        laws: &laws,
+        generation,
         lemke,
         cache: &lent,
     };
