@@ -19,3 +19,4 @@ pub mod rigid;
 pub mod scale;
 pub mod stability;
 pub mod wedge;
+pub mod work_precision;

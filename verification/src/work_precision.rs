@@ -1,0 +1,558 @@
+//! Work-precision on equal terms (issue 15, item 4): every compared method's error
+//! against one converged reference per example, at the paper's mesh with dt refined
+//! and with h and dt refined together.
+//!
+//! A reference computed at the same h by one method measures the other methods'
+//! distance from that method's semi-discrete model, not their accuracy: mass
+//! redistribution changes the mass matrix (docs/method.md section 8), penalty changes
+//! the contact law (section 4 is its eps -> infinity limit), so those distances
+//! plateau however small dt gets. Here the reference is the exact solution for the
+//! bars (section 6); for the H structure and the punch it is the finest of three
+//! levels of one method with h and dt refined together by 2, whose own error is
+//! estimated from those levels ([`Reference`]). Every method with a consistent
+//! space discretisation and the exact contact law converges to it as h, dt -> 0.
+
+use crate::exact::bar_impact::ExactSolution;
+use crate::methods::{self, Method, Setting, BARS, H_STRUCTURE, PUNCH};
+use crate::observe::{observe, Observation, Probe};
+use crate::{bars, fit, h_structure, parallel, punch};
+use pqcontact::error::{Error, Result};
+use pqcontact::scene::{Scene, SceneFile};
+use serde::Serialize;
+
+/// Runs that would take more steps are not run (reported as such).
+pub const MAX_STEPS: usize = 200_000;
+
+/// A discretisation: elements (per bar, per beam, per side of the block) and dt.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Resolution {
+    pub elements: usize,
+    pub dt: f64,
+}
+
+impl Resolution {
+    /// This resolution and `n - 1` more, each with twice the elements and half the dt.
+    pub fn halvings(self, n: usize) -> Vec<Resolution> {
+        (0..n)
+            .map(|k| Resolution {
+                elements: self.elements << k,
+                dt: self.dt / f64::powi(2.0, k as i32),
+            })
+            .collect()
+    }
+}
+
+/// How the compared runs are refined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Refinement {
+    /// The paper's mesh, dt refined: the errors floor at that mesh's space error.
+    FixedH,
+    /// h and dt refined together by 2 (the Courant number kept).
+    Together,
+}
+
+impl Refinement {
+    pub const ALL: [Refinement; 2] = [Refinement::FixedH, Refinement::Together];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Refinement::FixedH => "the paper's mesh, dt refined",
+            Refinement::Together => "h and dt refined together",
+        }
+    }
+}
+
+/// The paper examples of the comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Case {
+    Bars,
+    HStructure,
+    Punch,
+}
+
+/// The levels of one example's study.
+#[derive(Debug, Clone, Serialize)]
+pub struct Grid {
+    /// The shipped scene's discretisation, a level of both series.
+    pub paper: Resolution,
+    /// Fixed-h levels (the paper's mesh), coarsest dt first.
+    pub fixed_h: Vec<Resolution>,
+    /// Together levels, coarsest first.
+    pub together: Vec<Resolution>,
+    /// The computed reference's three levels (h and dt halved from one to the next);
+    /// unused for the bars.
+    pub reference: [Resolution; 3],
+}
+
+impl Case {
+    pub const ALL: [Case; 3] = [Case::Bars, Case::HStructure, Case::Punch];
+
+    pub fn setting(self) -> Setting {
+        match self {
+            Case::Bars => BARS,
+            Case::HStructure => H_STRUCTURE,
+            Case::Punch => PUNCH,
+        }
+    }
+
+    /// The method whose finest solution is the reference; `None`: the exact solution.
+    /// The H structure: contact-stabilised Newmark, the shipped scheme (eight
+    /// switches, four impacts, at every dt; second order in dt and third in h,
+    /// docs/verification.md section 2). The punch: mass redistribution, the shipped
+    /// scheme (no chatter; second order in dt); the mass it moves lies in the surface
+    /// row, O(h) of the block's, so its limit as h -> 0 is the continuum's.
+    pub fn reference_method(self) -> Option<Method> {
+        match self {
+            Case::Bars => None,
+            Case::HStructure => Some(Method::PqpContactStabilized),
+            Case::Punch => Some(Method::PqpMassRedistribution),
+        }
+    }
+
+    /// The report's levels: the paper's discretisation is in both series; the
+    /// reference's finest level is two halvings below the finest charted one.
+    pub fn report_grid(self) -> Grid {
+        match self {
+            Case::Bars => {
+                let paper = Resolution {
+                    elements: 40,
+                    dt: 5e-3,
+                };
+                Grid {
+                    paper,
+                    fixed_h: fixed(paper, &[5e-3, 2.5e-3, 1.25e-3, 6.25e-4]),
+                    together: paper.halvings(4),
+                    reference: paper.halvings(3).try_into().expect("three levels"),
+                }
+            }
+            Case::HStructure => {
+                let paper = Resolution {
+                    elements: 20,
+                    dt: 2e-5,
+                };
+                Grid {
+                    paper,
+                    fixed_h: fixed(paper, &[1e-4, 5e-5, 2e-5, 1e-5]),
+                    together: Resolution {
+                        elements: 10,
+                        dt: 4e-5,
+                    }
+                    .halvings(3),
+                    reference: Resolution {
+                        elements: 40,
+                        dt: 1e-5,
+                    }
+                    .halvings(3)
+                    .try_into()
+                    .expect("three levels"),
+                }
+            }
+            Case::Punch => {
+                let paper = Resolution {
+                    elements: 10,
+                    dt: 5e-4,
+                };
+                Grid {
+                    paper,
+                    fixed_h: fixed(paper, &[1e-3, 5e-4, 2.5e-4, 1.25e-4]),
+                    together: Resolution {
+                        elements: 5,
+                        dt: 1e-3,
+                    }
+                    .halvings(3),
+                    reference: Resolution {
+                        elements: 20,
+                        dt: 2.5e-4,
+                    }
+                    .halvings(3)
+                    .try_into()
+                    .expect("three levels"),
+                }
+            }
+        }
+    }
+
+    /// The quantity compared, the norm and the output times, for the page.
+    pub fn quantity(self) -> &'static str {
+        match self {
+            Case::Bars => "the interface displacements u(bar1.end) and u(bar2.start)",
+            Case::HStructure => "the mass's displacement u_x (t in [0, 0.5] s)",
+            Case::Punch => "the total normal contact force of the half model (t in [0, 0.03])",
+        }
+    }
+
+    /// Output times: every `sample` (a multiple of every studied dt).
+    pub fn sample(self) -> f64 {
+        match self {
+            Case::Bars => 5e-3,
+            Case::HStructure => h_structure::SAMPLE,
+            Case::Punch => punch::SAMPLE,
+        }
+    }
+
+    fn probe(self, scene: &Scene) -> Probe {
+        match self {
+            Case::Bars => bars::probe(scene),
+            Case::HStructure => {
+                let mut p = h_structure::probe(scene);
+                Box::new(move |sim, r| vec![p(sim, r)[0]])
+            }
+            Case::Punch => {
+                let mut p = punch::probe(scene);
+                Box::new(move |sim, r| vec![p(sim, r)[0]])
+            }
+        }
+    }
+
+    /// `raw` at resolution `res`, writing no files.
+    pub fn refine(self, raw: &SceneFile, res: Resolution) -> SceneFile {
+        match self {
+            Case::Bars => {
+                let mut r = raw.clone();
+                r.bars.iter_mut().for_each(|b| b.elements = res.elements);
+                r.time.dt = res.dt;
+                r.output.probes = vec!["bar1.end".into(), "bar2.start".into()];
+                r.output.vtk_every = None;
+                r
+            }
+            Case::HStructure => h_structure::with_dt(
+                &h_structure::with_elements(raw, res.elements),
+                h_structure::WINDOW,
+                res.dt,
+            ),
+            Case::Punch => punch::with_dt(&punch::with_mesh(raw, res.elements), res.dt),
+        }
+    }
+
+    /// Element length at `elements`.
+    pub fn h(self, raw: &SceneFile, elements: usize) -> f64 {
+        let length = match self {
+            Case::Bars => raw.bars[0].length,
+            Case::HStructure => raw.frames[0].end[1] - raw.frames[0].start[1],
+            Case::Punch => raw.blocks[0].size.map_or(f64::NAN, |s| s[0]),
+        };
+        length / elements as f64
+    }
+}
+
+/// Levels at `paper`'s mesh with time steps `dts`.
+fn fixed(paper: Resolution, dts: &[f64]) -> Vec<Resolution> {
+    dts.iter()
+        .map(|&dt| Resolution {
+            elements: paper.elements,
+            dt,
+        })
+        .collect()
+}
+
+/// What the errors are measured against, with its own estimated error.
+#[derive(Debug, Clone, Serialize)]
+pub struct Reference {
+    /// "the exact solution" or the method and finest resolution.
+    pub is: String,
+    /// The computed reference's levels, coarsest first (empty for the exact one).
+    pub levels: Vec<Resolution>,
+    /// Relative RMS difference of the two finest levels ([`relative_rms`] against the
+    /// finest), and the order observed from the three levels
+    /// ([`fit::three_level_order`]).
+    pub last_difference: Option<f64>,
+    pub observed_order: Option<f64>,
+    /// Richardson's estimate of the finest level's error, d / (2^p - 1).
+    pub richardson_estimate: Option<f64>,
+    /// The estimate used: the larger of the last difference and Richardson's (the
+    /// difference bounds the error of a monotone sequence of order >= 1; Richardson
+    /// is larger when the order is below 1); 0 for the exact solution.
+    pub estimated_error: f64,
+    pub wall_time_s: f64,
+    /// `histories[q][k]`: compared quantity q at output time k.
+    #[serde(skip)]
+    pub histories: Vec<Vec<f64>>,
+}
+
+/// RMS over every compared quantity and output time of `a - reference`, divided by
+/// the largest |reference|.
+pub fn relative_rms(a: &[Vec<f64>], reference: &[Vec<f64>]) -> f64 {
+    let (mut sq, mut n, mut scale) = (0.0, 0usize, 0.0f64);
+    for (x, r) in a.iter().zip(reference) {
+        sq += fit::rms_difference(x, r).powi(2) * r.len() as f64;
+        n += r.len();
+        scale = scale.max(fit::max_abs(r));
+    }
+    (sq / n.max(1) as f64).sqrt() / scale
+}
+
+/// The exact interface displacements at the output times 0, sample, ..., t_end.
+fn exact_reference(exact: &ExactSolution, t_end: f64, sample: f64) -> Reference {
+    let n = (t_end / sample).round() as usize;
+    let (mut ua, mut ub) = (Vec::new(), Vec::new());
+    for k in 0..=n {
+        let (a, b) = exact.interface_displacement(k as f64 * sample);
+        ua.push(a);
+        ub.push(b);
+    }
+    Reference {
+        is: "the exact solution (method of characteristics, docs/method.md section 6)".into(),
+        levels: Vec::new(),
+        last_difference: None,
+        observed_order: None,
+        richardson_estimate: None,
+        estimated_error: 0.0,
+        wall_time_s: 0.0,
+        histories: vec![ua, ub],
+    }
+}
+
+/// One example set up for the study.
+pub struct Example {
+    pub case: Case,
+    pub raw: SceneFile,
+    pub file: String,
+    pub grid: Grid,
+    /// Penalty stiffness of the penalty methods.
+    pub eps: f64,
+    exact: Option<ExactSolution>,
+}
+
+impl Example {
+    pub fn new(case: Case, raw: SceneFile, file: &str, grid: Grid, eps: f64) -> Result<Self> {
+        let exact = match case {
+            Case::Bars => Some(bars::exact_solution(&raw)?),
+            _ => None,
+        };
+        Ok(Example {
+            case,
+            raw,
+            file: file.into(),
+            grid,
+            eps,
+            exact,
+        })
+    }
+
+    /// Observes `r` (already refined) at the case's output times.
+    fn observe(&self, r: &SceneFile) -> Result<Observation> {
+        let case = self.case;
+        observe(r, &self.file, case.sample(), &move |s: &Scene| {
+            case.probe(s)
+        })
+    }
+
+    /// The reference: the exact solution, or the reference method at the grid's
+    /// three reference levels (run concurrently), the finest kept.
+    pub fn reference(&self) -> Result<Reference> {
+        let method = match (&self.exact, self.case.reference_method()) {
+            (Some(exact), _) => {
+                let (t_end, sample) = (self.raw.time.t_end, self.case.sample());
+                return Ok(exact_reference(exact, t_end, sample));
+            }
+            (None, Some(method)) => method,
+            (None, None) => unreachable!("a case without an exact solution names its method"),
+        };
+        let raw = method.apply(&self.raw, self.eps);
+        let levels = parallel::try_map(&self.grid.reference, |&res| {
+            self.observe(&self.case.refine(&raw, res))
+        })?;
+        let [coarse, medium, fine] = [0, 1, 2].map(|i| &levels[i].histories);
+        let d = relative_rms(medium, fine);
+        let concat = |h: &[Vec<f64>]| h.concat();
+        let p = fit::three_level_order([&concat(coarse), &concat(medium), &concat(fine)], 2.0);
+        let richardson = if p > 0.0 {
+            d / (2f64.powf(p) - 1.0)
+        } else {
+            f64::INFINITY
+        };
+        let finest = self.grid.reference[2];
+        Ok(Reference {
+            is: format!(
+                "{}, {} elements, dt {:.4e}",
+                method.label(),
+                finest.elements,
+                finest.dt
+            ),
+            levels: self.grid.reference.to_vec(),
+            last_difference: Some(d),
+            observed_order: Some(p),
+            richardson_estimate: Some(richardson),
+            estimated_error: d.max(richardson),
+            wall_time_s: levels.iter().map(|l| l.wall_time_s).sum(),
+            histories: levels[2].histories.clone(),
+        })
+    }
+
+    /// One method's runs under `refinement` against `reference`, coarsest first. The
+    /// explicit method runs at the largest level dt / 2^j below 0.9 times its
+    /// critical step at that mesh (so it still divides the output interval); a level
+    /// over [`MAX_STEPS`] steps or that fails ends the series, with the reason.
+    pub fn series(&self, method: Method, refinement: Refinement, reference: &Reference) -> Series {
+        let raw = method.apply(&self.raw, self.eps);
+        let levels = match refinement {
+            Refinement::FixedH => &self.grid.fixed_h,
+            Refinement::Together => &self.grid.together,
+        };
+        let mut runs = Vec::new();
+        let mut not_run = None;
+        for &level in levels {
+            match self.run(method, &raw, level, reference) {
+                Ok(Some(run)) => runs.push(run),
+                Ok(None) => {
+                    not_run = Some(format!(
+                        "not run from {} elements, dt {:.3e}: over {MAX_STEPS} steps",
+                        level.elements, level.dt
+                    ));
+                    break;
+                }
+                Err(e) => {
+                    not_run = Some(format!("cannot run: {e}"));
+                    break;
+                }
+            }
+        }
+        Series {
+            method,
+            refinement,
+            runs,
+            not_run,
+        }
+    }
+
+    fn run(
+        &self,
+        method: Method,
+        raw: &SceneFile,
+        level: Resolution,
+        reference: &Reference,
+    ) -> Result<Option<Run>> {
+        let mut res = level;
+        let mut critical = None;
+        if method.is_explicit() {
+            let c = methods::critical_time_step(
+                &self.case.refine(&self.raw, res),
+                &self.file,
+                self.eps,
+            )?;
+            while res.dt > 0.9 * c {
+                res.dt *= 0.5;
+            }
+            critical = Some(c);
+        }
+        let r = self.case.refine(raw, res);
+        if r.time.t_end / res.dt > MAX_STEPS as f64 {
+            return Ok(None);
+        }
+        let o = self.observe(&r)?;
+        if o.histories.first().map(Vec::len) != reference.histories.first().map(Vec::len) {
+            return Err(Error::Model(format!(
+                "{}: {} output times against the reference's {}",
+                self.file,
+                o.times.len(),
+                reference.histories[0].len()
+            )));
+        }
+        Ok(Some(Run {
+            resolution: res,
+            h: self.case.h(&self.raw, res.elements),
+            critical,
+            wall_time_s: o.wall_time_s,
+            error: relative_rms(&o.histories, &reference.histories),
+            switches: o.switches,
+            max_penetration: o.max_penetration,
+            histories: o.histories,
+        }))
+    }
+}
+
+/// One run of a series.
+#[derive(Debug, Clone, Serialize)]
+pub struct Run {
+    pub resolution: Resolution,
+    pub h: f64,
+    /// The explicit method's estimated critical step at this mesh.
+    pub critical: Option<f64>,
+    pub wall_time_s: f64,
+    /// [`relative_rms`] against the reference.
+    pub error: f64,
+    pub switches: usize,
+    pub max_penetration: f64,
+    #[serde(skip)]
+    pub histories: Vec<Vec<f64>>,
+}
+
+/// One method's runs under one refinement.
+#[derive(Debug, Clone, Serialize)]
+pub struct Series {
+    pub method: Method,
+    pub refinement: Refinement,
+    pub runs: Vec<Run>,
+    /// Why the series stops (or never starts).
+    pub not_run: Option<String>,
+}
+
+impl Series {
+    /// Least-squares order of the error in h (together) or dt (fixed h).
+    pub fn fitted_order(&self) -> Option<f64> {
+        (self.runs.len() >= 2).then(|| {
+            let pts: Vec<(f64, f64)> = self
+                .runs
+                .iter()
+                .map(|r| match self.refinement {
+                    Refinement::FixedH => (r.resolution.dt, r.error),
+                    Refinement::Together => (r.h, r.error),
+                })
+                .collect();
+            fit::log_slope(&pts)
+        })
+    }
+}
+
+/// An example's whole study: the reference and every method under both refinements.
+#[derive(Debug, Clone, Serialize)]
+pub struct Study {
+    pub case: Case,
+    pub reference: Reference,
+    pub series: Vec<Series>,
+}
+
+impl Study {
+    /// The smallest error charted (every method, both refinements).
+    pub fn smallest_error(&self) -> f64 {
+        self.series
+            .iter()
+            .flat_map(|s| s.runs.iter().map(|r| r.error))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The old charts' measure: the relative RMS distance of `method`'s finest-dt run
+    /// at the paper's mesh from the reference method's, a model difference plus
+    /// both runs' dt errors; `None` without a reference method or a run.
+    pub fn model_difference(&self, method: Method) -> Option<f64> {
+        let finest = |m: Method| self.of(m, Refinement::FixedH)?.runs.last();
+        let reference = finest(self.case.reference_method()?)?;
+        Some(relative_rms(
+            &finest(method)?.histories,
+            &reference.histories,
+        ))
+    }
+
+    pub fn of(&self, method: Method, refinement: Refinement) -> Option<&Series> {
+        self.series
+            .iter()
+            .find(|s| s.method == method && s.refinement == refinement)
+    }
+}
+
+/// The study of `ex` for `methods` (the series concurrently).
+pub fn study(ex: &Example, methods: &[Method]) -> Result<Study> {
+    let reference = ex.reference()?;
+    let jobs: Vec<(Method, Refinement)> = methods
+        .iter()
+        .flat_map(|&m| Refinement::ALL.map(|r| (m, r)))
+        .collect();
+    let series = parallel::map(&jobs, |&(m, r)| ex.series(m, r, &reference));
+    Ok(Study {
+        case: ex.case,
+        reference,
+        series,
+    })
+}
