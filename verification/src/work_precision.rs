@@ -134,7 +134,7 @@ impl Case {
                 };
                 Grid {
                     paper,
-                    fixed_h: fixed(paper, &[1e-4, 5e-5, 2e-5, 1e-5]),
+                    fixed_h: fixed(paper, &[1e-4, 5e-5, 2e-5]),
                     together: Resolution {
                         elements: 10,
                         dt: 4e-5,
@@ -156,7 +156,7 @@ impl Case {
                 };
                 Grid {
                     paper,
-                    fixed_h: fixed(paper, &[1e-3, 5e-4, 2.5e-4, 1.25e-4]),
+                    fixed_h: fixed(paper, &[1e-3, 5e-4, 2.5e-4]),
                     together: Resolution {
                         elements: 5,
                         dt: 1e-3,
@@ -383,7 +383,8 @@ impl Example {
 
     /// One method's runs under `refinement` against `reference`, coarsest first. The
     /// explicit method runs at the largest level dt / 2^j below 0.9 times its
-    /// critical step at that mesh (so it still divides the output interval); a level
+    /// critical step at that mesh (so it still divides the output interval), at fixed
+    /// h the first level's, halved once per level; a level
     /// over [`MAX_STEPS`] steps or that fails ends the series, with the reason.
     pub fn series(&self, method: Method, refinement: Refinement, reference: &Reference) -> Series {
         let raw = method.apply(&self.raw, self.eps);
@@ -393,8 +394,14 @@ impl Example {
         };
         let mut runs = Vec::new();
         let mut not_run = None;
-        for &level in levels {
-            match self.run(method, &raw, level, reference) {
+        for (k, &level) in levels.iter().enumerate() {
+            // the explicit method at fixed h: its first level's dt below the critical
+            // step, halved k more times (the levels' own dts may all lie above it)
+            let explicit_from = match refinement {
+                Refinement::FixedH => (levels[0], k),
+                Refinement::Together => (level, 0),
+            };
+            match self.run(method, &raw, level, explicit_from, reference) {
                 Ok(Some(run)) => runs.push(run),
                 Ok(None) => {
                     not_run = Some(format!(
@@ -422,6 +429,7 @@ impl Example {
         method: Method,
         raw: &SceneFile,
         level: Resolution,
+        (explicit_start, halvings): (Resolution, usize),
         reference: &Reference,
     ) -> Result<Option<Run>> {
         let mut res = level;
@@ -432,9 +440,11 @@ impl Example {
                 &self.file,
                 self.eps,
             )?;
+            res.dt = explicit_start.dt;
             while res.dt > 0.9 * c {
                 res.dt *= 0.5;
             }
+            res.dt /= f64::powi(2.0, halvings as i32);
             critical = Some(c);
         }
         let r = self.case.refine(raw, res);
