@@ -8,7 +8,8 @@
 //! The items at the crate root are the library's API: load a scene ([`Scene`]) or
 //! build a model ([`ModelBuilder`]), run it in memory ([`run()`], or step by step with
 //! [`Stepper`]) or into a folder ([`run_to_dir`]), and read the [`Summary`] and the
-//! [`History`]. The LCP solvers are in [`lcp`]. Every error is an [`Error`] whose
+//! [`History`]. A scene's run configuration is its [`Settings`]: the time-stepping
+//! [`Method`] with its own parameters and the per-step LCP. The LCP solvers are in [`lcp`]. Every error is an [`Error`] whose
 //! text is the CLI's one-line message.
 //!
 //! ```
@@ -50,7 +51,7 @@ pub use io::history::{Column, History, Value};
 pub use io::output::Summary;
 pub use run::{run, run_to_dir, simulate, Run, RunOutput};
 pub use scene::Scene;
-pub use time::{Newmark, Scheme, Simulation, State, StepReport, Stepper};
+pub use time::{Method, Newmark, Scheme, Settings, Simulation, State, StepReport, Stepper};
 
 pub mod analysis;
 pub mod contact;

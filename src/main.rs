@@ -192,7 +192,7 @@ fn run(
     if let Some(dir) = &export_lcp {
         std::fs::create_dir_all(dir).map_err(|e| pqcontact::error::Error::io(dir, e))?;
     }
-    scene.lcp_export = export_lcp;
+    scene.settings.lcp.export = export_lcp;
     let out = out.unwrap_or_else(|| pqcontact::io::run_folder::default_out_dir(&scene.name));
     let stop = Arc::new(AtomicUsize::new(0));
     for signal in [SIGINT, SIGTERM] {

@@ -317,6 +317,7 @@ fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<Value> {
 }
 
 fn empty_summary(scene: &Scene) -> Summary {
+    let method = &scene.settings.method;
     Summary {
         scene: scene.name.clone(),
         status: "running".into(),
@@ -326,19 +327,13 @@ fn empty_summary(scene: &Scene) -> Summary {
         steps_completed: 0,
         dt: scene.dt,
         t_end: scene.t_end,
-        beta: scene.newmark.beta,
-        gamma: scene.newmark.gamma,
-        method: serde_json::to_value(scene.method)
-            .ok()
-            .and_then(|v| v.as_str().map(String::from))
-            .unwrap_or_default(),
+        beta: method.newmark().map(|n| n.beta),
+        gamma: method.newmark().map(|n| n.gamma),
+        method: method.kind(),
         warning: None,
         critical_time_step: None,
-        remedy: serde_json::to_value(scene.remedy)
-            .ok()
-            .and_then(|v| v.as_str().map(String::from))
-            .unwrap_or_default(),
-        penalty: scene.penalty,
+        remedy: method.remedy(),
+        penalty: method.penalty(),
         wall_time_s: 0.0,
         wall_time_parts: None,
         contacts: scene

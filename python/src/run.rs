@@ -68,7 +68,7 @@ pub fn run<'py>(
     if let Some(dir) = &export_lcp {
         std::fs::create_dir_all(dir).map_err(|e| to_py(Error::io(dir, e)))?;
     }
-    scene.lcp_export = export_lcp;
+    scene.settings.lcp.export = export_lcp;
     let outcome = py
         .detach(|| match &out {
             Some(dir) => run_to_dir(&scene, dir),

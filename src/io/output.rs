@@ -6,7 +6,7 @@
 use crate::contact::ContactState;
 use crate::error::{Error, Result};
 use crate::time::invariants::Invariants;
-use crate::time::StepReport;
+use crate::time::{ChatterRemedy, StepReport, TimeMethod};
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
@@ -102,11 +102,15 @@ pub struct Summary {
     pub steps_completed: usize,
     pub dt: f64,
     pub t_end: f64,
-    pub beta: f64,
-    pub gamma: f64,
-    /// "newmark" or "central_difference".
-    pub method: String,
-    pub remedy: String,
+    /// Newmark's beta and gamma; absent for the other methods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// The time-stepping method ([`crate::time::Method::kind`]).
+    pub method: TimeMethod,
+    /// The chatter remedy (`none` for central differences).
+    pub remedy: ChatterRemedy,
     /// Penalty stiffness of penalty contact (docs/penalty.md); absent for PQP.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub penalty: Option<f64>,

@@ -15,6 +15,7 @@
 use super::{complementarity_residual, solution_from_z, LcpSolution, LcpStatus};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
+use std::num::NonZeroUsize;
 
 /// Marks a nonbasic variable in `Tableau::row_of`.
 const NONBASIC: usize = usize::MAX;
@@ -97,8 +98,8 @@ impl CoveringVector {
 pub struct Lemke {
     /// Covering vector of the artificial variable.
     pub covering: CoveringVector,
-    /// Maximum number of pivots (the initial pivot of `z0` included); 0 means `50 n + 100`.
-    pub max_pivots: usize,
+    /// Maximum number of pivots (the initial pivot of `z0` included); `None`: `50 n + 100`.
+    pub max_pivots: Option<NonZeroUsize>,
     /// Relative pivot tolerance: an entry `a_i` of the entering column is a pivot candidate only
     /// if `a_i > pivot_tol * max_k |a_k|` and `a_i > 1e3 eps sum_k |Binv_ik c_k|` (not
     /// cancellation noise). Must be positive: 0 admits rounding noise as pivots.
@@ -110,7 +111,7 @@ impl Default for Lemke {
     fn default() -> Self {
         Lemke {
             covering: CoveringVector::Ones,
-            max_pivots: 0,
+            max_pivots: None,
             pivot_tol: 1e-11,
         }
     }
@@ -167,11 +168,7 @@ impl Lemke {
         let Some(d) = self.covering.vector(m, q) else {
             return solution_from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
         };
-        let max_pivots = if self.max_pivots == 0 {
-            50 * n + 100
-        } else {
-            self.max_pivots
-        };
+        let max_pivots = self.max_pivots.map_or(50 * n + 100, NonZeroUsize::get);
         let z0 = 2 * n;
         let mut t = Tableau::new(q);
 

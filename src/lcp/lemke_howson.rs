@@ -5,6 +5,7 @@
 
 use super::{solution_from_z, LcpSolution, LcpSolver, LcpStatus};
 use faer::MatRef;
+use std::num::NonZeroUsize;
 
 /// Lemke-Howson for `M = [[0, A], [B, 0]]` (after a symmetric permutation: index sets S, T with
 /// `M_SS = 0`, `M_TT = 0`, `M_ST > 0`, `M_TS > 0` entrywise) and `q < 0`.
@@ -18,8 +19,8 @@ use faer::MatRef;
 /// [`LcpStatus::NumericalFailure`] with z = 0 and 0 pivots.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LemkeHowson {
-    /// Pivot limit; 0 means `50 n + 100`.
-    pub max_pivots: usize,
+    /// Pivot limit; `None`: `50 n + 100`.
+    pub max_pivots: Option<NonZeroUsize>,
     /// Acceptance tolerance on the final residual.
     pub accept: f64,
 }
@@ -28,7 +29,7 @@ impl Default for LemkeHowson {
     /// Automatic pivot limit, `accept = 1e-10`.
     fn default() -> Self {
         LemkeHowson {
-            max_pivots: 0,
+            max_pivots: None,
             accept: 1e-10,
         }
     }
@@ -67,11 +68,7 @@ impl LcpSolver for LemkeHowson {
         let Some((s, t)) = Self::bimatrix_split(m, q) else {
             return solution_from_z(m, q, vec![0.0; n], LcpStatus::NumericalFailure, 0);
         };
-        let max_pivots = if self.max_pivots == 0 {
-            50 * n + 100
-        } else {
-            self.max_pivots
-        };
+        let max_pivots = self.max_pivots.map_or(50 * n + 100, NonZeroUsize::get);
         // System X: w_T = B x - 1 (rows T, variables x then w_T); system Y: w_S = A y - 1.
         let mut sys = [System::new(&t, &s, m, q), System::new(&s, &t, m, q)];
         let (a, b) = (s.len(), t.len());

@@ -16,9 +16,10 @@ use crate::fem::model::{
 };
 use crate::fem::time_function::TimeFunction;
 use crate::io::limits::Limits;
-use crate::lcp::{LcpMethod, Lemke};
-use crate::time::Newmark;
+use crate::lcp::LcpMethod;
+use crate::time::{ContactModel, LcpSettings, Method, Newmark, Settings};
 use std::collections::HashMap;
+use std::num::NonZeroUsize;
 
 pub(super) struct Builder<'a> {
     file: &'a str,
@@ -339,33 +340,48 @@ impl<'a> Builder<'a> {
         if raw.output.vtk_every == Some(0) {
             return Err(self.err("output.vtk_every", 0, "must be at least 1"));
         }
-        let penalty = self.penalty(&raw.contact_method)?;
-        if raw.time.method == TimeMethod::CentralDifference {
-            let any_contacts = !raw.contacts.is_empty()
-                || !raw.rigid_contacts.is_empty()
-                || !raw.surface_contacts.is_empty();
-            if penalty.is_none() && any_contacts {
-                return Err(self.err(
-                    "time.method",
-                    "central_difference",
-                    "explicit central differences need penalty contact: set [contact_method] law = \"penalty\" and penalty",
-                ));
-            }
-            let remedy = match raw.contact_method.remedy {
-                ChatterRemedy::None => None,
-                ChatterRemedy::MassRedistribution => Some("mass_redistribution"),
-                ChatterRemedy::ContactStabilized => Some("contact_stabilized"),
-            };
-            if let Some(remedy) = remedy {
-                return Err(self.err(
-                    "contact_method.remedy",
-                    remedy,
-                    "central differences take no chatter remedy (they need mass at every node): use remedy = \"none\"",
-                ));
-            }
-        }
-        let theta = raw.time.theta.unwrap_or(0.5);
-        let restitution = raw.time.restitution.unwrap_or(0.0);
+        let settings = self.settings(&raw, newmark)?;
+        let file = self.file;
+        let model = self.model.build().map_err(|e| match e {
+            Error::Model(m) => Error::Model(format!("{file}: {m}")),
+            other => other,
+        })?;
+        let scene = Scene {
+            name: raw.name.unwrap_or_else(|| default_name.into()),
+            description: raw.description,
+            model,
+            dt,
+            t_end,
+            settings,
+            probes,
+            write_history: raw.output.history,
+            output_every: raw.output.every,
+            write_plot: raw.output.plot,
+            vtk_every: raw.output.vtk_every,
+            bodies: self.bodies,
+        };
+        history_size(file, self.limits.history_values, &scene)?;
+        Ok(scene)
+    }
+
+    /// The run settings of `[time]`, `[contact_method]` and `[lcp]`, every
+    /// combination checked once (docs/scene-format.md).
+    fn settings(&self, raw: &SceneFile, newmark: Newmark) -> Result<Settings> {
+        let remedy = raw.contact_method.remedy;
+        let contact = self.contact_model(&raw.contact_method)?;
+        let penalty = match contact {
+            ContactModel::Penalty { stiffness } => Some(stiffness),
+            ContactModel::Pqp => None,
+        };
+        let method = match raw.time.method {
+            TimeMethod::Newmark => Method::Newmark {
+                newmark,
+                remedy,
+                contact,
+            },
+            TimeMethod::CentralDifference => self.central_difference(raw, penalty)?,
+            TimeMethod::MoreauJean => self.moreau_jean(raw, penalty)?,
+        };
         if raw.time.method != TimeMethod::MoreauJean {
             for (key, v) in [
                 ("theta", raw.time.theta),
@@ -380,69 +396,91 @@ impl<'a> Builder<'a> {
                 }
             }
         }
-        if raw.time.method == TimeMethod::MoreauJean {
-            if !(0.5..=1.0).contains(&theta) {
-                return Err(self.err("time.theta", theta, "must be in [0.5, 1]"));
-            }
-            if !(0.0..=1.0).contains(&restitution) {
-                return Err(self.err("time.restitution", restitution, "must be in [0, 1]"));
-            }
-            if penalty.is_some() {
-                return Err(self.err(
-                    "contact_method.law",
-                    "penalty",
-                    "Moreau-Jean enforces the contact at velocity level without penalty: use law = \"pqp\"",
-                ));
-            }
-            if raw.contact_method.remedy == ChatterRemedy::ContactStabilized {
-                return Err(self.err(
-                    "contact_method.remedy",
-                    "contact_stabilized",
-                    "Moreau-Jean is its own scheme: use remedy = \"none\"",
-                ));
-            }
-        }
-        let mut lemke = Lemke::default();
-        if raw.lcp.max_pivots > 0 {
-            lemke.max_pivots = raw.lcp.max_pivots;
-        }
-        let lcp_solver = match &raw.lcp.solver {
+        let solver = match &raw.lcp.solver {
             None => LcpMethod::default(),
             Some(name) => name
                 .parse::<LcpMethod>()
                 .map_err(|reason| self.err("lcp.solver", format!("\"{name}\""), &reason))?,
+        };
+        let explicit_or_impulses = matches!(
+            raw.time.method,
+            TimeMethod::CentralDifference | TimeMethod::MoreauJean
+        );
+        if let (Some(name), true) = (&raw.lcp.solver, explicit_or_impulses) {
+            return Err(self.err(
+                "lcp.solver",
+                format!("\"{name}\""),
+                "chooses the LCP solver of Newmark (method = \"newmark\"): Moreau-Jean solves its LCPs with Lemke (lcp.max_pivots applies), central differences solve none",
+            ));
         }
-        .with_lemke(lemke.clone());
-        self.symmetric_solver(&raw, &lcp_solver)?;
-        let file = self.file;
-        let model = self.model.build().map_err(|e| match e {
-            Error::Model(m) => Error::Model(format!("{file}: {m}")),
-            other => other,
-        })?;
-        let scene = Scene {
-            name: raw.name.unwrap_or_else(|| default_name.into()),
-            description: raw.description,
-            model,
-            newmark,
-            dt,
-            t_end,
-            remedy: raw.contact_method.remedy,
-            method: raw.time.method,
+        self.symmetric_solver(raw, &solver)?;
+        let lcp = LcpSettings {
+            solver,
+            max_pivots: NonZeroUsize::new(raw.lcp.max_pivots),
+            export: None,
+        };
+        Ok(Settings { method, lcp })
+    }
+
+    /// `method = "central_difference"`: penalty contact when there are contacts, no
+    /// chatter remedy.
+    fn central_difference(&self, raw: &SceneFile, penalty: Option<f64>) -> Result<Method> {
+        let any_contacts = !raw.contacts.is_empty()
+            || !raw.rigid_contacts.is_empty()
+            || !raw.surface_contacts.is_empty();
+        if penalty.is_none() && any_contacts {
+            return Err(self.err(
+                "time.method",
+                "central_difference",
+                "explicit central differences need penalty contact: set [contact_method] law = \"penalty\" and penalty",
+            ));
+        }
+        let remedy = match raw.contact_method.remedy {
+            ChatterRemedy::None => None,
+            ChatterRemedy::MassRedistribution => Some("mass_redistribution"),
+            ChatterRemedy::ContactStabilized => Some("contact_stabilized"),
+        };
+        if let Some(remedy) = remedy {
+            return Err(self.err(
+                "contact_method.remedy",
+                remedy,
+                "central differences take no chatter remedy (they need mass at every node): use remedy = \"none\"",
+            ));
+        }
+        Ok(Method::CentralDifference { penalty })
+    }
+
+    /// `method = "moreau_jean"`: theta (default 1/2) and restitution (default 0) in
+    /// range, the PQP law, no contact-stabilised scheme.
+    fn moreau_jean(&self, raw: &SceneFile, penalty: Option<f64>) -> Result<Method> {
+        let theta = raw.time.theta.unwrap_or(0.5);
+        let restitution = raw.time.restitution.unwrap_or(0.0);
+        if !(0.5..=1.0).contains(&theta) {
+            return Err(self.err("time.theta", theta, "must be in [0.5, 1]"));
+        }
+        if !(0.0..=1.0).contains(&restitution) {
+            return Err(self.err("time.restitution", restitution, "must be in [0, 1]"));
+        }
+        if penalty.is_some() {
+            return Err(self.err(
+                "contact_method.law",
+                "penalty",
+                "Moreau-Jean enforces the contact at velocity level without penalty: use law = \"pqp\"",
+            ));
+        }
+        let remedy = raw.contact_method.remedy;
+        if remedy == ChatterRemedy::ContactStabilized {
+            return Err(self.err(
+                "contact_method.remedy",
+                "contact_stabilized",
+                "Moreau-Jean is its own scheme: use remedy = \"none\"",
+            ));
+        }
+        Ok(Method::MoreauJean {
             theta,
             restitution,
-            penalty,
-            lemke,
-            lcp_solver,
-            lcp_export: None,
-            probes,
-            write_history: raw.output.history,
-            output_every: raw.output.every,
-            write_plot: raw.output.plot,
-            vtk_every: raw.output.vtk_every,
-            bodies: self.bodies,
-        };
-        history_size(file, self.limits.history_values, &scene)?;
-        Ok(scene)
+            remedy,
+        })
     }
 
     /// `lcp.solver = "pgs"` or `"qp"` need a symmetric M: frictionless contacts
@@ -483,10 +521,10 @@ impl<'a> Builder<'a> {
         ))
     }
 
-    /// The penalty stiffness of `law = "penalty"` (docs/penalty.md), `None` for PQP.
-    fn penalty(&self, m: &ContactMethodSection) -> Result<Option<f64>> {
+    /// The contact law: PQP, or `law = "penalty"` with its stiffness (docs/penalty.md).
+    fn contact_model(&self, m: &ContactMethodSection) -> Result<ContactModel> {
         match (m.law, m.penalty) {
-            (ContactLaw::Pqp, None) => Ok(None),
+            (ContactLaw::Pqp, None) => Ok(ContactModel::Pqp),
             (ContactLaw::Pqp, Some(eps)) => Err(self.err(
                 "contact_method.penalty",
                 eps,
@@ -504,9 +542,9 @@ impl<'a> Builder<'a> {
                     "the contact-stabilised scheme is defined for the PQP law only; use \"none\" or \"mass_redistribution\" with penalty contact",
                 ))
             }
-            (ContactLaw::Penalty, Some(eps)) => {
-                Ok(Some(self.positive("contact_method.penalty", eps)?))
-            }
+            (ContactLaw::Penalty, Some(eps)) => Ok(ContactModel::Penalty {
+                stiffness: self.positive("contact_method.penalty", eps)?,
+            }),
         }
     }
 

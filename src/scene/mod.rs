@@ -4,12 +4,13 @@
 
 mod build;
 
+pub use crate::time::settings::{ChatterRemedy, TimeMethod};
+
 use crate::error::{Error, Result};
 use crate::fem::element::MassKind;
 use crate::fem::model::Model;
 use crate::fem::time_function::TimeFunction;
-use crate::lcp::{LcpMethod, Lemke};
-use crate::time::{Newmark, Scheme};
+use crate::time::{Newmark, Settings};
 use build::Builder;
 use serde::Deserialize;
 use std::path::Path;
@@ -101,44 +102,8 @@ fn default_gamma() -> f64 {
     Newmark::average_acceleration().gamma
 }
 
-/// The time-stepping method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TimeMethod {
-    /// Implicit Newmark with the PQP contact LCP or the penalty law.
-    #[default]
-    Newmark,
-    /// Explicit central differences with penalty contact (src/time/explicit.rs).
-    CentralDifference,
-    /// Moreau-Jean velocity-impulse time stepping (src/time/moreau_jean.rs).
-    MoreauJean,
-}
-
-/// Remedy for contact chatter (docs/method.md section 8).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ChatterRemedy {
-    /// Plain Newmark with the hard constraint (chatters; kept for comparison).
-    None,
-    /// Zero mass at contact nodes, moved to their neighbours (Khenous, Laborde, Renard 2008).
-    #[default]
-    MassRedistribution,
-    /// Contact-stabilised Newmark (Deuflhard, Krause, Ertel 2008); see
-    /// [`crate::time::Scheme::ContactStabilized`].
-    ContactStabilized,
-}
-
-impl ChatterRemedy {
-    /// The time-stepping scheme this remedy uses.
-    pub fn scheme(self) -> Scheme {
-        match self {
-            Self::ContactStabilized => Scheme::ContactStabilized,
-            Self::None | Self::MassRedistribution => Scheme::Newmark,
-        }
-    }
-}
-
-/// How a closed contact is enforced.
+/// How a closed contact is enforced (`[contact_method] law`; validated into
+/// [`crate::time::ContactModel`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ContactLaw {
@@ -176,10 +141,12 @@ impl ContactMethodSection {
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LcpSection {
-    /// Pivot limit; 0 or absent: the solver's default.
+    /// Lemke's pivot limit; 0 or absent: the solver's default
+    /// ([`crate::time::LcpSettings::max_pivots`]).
     #[serde(default)]
     pub max_pivots: usize,
-    /// Solver name ([`crate::lcp::LcpMethod::NAMES`]); absent: `"lemke"`.
+    /// Solver name ([`crate::lcp::LcpMethod::NAMES`]); absent: `"lemke"`
+    /// ([`crate::time::LcpSettings::solver`]).
     #[serde(default)]
     pub solver: Option<String>,
 }
@@ -497,21 +464,10 @@ pub struct Scene {
     pub name: String,
     pub description: String,
     pub model: Model,
-    pub newmark: Newmark,
     pub dt: f64,
     pub t_end: f64,
-    pub remedy: ChatterRemedy,
-    pub method: TimeMethod,
-    /// Moreau-Jean's theta and restitution coefficient.
-    pub theta: f64,
-    pub restitution: f64,
-    /// Penalty stiffness with `law = "penalty"`; `None` for PQP.
-    pub penalty: Option<f64>,
-    pub lemke: Lemke,
-    /// The per-step LCP solver (`lcp.solver`), with `lemke` as its Lemke stage.
-    pub lcp_solver: LcpMethod,
-    /// Folder for every per-step LCP (`pqcontact run --export-lcp`); `None`: no export.
-    pub lcp_export: Option<std::path::PathBuf>,
+    /// The time-stepping method with its parameters and the per-step LCP.
+    pub settings: Settings,
     /// `(name, node)` of each probe.
     pub probes: Vec<(String, usize)>,
     pub write_history: bool,
@@ -542,52 +498,15 @@ impl Scene {
         step.is_multiple_of(self.output_every) || step == self.steps()
     }
 
-    /// The time-stepping scheme: the remedy's, or Newmark with penalty contact.
-    pub fn scheme(&self) -> Scheme {
-        match self.penalty {
-            Some(stiffness) => Scheme::Penalty { stiffness },
-            None => self.remedy.scheme(),
-        }
-    }
-
-    /// The scene's time-stepping method at t = 0.
+    /// The scene's time-stepping method at t = 0 ([`Settings::stepper`]).
     pub fn stepper(&self) -> Result<Box<dyn crate::time::stepper::Stepper>> {
-        match self.method {
-            TimeMethod::Newmark => Ok(Box::new(self.simulation()?)),
-            TimeMethod::CentralDifference => {
-                // without contacts the stiffness is unused (the builder requires
-                // the penalty law when there are contacts)
-                let eps = self.penalty.unwrap_or(1.0);
-                Ok(Box::new(crate::time::explicit::CentralDifference::new(
-                    self.model.clone(),
-                    self.dt,
-                    eps,
-                )?))
-            }
-            TimeMethod::MoreauJean => Ok(Box::new(crate::time::moreau_jean::MoreauJean::new(
-                self.model.clone(),
-                self.dt,
-                self.theta,
-                self.restitution,
-                self.lemke.clone(),
-            )?)),
-        }
+        self.settings.stepper(self.model.clone(), self.dt)
     }
 
-    /// A simulation of this scene at t = 0 (K0bar factored, contacts condensed).
+    /// The Newmark simulation of this scene at t = 0 (K0bar factored, contacts
+    /// condensed); an error for the other methods ([`Settings::simulation`]).
     pub fn simulation(&self) -> Result<crate::time::Simulation> {
-        let sim = crate::time::Simulation::new(
-            self.model.clone(),
-            self.newmark,
-            self.scheme(),
-            self.dt,
-            self.lemke.clone(),
-        )?
-        .with_lcp_solver(self.lcp_solver.clone());
-        Ok(match &self.lcp_export {
-            Some(dir) => sim.with_lcp_export(dir.clone()),
-            None => sim,
-        })
+        self.settings.simulation(self.model.clone(), self.dt)
     }
 
     /// Reads and checks a scene file (a regular file within

@@ -6,6 +6,7 @@
 
 use super::contact_rows::lcp_failure;
 use super::operators::{Operators, Pass, WarmStart};
+use super::scheme::Carried;
 use super::{ContactRecord, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
 use crate::contact::step_lcp::{Block, ContactLcp};
@@ -36,10 +37,7 @@ pub(super) struct StepInput<'a> {
 pub(super) struct Solved {
     pub records: Vec<ContactRecord>,
     pub lcp: Option<LcpRecord>,
-    /// Newmark's Rbar, for K du ([`super::newmark::Products::update`]).
-    pub rbar: Option<Vec<f64>>,
-    /// The stabilised scheme's projected predictor velocity, for its work.
-    pub v_start: Option<Vec<f64>>,
+    pub carried: Carried,
 }
 
 /// What the contact solves record: the wall time of their parts and the export of

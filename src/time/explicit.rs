@@ -26,8 +26,8 @@ const LANCZOS_STEPS: usize = 80;
 pub struct CentralDifference {
     model: Model,
     dt: f64,
-    /// Penalty stiffness per contact row.
-    eps: f64,
+    /// Penalty stiffness per contact row; `None` in a model without contacts.
+    penalty: Option<f64>,
     /// 1 / M_ii on the free dofs.
     inv_mass: Vec<f64>,
     state: State,
@@ -51,13 +51,28 @@ pub struct CentralDifference {
 }
 
 impl CentralDifference {
+    /// The penalty stiffness, given whenever there are contacts ([`Self::new`]).
+    fn eps(&self) -> f64 {
+        self.penalty
+            .expect("central differences with contacts have a penalty stiffness")
+    }
+
     /// Checks the mass is diagonal and positive on the free dofs, estimates the
     /// critical time step and computes a_0 = M^-1 (P_0 - C v_0 - K u_0 - B^T p(u_0)).
-    pub fn new(model: Model, dt: f64, eps: f64) -> Result<Self> {
-        if !(eps.is_finite() && eps > 0.0) {
-            return Err(Error::Model(format!(
-                "central differences need penalty contact with a positive stiffness (got {eps})"
-            )));
+    /// `penalty` is the penalty stiffness per contact row, required with contacts.
+    pub fn new(model: Model, dt: f64, penalty: Option<f64>) -> Result<Self> {
+        match penalty {
+            Some(eps) if !(eps.is_finite() && eps > 0.0) => {
+                return Err(Error::Model(format!(
+                    "central differences need penalty contact with a positive stiffness (got {eps})"
+                )))
+            }
+            None if !model.contacts.is_empty() => {
+                return Err(Error::Model(
+                    "central differences need penalty contact: give the penalty stiffness".into(),
+                ))
+            }
+            _ => {}
         }
         let inv_mass = diagonal_inverse(&model)?;
         let state = State::start(&model);
@@ -73,7 +88,7 @@ impl CentralDifference {
             records: Vec::new(),
             model,
             dt,
-            eps,
+            penalty,
             inv_mass,
             state,
             step: 0,
@@ -205,7 +220,7 @@ impl CentralDifference {
         let frames = self.model.contact_frames(u, t);
         for ((c, slot), frame) in contacts.iter().zip(contacts.slots()).zip(frames) {
             let rows = c.rows(&self.model.dofs, &frame);
-            let normal = self.eps * frame.gap.min(0.0);
+            let normal = self.eps() * frame.gap.min(0.0);
             let mut record = ContactRecord {
                 normal_force: normal,
                 tangential_force: 0.0,
@@ -226,11 +241,11 @@ impl CentralDifference {
                 } else {
                     0.0
                 };
-                let trial = previous + self.eps * s;
+                let trial = previous + self.eps() * s;
                 let bound = mu * normal.abs();
                 let pt = trial.clamp(-bound, bound);
                 record.tangential_force = pt;
-                record.slip = (trial - pt) / self.eps;
+                record.slip = (trial - pt) / self.eps();
                 if normal < 0.0 {
                     record.state = if trial.abs() > bound {
                         ContactState::Slip
@@ -346,7 +361,7 @@ impl CentralDifference {
             for row in rows {
                 let b: f64 = row.iter().map(|&(d, c)| c * xs[d]).sum();
                 for &(d, c) in row {
-                    y[d] += self.eps * c * b;
+                    y[d] += self.eps() * c * b;
                 }
             }
             (0..nf).map(|i| y[i] * scale[i]).collect()

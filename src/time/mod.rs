@@ -15,6 +15,9 @@
 //! solves read (`operators.rs`) are kept apart from what they change: the warm start
 //! of the LCP and the diagnostics.
 //!
+//! The run configuration, the method with its parameters and the LCP settings, is
+//! [`Settings`] (`settings.rs`); it builds the stepper.
+//!
 //! The other time-stepping methods sit beside it: central differences
 //! (`explicit.rs`) and Moreau-Jean (`moreau_jean.rs`), all behind the one
 //! [`Stepper`] interface (`stepper.rs`), with the divergence guard and the per-step
@@ -31,6 +34,7 @@ mod newmark;
 mod operators;
 mod report;
 mod scheme;
+pub mod settings;
 mod simulation;
 mod stabilized;
 mod state;
@@ -41,6 +45,7 @@ pub(crate) use contact_rows::{combine, lcp_failure};
 pub use newmark::Newmark;
 pub use report::{ContactRecord, LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;
+pub use settings::{ChatterRemedy, ContactModel, LcpSettings, Method, Settings, TimeMethod};
 pub use simulation::Simulation;
 pub use state::State;
 pub use stepper::Stepper;

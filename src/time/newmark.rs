@@ -7,6 +7,7 @@
 use super::contact_rows::combine;
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::operators::Pass;
+use super::scheme::Carried;
 use super::{ContactRecord, State};
 use crate::contact::SparseRow;
 use crate::error::Result;
@@ -136,8 +137,7 @@ pub(super) fn step(
     Ok(Solved {
         records,
         lcp,
-        rbar: Some(rbar),
-        v_start: None,
+        carried: Carried::Rbar(rbar),
     })
 }
 

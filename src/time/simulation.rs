@@ -6,19 +6,22 @@ use super::contact_solve::{ContactSolver, Diagnostics, LcpExport, Solved, StepIn
 use super::initial::{initial_state, resting_contact_forces};
 use super::newmark::{self, Coefficients, Newmark, Products};
 use super::operators::{Operators, WarmStart};
-use super::work::StepMotion;
-use super::{stabilized, ContactRecord, LcpRecord, Scheme, State, StepReport, StepTimes, Work};
+use super::scheme::Carried;
+use super::work::{StepMotion, Velocities};
+use super::{stabilized, ContactRecord, LcpRecord, LcpSettings, Scheme, State, StepReport};
+use super::{StepTimes, Work};
 use crate::contact::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, Frame};
 use crate::error::Result;
 use crate::fem::model::Model;
-use crate::lcp::{LcpMethod, Lemke, Robust};
+use crate::lcp::{LcpMethod, Robust};
 
 /// The time loop's state: model, integrator, cached condensation, current state.
 #[derive(Clone)]
 pub struct Simulation {
     model: Model,
     coefficients: Coefficients,
+    scheme: Scheme,
     solver: ContactSolver,
     state: State,
     step: usize,
@@ -37,19 +40,23 @@ pub struct Simulation {
 impl Simulation {
     /// Newmark's coefficients, the initial state (docs/method.md section 3), K0bar
     /// factored and condensed onto the contact rows (sections 3, 4.2, 4.7), and the
-    /// forces of the contacts resting at t = 0.
+    /// forces of the contacts resting at t = 0. The per-step LCPs are solved by
+    /// `lcp`'s solver, Lemke (alone or as the first stage of [`Robust`]) with the
+    /// friction covering vector, and exported if `lcp.export` is set
+    /// ([`LcpSettings::export`]).
     pub fn new(
         model: Model,
         newmark: Newmark,
         scheme: Scheme,
         dt: f64,
-        lemke: Lemke,
+        lcp: &LcpSettings,
     ) -> Result<Self> {
         scheme.check(newmark)?;
         let coefficients = Coefficients::new(newmark, dt);
         let mut state = initial_state(&model)?;
-        let lcp = LcpMethod::Lemke(with_friction_covering(lemke.clone(), &model));
-        let ops = Operators::new(&model, &coefficients, scheme, &state.u, lcp)?;
+        let method = covered(lcp.method(), &model);
+        let ops = Operators::new(&model, &coefficients, scheme, &state.u, method)?;
+        let lemke = lcp.lemke();
         let gap_tol = 1e-12 * model.length_scale();
         let previous_forces = match scheme {
             Scheme::Newmark => resting_contact_forces(
@@ -73,9 +80,13 @@ impl Simulation {
             solver: ContactSolver {
                 ops,
                 warm,
-                diag: Diagnostics::default(),
+                diag: Diagnostics {
+                    export: lcp.export.clone().map(LcpExport::new),
+                    ..Diagnostics::default()
+                },
             },
             coefficients,
+            scheme,
             previous_forces,
             state,
             step: 0,
@@ -91,7 +102,7 @@ impl Simulation {
     pub fn step(&mut self) -> Result<StepReport> {
         let step = self.step + 1;
         let t = step as f64 * self.coefficients.dt;
-        let stabilized = self.solver.ops.predictor.is_some();
+        let stabilized = self.scheme == Scheme::ContactStabilized;
         // v_k, kept for the work of damping and of the stabilised scheme's jump
         let v_old = (stabilized || !self.model.is_undamped()).then(|| self.state.v.clone());
         self.solver.ops.follow(&self.model, &self.frames, step, t)?;
@@ -109,16 +120,23 @@ impl Simulation {
             t,
         };
         let (c, products, solver) = (&self.coefficients, &self.products, &mut self.solver);
-        let solved = if stabilized {
-            stabilized::step(c, products, solver, &mut self.state, &input, &mut du)?
-        } else {
-            newmark::step(c, products, solver, &mut self.state, &input, &mut du)?
+        let solved = match self.scheme {
+            Scheme::ContactStabilized => {
+                stabilized::step(c, products, solver, &mut self.state, &input, &mut du)?
+            }
+            Scheme::Newmark | Scheme::Penalty { .. } => {
+                newmark::step(c, products, solver, &mut self.state, &input, &mut du)?
+            }
         };
         self.account_work(&du, v_old.as_deref(), &load, &solved);
         self.previous_load = load;
         let rows = self.solver.ops.operator.rows();
         let contact = (rows, &solved.records[..]);
-        let (model, c, rbar) = (&self.model, &self.coefficients, solved.rbar.as_deref());
+        let rbar = match &solved.carried {
+            Carried::Rbar(rbar) => Some(&rbar[..]),
+            Carried::PredictorVelocity(_) => None,
+        };
+        let (model, c) = (&self.model, &self.coefficients);
         (self.products).update(model, c, step, rbar, &self.state.u, &du, contact);
         Ok(self.finish(step, t, solved))
     }
@@ -144,8 +162,8 @@ impl Simulation {
         let mut delta_hat: Vec<f64> = (model.contacts.iter().zip(&self.frames))
             .flat_map(|(c, f)| c.delta_hat(f, c.counterpart_motion(model, t - dt, t)))
             .collect();
-        let compliance = self.solver.ops.compliance;
-        if compliance != 0.0 {
+        if let Scheme::Penalty { .. } = self.scheme {
+            let compliance = self.solver.ops.compliance;
             let mut r = 0;
             for c in &model.contacts {
                 if c.is_frictional() {
@@ -160,13 +178,19 @@ impl Simulation {
     /// Adds the step's work terms ([`Work::add_step`]), then keeps its forces as
     /// p_k-1 of the next step.
     fn account_work(&mut self, du: &[f64], v_old: Option<&[f64]>, load: &[f64], solved: &Solved) {
+        let velocities = match &solved.carried {
+            Carried::Rbar(_) => Velocities::Newmark { v_old },
+            Carried::PredictorVelocity(v_start) => Velocities::Stabilized {
+                v_old: v_old.expect("v_k is kept for the stabilised scheme"),
+                v_start,
+            },
+        };
         let motion = StepMotion {
             du,
-            v_old,
+            velocities,
             v_new: &self.state.v,
             load,
             previous_load: &self.previous_load,
-            v_start: solved.v_start.as_deref(),
         };
         let rows = self.solver.ops.operator.rows();
         (self.work).add_step(
@@ -218,10 +242,9 @@ impl Simulation {
     /// section 3), the unconditionally stable range.
     pub fn divergence_hint(&self) -> String {
         let Newmark { beta, gamma } = self.coefficients.newmark;
-        let penalty = if self.solver.ops.compliance > 0.0 {
-            ", or a smaller penalty stiffness"
-        } else {
-            ""
+        let penalty = match self.scheme {
+            Scheme::Penalty { .. } => ", or a smaller penalty stiffness",
+            Scheme::Newmark | Scheme::ContactStabilized => "",
         };
         if beta < 0.5 * gamma {
             format!(
@@ -232,30 +255,6 @@ impl Simulation {
         } else {
             format!("reduce dt; check masses, stiffnesses and loads for extreme values{penalty}")
         }
-    }
-
-    /// Solves the per-step LCPs with `method` instead of Lemke; Lemke (alone or as the
-    /// first stage of [`Robust`]) gets the friction covering vector.
-    pub fn with_lcp_solver(mut self, method: LcpMethod) -> Self {
-        self.solver.ops.lcp = match method {
-            LcpMethod::Lemke(l) => LcpMethod::Lemke(with_friction_covering(l, &self.model)),
-            LcpMethod::Robust(r) => LcpMethod::Robust(Robust {
-                lemke: with_friction_covering(r.lemke.clone(), &self.model),
-                ..r
-            }),
-            other => other,
-        };
-        self
-    }
-
-    /// Writes every per-step LCP (M, q) into `dir` as `step_<n>.dat` (Siconos) and
-    /// `step_<n>.json` (docs/lcp-format.md), with the solution `z` when the solve
-    /// succeeded; a second LCP in the same step (the contact-stabilised corrector) is
-    /// `step_<n>_2`. The LCPs are then solved in full, not on the contacts that carry
-    /// force.
-    pub fn with_lcp_export(mut self, dir: std::path::PathBuf) -> Self {
-        self.solver.diag.export = Some(LcpExport::new(dir));
-        self
     }
 
     /// The report of the initial state (step 0): contacts closed when their gap is
@@ -305,5 +304,18 @@ impl Simulation {
             strain_energy: self.products.strain_energy(&self.state.u),
             work: self.work,
         }
+    }
+}
+
+/// `method` with the friction covering vector in its Lemke stage (Lemke alone or the
+/// first stage of [`Robust`]; docs/method.md section 4.5).
+fn covered(method: LcpMethod, model: &Model) -> LcpMethod {
+    match method {
+        LcpMethod::Lemke(l) => LcpMethod::Lemke(with_friction_covering(l, model)),
+        LcpMethod::Robust(r) => LcpMethod::Robust(Robust {
+            lemke: with_friction_covering(r.lemke.clone(), model),
+            ..r
+        }),
+        other => other,
     }
 }

@@ -7,6 +7,7 @@
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::newmark::{Coefficients, Products};
 use super::operators::Pass;
+use super::scheme::Carried;
 use super::{ContactRecord, State};
 use crate::error::Result;
 use crate::fem::assembly::mul_add;
@@ -42,8 +43,7 @@ pub(super) fn step(
     Ok(Solved {
         records,
         lcp,
-        rbar: None,
-        v_start: Some(d_pred.iter().map(|d| d / dt).collect()),
+        carried: Carried::PredictorVelocity(d_pred.iter().map(|d| d / dt).collect()),
     })
 }
 

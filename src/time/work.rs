@@ -26,14 +26,23 @@ pub struct Work {
 /// One step's motion and loads, as the work terms need them.
 pub(super) struct StepMotion<'a> {
     pub du: &'a [f64],
-    /// v_k-1, kept with damping or for the stabilised scheme only.
-    pub v_old: Option<&'a [f64]>,
+    pub velocities: Velocities<'a>,
     pub v_new: &'a [f64],
     pub load: &'a [f64],
     pub previous_load: &'a [f64],
-    /// The projected predictor's velocity v* = d_pred/dt of the contact-stabilised
-    /// scheme; `None` for Newmark.
-    pub v_start: Option<&'a [f64]>,
+}
+
+/// The velocities a scheme's work terms read besides the new one.
+#[derive(Clone, Copy)]
+pub(super) enum Velocities<'a> {
+    /// Newmark: v_k-1, kept with damping only.
+    Newmark { v_old: Option<&'a [f64]> },
+    /// The contact-stabilised scheme: v_k-1 and the projected predictor's velocity
+    /// v* = d_pred/dt.
+    Stabilized {
+        v_old: &'a [f64],
+        v_start: &'a [f64],
+    },
 }
 
 impl Work {
@@ -58,7 +67,6 @@ impl Work {
         previous_forces: &[f64],
     ) {
         let du = m.du;
-        let stabilized = m.v_start.is_some();
         let nf = model.n_free();
         self.external += (du[..nf]
             .iter()
@@ -67,15 +75,14 @@ impl Work {
         .map(|((d, p), q)| d * 0.5 * (p + q))
         .sum::<f64>();
         if !model.is_undamped() {
-            let v_mid: Vec<f64> = if stabilized {
-                du.iter().map(|d| d / dt).collect()
-            } else {
-                m.v_old
+            let v_mid: Vec<f64> = match m.velocities {
+                Velocities::Stabilized { .. } => du.iter().map(|d| d / dt).collect(),
+                Velocities::Newmark { v_old } => v_old
                     .expect("v_k is kept with damping")
                     .iter()
                     .zip(m.v_new)
                     .map(|(a, b)| 0.5 * (a + b))
-                    .collect()
+                    .collect(),
             };
             let mut cv = vec![0.0; du.len()];
             mul_add(model.damping.as_ref(), &v_mid, 1.0, &mut cv);
@@ -89,12 +96,14 @@ impl Work {
         let forces = row_forces(&model.contacts, records);
         for ((row, p), previous) in (rows.iter().zip(forces)).zip(previous_forces) {
             let bdu: f64 = row.iter().map(|&(i, b)| b * du[i]).sum();
-            let mean = if stabilized { p } else { 0.5 * (p + *previous) };
+            let mean = match m.velocities {
+                Velocities::Stabilized { .. } => p,
+                Velocities::Newmark { .. } => 0.5 * (p + *previous),
+            };
             contact_work += bdu * mean;
         }
         self.contact -= contact_work;
-        if let Some(v_start) = m.v_start {
-            let v_old = m.v_old.expect("v_k is kept for the stabilised scheme");
+        if let Velocities::Stabilized { v_old, v_start } = m.velocities {
             let jump: Vec<f64> = v_start.iter().zip(v_old).map(|(a, b)| a - b).collect();
             let dv: Vec<f64> = m.v_new.iter().zip(v_old).map(|(a, b)| a - b).collect();
             let mut m_dv = vec![0.0; dv.len()];

@@ -72,7 +72,10 @@ fn identical_bars_release_at_two_l_over_c() {
 #[test]
 fn dissimilar_bars_release_near_two_sevenths() {
     let scene = shipped("bar_impact_dissimilar");
-    assert_eq!(scene.remedy, ChatterRemedy::ContactStabilized);
+    assert_eq!(
+        scene.settings.method.remedy(),
+        ChatterRemedy::ContactStabilized
+    );
     let (s, _) = run(&scene);
     let c = &s.contacts[0];
     let last = c.closed_intervals.last().unwrap().1.expect("separate");
@@ -114,7 +117,7 @@ fn plain_newmark_chatters() {
         .replace(r#"mass = "consistent""#, r#"mass = "lumped""#);
     let plain = text.replace(r#"remedy = "mass_redistribution""#, r#"remedy = "none""#);
     let plain = Scene::from_toml(&plain, "plain", "plain").unwrap();
-    assert_eq!(plain.remedy, ChatterRemedy::None);
+    assert_eq!(plain.settings.method.remedy(), ChatterRemedy::None);
     let (s, ke_after) = run(&plain);
     let c = &s.contacts[0];
     assert!(c.switches >= 10, "switches {}", c.switches);

@@ -34,7 +34,7 @@ fn gaps_are_vertical_distances_to_the_plate() {
         let s = scene(&block(r#""b.top""#, normal));
         let sol = StaticContactSolver::new(&s.model)
             .unwrap()
-            .solve(1.0, &s.lemke)
+            .solve(1.0, &s.settings.lcp.lemke())
             .unwrap();
         for (c, r) in s.model.contacts.iter().zip(&sol.contacts) {
             let x = s.model.nodes[c.node].position[0];

@@ -5,6 +5,7 @@
 use crate::{block_on_floor, repo_path, scene};
 use pqcontact::scene::Scene;
 use pqcontact::time::explicit::{sdof_critical_step, CentralDifference};
+use pqcontact::time::{ContactModel, Method, TimeMethod};
 
 /// A shipped bar scene with lumped mass and no chatter remedy.
 fn lumped_bars(name: &str) -> Scene {
@@ -25,7 +26,7 @@ fn stable(
     steps: usize,
     bound: f64,
 ) -> bool {
-    let mut sim = CentralDifference::new(model.clone(), dt, eps).unwrap();
+    let mut sim = CentralDifference::new(model.clone(), dt, Some(eps)).unwrap();
     (0..steps).all(|_| {
         sim.step()
             .is_ok_and(|r| r.kinetic_energy + r.strain_energy <= 10.0 * bound)
@@ -36,7 +37,7 @@ fn stable(
 /// estimate, 2000 steps per trial (a growth factor per step of 1.0012 already
 /// reaches 10x: the measured limit is sharp to about 1e-4).
 fn measured_limit(model: &pqcontact::fem::model::Model, eps: f64, bound: f64) -> f64 {
-    let est = CentralDifference::new(model.clone(), 1.0, eps)
+    let est = CentralDifference::new(model.clone(), 1.0, Some(eps))
         .unwrap()
         .critical_time_step();
     let (mut lo, mut hi) = (0.5 * est, 2.0 * est);
@@ -57,7 +58,7 @@ fn measured_limit(model: &pqcontact::fem::model::Model, eps: f64, bound: f64) ->
 #[test]
 fn critical_step_of_the_bars() {
     let s = lumped_bars("bar_impact");
-    let est = CentralDifference::new(s.model.clone(), 1e-3, 1e-9)
+    let est = CentralDifference::new(s.model.clone(), 1e-3, Some(1e-9))
         .unwrap()
         .critical_time_step();
     assert!((est - 2.5e-3).abs() < 1e-9 * 2.5e-3, "{est}");
@@ -87,7 +88,7 @@ fn critical_step_of_a_resting_contact() {
         ]
         .concat(),
     );
-    let est = CentralDifference::new(s.model.clone(), 1e-3, 1e4)
+    let est = CentralDifference::new(s.model.clone(), 1e-3, Some(1e4))
         .unwrap()
         .critical_time_step();
     assert!((est - 0.02).abs() < 1e-9 * 0.02, "{est}");
@@ -106,7 +107,10 @@ fn converges_at_second_order_to_the_implicit_penalty_solution() {
     let s = lumped_bars("bar_impact");
     let eps = 400.0;
     let mut reference = s.clone();
-    reference.penalty = Some(eps);
+    let Method::Newmark { contact, .. } = &mut reference.settings.method else {
+        panic!("the implicit reference is a Newmark scene")
+    };
+    *contact = ContactModel::Penalty { stiffness: eps };
     reference.dt = 7.8125e-7;
     let mut sim = reference.simulation().unwrap();
     for _ in 0..reference.steps() {
@@ -116,7 +120,7 @@ fn converges_at_second_order_to_the_implicit_penalty_solution() {
     let errors: Vec<f64> = [1.25e-4, 6.25e-5, 3.125e-5]
         .iter()
         .map(|&dt| {
-            let mut cd = CentralDifference::new(s.model.clone(), dt, eps).unwrap();
+            let mut cd = CentralDifference::new(s.model.clone(), dt, Some(eps)).unwrap();
             for _ in 0..(0.4f64 / dt).round() as usize {
                 cd.step().unwrap();
             }
@@ -138,7 +142,7 @@ fn converges_at_second_order_to_the_implicit_penalty_solution() {
 #[test]
 fn needs_lumped_mass_and_warns_above_the_critical_step() {
     let consistent = crate::shipped("bar_impact");
-    let err = CentralDifference::new(consistent.model.clone(), 1e-3, 400.0)
+    let err = CentralDifference::new(consistent.model.clone(), 1e-3, Some(400.0))
         .err()
         .expect("consistent mass is refused");
     assert!(err.to_string().contains("diagonal (lumped) mass"), "{err}");
@@ -162,7 +166,7 @@ fn needs_lumped_mass_and_warns_above_the_critical_step() {
         .unwrap();
         let (summary, err) = pqcontact::run::simulate(&s, |_, _| Ok(()));
         assert!(err.is_none(), "{err:?}");
-        assert_eq!(summary.method, "central_difference");
+        assert_eq!(summary.method, TimeMethod::CentralDifference);
         assert_eq!(
             summary.warning.is_some(),
             warned,
@@ -207,7 +211,7 @@ fn sdof_critical_step_is_where_the_spectral_radius_passes_one() {
 /// 10000 at most twice that over the first (a stable, possibly decaying motion
 /// repeats or shrinks; an unstable one grows by its radius^10000).
 fn bounded(model: &pqcontact::fem::model::Model, dt: f64) -> bool {
-    let mut sim = CentralDifference::new(model.clone(), dt, 1.0).unwrap();
+    let mut sim = CentralDifference::new(model.clone(), dt, Some(1.0)).unwrap();
     let mut max = [0.0f64; 2];
     for k in 0..20_000 {
         match sim.step() {
@@ -255,7 +259,7 @@ fn sdof_run_is_stable_up_to_the_one_mode_limit() {
             }
         ));
         let limit = sdof_critical_step(2.0, xi);
-        let est = CentralDifference::new(s.model.clone(), 1e-3, 1.0)
+        let est = CentralDifference::new(s.model.clone(), 1e-3, Some(1.0))
             .unwrap()
             .critical_time_step();
         assert!(

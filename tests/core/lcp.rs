@@ -500,7 +500,7 @@ fn siconos_murty_pivot_counts() {
     assert!(inf_dist(&scaled.z, &sols[0].0) <= 1e-12);
 
     let capped = Lemke {
-        max_pivots: 10,
+        max_pivots: std::num::NonZeroUsize::new(10),
         ..Lemke::default()
     }
     .solve(m.as_ref(), &q);

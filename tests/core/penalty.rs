@@ -4,8 +4,9 @@
 
 use crate::{block_on_floor, scene, shipped};
 use pqcontact::contact::ContactState;
+use pqcontact::scene::ChatterRemedy;
 use pqcontact::scene::Scene;
-use pqcontact::time::{Scheme, Simulation};
+use pqcontact::time::{ContactModel, Method, Simulation};
 
 /// A unit point mass on a rigid floor (mu = 0.3), weight 10, horizontal load `fx`,
 /// penalty `eps`, plain Newmark, dt = 0.01, Rayleigh damping C = `alpha` M.
@@ -109,8 +110,16 @@ fn tangential_force_carried_to_equilibrium() {
 /// `scene` with the penalty law of stiffness `eps` and plain Newmark.
 fn with_penalty(name: &str, eps: Option<f64>) -> Scene {
     let mut s = shipped(name);
-    s.remedy = pqcontact::scene::ChatterRemedy::None;
-    s.penalty = eps;
+    let Method::Newmark {
+        remedy, contact, ..
+    } = &mut s.settings.method
+    else {
+        panic!("{name} is a Newmark scene")
+    };
+    *remedy = ChatterRemedy::None;
+    *contact = eps.map_or(ContactModel::Pqp, |stiffness| ContactModel::Penalty {
+        stiffness,
+    });
     s
 }
 
@@ -140,7 +149,14 @@ fn penalty_converges_to_pqp_as_one_over_eps() {
         ("punch_friction", 5),
     ] {
         let hard = with_penalty(name, None);
-        assert_eq!(hard.scheme(), Scheme::Newmark);
+        assert!(matches!(
+            hard.settings.method,
+            Method::Newmark {
+                remedy: ChatterRemedy::None,
+                contact: ContactModel::Pqp,
+                ..
+            }
+        ));
         let n = hard.model.n_dofs();
         let every: Vec<usize> = (0..n).collect();
         let reference = history(&hard, &every);

@@ -311,6 +311,17 @@ fn moreau_jean_settings() {
         msg.contains("bad.toml: contact_method.law = penalty"),
         "{msg}"
     );
+    // the per-step solver is Newmark's: Moreau-Jean uses Lemke, not a silently
+    // ignored choice
+    let robust = text.replacen("law = \"penalty\"\npenalty = 400.0", "", 1)
+        + "\n[lcp]\nsolver = \"robust\"\n";
+    let msg = Scene::from_toml(&robust, "bad.toml", "bad")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml: lcp.solver = \"robust\": chooses the LCP solver of Newmark"),
+        "{msg}"
+    );
 }
 
 /// What the new checks must still accept: dt = t_end (one step), and theta and
@@ -330,5 +341,12 @@ fn boundary_cases_still_load() {
         )
         .replacen("remedy = \"mass_redistribution\"", "remedy = \"none\"", 1);
     let scene = Scene::from_toml(&mj, "mj.toml", "mj").expect("Moreau-Jean takes theta");
-    assert_eq!((scene.theta, scene.restitution), (0.7, 0.5));
+    assert_eq!(
+        scene.settings.method,
+        pqcontact::time::Method::MoreauJean {
+            theta: 0.7,
+            restitution: 0.5,
+            remedy: pqcontact::scene::ChatterRemedy::None,
+        }
+    );
 }

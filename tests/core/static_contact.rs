@@ -23,7 +23,7 @@ fn block(top: f64, friction: f64) -> String {
 fn flat_plate_gives_uniaxial_compression() {
     let s = scene(&block(1.0, 0.0));
     let solver = StaticContactSolver::new(&s.model).unwrap();
-    let sol = solver.solve(1.0, &s.lemke).unwrap();
+    let sol = solver.solve(1.0, &s.settings.lcp.lemke()).unwrap();
     let e_star = 1000.0 / (1.0 - 0.09);
     let exact = e_star * 2.0 * 0.01 / 1.0;
     let total: f64 = sol.contacts.iter().map(|c| -c.normal_force).sum();
@@ -51,7 +51,7 @@ fn flat_plate_gives_uniaxial_compression() {
 fn plate_above_the_block_leaves_it_unloaded() {
     let s = scene(&block(1.02, 0.0));
     let solver = StaticContactSolver::new(&s.model).unwrap();
-    let sol = solver.solve(1.0, &s.lemke).unwrap();
+    let sol = solver.solve(1.0, &s.settings.lcp.lemke()).unwrap();
     for r in &sol.contacts {
         assert!(r.normal_force.abs() < 1e-12, "{}", r.normal_force);
         assert!((r.gap - 0.01).abs() < 1e-12, "{}", r.gap);

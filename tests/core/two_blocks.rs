@@ -273,7 +273,10 @@ fn mean_vy(sim: &dyn pqcontact::time::stepper::Stepper, range: std::ops::Range<u
 #[test]
 fn blocks_impact_like_two_bars() {
     let scene = shipped("two_blocks");
-    assert_eq!(scene.remedy, ChatterRemedy::MassRedistribution);
+    assert_eq!(
+        scene.settings.method.remedy(),
+        ChatterRemedy::MassRedistribution
+    );
     let dt = scene.dt;
     let v0 = 0.1;
     let (lower, upper) = (scene.bodies[0].nodes.clone(), scene.bodies[1].nodes.clone());

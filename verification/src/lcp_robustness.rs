@@ -291,7 +291,7 @@ pub fn scene_source(root: &Path, name: &str, cap: Option<f64>, dir: &Path) -> Re
     let mut scene = Scene::from_raw(raw, &file, name)?;
     let out = dir.join(name);
     std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
-    scene.lcp_export = Some(out.clone());
+    scene.settings.lcp.export = Some(out.clone());
     let steps = scene.steps();
     if let (_, Some(e)) = pqcontact::run::simulate(&scene, |_, _| Ok(())) {
         return Err(e);

@@ -175,7 +175,7 @@ pub const PUNCH: Setting = Setting {
 pub fn critical_time_step(raw: &SceneFile, file: &str, eps: f64) -> Result<f64> {
     let r = Method::CentralDifference.apply(raw, eps);
     let scene = Scene::from_raw(r, file, "critical")?;
-    Ok(CentralDifference::new(scene.model, scene.dt, eps)?.critical_time_step())
+    Ok(CentralDifference::new(scene.model, scene.dt, Some(eps))?.critical_time_step())
 }
 
 /// The Courant scale: the contact-free, undamped explicit limit 2/omega_max of the

@@ -180,7 +180,7 @@ pub fn study(raw: &SceneFile, file: &str, times: &[f64]) -> Result<Vec<WedgePoin
     let solver = StaticContactSolver::new(model)?;
     let mut points = Vec::new();
     for &t in times {
-        let sol = solver.solve(t, &scene.lemke)?;
+        let sol = solver.solve(t, &scene.settings.lcp.lemke())?;
         let depth = top - (apex[1] + surface.offset(t)[1]);
         // vertical force on the punch: the node gets -n p_n, the punch n p_n
         let vertical: Vec<f64> = order

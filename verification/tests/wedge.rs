@@ -184,7 +184,7 @@ fn slow_punch_follows_the_static_solution() {
         let (_, err) = simulate(&scene, |_, r| {
             if r.step > 0 && r.step % 50 == 0 {
                 let dynamic: f64 = r.contacts.iter().map(|c| c.normal_force).sum();
-                let sol = solver.solve(r.t, &scene.lemke)?;
+                let sol = solver.solve(r.t, &scene.settings.lcp.lemke())?;
                 let fixed: f64 = sol.contacts.iter().map(|c| c.normal_force).sum();
                 println!(
                     "{normal:?} t {:.2}: dynamic {dynamic:.4}, static {fixed:.4}, ratio {:.4}",
