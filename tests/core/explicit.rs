@@ -167,6 +167,17 @@ fn needs_lumped_mass_and_warns_above_the_critical_step() {
         let (summary, err) = pqcontact::run::simulate(&s, |_, _| Ok(()));
         assert!(err.is_none(), "{err:?}");
         assert_eq!(summary.method, TimeMethod::CentralDifference);
+        // Newmark's beta and gamma are not this method's: summary.json leaves them out
+        let json = serde_json::to_value(&summary).unwrap();
+        assert_eq!(
+            (json["method"].as_str(), json["remedy"].as_str()),
+            (Some("central_difference"), Some("none"))
+        );
+        assert!(
+            json.get("beta").is_none() && json.get("gamma").is_none(),
+            "{json}"
+        );
+        assert_eq!(json["penalty"].as_f64(), Some(400.0));
         assert_eq!(
             summary.warning.is_some(),
             warned,

@@ -350,3 +350,62 @@ fn boundary_cases_still_load() {
         }
     );
 }
+
+/// The typed settings of the scene keys: the bar scene states only defaults (beta
+/// 1/4, gamma 1/2, mass redistribution, the PQP law, no `[lcp]`), so it parses to
+/// `Settings::default()`; the keys of the other methods and of `[lcp]` arrive in
+/// their variant's fields, `max_pivots = 0` as the automatic limit.
+#[test]
+fn scene_keys_parse_to_the_typed_settings() {
+    use pqcontact::lcp::LcpMethod;
+    use pqcontact::time::{ChatterRemedy, ContactModel, Method, Settings};
+    use std::num::NonZeroUsize;
+    let text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml")).unwrap();
+    let load = |text: &str| {
+        Scene::from_toml(text, "s.toml", "s")
+            .expect("loads")
+            .settings
+    };
+    assert_eq!(load(&text), Settings::default());
+    let h = crate::shipped("h_structure_4hz").settings.method;
+    assert!(
+        matches!(
+            h,
+            Method::Newmark {
+                remedy: ChatterRemedy::ContactStabilized,
+                contact: ContactModel::Pqp,
+                ..
+            }
+        ),
+        "{h:?}"
+    );
+    let penalty = text.replacen(
+        "remedy = \"mass_redistribution\"",
+        "remedy = \"none\"\nlaw = \"penalty\"\npenalty = 400.0",
+        1,
+    );
+    let explicit = penalty.replacen(
+        "t_end = 0.4",
+        "t_end = 0.4\nmethod = \"central_difference\"",
+        1,
+    );
+    assert_eq!(
+        load(&explicit).method,
+        Method::CentralDifference {
+            penalty: Some(400.0)
+        }
+    );
+    let pivots = |n: usize| {
+        load(&format!(
+            "{text}\n[lcp]\nmax_pivots = {n}\nsolver = \"robust\"\n"
+        ))
+        .lcp
+    };
+    assert_eq!(pivots(0).max_pivots, None);
+    let lcp = pivots(7);
+    assert_eq!(lcp.max_pivots, NonZeroUsize::new(7));
+    match lcp.method() {
+        LcpMethod::Robust(r) => assert_eq!(r.lemke.max_pivots, NonZeroUsize::new(7)),
+        other => panic!("robust expected, got {other:?}"),
+    }
+}
