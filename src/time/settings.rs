@@ -91,7 +91,8 @@ pub enum ChatterRemedy {
     /// Plain Newmark with the hard constraint (chatters; kept for comparison).
     None,
     /// Zero mass at contact nodes, moved to their neighbours (Khenous, Laborde, Renard
-    /// 2008); the model's mass matrix carries it ([`Model::mass_redistribution`]).
+    /// 2008); the model's mass matrix carries it
+    /// ([`crate::fem::model::ModelBuilder::mass_redistribution`]).
     #[default]
     MassRedistribution,
     /// Contact-stabilised Newmark (Deuflhard, Krause, Ertel 2008); see
