@@ -21,6 +21,9 @@
 //! unpacked from an LCP solution, for every contact or for an active subset; no
 //! stepper walks the per-contact offsets itself.
 //!
+//! The run configuration, the method with its parameters and the LCP settings, is
+//! [`Settings`] (`settings.rs`); it builds the stepper.
+//!
 //! The other time-stepping methods sit beside it: central differences
 //! (`explicit.rs`) and Moreau-Jean (`moreau_jean.rs`), all behind the one
 //! [`Stepper`] interface (`stepper.rs`), with the divergence guard and the per-step
@@ -36,6 +39,7 @@ mod newmark;
 mod operators;
 mod report;
 mod scheme;
+pub mod settings;
 mod simulation;
 mod stabilized;
 mod state;
@@ -46,6 +50,7 @@ pub use newmark::Newmark;
 pub(crate) use report::lcp_failure;
 pub use report::{LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;
+pub use settings::{ChatterRemedy, ContactModel, LcpSettings, Method, Settings, TimeMethod};
 pub use simulation::Simulation;
 pub use state::State;
 pub use stepper::Stepper;

@@ -6,6 +6,7 @@
 
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::operators::Pass;
+use super::scheme::Carried;
 use super::State;
 use crate::contact::{ContactRecord, SparseRow};
 use crate::error::Result;
@@ -135,8 +136,7 @@ pub(super) fn step(
     Ok(Solved {
         records,
         lcp,
-        rbar: Some(rbar),
-        v_start: None,
+        carried: Carried::Rbar(rbar),
     })
 }
 

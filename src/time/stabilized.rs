@@ -7,6 +7,7 @@
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::newmark::{Coefficients, Products};
 use super::operators::Pass;
+use super::scheme::Carried;
 use super::State;
 use crate::contact::ContactRecord;
 use crate::error::Result;
@@ -43,8 +44,7 @@ pub(super) fn step(
     Ok(Solved {
         records,
         lcp,
-        rbar: None,
-        v_start: Some(d_pred.iter().map(|d| d / dt).collect()),
+        carried: Carried::PredictorVelocity(d_pred.iter().map(|d| d / dt).collect()),
     })
 }
 

@@ -311,6 +311,17 @@ fn moreau_jean_settings() {
         msg.contains("bad.toml: contact_method.law = penalty"),
         "{msg}"
     );
+    // the per-step solver is Newmark's: Moreau-Jean uses Lemke, not a silently
+    // ignored choice
+    let robust = text.replacen("law = \"penalty\"\npenalty = 400.0", "", 1)
+        + "\n[lcp]\nsolver = \"robust\"\n";
+    let msg = Scene::from_toml(&robust, "bad.toml", "bad")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml: lcp.solver = \"robust\": chooses the LCP solver of Newmark"),
+        "{msg}"
+    );
 }
 
 /// What the new checks must still accept: dt = t_end (one step), and theta and
@@ -330,5 +341,71 @@ fn boundary_cases_still_load() {
         )
         .replacen("remedy = \"mass_redistribution\"", "remedy = \"none\"", 1);
     let scene = Scene::from_toml(&mj, "mj.toml", "mj").expect("Moreau-Jean takes theta");
-    assert_eq!((scene.theta, scene.restitution), (0.7, 0.5));
+    assert_eq!(
+        scene.settings.method,
+        pqcontact::time::Method::MoreauJean {
+            theta: 0.7,
+            restitution: 0.5,
+            remedy: pqcontact::scene::ChatterRemedy::None,
+        }
+    );
+}
+
+/// The typed settings of the scene keys: the bar scene states only defaults (beta
+/// 1/4, gamma 1/2, mass redistribution, the PQP law, no `[lcp]`), so it parses to
+/// `Settings::default()`; the keys of the other methods and of `[lcp]` arrive in
+/// their variant's fields, `max_pivots = 0` as the automatic limit.
+#[test]
+fn scene_keys_parse_to_the_typed_settings() {
+    use pqcontact::lcp::LcpMethod;
+    use pqcontact::time::{ChatterRemedy, ContactModel, Method, Settings};
+    use std::num::NonZeroUsize;
+    let text = std::fs::read_to_string(repo_path("scenes/bar_impact.toml")).unwrap();
+    let load = |text: &str| {
+        Scene::from_toml(text, "s.toml", "s")
+            .expect("loads")
+            .settings
+    };
+    assert_eq!(load(&text), Settings::default());
+    let h = crate::shipped("h_structure_4hz").settings.method;
+    assert!(
+        matches!(
+            h,
+            Method::Newmark {
+                remedy: ChatterRemedy::ContactStabilized,
+                contact: ContactModel::Pqp,
+                ..
+            }
+        ),
+        "{h:?}"
+    );
+    let penalty = text.replacen(
+        "remedy = \"mass_redistribution\"",
+        "remedy = \"none\"\nlaw = \"penalty\"\npenalty = 400.0",
+        1,
+    );
+    let explicit = penalty.replacen(
+        "t_end = 0.4",
+        "t_end = 0.4\nmethod = \"central_difference\"",
+        1,
+    );
+    assert_eq!(
+        load(&explicit).method,
+        Method::CentralDifference {
+            penalty: Some(400.0)
+        }
+    );
+    let pivots = |n: usize| {
+        load(&format!(
+            "{text}\n[lcp]\nmax_pivots = {n}\nsolver = \"robust\"\n"
+        ))
+        .lcp
+    };
+    assert_eq!(pivots(0).max_pivots, None);
+    let lcp = pivots(7);
+    assert_eq!(lcp.max_pivots, NonZeroUsize::new(7));
+    match lcp.method() {
+        LcpMethod::Robust(r) => assert_eq!(r.lemke.max_pivots, NonZeroUsize::new(7)),
+        other => panic!("robust expected, got {other:?}"),
+    }
 }
