@@ -260,6 +260,9 @@ pub fn history_header(scene: &Scene) -> Vec<String> {
         ]
         .map(String::from),
     );
+    if scene.generalized_alpha.is_some() {
+        h.push("algorithmic_dissipation".into());
+    }
     h
 }
 
@@ -313,6 +316,9 @@ fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<Value> {
     }
     let (k, s, w) = (r.kinetic_energy, r.strain_energy, r.work);
     row.extend([k, s, k + s, w.external, w.dissipated, w.contact].map(Number));
+    if scene.generalized_alpha.is_some() {
+        row.push(Number(w.algorithmic));
+    }
     row
 }
 
@@ -347,7 +353,10 @@ fn empty_summary(scene: &Scene) -> Summary {
             .iter()
             .map(|c| ContactSummary::new(&c.name))
             .collect(),
-        energy: Default::default(),
+        energy: crate::io::output::EnergySummaryJson {
+            algorithmic_dissipation: scene.generalized_alpha.map(|_| 0.0),
+            ..Default::default()
+        },
         lcp: Default::default(),
         bodies: Vec::new(),
         invariants: Invariants::new(&scene.model),

@@ -104,7 +104,8 @@ pub struct Summary {
     pub t_end: f64,
     pub beta: f64,
     pub gamma: f64,
-    /// "newmark" or "central_difference".
+    /// `[time] method`: "newmark", "generalized_alpha", "central_difference" or
+    /// "moreau_jean".
     pub method: String,
     pub remedy: String,
     /// Penalty stiffness of penalty contact (docs/penalty.md); absent for PQP.
@@ -159,7 +160,11 @@ pub struct EnergySummaryJson {
     pub external_work: f64,
     pub dissipated: f64,
     pub contact_work: f64,
-    /// (final - initial) - (external - dissipated + contact), divided by
+    /// Generalized-alpha's algorithmic dissipation ([`crate::time::Work::algorithmic`]);
+    /// absent for the other methods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub algorithmic_dissipation: Option<f64>,
+    /// (final - initial) - (external - dissipated + contact - algorithmic), divided by
     /// max(initial, max, |external|, dissipated).
     pub balance_error: f64,
 }
@@ -181,6 +186,9 @@ impl Summary {
         self.energy.external_work = w.external;
         self.energy.dissipated = w.dissipated;
         self.energy.contact_work = w.contact;
+        if let Some(d) = &mut self.energy.algorithmic_dissipation {
+            *d = w.algorithmic;
+        }
         let scale = self
             .energy
             .initial
@@ -188,8 +196,9 @@ impl Summary {
             .max(w.external.abs())
             .max(w.dissipated)
             .max(f64::MIN_POSITIVE);
-        self.energy.balance_error =
-            ((e - self.energy.initial) - (w.external - w.dissipated + w.contact)) / scale;
+        self.energy.balance_error = ((e - self.energy.initial)
+            - (w.external - w.dissipated + w.contact - w.algorithmic))
+            / scale;
         if let Some(l) = r.lcp {
             self.lcp.solves += 1;
             self.lcp.pivots_max = self.lcp.pivots_max.max(l.pivots);

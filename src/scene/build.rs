@@ -17,7 +17,7 @@ use crate::fem::model::{
 use crate::fem::time_function::TimeFunction;
 use crate::io::limits::Limits;
 use crate::lcp::{LcpMethod, Lemke};
-use crate::time::Newmark;
+use crate::time::{GeneralizedAlpha, Newmark};
 use std::collections::HashMap;
 
 pub(super) struct Builder<'a> {
@@ -282,7 +282,11 @@ impl<'a> Builder<'a> {
     }
 
     pub(super) fn build(mut self, raw: SceneFile, default_name: &str) -> Result<Scene> {
-        let (newmark, dt, t_end) = self.time(&raw)?;
+        let (mut newmark, dt, t_end) = self.time(&raw)?;
+        let generalized_alpha = self.generalized_alpha(&raw)?;
+        if let Some(alpha) = generalized_alpha {
+            newmark = alpha.newmark();
+        }
         self.dim = match raw.dimension {
             d @ (1 | 2) => d,
             d => return Err(self.err("dimension", d, "must be 1 (axial) or 2 (plane)")),
@@ -428,6 +432,7 @@ impl<'a> Builder<'a> {
             t_end,
             remedy: raw.contact_method.remedy,
             method: raw.time.method,
+            generalized_alpha,
             theta,
             restitution,
             penalty,
@@ -508,6 +513,81 @@ impl<'a> Builder<'a> {
                 Ok(Some(self.positive("contact_method.penalty", eps)?))
             }
         }
+    }
+
+    /// The generalized-alpha parameters of `method = "generalized_alpha"`
+    /// (docs/method.md section 5.13): from `rho_inf` (absent: 1) or from both
+    /// `alpha_m` and `alpha_f`, beta and gamma derived (the keys stay at their
+    /// defaults); `None` for the other methods, which take none of these keys.
+    fn generalized_alpha(&self, raw: &SceneFile) -> Result<Option<GeneralizedAlpha>> {
+        let t = &raw.time;
+        let keys = [
+            ("rho_inf", t.rho_inf),
+            ("alpha_m", t.alpha_m),
+            ("alpha_f", t.alpha_f),
+        ];
+        if t.method != TimeMethod::GeneralizedAlpha {
+            return match keys.into_iter().find_map(|(k, v)| Some((k, v?))) {
+                Some((key, v)) => Err(self.err(
+                    format!("time.{key}"),
+                    v,
+                    "belongs to generalized-alpha (method = \"generalized_alpha\")",
+                )),
+                None => Ok(None),
+            };
+        }
+        let alpha = match (t.rho_inf, t.alpha_m, t.alpha_f) {
+            (Some(rho), None, None) => GeneralizedAlpha::from_spectral_radius(rho)
+                .map_err(|_| self.err("time.rho_inf", rho, "must be in [0, 1]"))?,
+            (None, Some(am), Some(af)) => GeneralizedAlpha::from_alphas(am, af).map_err(|_| {
+                self.err(
+                    "time.alpha_m",
+                    am,
+                    &format!("with time.alpha_f = {af}: needs alpha_m <= alpha_f <= 1/2 (unconditional stability)"),
+                )
+            })?,
+            (None, None, None) => GeneralizedAlpha::from_spectral_radius(1.0)?,
+            (Some(rho), _, _) => {
+                return Err(self.err(
+                    "time.rho_inf",
+                    rho,
+                    "give either rho_inf or both alpha_m and alpha_f, not both",
+                ))
+            }
+            (None, Some(_), None) | (None, None, Some(_)) => {
+                let (given, missing) = if t.alpha_m.is_some() {
+                    ("alpha_m", "alpha_f")
+                } else {
+                    ("alpha_f", "alpha_m")
+                };
+                return Err(self.err(
+                    format!("time.{given}"),
+                    t.alpha_m.or(t.alpha_f).unwrap_or_default(),
+                    &format!("needs time.{missing} too (or give rho_inf alone)"),
+                ));
+            }
+        };
+        let default = Newmark::average_acceleration();
+        for (key, v, d) in [
+            ("beta", t.beta, default.beta),
+            ("gamma", t.gamma, default.gamma),
+        ] {
+            if v != d {
+                return Err(self.err(
+                    format!("time.{key}"),
+                    v,
+                    "is derived by generalized-alpha from rho_inf (or alpha_m, alpha_f): leave it out",
+                ));
+            }
+        }
+        if raw.contact_method.remedy == ChatterRemedy::ContactStabilized {
+            return Err(self.err(
+                "contact_method.remedy",
+                "contact_stabilized",
+                "is defined for the trapezoidal rule only, not for generalized-alpha: use \"mass_redistribution\" or \"none\"",
+            ));
+        }
+        Ok(Some(alpha))
     }
 
     fn time(&self, raw: &SceneFile) -> Result<(Newmark, f64, f64)> {

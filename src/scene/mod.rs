@@ -87,6 +87,12 @@ pub struct TimeSection {
     /// Moreau-Jean's Newton restitution coefficient e (0 to 1); absent: 0. Only with
     /// `method = "moreau_jean"`.
     pub restitution: Option<f64>,
+    /// Generalized-alpha's spectral radius at infinite frequency (0 to 1); absent
+    /// (and no alphas): 1. Only with `method = "generalized_alpha"`.
+    pub rho_inf: Option<f64>,
+    /// Generalized-alpha's weights, both or neither, instead of `rho_inf`.
+    pub alpha_m: Option<f64>,
+    pub alpha_f: Option<f64>,
     #[serde(default = "default_beta")]
     pub beta: f64,
     #[serde(default = "default_gamma")]
@@ -108,6 +114,9 @@ pub enum TimeMethod {
     /// Implicit Newmark with the PQP contact LCP or the penalty law.
     #[default]
     Newmark,
+    /// Generalized-alpha (Chung and Hulbert 1993) with the PQP contact LCP or the
+    /// penalty law (src/time/generalized_alpha.rs).
+    GeneralizedAlpha,
     /// Explicit central differences with penalty contact (src/time/explicit.rs).
     CentralDifference,
     /// Moreau-Jean velocity-impulse time stepping (src/time/moreau_jean.rs).
@@ -502,6 +511,9 @@ pub struct Scene {
     pub t_end: f64,
     pub remedy: ChatterRemedy,
     pub method: TimeMethod,
+    /// The generalized-alpha parameters with `method = "generalized_alpha"`
+    /// (`newmark` then holds their beta and gamma).
+    pub generalized_alpha: Option<crate::time::GeneralizedAlpha>,
     /// Moreau-Jean's theta and restitution coefficient.
     pub theta: f64,
     pub restitution: f64,
@@ -553,7 +565,7 @@ impl Scene {
     /// The scene's time-stepping method at t = 0.
     pub fn stepper(&self) -> Result<Box<dyn crate::time::stepper::Stepper>> {
         match self.method {
-            TimeMethod::Newmark => Ok(Box::new(self.simulation()?)),
+            TimeMethod::Newmark | TimeMethod::GeneralizedAlpha => Ok(Box::new(self.simulation()?)),
             TimeMethod::CentralDifference => {
                 // without contacts the stiffness is unused (the builder requires
                 // the penalty law when there are contacts)
@@ -576,13 +588,13 @@ impl Scene {
 
     /// A simulation of this scene at t = 0 (K0bar factored, contacts condensed).
     pub fn simulation(&self) -> Result<crate::time::Simulation> {
-        let sim = crate::time::Simulation::new(
-            self.model.clone(),
-            self.newmark,
-            self.scheme(),
-            self.dt,
-            self.lemke.clone(),
-        )?
+        let (model, scheme, lemke) = (self.model.clone(), self.scheme(), self.lemke.clone());
+        let sim = match self.generalized_alpha {
+            Some(alpha) => {
+                crate::time::Simulation::generalized_alpha(model, alpha, scheme, self.dt, lemke)
+            }
+            None => crate::time::Simulation::new(model, self.newmark, scheme, self.dt, lemke),
+        }?
         .with_lcp_solver(self.lcp_solver.clone());
         Ok(match &self.lcp_export {
             Some(dir) => sim.with_lcp_export(dir.clone()),

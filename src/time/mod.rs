@@ -9,7 +9,9 @@
 //!    (`contact_solve.rs`);
 //! 4. the Newmark update of a and v (`newmark.rs`), then the work terms (`work.rs`).
 //!
-//! The contact-stabilised scheme (`stabilized.rs`) replaces 2-4 by its predictor and
+//! Generalized-alpha (`generalized_alpha.rs`) has its own K0bar and Rbar (the balance
+//! at the alpha-weighted instants) and the same contact solve and update. The
+//! contact-stabilised scheme (`stabilized.rs`) replaces 2-4 by its predictor and
 //! trapezoidal step; the initial state is in `initial.rs`, and the contact helpers
 //! (rows of B, law blocks, covering vector) in `contact_rows.rs`. The operators the
 //! solves read (`operators.rs`) are kept apart from what they change: the warm start
@@ -24,6 +26,7 @@ mod contact_rows;
 mod contact_solve;
 pub mod divergence;
 pub mod explicit;
+mod generalized_alpha;
 mod initial;
 pub mod invariants;
 pub mod moreau_jean;
@@ -38,6 +41,7 @@ pub mod stepper;
 mod work;
 
 pub(crate) use contact_rows::{combine, lcp_failure};
+pub use generalized_alpha::GeneralizedAlpha;
 pub use newmark::Newmark;
 pub use report::{ContactRecord, LcpRecord, StepReport, StepTimes};
 pub use scheme::Scheme;

@@ -6,6 +6,7 @@
 
 use super::contact_rows::combine;
 use super::contact_solve::{ContactSolver, Solved, StepInput};
+use super::generalized_alpha::GeneralizedAlpha;
 use super::operators::Pass;
 use super::{ContactRecord, State};
 use crate::contact::SparseRow;
@@ -56,6 +57,9 @@ pub(super) struct Coefficients {
     /// gamma/beta - 1 and dt (gamma/(2 beta) - 1), of v_k-1 and a_k-1 in C's term of
     /// Rbar.
     pub viscous: (f64, f64),
+    /// The generalized-alpha weights (docs/method.md section 5.13); `None`: Newmark's
+    /// balance at t_k.
+    pub alpha: Option<GeneralizedAlpha>,
 }
 
 impl Coefficients {
@@ -69,7 +73,24 @@ impl Coefficients {
             acceleration: 0.5 / beta - 1.0,
             damping: gamma / (beta * dt),
             viscous: (gamma / beta - 1.0, dt * (0.5 * gamma / beta - 1.0)),
+            alpha: None,
         }
+    }
+
+    /// The coefficients of the generalized-alpha method: Newmark's for its beta and
+    /// gamma, with its weights.
+    pub fn generalized_alpha(alpha: GeneralizedAlpha, dt: f64) -> Self {
+        Self {
+            alpha: Some(alpha),
+            ..Self::new(alpha.newmark(), dt)
+        }
+    }
+
+    /// The coefficient of M in K0bar: 1/(beta dt^2), times (1 - alpha_m)/(1 - alpha_f)
+    /// for generalized-alpha.
+    pub fn effective_mass(&self) -> f64 {
+        self.alpha
+            .map_or(self.mass, |a| a.inertia_ratio() * self.mass)
     }
 }
 
@@ -195,8 +216,9 @@ impl Products {
 
     /// K u of the updated state `u`. With M diagonal and C = 0, a Newmark step's K du
     /// needs no O(nnz K) product (docs/method.md section 4.7): the solved system
-    /// K0bar du = rbar - B^T p holds on the free rows with K0bar = M/(beta dt^2) + K,
-    /// so (K du)_f = rbar_f - (B^T p)_f - M_ff du_f/(beta dt^2); a prescribed row is
+    /// K0bar du = rbar - B^T p holds on the free rows with K0bar = c_M M + K
+    /// (c_M = [`Coefficients::effective_mass`], 1/(beta dt^2) for Newmark), so
+    /// (K du)_f = rbar_f - (B^T p)_f - c_M M_ff du_f; a prescribed row is
     /// K's column times du (K is symmetric). Otherwise (`rbar` is `None` for the
     /// contact-stabilised step), and every [`KU_REFRESH`] steps, K u is formed from u.
     #[allow(clippy::too_many_arguments)]
@@ -221,7 +243,7 @@ impl Products {
             mul_add(k, u, 1.0, &mut self.ku);
             return;
         };
-        let c_m = c.mass;
+        let c_m = c.effective_mass();
         let nf = model.n_free();
         let (col_ptr, row_idx, val) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
         let (free, prescribed) = self.ku.split_at_mut(nf);

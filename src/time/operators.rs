@@ -5,6 +5,7 @@
 //! step: the warm start (section 4.8).
 
 use super::contact_rows::{block_diagonal, contact_rows, rows_of};
+use super::generalized_alpha;
 use super::newmark::{effective_stiffness, Coefficients};
 use super::Scheme;
 use crate::contact::condense::{Condensation, CondenseError, ContactOperator};
@@ -88,8 +89,12 @@ impl Operators {
                 .map_err(map)?;
             Ok((c, op))
         };
+        let k0 = match c.alpha {
+            None => effective_stiffness(model, c),
+            Some(alpha) => generalized_alpha::effective_stiffness(model, c, alpha),
+        };
         let (condensation, operator) = condense(
-            effective_stiffness(model, c),
+            k0,
             "the effective stiffness M/(beta dt^2) + gamma C/(beta dt) + K",
         )?;
         let predictor = match scheme {

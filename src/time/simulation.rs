@@ -3,6 +3,7 @@
 
 use super::contact_rows::{frames_of, row_forces, with_friction_covering};
 use super::contact_solve::{ContactSolver, Diagnostics, LcpExport, Solved, StepInput};
+use super::generalized_alpha::{self, GeneralizedAlpha, StepStates};
 use super::initial::{initial_state, resting_contact_forces};
 use super::newmark::{self, Coefficients, Newmark, Products};
 use super::operators::{Operators, WarmStart};
@@ -10,7 +11,7 @@ use super::work::StepMotion;
 use super::{stabilized, ContactRecord, LcpRecord, Scheme, State, StepReport, StepTimes, Work};
 use crate::contact::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactState, Frame};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, Lemke, Robust};
 
@@ -46,7 +47,37 @@ impl Simulation {
         lemke: Lemke,
     ) -> Result<Self> {
         scheme.check(newmark)?;
-        let coefficients = Coefficients::new(newmark, dt);
+        Self::with_coefficients(model, Coefficients::new(newmark, dt), scheme, lemke)
+    }
+
+    /// The generalized-alpha method (docs/method.md section 5.13) with the PQP or the
+    /// penalty law; mass redistribution is a choice of the model's mass matrix and
+    /// composes. The contact-stabilised scheme is refused: its corrector is the
+    /// trapezoidal step with the previous contact force dropped, which the
+    /// alpha-weighted balance (p_n weighted by alpha_f) does not reduce to.
+    pub fn generalized_alpha(
+        model: Model,
+        alpha: GeneralizedAlpha,
+        scheme: Scheme,
+        dt: f64,
+        lemke: Lemke,
+    ) -> Result<Self> {
+        if scheme == Scheme::ContactStabilized {
+            return Err(Error::Model(
+                "the contact-stabilised scheme is defined for the trapezoidal rule only, not for generalized-alpha: use the remedy \"mass_redistribution\" or \"none\"".into(),
+            ));
+        }
+        scheme.check(alpha.newmark())?;
+        let coefficients = Coefficients::generalized_alpha(alpha, dt);
+        Self::with_coefficients(model, coefficients, scheme, lemke)
+    }
+
+    fn with_coefficients(
+        model: Model,
+        coefficients: Coefficients,
+        scheme: Scheme,
+        lemke: Lemke,
+    ) -> Result<Self> {
         let mut state = initial_state(&model)?;
         let lcp = LcpMethod::Lemke(with_friction_covering(lemke.clone(), &model));
         let ops = Operators::new(&model, &coefficients, scheme, &state.u, lcp)?;
@@ -92,8 +123,12 @@ impl Simulation {
         let step = self.step + 1;
         let t = step as f64 * self.coefficients.dt;
         let stabilized = self.solver.ops.predictor.is_some();
-        // v_k, kept for the work of damping and of the stabilised scheme's jump
-        let v_old = (stabilized || !self.model.is_undamped()).then(|| self.state.v.clone());
+        let alpha = self.coefficients.alpha;
+        // v_k, kept for the work of damping, of the stabilised scheme's jump and of
+        // generalized-alpha's dissipation (which needs a_k too)
+        let v_old = (stabilized || alpha.is_some() || !self.model.is_undamped())
+            .then(|| self.state.v.clone());
+        let a_old = alpha.map(|_| self.state.a.clone());
         self.solver.ops.follow(&self.model, &self.frames, step, t)?;
         let delta_hat = self.delta_hat(t);
         let load = self.model.load_vector(t);
@@ -109,11 +144,29 @@ impl Simulation {
             t,
         };
         let (c, products, solver) = (&self.coefficients, &self.products, &mut self.solver);
-        let solved = if stabilized {
-            stabilized::step(c, products, solver, &mut self.state, &input, &mut du)?
-        } else {
-            newmark::step(c, products, solver, &mut self.state, &input, &mut du)?
+        let state = &mut self.state;
+        let solved = match alpha {
+            _ if stabilized => stabilized::step(c, products, solver, state, &input, &mut du)?,
+            Some(alpha) => {
+                generalized_alpha::step(c, alpha, products, solver, state, &input, &mut du)?
+            }
+            None => newmark::step(c, products, solver, state, &input, &mut du)?,
         };
+        if let (Some(alpha), Some(v_old), Some(a_old)) = (alpha, &v_old, &a_old) {
+            let states = StepStates {
+                du: &du,
+                v: (v_old, &self.state.v),
+                a: (a_old, &self.state.a),
+                load: (&self.previous_load, &load),
+                forces: (
+                    &self.previous_forces,
+                    generalized_alpha::forces_per_row(&self.model, &solved.records),
+                ),
+            };
+            let rows = self.solver.ops.operator.rows();
+            self.work.algorithmic +=
+                generalized_alpha::algorithmic_dissipation(&self.model, alpha, rows, &states);
+        }
         self.account_work(&du, v_old.as_deref(), &load, &solved);
         self.previous_load = load;
         let rows = self.solver.ops.operator.rows();
@@ -181,6 +234,20 @@ impl Simulation {
         for (previous, p) in self.previous_forces.iter_mut().zip(forces) {
             *previous = p;
         }
+    }
+
+    /// Continues from `state` (u, v, a at its t, on a step of this run's dt) instead
+    /// of the current one, as if the previous step had carried no contact force and
+    /// the load at t: K u and the frames are evaluated from it. For checks of a
+    /// scheme's amplification matrix, and restarts of contact-free runs.
+    pub fn with_state(mut self, state: State) -> Self {
+        self.step = (state.t / self.coefficients.dt).round() as usize;
+        self.previous_load = self.model.load_vector(state.t);
+        self.previous_forces.fill(0.0);
+        self.products = Products::new(&self.model, &state.u);
+        self.frames = frames_of(&self.model, &state.u, state.t);
+        self.state = state;
+        self
     }
 
     pub fn model(&self) -> &Model {

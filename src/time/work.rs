@@ -1,6 +1,7 @@
 //! The energy bookkeeping of a step (docs/method.md section 3, energy bookkeeping):
 //! the external work, the viscous dissipation and the contact work, each by the
-//! trapezoidal rule over the increment.
+//! trapezoidal rule over the increment (generalized-alpha adds its algorithmic
+//! dissipation, `generalized_alpha.rs`).
 
 use super::contact_rows::row_forces;
 use super::ContactRecord;
@@ -21,6 +22,10 @@ pub struct Work {
     /// sum -(B du)^T (p_k + p_k-1)/2: zero for persistent contact, nonzero at the
     /// steps where a contact closes or opens.
     pub contact: f64,
+    /// The generalized-alpha method's algorithmic dissipation beyond these trapezoidal
+    /// terms (docs/method.md section 5.13): kinetic + strain energy - initial =
+    /// external - dissipated + contact - algorithmic. Zero for the other schemes.
+    pub algorithmic: f64,
 }
 
 /// One step's motion and loads, as the work terms need them.

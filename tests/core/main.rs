@@ -14,6 +14,7 @@ mod faults;
 mod frame;
 mod friction;
 mod fuzz_readers;
+mod generalized_alpha;
 mod golden;
 mod h_structure;
 mod hand_check;

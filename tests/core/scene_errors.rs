@@ -332,3 +332,58 @@ fn boundary_cases_still_load() {
     let scene = Scene::from_toml(&mj, "mj.toml", "mj").expect("Moreau-Jean takes theta");
     assert_eq!((scene.theta, scene.restitution), (0.7, 0.5));
 }
+
+/// [`error_for`] with generalized-alpha's keys after `gamma = 0.5` in [time].
+fn alpha_error_for(keys: &str) -> String {
+    error_for("gamma = 0.5", &format!("gamma = 0.5\n{keys}"))
+}
+
+#[test]
+fn generalized_alpha_parameters() {
+    let ga = "method = \"generalized_alpha\"\n";
+    let msg = alpha_error_for(&format!("{ga}rho_inf = 1.5"));
+    assert!(
+        msg.contains("time.rho_inf = 1.5") && msg.contains("[0, 1]"),
+        "{msg}"
+    );
+    let msg = alpha_error_for(&format!("{ga}rho_inf = 0.5\nalpha_m = 0.0\nalpha_f = 0.2"));
+    assert!(
+        msg.contains("time.rho_inf = 0.5") && msg.contains("not both"),
+        "{msg}"
+    );
+    let msg = alpha_error_for(&format!("{ga}alpha_m = 0.1"));
+    assert!(
+        msg.contains("time.alpha_m = 0.1") && msg.contains("alpha_f"),
+        "{msg}"
+    );
+    let msg = alpha_error_for(&format!("{ga}alpha_m = 0.4\nalpha_f = 0.2"));
+    assert!(
+        msg.contains("time.alpha_m = 0.4") && msg.contains("alpha_f = 0.2"),
+        "{msg}"
+    );
+    let msg = alpha_error_for("rho_inf = 0.5");
+    assert!(
+        msg.contains("time.rho_inf = 0.5") && msg.contains("generalized"),
+        "{msg}"
+    );
+    let msg = error_for("beta = 0.25", &format!("beta = 0.3\n{ga}"));
+    assert!(
+        msg.contains("time.beta = 0.3") && msg.contains("derived"),
+        "{msg}"
+    );
+    let text = crate::bar_impact_with(&[
+        ("gamma = 0.5", "gamma = 0.5\nmethod = \"generalized_alpha\""),
+        (
+            "remedy = \"mass_redistribution\"",
+            "remedy = \"contact_stabilized\"",
+        ),
+    ]);
+    let msg = Scene::from_toml(&text, "bad.toml", "bad")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml: ") && msg.contains("contact_method.remedy = contact_stabilized"),
+        "{msg}"
+    );
+    assert!(!msg.contains('\n'), "{msg}");
+}

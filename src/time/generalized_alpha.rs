@@ -1,0 +1,236 @@
+//! The generalized-alpha method (Chung and Hulbert 1993) in the total (residual) form
+//! with the PQP contact solve of Newmark (docs/method.md section 5.13): the balance
+//! M a_(n+1-alpha_m) + C v_(n+1-alpha_f) + K u_(n+1-alpha_f) = P_(n+1-alpha_f) -
+//! B^T p_(n+1-alpha_f), x_(n+1-alpha) = (1 - alpha) x_n+1 + alpha x_n, with Newmark's
+//! rule for u and v. Divided by 1 - alpha_f it is K0bar du = Rbar - B^T p_n+1: the
+//! same condensed LCP as Newmark on a K0bar whose mass term is scaled by
+//! (1 - alpha_m)/(1 - alpha_f), and the previous force alpha_f/(1 - alpha_f) p_n in
+//! Rbar. The Newmark update of a and v (`newmark::update`) is unchanged.
+
+use super::contact_rows::row_forces;
+use super::contact_solve::{ContactSolver, Solved, StepInput};
+use super::newmark::{update, Coefficients, Newmark, Products};
+use super::operators::Pass;
+use super::work::dot;
+use super::{ContactRecord, State};
+use crate::contact::SparseRow;
+use crate::error::{Error, Result};
+use crate::fem::assembly::{mul_add, SparseMatrix};
+use crate::fem::model::Model;
+
+/// The generalized-alpha parameters: the weights alpha_m (inertia) and alpha_f
+/// (damping, stiffness, loads and contact) and Newmark's beta and gamma derived from
+/// them for second order and maximal high-frequency dissipation (docs/method.md
+/// section 5.13).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeneralizedAlpha {
+    pub alpha_m: f64,
+    pub alpha_f: f64,
+    pub beta: f64,
+    pub gamma: f64,
+}
+
+impl GeneralizedAlpha {
+    /// Chung and Hulbert's parameters for the spectral radius `rho_inf` in [0, 1] at
+    /// omega dt -> infinity: alpha_m = (2 rho - 1)/(rho + 1), alpha_f = rho/(rho + 1).
+    /// rho_inf = 1 is the trapezoidal rule (no dissipation), rho_inf = 0 annihilates the
+    /// highest frequencies in one step.
+    pub fn from_spectral_radius(rho_inf: f64) -> Result<Self> {
+        if !(0.0..=1.0).contains(&rho_inf) {
+            return Err(Error::Model(format!(
+                "the generalized-alpha spectral radius rho_inf must be in [0, 1] (got {rho_inf})"
+            )));
+        }
+        Self::from_alphas(
+            (2.0 * rho_inf - 1.0) / (rho_inf + 1.0),
+            rho_inf / (rho_inf + 1.0),
+        )
+    }
+
+    /// Explicit weights, with gamma = 1/2 - alpha_m + alpha_f (second order) and
+    /// beta = (1 - alpha_m + alpha_f)^2 / 4. Unconditionally stable for
+    /// alpha_m <= alpha_f <= 1/2, which is required.
+    pub fn from_alphas(alpha_m: f64, alpha_f: f64) -> Result<Self> {
+        if !(alpha_m.is_finite() && alpha_f.is_finite() && alpha_m <= alpha_f && alpha_f <= 0.5) {
+            return Err(Error::Model(format!(
+                "the generalized-alpha weights must satisfy alpha_m <= alpha_f <= 1/2 for unconditional stability (got alpha_m = {alpha_m}, alpha_f = {alpha_f})"
+            )));
+        }
+        let gamma = 0.5 - alpha_m + alpha_f;
+        Ok(Self {
+            alpha_m,
+            alpha_f,
+            beta: 0.25 * (1.0 - alpha_m + alpha_f).powi(2),
+            gamma,
+        })
+    }
+
+    /// The Newmark rule the method uses for u and v.
+    pub fn newmark(self) -> Newmark {
+        Newmark {
+            beta: self.beta,
+            gamma: self.gamma,
+        }
+    }
+
+    /// (1 - alpha_m)/(1 - alpha_f): the factor of M's term in K0bar.
+    pub(super) fn inertia_ratio(self) -> f64 {
+        (1.0 - self.alpha_m) / (1.0 - self.alpha_f)
+    }
+
+    /// alpha_f/(1 - alpha_f): the weight of the state at t_n (K u_n, C v_n, P_n, p_n)
+    /// once the balance is divided by 1 - alpha_f.
+    fn previous_weight(self) -> f64 {
+        self.alpha_f / (1.0 - self.alpha_f)
+    }
+}
+
+/// K0bar = (1 - alpha_m)/((1 - alpha_f) beta dt^2) M + gamma/(beta dt) C + K
+/// (docs/method.md section 5.13).
+pub(super) fn effective_stiffness(
+    model: &Model,
+    c: &Coefficients,
+    alpha: GeneralizedAlpha,
+) -> SparseMatrix {
+    super::contact_rows::combine(
+        &[
+            (&model.mass, alpha.inertia_ratio() * c.mass),
+            (&model.damping, c.damping),
+            (&model.stiffness, 1.0),
+        ],
+        model.n_dofs(),
+    )
+}
+
+/// The effective load in total form (docs/method.md section 5.13), the balance at
+/// t_(n+1-alpha_f) divided by 1 - alpha_f with a_n+1, v_n+1 in terms of du:
+/// Rbar = ((1 - alpha_f) P_n+1 + alpha_f P_n)/(1 - alpha_f) - K u_n/(1 - alpha_f)
+/// - s B^T p_n + M (r v_n/(beta dt) + (r (1/(2 beta) - 1) - alpha_m/(1 - alpha_f)) a_n)
+/// + C ((gamma/beta - 1 - s) v_n + dt (gamma/(2 beta) - 1) a_n), with
+/// r = (1 - alpha_m)/(1 - alpha_f), s = alpha_f/(1 - alpha_f), K u_n kept in
+/// `products` and p_n per row of `rows` in `input.previous_forces`.
+pub(super) fn residual(
+    c: &Coefficients,
+    alpha: GeneralizedAlpha,
+    products: &Products,
+    input: &StepInput<'_>,
+    rows: &[SparseRow],
+    state: &State,
+) -> Vec<f64> {
+    let model = input.model;
+    let n = model.n_dofs();
+    let (r, s) = (alpha.inertia_ratio(), alpha.previous_weight());
+    let (v, a) = (&state.v, &state.a);
+    let (c_v, c_a) = (
+        r * c.velocity,
+        r * c.acceleration - alpha.alpha_m / (1.0 - alpha.alpha_f),
+    );
+    let mut rbar: Vec<f64> = (0..n)
+        .map(|i| input.load[i] + s * input.previous_load[i] - (1.0 + s) * products.ku[i])
+        .collect();
+    match &products.lumped_mass {
+        Some(m) => (rbar.iter_mut().zip(m).zip(v.iter().zip(a)))
+            .for_each(|((x, m), (v, a))| *x += m * (c_v * v + c_a * a)),
+        None => {
+            let inertia: Vec<f64> = (0..n).map(|i| c_v * v[i] + c_a * a[i]).collect();
+            mul_add(model.mass.as_ref(), &inertia, 1.0, &mut rbar);
+        }
+    }
+    if !model.is_undamped() {
+        let (c_cv, c_ca) = (c.viscous.0 - s, c.viscous.1);
+        let viscous: Vec<f64> = (0..n).map(|i| c_cv * v[i] + c_ca * a[i]).collect();
+        mul_add(model.damping.as_ref(), &viscous, 1.0, &mut rbar);
+    }
+    if s != 0.0 {
+        for (row, p) in rows.iter().zip(input.previous_forces) {
+            for &(d, b) in row {
+                rbar[d] -= s * b * p;
+            }
+        }
+    }
+    rbar
+}
+
+/// One generalized-alpha step (docs/method.md sections 4.6 and 5.13): Rbar, the free
+/// increment, the contact solve for p_n+1 (no penetration at t_n+1), the Newmark
+/// update.
+pub(super) fn step(
+    c: &Coefficients,
+    alpha: GeneralizedAlpha,
+    products: &Products,
+    solver: &mut ContactSolver,
+    state: &mut State,
+    input: &StepInput<'_>,
+    du: &mut [f64],
+) -> Result<Solved> {
+    let rows = solver.ops.operator.rows();
+    let rbar = residual(c, alpha, products, input, rows, state);
+    let free = solver.free_increment(Pass::Step, &rbar, du);
+    let (records, lcp) = solver.solve(Pass::Step, input, free, du)?;
+    update(c, state, du);
+    Ok(Solved {
+        records,
+        lcp,
+        rbar: Some(rbar),
+        v_start: None,
+    })
+}
+
+/// One step's states at t_n and t_n+1, as the algorithmic dissipation needs them.
+pub(super) struct StepStates<'a> {
+    pub du: &'a [f64],
+    pub v: (&'a [f64], &'a [f64]),
+    pub a: (&'a [f64], &'a [f64]),
+    pub load: (&'a [f64], &'a [f64]),
+    /// p_n and p_n+1 per row of `rows`.
+    pub forces: (&'a [f64], Vec<f64>),
+}
+
+/// The energy the scheme removes in one step beyond the trapezoidal work terms of
+/// [`super::Work::add_step`] (docs/method.md section 5.13): from du^T times the
+/// balance at t_(n+1-alpha_f),
+/// D = du^T M a_(n+1-alpha_m) - v_mid^T M dv
+///   + (1/2 - alpha_f) (du^T K du + du^T C dv - du_f^T dP_f + (B du)^T dp),
+/// so that kinetic + strain - initial = external - viscous + contact - D exactly; zero
+/// for rho_inf = 1.
+pub(super) fn algorithmic_dissipation(
+    model: &Model,
+    alpha: GeneralizedAlpha,
+    rows: &[SparseRow],
+    s: &StepStates<'_>,
+) -> f64 {
+    let n = model.n_dofs();
+    let nf = model.n_free();
+    let du = s.du;
+    let ((v0, v1), (a0, a1)) = (s.v, s.a);
+    let a_bar: Vec<f64> = (0..n)
+        .map(|i| (1.0 - alpha.alpha_m) * a1[i] + alpha.alpha_m * a0[i])
+        .collect();
+    let dv: Vec<f64> = (0..n).map(|i| v1[i] - v0[i]).collect();
+    let v_mid: Vec<f64> = (0..n).map(|i| 0.5 * (v0[i] + v1[i])).collect();
+    let mut m_dv = vec![0.0; n];
+    mul_add(model.mass.as_ref(), &dv, 1.0, &mut m_dv);
+    let mut m_a = vec![0.0; n];
+    mul_add(model.mass.as_ref(), &a_bar, 1.0, &mut m_a);
+    let inertia = dot(du, &m_a) - dot(&v_mid, &m_dv);
+    let weight = 0.5 - alpha.alpha_f;
+    if weight == 0.0 {
+        return inertia;
+    }
+    let mut k_du = vec![0.0; n];
+    mul_add(model.stiffness.as_ref(), du, 1.0, &mut k_du);
+    if !model.is_undamped() {
+        mul_add(model.damping.as_ref(), &dv, 1.0, &mut k_du);
+    }
+    let (p0, p1) = (&s.forces.0, &s.forces.1);
+    let load_change: f64 = (0..nf).map(|i| du[i] * (s.load.1[i] - s.load.0[i])).sum();
+    let contact: f64 = (rows.iter().zip(p1.iter().zip(p0.iter())))
+        .map(|(row, (p1, p0))| row.iter().map(|&(i, b)| b * du[i]).sum::<f64>() * (p1 - p0))
+        .sum();
+    inertia + weight * (dot(du, &k_du) - load_change + contact)
+}
+
+/// p_n+1 per row of B from the step's records.
+pub(super) fn forces_per_row(model: &Model, records: &[ContactRecord]) -> Vec<f64> {
+    row_forces(&model.contacts, records).collect()
+}
