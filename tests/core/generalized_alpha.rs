@@ -339,3 +339,40 @@ fn explicit_alphas_match_rho_inf() {
     assert!(GeneralizedAlpha::from_spectral_radius(1.5).is_err());
     assert!(GeneralizedAlpha::from_alphas(0.4, 0.2).is_err());
 }
+
+/// Penalty contact (docs/method.md section 5.8) under generalized-alpha, rho_inf = 0.9,
+/// on the bar impact with mass redistribution: the energy balance still closes to
+/// 1e-12 of the initial energy (the penalty spring's energy is the contact work), and
+/// at eps = 1e6 (2500 EA/h) the contact force follows the PQP run's to 1% of its peak
+/// (the penalty error is O(1/eps), docs/penalty.md).
+#[test]
+fn penalty_contact_under_generalized_alpha() {
+    let edits = |law: &str| {
+        scene(&bar_impact_with(&[
+            (
+                "gamma = 0.5",
+                "gamma = 0.5\nmethod = \"generalized_alpha\"\nrho_inf = 0.9",
+            ),
+            (
+                "remedy = \"mass_redistribution\"",
+                &format!("remedy = \"mass_redistribution\"\n{law}"),
+            ),
+        ]))
+    };
+    let (penalty, _) = reports(&edits("law = \"penalty\"\npenalty = 1e6"));
+    let (pqp, _) = reports(&edits(""));
+    let e0 = 0.5 * 0.01 * 10.0 * 0.1f64.powi(2);
+    let peak = pqp
+        .iter()
+        .map(|r| r.contacts[0].normal_force.abs())
+        .fold(0.0, f64::max);
+    for (a, b) in penalty.iter().zip(&pqp) {
+        let w = a.work;
+        let gap = a.kinetic_energy + a.strain_energy
+            - e0
+            - (w.external - w.dissipated + w.contact - w.algorithmic);
+        assert!(gap.abs() < 1e-12 * e0, "step {}: {gap}", a.step);
+        let df = (a.contacts[0].normal_force - b.contacts[0].normal_force).abs();
+        assert!(df < 0.01 * peak, "step {}: {df} of {peak}", a.step);
+    }
+}
