@@ -6,7 +6,8 @@
 //!
 //! The map's entries are [`Scheme::all`]: every method of [`Method::ALL`] (methods.rs), so a
 //! new time integrator (generalized-alpha) enters as one more variant there with its
-//! [`Method::apply`], plus mass redistribution combined with Newmark's dissipation.
+//! [`Method::apply`], plus mass redistribution combined with Newmark's dissipation and
+//! generalized-alpha without a remedy.
 //! [`paper_reading`] runs the paper's two bar cases at its own discretisation over the
 //! methods, the lumped and consistent mass and a sweep of Newmark's gamma.
 
@@ -45,6 +46,9 @@ pub enum Scheme {
     /// PQP with mass redistribution and Newmark gamma = [`crate::methods::DISSIPATIVE_GAMMA`],
     /// beta = (gamma + 1/2)^2 / 4: the remedy and the numerical dissipation together.
     DissipativeMassRedistribution,
+    /// PQP with generalized-alpha at rho_inf = 0.5 and no remedy: what its
+    /// high-frequency dissipation does alone.
+    PlainGeneralizedAlpha,
 }
 
 impl Scheme {
@@ -52,6 +56,7 @@ impl Scheme {
     pub fn all() -> Vec<Scheme> {
         let mut all: Vec<Scheme> = Method::ALL.into_iter().map(Scheme::Method).collect();
         all.push(Scheme::DissipativeMassRedistribution);
+        all.push(Scheme::PlainGeneralizedAlpha);
         all
     }
 
@@ -59,6 +64,7 @@ impl Scheme {
         match self {
             Scheme::Method(m) => m.label(),
             Scheme::DissipativeMassRedistribution => "PQP, mass redistribution, gamma = 0.6",
+            Scheme::PlainGeneralizedAlpha => "PQP, generalized-alpha rho = 0.5, plain",
         }
     }
 
@@ -70,6 +76,7 @@ impl Scheme {
                 v.as_str().unwrap_or("method").to_string()
             }
             Scheme::DissipativeMassRedistribution => "pqp_dissipative_mass_redistribution".into(),
+            Scheme::PlainGeneralizedAlpha => "pqp_generalized_alpha_0_5_plain".into(),
         }
     }
 
@@ -80,6 +87,11 @@ impl Scheme {
             Scheme::DissipativeMassRedistribution => {
                 let mut r = Method::PqpDissipative.apply(raw, eps);
                 r.contact_method.remedy = ChatterRemedy::MassRedistribution;
+                r
+            }
+            Scheme::PlainGeneralizedAlpha => {
+                let mut r = Method::PqpGeneralizedAlpha05.apply(raw, eps);
+                r.contact_method.remedy = ChatterRemedy::None;
                 r
             }
         }
@@ -620,6 +632,7 @@ pub fn paper_reading(base: &SceneFile) -> Result<Vec<Reading>> {
             for gamma in READING_GAMMAS {
                 let mut r = raw.clone();
                 r.time.method = TimeMethod::Newmark;
+                r.time.rho_inf = None;
                 r.contact_method.set_penalty(None);
                 r.contact_method.remedy = remedy;
                 r.time.gamma = gamma;

@@ -26,13 +26,21 @@ pub enum Method {
     CentralDifference,
     /// Moreau-Jean velocity impulses, theta = 1/2, e = 0 (src/time/moreau_jean.rs).
     MoreauJean,
+    /// PQP with generalized-alpha, rho_inf = 0.9, and mass redistribution
+    /// (docs/method.md section 5.13): little dissipation.
+    #[serde(rename = "pqp_generalized_alpha_0_9")]
+    PqpGeneralizedAlpha09,
+    /// PQP with generalized-alpha, rho_inf = 0.5, and mass redistribution: strong
+    /// high-frequency dissipation.
+    #[serde(rename = "pqp_generalized_alpha_0_5")]
+    PqpGeneralizedAlpha05,
 }
 
 /// Newmark gamma of [`Method::PqpDissipative`].
 pub const DISSIPATIVE_GAMMA: f64 = 0.6;
 
 impl Method {
-    pub const ALL: [Method; 7] = [
+    pub const ALL: [Method; 9] = [
         Method::PqpPlain,
         Method::PqpMassRedistribution,
         Method::PqpContactStabilized,
@@ -40,6 +48,8 @@ impl Method {
         Method::Penalty,
         Method::CentralDifference,
         Method::MoreauJean,
+        Method::PqpGeneralizedAlpha09,
+        Method::PqpGeneralizedAlpha05,
     ];
 
     pub fn label(self) -> &'static str {
@@ -51,6 +61,21 @@ impl Method {
             Method::Penalty => "implicit penalty (trapezoidal)",
             Method::CentralDifference => "central differences + penalty",
             Method::MoreauJean => "Moreau-Jean (theta = 1/2, e = 0)",
+            Method::PqpGeneralizedAlpha09 => {
+                "PQP, generalized-alpha rho = 0.9, mass redistribution"
+            }
+            Method::PqpGeneralizedAlpha05 => {
+                "PQP, generalized-alpha rho = 0.5, mass redistribution"
+            }
+        }
+    }
+
+    /// generalized-alpha's rho_inf for its methods, `None` for the others.
+    pub fn rho_inf(self) -> Option<f64> {
+        match self {
+            Method::PqpGeneralizedAlpha09 => Some(0.9),
+            Method::PqpGeneralizedAlpha05 => Some(0.5),
+            _ => None,
         }
     }
 
@@ -72,7 +97,9 @@ impl Method {
         let cm = &mut r.contact_method;
         cm.set_penalty(self.uses_penalty().then_some(eps));
         cm.remedy = match self {
-            Method::PqpMassRedistribution => ChatterRemedy::MassRedistribution,
+            Method::PqpMassRedistribution
+            | Method::PqpGeneralizedAlpha09
+            | Method::PqpGeneralizedAlpha05 => ChatterRemedy::MassRedistribution,
             Method::PqpContactStabilized => ChatterRemedy::ContactStabilized,
             _ => ChatterRemedy::None,
         };
@@ -84,8 +111,12 @@ impl Method {
         r.time.method = match self {
             Method::CentralDifference => TimeMethod::CentralDifference,
             Method::MoreauJean => TimeMethod::MoreauJean,
+            Method::PqpGeneralizedAlpha09 | Method::PqpGeneralizedAlpha05 => {
+                TimeMethod::GeneralizedAlpha
+            }
             _ => TimeMethod::Newmark,
         };
+        (r.time.rho_inf, r.time.alpha_m, r.time.alpha_f) = (self.rho_inf(), None, None);
         if self.is_explicit() {
             lump(&mut r);
         }
