@@ -104,9 +104,9 @@ pub(super) fn effective_stiffness(
 
 /// The effective load in total form (docs/method.md section 5.13), the balance at
 /// t_(n+1-alpha_f) divided by 1 - alpha_f with a_n+1, v_n+1 in terms of du:
-/// Rbar = ((1 - alpha_f) P_n+1 + alpha_f P_n)/(1 - alpha_f) - K u_n/(1 - alpha_f)
-/// - s B^T p_n + M (r v_n/(beta dt) + (r (1/(2 beta) - 1) - alpha_m/(1 - alpha_f)) a_n)
-/// + C ((gamma/beta - 1 - s) v_n + dt (gamma/(2 beta) - 1) a_n), with
+/// Rbar = P_n+1 + s P_n - (1 + s) K u_n - s B^T p_n +
+/// M (r v_n/(beta dt) + (r (1/(2 beta) - 1) - alpha_m/(1 - alpha_f)) a_n) +
+/// C ((gamma/beta - 1 - s) v_n + dt (gamma/(2 beta) - 1) a_n), with
 /// r = (1 - alpha_m)/(1 - alpha_f), s = alpha_f/(1 - alpha_f), K u_n kept in
 /// `products` and p_n per row of `rows` in `input.previous_forces`.
 pub(super) fn residual(
@@ -189,8 +189,8 @@ pub(super) struct StepStates<'a> {
 /// The energy the scheme removes in one step beyond the trapezoidal work terms of
 /// [`super::Work::add_step`] (docs/method.md section 5.13): from du^T times the
 /// balance at t_(n+1-alpha_f),
-/// D = du^T M a_(n+1-alpha_m) - v_mid^T M dv
-///   + (1/2 - alpha_f) (du^T K du + du^T C dv - du_f^T dP_f + (B du)^T dp),
+/// D = du^T M a_(n+1-alpha_m) - v_mid^T M dv +
+/// (1/2 - alpha_f) (du^T K du + du^T C dv - du_f^T dP_f + (B du)^T dp),
 /// so that kinetic + strain - initial = external - viscous + contact - D exactly; zero
 /// for rho_inf = 1.
 pub(super) fn algorithmic_dissipation(
