@@ -289,7 +289,7 @@ fn energy_balance_closes_with_the_algorithmic_dissipation() {
 /// at rho_inf = 0.9 and 0.5: one closed interval, released within 2 steps of 0.2, no
 /// penetration beyond round-off. The energy at the end (exact: the initial) is where
 /// the two differ: the impact leaves the mesh's high modes ringing at Courant 2 and the
-/// dissipation removes them, measured -0.21% at 0.9 and -2.3% at 0.5; bands
+/// dissipation removes them, measured -0.064% at 0.9 and -2.3% at 0.5; bands
 /// (-1%, 0) and (-5%, -1%).
 #[test]
 fn bar_impact_releases_near_2l_over_c() {
