@@ -10,7 +10,7 @@ use crate::scene::Scene;
 use crate::time::divergence::Guard;
 use crate::time::invariants::Invariants;
 use crate::time::stepper::Stepper;
-use crate::time::StepReport;
+use crate::time::{StepReport, TimeMethod};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -263,6 +263,9 @@ pub fn history_header(scene: &Scene) -> Vec<String> {
         ]
         .map(String::from),
     );
+    if scene.settings.method.kind() == TimeMethod::GeneralizedAlpha {
+        h.push("algorithmic_dissipation".into());
+    }
     h
 }
 
@@ -326,6 +329,9 @@ fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<Value> {
     }
     let (k, s, w) = (r.kinetic_energy, r.strain_energy, r.work);
     row.extend([k, s, k + s, w.external, w.dissipated, w.contact].map(Number));
+    if scene.settings.method.kind() == TimeMethod::GeneralizedAlpha {
+        row.push(Number(w.algorithmic));
+    }
     row
 }
 
@@ -355,7 +361,11 @@ fn empty_summary(scene: &Scene) -> Summary {
             .iter()
             .map(|c| ContactSummary::new(&c.name))
             .collect(),
-        energy: Default::default(),
+        energy: crate::io::output::EnergySummaryJson {
+            algorithmic_dissipation: (scene.settings.method.kind() == TimeMethod::GeneralizedAlpha)
+                .then_some(0.0),
+            ..Default::default()
+        },
         lcp: Default::default(),
         bodies: Vec::new(),
         invariants: Invariants::new(&scene.model),

@@ -102,7 +102,8 @@ pub struct Summary {
     pub steps_completed: usize,
     pub dt: f64,
     pub t_end: f64,
-    /// Newmark's beta and gamma; absent for the other methods.
+    /// Newmark's beta and gamma (generalized-alpha's derived ones); absent for the
+    /// other methods.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub beta: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -163,7 +164,11 @@ pub struct EnergySummaryJson {
     pub external_work: f64,
     pub dissipated: f64,
     pub contact_work: f64,
-    /// (final - initial) - (external - dissipated + contact), divided by
+    /// Generalized-alpha's algorithmic dissipation ([`crate::time::Work::algorithmic`]);
+    /// absent for the other methods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub algorithmic_dissipation: Option<f64>,
+    /// (final - initial) - (external - dissipated + contact - algorithmic), divided by
     /// max(initial, max, |external|, dissipated).
     pub balance_error: f64,
 }
@@ -185,6 +190,9 @@ impl Summary {
         self.energy.external_work = w.external;
         self.energy.dissipated = w.dissipated;
         self.energy.contact_work = w.contact;
+        if let Some(d) = &mut self.energy.algorithmic_dissipation {
+            *d = w.algorithmic;
+        }
         let scale = self
             .energy
             .initial
@@ -192,8 +200,9 @@ impl Summary {
             .max(w.external.abs())
             .max(w.dissipated)
             .max(f64::MIN_POSITIVE);
-        self.energy.balance_error =
-            ((e - self.energy.initial) - (w.external - w.dissipated + w.contact)) / scale;
+        self.energy.balance_error = ((e - self.energy.initial)
+            - (w.external - w.dissipated + w.contact - w.algorithmic))
+            / scale;
         if let Some(l) = r.lcp {
             self.lcp.solves += 1;
             self.lcp.pivots_max = self.lcp.pivots_max.max(l.pivots);

@@ -20,7 +20,7 @@ use crate::fem::model::{
 use crate::fem::time_function::TimeFunction;
 use crate::io::limits::Limits;
 use crate::lcp::LcpMethod;
-use crate::time::{ContactModel, LcpSettings, Method, Newmark, Settings};
+use crate::time::{ContactModel, GeneralizedAlpha, LcpSettings, Method, Newmark, Settings};
 use std::collections::HashMap;
 use std::num::NonZeroUsize;
 
@@ -388,9 +388,30 @@ impl<'a> Builder<'a> {
                 remedy,
                 contact,
             },
+            TimeMethod::GeneralizedAlpha => Method::GeneralizedAlpha {
+                alpha: self.generalized_alpha(raw)?,
+                remedy,
+                contact,
+            },
             TimeMethod::CentralDifference => self.central_difference(raw, penalty)?,
             TimeMethod::MoreauJean => self.moreau_jean(raw, penalty)?,
         };
+        if raw.time.method != TimeMethod::GeneralizedAlpha {
+            let t = &raw.time;
+            for (key, v) in [
+                ("rho_inf", t.rho_inf),
+                ("alpha_m", t.alpha_m),
+                ("alpha_f", t.alpha_f),
+            ] {
+                if let Some(v) = v {
+                    return Err(self.err(
+                        format!("time.{key}"),
+                        v,
+                        "belongs to generalized-alpha (method = \"generalized_alpha\")",
+                    ));
+                }
+            }
+        }
         if raw.time.method != TimeMethod::MoreauJean {
             for (key, v) in [
                 ("theta", raw.time.theta),
@@ -555,6 +576,66 @@ impl<'a> Builder<'a> {
                 stiffness: self.positive("contact_method.penalty", eps)?,
             }),
         }
+    }
+
+    /// The generalized-alpha parameters of `method = "generalized_alpha"`
+    /// (docs/method.md section 5.14): from `rho_inf` (absent: 1) or from both
+    /// `alpha_m` and `alpha_f`, beta and gamma derived (the keys stay at their
+    /// defaults); `None` for the other methods, which take none of these keys.
+    fn generalized_alpha(&self, raw: &SceneFile) -> Result<GeneralizedAlpha> {
+        let t = &raw.time;
+        let alpha = match (t.rho_inf, t.alpha_m, t.alpha_f) {
+            (Some(rho), None, None) => GeneralizedAlpha::from_spectral_radius(rho)
+                .map_err(|_| self.err("time.rho_inf", rho, "must be in [0, 1]"))?,
+            (None, Some(am), Some(af)) => GeneralizedAlpha::from_alphas(am, af).map_err(|_| {
+                self.err(
+                    "time.alpha_m",
+                    am,
+                    &format!("with time.alpha_f = {af}: needs alpha_m <= alpha_f <= 1/2 (unconditional stability)"),
+                )
+            })?,
+            (None, None, None) => GeneralizedAlpha::from_spectral_radius(1.0)?,
+            (Some(rho), _, _) => {
+                return Err(self.err(
+                    "time.rho_inf",
+                    rho,
+                    "give either rho_inf or both alpha_m and alpha_f, not both",
+                ))
+            }
+            (None, Some(_), None) | (None, None, Some(_)) => {
+                let (given, missing) = if t.alpha_m.is_some() {
+                    ("alpha_m", "alpha_f")
+                } else {
+                    ("alpha_f", "alpha_m")
+                };
+                return Err(self.err(
+                    format!("time.{given}"),
+                    t.alpha_m.or(t.alpha_f).unwrap_or_default(),
+                    &format!("needs time.{missing} too (or give rho_inf alone)"),
+                ));
+            }
+        };
+        let default = Newmark::average_acceleration();
+        for (key, v, d) in [
+            ("beta", t.beta, default.beta),
+            ("gamma", t.gamma, default.gamma),
+        ] {
+            if v != d {
+                return Err(self.err(
+                    format!("time.{key}"),
+                    v,
+                    "is derived by generalized-alpha from rho_inf (or alpha_m, alpha_f): leave it out",
+                ));
+            }
+        }
+        if raw.contact_method.remedy == ChatterRemedy::ContactStabilized {
+            return Err(self.err(
+                "contact_method.remedy",
+                "contact_stabilized",
+                "is defined for the trapezoidal rule only, not for generalized-alpha: use \"mass_redistribution\" or \"none\"",
+            ));
+        }
+        Ok(alpha)
     }
 
     fn time(&self, raw: &SceneFile) -> Result<(Newmark, f64, f64)> {

@@ -93,6 +93,12 @@ pub struct TimeSection {
     /// Moreau-Jean's Newton restitution coefficient e (0 to 1); absent: 0. Only with
     /// `method = "moreau_jean"`.
     pub restitution: Option<f64>,
+    /// Generalized-alpha's spectral radius at infinite frequency (0 to 1); absent
+    /// (and no alphas): 1. Only with `method = "generalized_alpha"`.
+    pub rho_inf: Option<f64>,
+    /// Generalized-alpha's weights, both or neither, instead of `rho_inf`.
+    pub alpha_m: Option<f64>,
+    pub alpha_f: Option<f64>,
     #[serde(default = "default_beta")]
     pub beta: f64,
     #[serde(default = "default_gamma")]

@@ -9,7 +9,9 @@
 //!    (`contact_solve.rs`);
 //! 4. the Newmark update of a and v (`newmark.rs`), then the work terms (`work.rs`).
 //!
-//! The contact-stabilised scheme (`stabilized.rs`) replaces 2-4 by its predictor and
+//! Generalized-alpha (`generalized_alpha.rs`) has its own K0bar and Rbar (the balance
+//! at the alpha-weighted instants) and the same contact solve and update. The
+//! contact-stabilised scheme (`stabilized.rs`) replaces 2-4 by its predictor and
 //! trapezoidal step; the initial state is in `initial.rs`, and what a step reports
 //! (its contact records, LCP diagnostics and energies, or the error of a failed LCP)
 //! in `report.rs`. The operators the solves read (`operators.rs`) are kept apart
@@ -32,6 +34,7 @@
 mod contact_solve;
 pub mod divergence;
 pub mod explicit;
+mod generalized_alpha;
 mod initial;
 pub mod invariants;
 pub mod moreau_jean;
@@ -46,6 +49,7 @@ mod state;
 pub mod stepper;
 mod work;
 
+pub use generalized_alpha::GeneralizedAlpha;
 pub use newmark::Newmark;
 pub(crate) use report::lcp_failure;
 pub use report::{LcpRecord, StepReport, StepTimes};

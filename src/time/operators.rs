@@ -4,6 +4,7 @@
 //! law matrices and the LCP solver. Apart from it, what the solves leave for the next
 //! step: the warm start (section 4.8).
 
+use super::generalized_alpha;
 use super::newmark::{effective_stiffness, Coefficients};
 use super::Scheme;
 use crate::contact::condense::{Condensation, CondenseError, ContactOperator};
@@ -79,8 +80,12 @@ impl Operators {
                 .map_err(map)?;
             Ok((c, op))
         };
+        let k0 = match c.alpha {
+            None => effective_stiffness(model, c),
+            Some(alpha) => generalized_alpha::effective_stiffness(model, c, alpha),
+        };
         let (condensation, operator) = condense(
-            effective_stiffness(model, c),
+            k0,
             "the effective stiffness M/(beta dt^2) + gamma C/(beta dt) + K",
         )?;
         let predictor = match scheme {

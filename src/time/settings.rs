@@ -5,7 +5,7 @@
 
 use super::explicit::CentralDifference;
 use super::moreau_jean::MoreauJean;
-use super::{Newmark, Scheme, Simulation, Stepper};
+use super::{GeneralizedAlpha, Newmark, Scheme, Simulation, Stepper};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, Lemke};
@@ -34,6 +34,18 @@ pub enum Method {
         newmark: Newmark,
         /// `contact_method.remedy`; default [`ChatterRemedy::MassRedistribution`].
         /// [`ChatterRemedy::ContactStabilized`] takes the PQP law only.
+        remedy: ChatterRemedy,
+        /// `contact_method.law` and `.penalty`; default [`ContactModel::Pqp`].
+        contact: ContactModel,
+    },
+    /// Generalized-alpha (Chung and Hulbert 1993; docs/method.md section 5.14) with
+    /// Newmark's PQP contact solve or penalty contact (src/time/generalized_alpha.rs).
+    GeneralizedAlpha {
+        /// `time.rho_inf` (default 1: the trapezoidal rule), or `time.alpha_m` and
+        /// `time.alpha_f`; beta and gamma are derived from them.
+        alpha: GeneralizedAlpha,
+        /// `contact_method.remedy`: [`ChatterRemedy::None`] or
+        /// [`ChatterRemedy::MassRedistribution`] (the default).
         remedy: ChatterRemedy,
         /// `contact_method.law` and `.penalty`; default [`ContactModel::Pqp`].
         contact: ContactModel,
@@ -77,6 +89,8 @@ pub enum TimeMethod {
     /// [`Method::Newmark`].
     #[default]
     Newmark,
+    /// [`Method::GeneralizedAlpha`].
+    GeneralizedAlpha,
     /// [`Method::CentralDifference`].
     CentralDifference,
     /// [`Method::MoreauJean`].
@@ -116,6 +130,7 @@ impl Method {
     pub fn kind(&self) -> TimeMethod {
         match self {
             Method::Newmark { .. } => TimeMethod::Newmark,
+            Method::GeneralizedAlpha { .. } => TimeMethod::GeneralizedAlpha,
             Method::CentralDifference { .. } => TimeMethod::CentralDifference,
             Method::MoreauJean { .. } => TimeMethod::MoreauJean,
         }
@@ -124,7 +139,9 @@ impl Method {
     /// The chatter remedy; central differences take none.
     pub fn remedy(&self) -> ChatterRemedy {
         match *self {
-            Method::Newmark { remedy, .. } | Method::MoreauJean { remedy, .. } => remedy,
+            Method::Newmark { remedy, .. }
+            | Method::GeneralizedAlpha { remedy, .. }
+            | Method::MoreauJean { remedy, .. } => remedy,
             Method::CentralDifference { .. } => ChatterRemedy::None,
         }
     }
@@ -135,16 +152,24 @@ impl Method {
             Method::Newmark {
                 contact: ContactModel::Penalty { stiffness },
                 ..
+            }
+            | Method::GeneralizedAlpha {
+                contact: ContactModel::Penalty { stiffness },
+                ..
             } => Some(stiffness),
             Method::CentralDifference { penalty } => penalty,
-            Method::Newmark { .. } | Method::MoreauJean { .. } => None,
+            Method::Newmark { .. }
+            | Method::GeneralizedAlpha { .. }
+            | Method::MoreauJean { .. } => None,
         }
     }
 
-    /// Newmark's beta and gamma; `None` for the other methods.
+    /// Newmark's beta and gamma (generalized-alpha's derived ones); `None` for the
+    /// other methods.
     pub fn newmark(&self) -> Option<Newmark> {
         match *self {
             Method::Newmark { newmark, .. } => Some(newmark),
+            Method::GeneralizedAlpha { alpha, .. } => Some(alpha.newmark()),
             Method::CentralDifference { .. } | Method::MoreauJean { .. } => None,
         }
     }
@@ -197,7 +222,9 @@ impl Settings {
     /// The method's stepper on `model` with step `dt`, at t = 0.
     pub fn stepper(&self, model: Model, dt: f64) -> Result<Box<dyn Stepper>> {
         Ok(match self.method {
-            Method::Newmark { .. } => Box::new(self.simulation(model, dt)?),
+            Method::Newmark { .. } | Method::GeneralizedAlpha { .. } => {
+                Box::new(self.simulation(model, dt)?)
+            }
             Method::CentralDifference { penalty } => {
                 Box::new(CentralDifference::new(model, dt, penalty)?)
             }
@@ -213,21 +240,32 @@ impl Settings {
         })
     }
 
-    /// The Newmark simulation of [`Method::Newmark`] on `model` with step `dt`, at
-    /// t = 0; an error for the other methods.
+    /// The Newmark simulation of [`Method::Newmark`] or [`Method::GeneralizedAlpha`] on
+    /// `model` with step `dt`, at t = 0; an error for the other methods.
     pub fn simulation(&self, model: Model, dt: f64) -> Result<Simulation> {
-        let Method::Newmark {
-            newmark,
-            remedy,
-            contact,
-        } = self.method
-        else {
-            return Err(Error::Model(format!(
-                "a Newmark simulation needs method = \"newmark\" (got {:?})",
-                self.method.kind()
-            )));
-        };
-        let scheme = newmark_scheme(remedy, contact)?;
-        Simulation::new(model, newmark, scheme, dt, &self.lcp)
+        match self.method {
+            Method::Newmark {
+                newmark,
+                remedy,
+                contact,
+            } => {
+                let scheme = newmark_scheme(remedy, contact)?;
+                Simulation::new(model, newmark, scheme, dt, &self.lcp)
+            }
+            Method::GeneralizedAlpha {
+                alpha,
+                remedy,
+                contact,
+            } => {
+                let scheme = newmark_scheme(remedy, contact)?;
+                Simulation::generalized_alpha(model, alpha, scheme, dt, &self.lcp)
+            }
+            Method::CentralDifference { .. } | Method::MoreauJean { .. } => {
+                Err(Error::Model(format!(
+                    "a Newmark simulation needs method = \"newmark\" or \"generalized_alpha\" (got {:?})",
+                    self.method.kind()
+                )))
+            }
+        }
     }
 }
