@@ -235,18 +235,19 @@ history = false
 plot = false
 "#
     );
+    // the duration is the last step that carries force: near the release the FE
+    // bar's dispersed force crosses zero at round-off level, and a one-step opening
+    // there (measured at t = 4.64 of 4.69 for M/m = 2, 100 elements, on one build
+    // and not on another) is not the end of the impact
     let (mut duration, mut v_after, mut peak, mut pen) = (f64::NAN, 0.0, 0.0f64, 0.0f64);
     let (mut sq, mut n) = (0.0, 0usize);
     let peak_exact = problems::peak_force(&exact);
     let wall = run(&text, |v, _, r| {
         let force = r.contacts.first().map_or(0.0, |c| -c.normal_force);
         pen = pen.max(penetration(r));
-        if r.step > 0 && duration.is_nan() {
-            if force <= 0.0 && r.contacts.first().is_some_and(|c| c.gap > 0.0) {
-                duration = r.t - dt;
-            } else {
-                peak = peak.max(force);
-            }
+        if r.step > 0 && force > 0.0 {
+            duration = r.t;
+            peak = peak.max(force);
         }
         if r.step > 0 && r.t <= exact.duration() {
             sq += (force - exact.force(r.t)).powi(2);
