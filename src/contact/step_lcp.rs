@@ -241,10 +241,10 @@ impl ContactLcp<'_> {
             });
         };
         let w_cc_inv = entry.w_cc_inv.inverse();
-        let s_c = Mat::from_fn(rows.len(), 1, |i, _| s_free[rows[i]]);
-        let winv_s = w_cc_inv * &s_c;
+        let s_c: Vec<f64> = rows.iter().map(|&r| s_free[r]).collect();
+        let winv_s = times(w_cc_inv, &s_c);
         let q_c: Vec<f64> = (entry.a_c.iter())
-            .map(|row| -row.iter().map(|&(r, v)| v * winv_s[(r, 0)]).sum::<f64>())
+            .map(|row| -row.iter().map(|&(r, v)| v * winv_s[r]).sum::<f64>())
             .collect();
         let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
         let m_c = entry.m_c.as_ref();
@@ -258,15 +258,15 @@ impl ContactLcp<'_> {
             return Err(sol);
         }
         // p_C = W_CC^-1 s_C - W_CC^-1 (G_C^T lambda_C)
-        let mut gt_z = Mat::<f64>::zeros(rows.len(), 1);
+        let mut gt_z = vec![0.0; rows.len()];
         for (row, z) in entry.g_c.iter().zip(&sol.z) {
             for &(r, v) in row {
-                gt_z[(r, 0)] += v * z;
+                gt_z[r] += v * z;
             }
         }
-        let winv_gt_z = w_cc_inv * gt_z;
-        let p_c = (0..rows.len())
-            .map(|i| winv_s[(i, 0)] - winv_gt_z[(i, 0)])
+        let winv_gt_z = times(w_cc_inv, &gt_z);
+        let p_c = (winv_s.iter().zip(&winv_gt_z))
+            .map(|(a, b)| a - b)
             .collect();
         Ok((sol, p_c))
     }
@@ -332,4 +332,16 @@ impl ContactLcp<'_> {
         });
         entry.as_mut()
     }
+}
+
+/// h x for the small dense W_CC^-1, in plain loops: a matrix product would allocate
+/// its result each step (callgrind: 1.7 k instructions a step of the bar impact).
+fn times(h: MatRef<'_, f64>, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; h.nrows()];
+    for (j, &xj) in x.iter().enumerate() {
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi += h[(i, j)] * xj;
+        }
+    }
+    y
 }
