@@ -8,9 +8,7 @@
 //! Rbar. The Newmark update of a and v (`newmark::update`) is unchanged.
 
 use super::contact_solve::{ContactSolver, Solved, StepInput};
-use super::newmark::{update, Coefficients, Newmark, Products};
-use super::operators::Pass;
-use super::scheme::Carried;
+use super::newmark::{advance, Coefficients, Newmark, Products};
 use super::work::dot;
 use super::State;
 use crate::contact::{ContactRecord, SparseRow};
@@ -165,14 +163,7 @@ pub(super) fn step(
 ) -> Result<Solved> {
     let rows = solver.ops.operator.rows();
     let rbar = residual(c, alpha, products, input, rows, state);
-    let free = solver.free_increment(Pass::Step, &rbar, du);
-    let (records, lcp) = solver.solve(Pass::Step, input, free, du)?;
-    update(c, state, du);
-    Ok(Solved {
-        records,
-        lcp,
-        carried: Carried::Rbar(rbar),
-    })
+    advance(c, solver, state, input, du, rbar)
 }
 
 /// One step's states at t_n and t_n+1, as the algorithmic dissipation needs them.

@@ -151,6 +151,19 @@ pub(super) fn step(
     du: &mut [f64],
 ) -> Result<Solved> {
     let rbar = residual(c, input.model, products, input.load, &state.v, &state.a);
+    advance(c, solver, state, input, du, rbar)
+}
+
+/// The rest of a step from its Rbar (Newmark's or generalized-alpha's): the free
+/// increment, the contact solve, the update (docs/method.md section 4.6).
+pub(super) fn advance(
+    c: &Coefficients,
+    solver: &mut ContactSolver,
+    state: &mut State,
+    input: &StepInput<'_>,
+    du: &mut [f64],
+    rbar: Vec<f64>,
+) -> Result<Solved> {
     let free = solver.free_increment(Pass::Step, &rbar, du);
     let (records, lcp) = solver.solve(Pass::Step, input, free, du)?;
     update(c, state, du);
