@@ -35,8 +35,9 @@
 //! ```
 //!
 //! The modules below the root are the implementation, public for the verification
-//! crate and the tests: they follow the method doc closely and may change between
-//! versions, where the root items keep their meaning.
+//! crate, the Python bindings and the tests: they follow the method doc closely and
+//! may change between versions, where the root items keep their meaning. What none
+//! of those crates uses is `pub(crate)`.
 //!
 //! # Features
 //! - `cli` (default): the `pqcontact` binary's argument parsing and progress bar

@@ -279,7 +279,7 @@ fn probe_components(scene: &Scene) -> &'static [&'static str] {
 }
 
 /// Base displacement along the excitation direction at time `t` (0 without one).
-pub fn base_displacement(scene: &Scene, t: f64) -> f64 {
+pub(crate) fn base_displacement(scene: &Scene, t: f64) -> f64 {
     scene.model.base_excitation.as_ref().map_or(0.0, |(b, _)| {
         b.acceleration.displacement_from_acceleration(t)
     })

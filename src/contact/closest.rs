@@ -49,12 +49,12 @@ pub struct Polyline<S, N> {
 }
 
 /// The segments of a [`Polyline`]: segment i's ends `[a, b]`.
-pub trait Segments: Fn(usize) -> [[f64; 2]; 2] {}
+pub(crate) trait Segments: Fn(usize) -> [[f64; 2]; 2] {}
 impl<F: Fn(usize) -> [[f64; 2]; 2]> Segments for F {}
 
 /// The neighbours of a [`Polyline`]'s segments: `(i, end)` to the segment sharing
 /// segment i's start (`end = 0`) or end (`end = 1`) vertex.
-pub trait Neighbours: Fn(usize, usize) -> Option<usize> {}
+pub(crate) trait Neighbours: Fn(usize, usize) -> Option<usize> {}
 impl<F: Fn(usize, usize) -> Option<usize>> Neighbours for F {}
 
 /// The feature of a polyline closest to a point.

@@ -124,7 +124,7 @@ impl Condensation {
 
     /// The free increment of a zero right-hand side and zero du_p (z = 0), for a
     /// correction alone.
-    pub fn zero_increment(&self) -> FreeIncrement {
+    pub(crate) fn zero_increment(&self) -> FreeIncrement {
         FreeIncrement {
             z: vec![0.0; self.n_free],
         }
@@ -156,7 +156,7 @@ impl Condensation {
     /// W + compliance I in place of W (docs/method.md section 4, p_k =
     /// (W + E^-1 I)^-1 (B du_free + delta_hat - G^T lambda); docs/penalty.md).
     /// A zero compliance is the hard (PQP) constraint.
-    pub fn penalty_operator(
+    pub(crate) fn penalty_operator(
         &self,
         rows: Vec<SparseRow>,
         a: Mat<f64>,
@@ -304,7 +304,7 @@ impl ContactOperator {
     }
 
     /// q = -A W^-1 s_free (docs/method.md section 4, boxed equation).
-    pub fn lcp_vector(&self, s_free: &[f64]) -> Vec<f64> {
+    pub(crate) fn lcp_vector(&self, s_free: &[f64]) -> Vec<f64> {
         let q = -(&self.a * self.w_inv_times(col(s_free).as_ref()));
         (0..q.nrows()).map(|i| q[(i, 0)]).collect()
     }

@@ -19,7 +19,7 @@ use crate::fem::time_function::TimeFunction;
 use serde::Serialize;
 
 /// A sparse row of B over the numbered dofs: `(dof, coefficient)`.
-pub type SparseRow = Vec<(usize, f64)>;
+pub(crate) type SparseRow = Vec<(usize, f64)>;
 
 /// A unilateral contact of a node (body 2) against body 1: another node, a rigid
 /// surface or a deformable body's surface. The normal points from body 1 into
@@ -52,7 +52,7 @@ pub enum Law {
 impl Law {
     /// The law of a friction coefficient `mu` >= 0 as a scene gives it (the one
     /// reading of a number as a law): Coulomb's for mu > 0, 0 frictionless.
-    pub fn with_friction(mu: f64) -> Self {
+    pub(crate) fn with_friction(mu: f64) -> Self {
         if mu > 0.0 {
             Self::Coulomb { mu }
         } else {

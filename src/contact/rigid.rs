@@ -30,7 +30,7 @@ pub enum ContactPoint {
 
 impl ContactPoint {
     /// Whether the point moves with a rotation dof (a rigid body's point).
-    pub fn is_rigid(self) -> bool {
+    pub(crate) fn is_rigid(self) -> bool {
         self != Self::Node
     }
 
@@ -64,7 +64,7 @@ impl ContactPoint {
 
 /// The rotation coefficient d . (e_z x r') = -d_x r'_y + d_y r'_x of a point at the
 /// lever arm `arm` along the direction `d`.
-pub fn rotation_coefficient(d: [f64; 2], arm: [f64; 2]) -> f64 {
+pub(crate) fn rotation_coefficient(d: [f64; 2], arm: [f64; 2]) -> f64 {
     -d[0] * arm[1] + d[1] * arm[0]
 }
 

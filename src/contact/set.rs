@@ -122,7 +122,7 @@ impl ContactSet {
     /// nodes included): the candidates of the condensation (docs/method.md
     /// section 4), since frames and pairings may turn from step to step.
     /// A rigid body's point adds its body's rotation dof.
-    pub fn candidate_dofs(&self, dofs: &DofMap) -> Vec<usize> {
+    pub(crate) fn candidate_dofs(&self, dofs: &DofMap) -> Vec<usize> {
         let translations = self
             .contacts
             .iter()
@@ -265,7 +265,12 @@ impl ContactSet {
 
     /// [`Self::records`] of every contact from the solution of the LCP of every
     /// contact (docs/method.md section 2, meaning of the unknowns).
-    pub fn all_records(&self, p: &[f64], lambda: &[f64], gap_tol: f64) -> Vec<ContactRecord> {
+    pub(crate) fn all_records(
+        &self,
+        p: &[f64],
+        lambda: &[f64],
+        gap_tol: f64,
+    ) -> Vec<ContactRecord> {
         self.records_of(self.slots.iter().cloned(), p, lambda, gap_tol)
     }
 

@@ -5,18 +5,18 @@ use crate::fem::element::LocalMatrix;
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
 
 /// Sparse matrix type used throughout: compressed columns, `usize` indices.
-pub type SparseMatrix = SparseColMat<usize, f64>;
+pub(crate) type SparseMatrix = SparseColMat<usize, f64>;
 
 /// Collects `(row, col, value)` entries; duplicates are summed on [`Self::build`].
 #[derive(Debug, Clone, Default)]
-pub struct TripletAssembler {
+pub(crate) struct TripletAssembler {
     entries: Vec<Triplet<usize, usize, f64>>,
 }
 
 impl TripletAssembler {
     /// Adds `local` at the global dofs `dofs` (one per local row); `None` entries
     /// are fixed dofs and are skipped.
-    pub fn add_local(&mut self, dofs: &[Option<usize>], local: &LocalMatrix) {
+    pub(crate) fn add_local(&mut self, dofs: &[Option<usize>], local: &LocalMatrix) {
         assert_eq!(dofs.len(), local.n, "one global dof per local row");
         for (i, gi) in dofs.iter().enumerate() {
             let Some(gi) = *gi else { continue };
@@ -68,7 +68,7 @@ pub fn mul_add(a: SparseColMatRef<'_, usize, f64>, x: &[f64], alpha: f64, y: &mu
 
 /// The diagonal of the leading `n` x `n` block of `a` if that block has no nonzero
 /// off-diagonal entry (a lumped mass), else `None`.
-pub fn diagonal_block(a: SparseColMatRef<'_, usize, f64>, n: usize) -> Option<Vec<f64>> {
+pub(crate) fn diagonal_block(a: SparseColMatRef<'_, usize, f64>, n: usize) -> Option<Vec<f64>> {
     let sym = a.symbolic();
     let (col_ptr, row_idx, val) = (sym.col_ptr(), sym.row_idx(), a.val());
     let mut d = vec![0.0; n];
@@ -102,7 +102,7 @@ pub fn half_quadratic_form(a: SparseColMatRef<'_, usize, f64>, x: &[f64]) -> f64
 }
 
 /// The free-free block `A[..n, ..n]` of a square sparse matrix.
-pub fn free_block(a: &SparseMatrix, n: usize) -> SparseMatrix {
+pub(crate) fn free_block(a: &SparseMatrix, n: usize) -> SparseMatrix {
     let s = a.symbolic();
     let mut t = Vec::new();
     for j in 0..n {
@@ -117,7 +117,7 @@ pub fn free_block(a: &SparseMatrix, n: usize) -> SparseMatrix {
 }
 
 /// Sum of scaled sparse matrices of size `n`: sum of coef * A over `terms`.
-pub fn combine(terms: &[(&SparseMatrix, f64)], n: usize) -> SparseMatrix {
+pub(crate) fn combine(terms: &[(&SparseMatrix, f64)], n: usize) -> SparseMatrix {
     let mut out = TripletAssembler::default();
     for (matrix, coef) in terms {
         for (j, col) in column_entries(matrix) {
@@ -130,7 +130,9 @@ pub fn combine(terms: &[(&SparseMatrix, f64)], n: usize) -> SparseMatrix {
 }
 
 /// Columns of a compressed-column matrix as `(col, [(row, value)])`.
-pub fn column_entries(a: &SparseMatrix) -> impl Iterator<Item = (usize, Vec<(usize, f64)>)> + '_ {
+pub(crate) fn column_entries(
+    a: &SparseMatrix,
+) -> impl Iterator<Item = (usize, Vec<(usize, f64)>)> + '_ {
     let s = a.symbolic();
     (0..a.ncols()).map(move |j| {
         let range = s.col_ptr()[j]..s.col_ptr()[j + 1];

@@ -46,13 +46,13 @@ impl DofMap {
     }
 
     /// Numbers of the translational dofs of `node`.
-    pub fn node_dofs(&self, node: usize) -> &[Option<usize>] {
+    pub(crate) fn node_dofs(&self, node: usize) -> &[Option<usize>] {
         let first = node * self.per_node;
         &self.numbers[first..first + self.dim]
     }
 
     /// Numbers of all dof slots of `node` (translations, then rotation if any).
-    pub fn all_node_dofs(&self, node: usize) -> &[Option<usize>] {
+    pub(crate) fn all_node_dofs(&self, node: usize) -> &[Option<usize>] {
         &self.numbers[node * self.per_node..(node + 1) * self.per_node]
     }
 

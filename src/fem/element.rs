@@ -61,7 +61,7 @@ pub enum MassKind {
 /// Stiffness of an axial link of stiffness `k` along the unit vector `e`
 /// (a bar with k = EA/L, a spring, or a dashpot with k = c):
 /// `k [[e e^T, -e e^T], [-e e^T, e e^T]]`.
-pub fn axial_link(k: f64, e: &[f64]) -> LocalMatrix {
+pub(crate) fn axial_link(k: f64, e: &[f64]) -> LocalMatrix {
     let dim = e.len();
     let mut out = LocalMatrix::zeros(2 * dim);
     for a in 0..2 {

@@ -38,7 +38,7 @@ pub struct BeamElement {
 /// A plane continuum element (3-node triangle or 4-node quadrilateral, nodes
 /// counter-clockwise).
 #[derive(Debug, Clone)]
-pub struct PlaneElement {
+pub(crate) struct PlaneElement {
     pub nodes: Vec<usize>,
     pub material: PlaneMaterial,
     pub mass: MassKind,
@@ -139,7 +139,7 @@ pub struct ModelBuilder {
     pub nodes: Vec<Node>,
     pub bars: Vec<Bar>,
     pub beams: Vec<BeamElement>,
-    pub plane_elements: Vec<PlaneElement>,
+    pub(crate) plane_elements: Vec<PlaneElement>,
     pub springs: Vec<Link>,
     pub dashpots: Vec<Link>,
     /// `(node, mass)`, the same mass in every direction.
@@ -150,13 +150,13 @@ pub struct ModelBuilder {
     pub prescribed: Vec<NodalLoad>,
     pub loads: Vec<NodalLoad>,
     /// Initial velocity per node and direction (`dim` entries per node).
-    pub initial_velocity: Vec<f64>,
+    pub(crate) initial_velocity: Vec<f64>,
     pub contacts: Vec<Contact>,
     pub rigid_surfaces: Vec<RigidSurface>,
     /// Body 1's surfaces of node-to-segment contacts.
-    pub deformable_surfaces: Vec<DeformableSurface>,
+    pub(crate) deformable_surfaces: Vec<DeformableSurface>,
     /// Rayleigh damping C = alpha M + beta K.
-    pub rayleigh: (f64, f64),
+    pub(crate) rayleigh: (f64, f64),
     /// Remove the mass of contact nodes (docs/method.md section 5.6).
     pub mass_redistribution: bool,
     pub base_excitation: Option<BaseExcitation>,
@@ -183,19 +183,17 @@ pub struct Model {
     /// The contacts and the surfaces they touch.
     pub contacts: ContactSet,
     /// Plane elements, kept for stresses and VTK output.
-    pub plane_elements: Vec<PlaneElement>,
+    pub(crate) plane_elements: Vec<PlaneElement>,
     /// Node pairs of the bars and frames, kept for VTK output.
     pub lines: Vec<[usize; 2]>,
     /// Initial velocity on the numbered dofs.
     pub v0: Vec<f64>,
-    /// Rayleigh coefficients, kept for reporting.
-    pub rayleigh: (f64, f64),
     /// Base excitation: its acceleration and M r, the load per unit a_g.
     pub base_excitation: Option<(BaseExcitation, Vec<f64>)>,
     /// The rigid bodies, kept for outputs.
     pub rigid_bodies: Vec<RigidBody>,
     /// The gravity load M r_g (r_g: g on every node's translational dofs), constant.
-    pub gravity_load: Option<Vec<f64>>,
+    pub(crate) gravity_load: Option<Vec<f64>>,
 }
 
 impl ModelBuilder {
@@ -400,7 +398,6 @@ impl ModelBuilder {
                 .chain(self.beams.iter().map(|f| f.nodes))
                 .collect(),
             v0,
-            rayleigh: self.rayleigh,
             base_excitation,
             rigid_bodies: self.rigid_bodies,
             gravity_load,
@@ -492,13 +489,13 @@ impl ModelBuilder {
 
 impl Model {
     /// C has no nonzero entry (the damping products can be skipped).
-    pub fn is_undamped(&self) -> bool {
+    pub(crate) fn is_undamped(&self) -> bool {
         self.damping.val().iter().all(|&c| c == 0.0)
     }
 
     /// External load P(t) on the numbered dofs: nodal loads plus the base
     /// excitation's effective load -M r a_g(t) and gravity M r_g.
-    pub fn load_vector(&self, t: f64) -> Vec<f64> {
+    pub(crate) fn load_vector(&self, t: f64) -> Vec<f64> {
         let mut p = vec![0.0; self.n_dofs()];
         for (d, f) in &self.loads {
             p[*d] += f.value(t);
@@ -522,7 +519,7 @@ impl Model {
     }
 
     /// The bars' and frames' node pairs.
-    pub fn line_elements(&self) -> &[[usize; 2]] {
+    pub(crate) fn line_elements(&self) -> &[[usize; 2]] {
         &self.lines
     }
 
@@ -552,12 +549,12 @@ impl Model {
     }
 
     /// The node and dof slot of a numbered dof.
-    pub fn dof_owner(&self, dof: usize) -> (usize, usize) {
+    pub(crate) fn dof_owner(&self, dof: usize) -> (usize, usize) {
         self.dof_owners()[dof]
     }
 
     /// `(node, slot)` of every numbered dof, indexed by dof number.
-    pub fn dof_owners(&self) -> Vec<(usize, usize)> {
+    pub(crate) fn dof_owners(&self) -> Vec<(usize, usize)> {
         let mut out = vec![(0, 0); self.n_dofs()];
         for nd in 0..self.nodes.len() {
             for c in 0..self.dofs.per_node() {

@@ -31,7 +31,7 @@ pub enum ShapeError {
 
 /// Area and centroid of the polygon `v` (either orientation; the area is signed,
 /// positive counter-clockwise).
-pub fn polygon_area_centroid(v: &[[f64; 2]]) -> (f64, [f64; 2]) {
+pub(crate) fn polygon_area_centroid(v: &[[f64; 2]]) -> (f64, [f64; 2]) {
     let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for (p, q) in edges(v) {
         let cross = p[0] * q[1] - q[0] * p[1];
@@ -45,7 +45,7 @@ pub fn polygon_area_centroid(v: &[[f64; 2]]) -> (f64, [f64; 2]) {
 /// The polar second moment of area of the counter-clockwise polygon `v` about the
 /// origin: J = (1/12) sum (x_i y_i+1 - x_i+1 y_i)
 /// (x_i^2 + x_i x_i+1 + x_i+1^2 + y_i^2 + y_i y_i+1 + y_i+1^2).
-pub fn polygon_polar_moment(v: &[[f64; 2]]) -> f64 {
+pub(crate) fn polygon_polar_moment(v: &[[f64; 2]]) -> f64 {
     edges(v)
         .map(|(p, q)| {
             let cross = p[0] * q[1] - q[0] * p[1];
@@ -155,7 +155,7 @@ impl Shape {
 }
 
 /// R(theta) r.
-pub fn rotate(r: [f64; 2], theta: f64) -> [f64; 2] {
+pub(crate) fn rotate(r: [f64; 2], theta: f64) -> [f64; 2] {
     let (s, c) = theta.sin_cos();
     [c * r[0] - s * r[1], s * r[0] + c * r[1]]
 }
@@ -172,13 +172,13 @@ pub struct RigidBody {
     pub inertia: f64,
     pub angle: f64,
     /// Initial angular velocity (the rotation dof's v0).
-    pub angular_velocity: f64,
+    pub(crate) angular_velocity: f64,
 }
 
 impl RigidBody {
     /// The body's mass block diag(m, m, I) on its three dof slots (docs/method.md
     /// section 5.13).
-    pub fn mass_block(&self) -> [f64; 3] {
+    pub(crate) fn mass_block(&self) -> [f64; 3] {
         [self.mass, self.mass, self.inertia]
     }
 
@@ -202,12 +202,12 @@ impl RigidBody {
 }
 
 /// Points round the rim of a disc in outputs.
-pub const DISC_SEGMENTS: usize = 32;
+pub(crate) const DISC_SEGMENTS: usize = 32;
 
 /// The outline of `body` for the VTK output: per point its position at t = 0, its
 /// displacement and its velocity v + omega e_z x r' in the state (`u`, `v`) of
 /// `model`.
-pub fn outline_motion(
+pub(crate) fn outline_motion(
     body: &RigidBody,
     model: &crate::fem::model::Model,
     u: &[f64],

@@ -68,7 +68,7 @@ impl TimeFunction {
     }
 
     /// f''(t) (zero inside table segments).
-    pub fn second_derivative(&self, t: f64) -> f64 {
+    pub(crate) fn second_derivative(&self, t: f64) -> f64 {
         match self {
             Self::Sine {
                 amplitude,
@@ -86,7 +86,7 @@ impl TimeFunction {
     /// from t = 0 with zero initial displacement and velocity, except for `sine`,
     /// whose base motion is taken harmonic, -f(t) / (2 pi frequency)^2 (a shaker's
     /// motion, with no drift).
-    pub fn displacement_from_acceleration(&self, t: f64) -> f64 {
+    pub(crate) fn displacement_from_acceleration(&self, t: f64) -> f64 {
         match self {
             Self::Sine { frequency, .. } => {
                 let w = 2.0 * std::f64::consts::PI * frequency;

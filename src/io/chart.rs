@@ -8,10 +8,10 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// The result of drawing on an SVG canvas; [`svg`] maps its error once.
-pub type Drawn<T = ()> = std::result::Result<T, DrawingAreaErrorKind<std::io::Error>>;
+pub(crate) type Drawn<T = ()> = std::result::Result<T, DrawingAreaErrorKind<std::io::Error>>;
 
 /// The SVG canvas of one chart.
-pub type Canvas<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+pub(crate) type Canvas<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 /// Writes the chart `draw` draws on a white `size` canvas to `path`; any drawing or
 /// writing error becomes [`Error::Plot`] naming `path`.

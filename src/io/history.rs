@@ -16,7 +16,7 @@ pub enum Value {
 
 impl Value {
     /// The text `history.csv` holds: floats in their shortest round-trip form.
-    pub fn to_csv(self) -> String {
+    pub(crate) fn to_csv(self) -> String {
         match self {
             Self::Number(x) => fmt_f64(x),
             Self::Count(n) => n.to_string(),

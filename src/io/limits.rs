@@ -73,7 +73,7 @@ pub fn allow_large() {
 }
 
 /// What to tell a user whose input is over a limit.
-pub const HINT: &str = "pass --allow-large to go past it";
+pub(crate) const HINT: &str = "pass --allow-large to go past it";
 
 /// `count` (of `what`) against `limit`: the reason of the error when it is over.
 pub fn over(what: &str, count: f64, limit: f64) -> Option<String> {
@@ -84,7 +84,7 @@ pub fn over(what: &str, count: f64, limit: f64) -> Option<String> {
 /// bytes; a directory, FIFO or device is refused before anything is read, and a
 /// file over the limit before it is read (or, if it grows, as soon as it passes
 /// the limit).
-pub fn read_file(path: &Path, kind: &str, limit: u64) -> std::io::Result<Vec<u8>> {
+pub(crate) fn read_file(path: &Path, kind: &str, limit: u64) -> std::io::Result<Vec<u8>> {
     let meta = std::fs::metadata(path)?;
     let refuse = |msg: String| std::io::Error::new(std::io::ErrorKind::InvalidInput, msg);
     if !meta.is_file() {

@@ -24,7 +24,7 @@ pub struct ContactSummary {
     /// Largest penetration max(0, -gap) over all steps.
     pub max_penetration: f64,
     /// Largest compressive force -p_n over all steps.
-    pub max_compression: f64,
+    pub(crate) max_compression: f64,
     #[serde(skip)]
     closed: Option<bool>,
 }
@@ -220,7 +220,7 @@ impl Summary {
 }
 
 /// Streams `history.csv` rows; see the module doc for the file life cycle.
-pub struct HistoryWriter {
+pub(crate) struct HistoryWriter {
     part: PathBuf,
     dir: PathBuf,
     out: csv::Writer<BufWriter<File>>,
@@ -266,6 +266,6 @@ fn csv_err(path: &Path, e: csv::Error) -> Error {
 }
 
 /// Writes a float so that it round-trips (shortest representation).
-pub fn fmt_f64(x: f64) -> String {
+pub(crate) fn fmt_f64(x: f64) -> String {
     format!("{x:e}")
 }

@@ -44,7 +44,7 @@ pub fn default_out_dir(name: &str) -> PathBuf {
 
 /// How a run ended, naming the folder its files are put in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Ending {
+pub(crate) enum Ending {
     Complete,
     Failed,
     Interrupted,
@@ -81,7 +81,7 @@ impl Ending {
 
 /// A run's working folder beside its destination.
 #[derive(Debug)]
-pub struct RunFolder {
+pub(crate) struct RunFolder {
     out: PathBuf,
     work: PathBuf,
 }

@@ -12,7 +12,7 @@ use crate::time::StepReport;
 use std::path::{Path, PathBuf};
 
 /// Writes the VTK files of a run as it goes.
-pub struct VtkSeries {
+pub(crate) struct VtkSeries {
     dir: PathBuf,
     every: usize,
     collection: Collection,

@@ -32,7 +32,7 @@ pub enum CellKind {
 impl CellKind {
     /// The VTK cell type number (`VTK_VERTEX`, `VTK_LINE`, `VTK_TRIANGLE`, `VTK_QUAD`,
     /// `VTK_POLYGON`).
-    pub const fn vtk_type(self) -> u8 {
+    pub(crate) const fn vtk_type(self) -> u8 {
         match self {
             Self::Vertex => 1,
             Self::Line => 3,

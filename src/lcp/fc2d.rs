@@ -76,7 +76,7 @@ impl Fc2d {
     }
 
     /// Number of contacts.
-    pub fn n_contacts(&self) -> usize {
+    pub(crate) fn n_contacts(&self) -> usize {
         self.mu.len()
     }
 
@@ -238,7 +238,7 @@ impl Nsgs {
     }
 
     /// The same sweeps from the reactions `r` (2 nc values) instead of 0.
-    pub fn solve_from(&self, p: &Fc2d, mut r: Vec<f64>) -> Fc2dSolution {
+    pub(crate) fn solve_from(&self, p: &Fc2d, mut r: Vec<f64>) -> Fc2dSolution {
         let nc = p.n_contacts();
         let diag: Vec<[f64; 4]> = (0..nc).map(|i| p.diagonal_block(i)).collect();
         let (mut status, mut sweeps, mut residual) = (LcpStatus::MaxPivots, 0, p.residual(&r));

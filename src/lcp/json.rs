@@ -25,7 +25,7 @@ pub fn write_lcp(path: &Path, m: MatRef<'_, f64>, q: &[f64]) -> std::io::Result<
 }
 
 /// Writes (M, q) and, if given, the solution z found for it.
-pub fn write_lcp_with_solution(
+pub(crate) fn write_lcp_with_solution(
     path: &Path,
     m: MatRef<'_, f64>,
     q: &[f64],
@@ -52,7 +52,7 @@ pub fn read_lcp(path: &Path) -> Result<(Mat<f64>, Vec<f64>), SiconosError> {
 }
 
 /// An LCP read from JSON: M, q and the recorded solution z, if any.
-pub type LcpWithSolution = (Mat<f64>, Vec<f64>, Option<Vec<f64>>);
+pub(crate) type LcpWithSolution = (Mat<f64>, Vec<f64>, Option<Vec<f64>>);
 
 /// Reads (M, q) and the recorded solution z, if the file has one.
 pub fn read_lcp_with_solution(path: &Path) -> Result<LcpWithSolution, SiconosError> {

@@ -62,7 +62,7 @@ impl LcpMethod {
 
     /// This method with `lemke` as its Lemke stage (for [`LcpMethod::Lemke`] and the first
     /// stage of [`LcpMethod::Robust`]); other methods are returned unchanged.
-    pub fn with_lemke(self, lemke: Lemke) -> Self {
+    pub(crate) fn with_lemke(self, lemke: Lemke) -> Self {
         match self {
             LcpMethod::Lemke(_) => LcpMethod::Lemke(lemke),
             LcpMethod::Robust(r) => LcpMethod::Robust(Robust { lemke, ..r }),

@@ -33,7 +33,7 @@ pub struct Factor {
 /// Sparse columns in the factor's ordering: column k holds
 /// `rows[ptr[k]..ptr[k + 1]]` and `values[ptr[k]..ptr[k + 1]]`.
 #[derive(Clone, Debug, Default)]
-pub struct SparseColumns {
+pub(crate) struct SparseColumns {
     pub ptr: Vec<usize>,
     pub rows: Vec<usize>,
     pub values: Vec<f64>,
@@ -82,7 +82,7 @@ impl Factor {
 
     /// Factors `a`, of the same pattern as the matrix this factor came from, reusing
     /// its symbolic analysis (ordering and elimination tree).
-    pub fn refactor(&self, a: SparseColMatRef<'_, usize, f64>) -> Result<Self, FactorError> {
+    pub(crate) fn refactor(&self, a: SparseColMatRef<'_, usize, f64>) -> Result<Self, FactorError> {
         Self::numeric(self.symbolic.clone(), a)
     }
 
@@ -132,7 +132,7 @@ impl Factor {
     }
 
     /// z = P r (z_i = r_fwd(i)).
-    pub fn permute(&self, r: &[f64], z: &mut [f64]) {
+    pub(crate) fn permute(&self, r: &[f64], z: &mut [f64]) {
         match self.symbolic.perm() {
             Some(perm) => (z.iter_mut().zip(perm.arrays().0)).for_each(|(z, &f)| *z = r[f]),
             None => z.copy_from_slice(r),
@@ -140,7 +140,7 @@ impl Factor {
     }
 
     /// r = P^T z.
-    pub fn unpermute(&self, z: &[f64], r: &mut [f64]) {
+    pub(crate) fn unpermute(&self, z: &[f64], r: &mut [f64]) {
         match self.symbolic.perm() {
             Some(perm) => (r.iter_mut().zip(perm.arrays().1)).for_each(|(r, &i)| *r = z[i]),
             None => r.copy_from_slice(z),
@@ -188,7 +188,7 @@ impl Factor {
     }
 
     /// X <- A^-1 X for every (contiguous) column of X.
-    pub fn solve_columns_in_place(&self, mut x: MatMut<'_, f64>) {
+    pub(crate) fn solve_columns_in_place(&self, mut x: MatMut<'_, f64>) {
         let (n, k) = (x.nrows(), x.ncols());
         let mut z = Mat::<f64>::zeros(n, k);
         for j in 0..k {
@@ -205,7 +205,7 @@ impl Factor {
     /// nonzero on the ancestors of pos(i) in the elimination tree only, so the
     /// forward substitutions skip the supernodes where a block of columns is still
     /// zero, and exact zeros are not stored.
-    pub fn unit_forward_columns(&self, dofs: &[usize]) -> SparseColumns {
+    pub(crate) fn unit_forward_columns(&self, dofs: &[usize]) -> SparseColumns {
         const BLOCK: usize = 32;
         let n = self.n();
         let mut out = SparseColumns {

@@ -482,7 +482,7 @@ pub struct Scene {
     /// `(name, node)` of each probe.
     pub probes: Vec<(String, usize)>,
     pub write_history: bool,
-    pub output_every: usize,
+    pub(crate) output_every: usize,
     pub write_plot: bool,
     /// VTK output every n-th step.
     pub vtk_every: Option<usize>,
@@ -505,7 +505,7 @@ impl Scene {
 
     /// Whether step `step` is a row of the history: every `output.every`-th step and
     /// the last (`history.csv` and [`crate::run()`] keep the same rows).
-    pub fn history_step(&self, step: usize) -> bool {
+    pub(crate) fn history_step(&self, step: usize) -> bool {
         step.is_multiple_of(self.output_every) || step == self.steps()
     }
 

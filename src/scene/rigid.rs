@@ -24,7 +24,7 @@ pub struct RigidBodySection {
     #[serde(default)]
     pub velocity: [f64; 2],
     #[serde(default)]
-    pub angular_velocity: f64,
+    pub(crate) angular_velocity: f64,
 }
 
 /// A rigid body's outline in body coordinates.

@@ -26,7 +26,7 @@ pub(super) struct StepInput<'a> {
     pub previous_forces: &'a [f64],
     /// The external loads P_k and P_k-1.
     pub load: &'a [f64],
-    pub previous_load: &'a [f64],
+    pub(crate) previous_load: &'a [f64],
     pub gap_tol: f64,
     pub step: usize,
     pub t: f64,

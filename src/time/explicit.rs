@@ -132,7 +132,7 @@ impl CentralDifference {
     }
 
     /// The report of the initial state.
-    pub fn initial_report(&self) -> StepReport {
+    pub(crate) fn initial_report(&self) -> StepReport {
         self.report(self.records.clone())
     }
 

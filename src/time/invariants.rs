@@ -46,7 +46,7 @@ pub struct Invariants {
     /// far, and at least the smallest positive normal f64. Open contacts carry the
     /// round-off of the force recovery, 1e-15 of the largest force (3.6e-12 against
     /// 5.9e3 in the 40 x 40 penalty punch), and the LCP's residual is below 1e-12.
-    pub force_tolerance: f64,
+    pub(crate) force_tolerance: f64,
     /// Contact records (contact and step) with a force on an open gap.
     pub open_gap_forces: usize,
     /// Contact records with p_n > 0.
@@ -102,11 +102,6 @@ impl Invariants {
             inverted: vec![false; reference_jacobian.len()],
             reference_jacobian,
         }
-    }
-
-    /// Whether a warning was raised.
-    pub fn violated(&self) -> bool {
-        self.warning_count > 0
     }
 
     fn warn(&mut self, text: String) {
@@ -171,7 +166,7 @@ impl Invariants {
 
     /// Checks every plane element's corner Jacobian determinants in the
     /// configuration x = X + `u` (the model's numbered dofs) after `step` at `t`.
-    pub fn check_mesh(&mut self, model: &Model, u: &[f64], step: usize, t: f64) {
+    pub(crate) fn check_mesh(&mut self, model: &Model, u: &[f64], step: usize, t: f64) {
         let current = |n: usize| {
             let p = model.nodes[n].position;
             let d = |c: usize| model.dofs.dof(n, c).map_or(0.0, |i| u[i]);

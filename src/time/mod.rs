@@ -42,7 +42,7 @@ mod newmark;
 mod operators;
 mod report;
 mod scheme;
-pub mod settings;
+pub(crate) mod settings;
 mod simulation;
 mod stabilized;
 mod state;

@@ -97,7 +97,7 @@ impl MoreauJean {
         self.operator_builds
     }
 
-    pub fn initial_report(&self) -> StepReport {
+    pub(crate) fn initial_report(&self) -> StepReport {
         let model = &self.model;
         let frames = (model.contacts).frames(&model.nodes, &model.dofs, &self.state.u, 0.0);
         let contacts = frames

@@ -25,7 +25,7 @@ pub struct Newmark {
 
 impl Newmark {
     /// Average acceleration (trapezoidal rule): beta = 1/4, gamma = 1/2.
-    pub const fn average_acceleration() -> Self {
+    pub(crate) const fn average_acceleration() -> Self {
         Self {
             beta: 0.25,
             gamma: 0.5,
@@ -199,8 +199,8 @@ const KU_REFRESH: usize = 64;
 /// with which M x and x^T M x are O(n) loops (docs/method.md section 4.7).
 #[derive(Debug, Clone)]
 pub(super) struct Products {
-    pub ku: Vec<f64>,
-    pub lumped_mass: Option<Vec<f64>>,
+    pub(crate) ku: Vec<f64>,
+    pub(crate) lumped_mass: Option<Vec<f64>>,
 }
 
 impl Products {

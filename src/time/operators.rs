@@ -171,7 +171,7 @@ impl WarmStart {
     }
 
     /// The basis and the cache of the restricted operators of `pass`'s W.
-    pub fn for_pass(&mut self, pass: Pass) -> (&mut [bool], &mut RestrictedCache) {
+    pub(crate) fn for_pass(&mut self, pass: Pass) -> (&mut [bool], &mut RestrictedCache) {
         let cache = match pass {
             Pass::Step => &mut self.caches[0],
             Pass::Predictor => &mut self.caches[1],

@@ -177,7 +177,7 @@ impl Method {
 
 /// The scheme of the Newmark step for a remedy and a contact law; the
 /// contact-stabilised scheme is defined for the PQP law only.
-pub fn newmark_scheme(remedy: ChatterRemedy, contact: ContactModel) -> Result<Scheme> {
+pub(crate) fn newmark_scheme(remedy: ChatterRemedy, contact: ContactModel) -> Result<Scheme> {
     match (remedy, contact) {
         (ChatterRemedy::ContactStabilized, ContactModel::Pqp) => Ok(Scheme::ContactStabilized),
         (ChatterRemedy::ContactStabilized, ContactModel::Penalty { .. }) => Err(Error::Model(

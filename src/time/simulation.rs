@@ -322,7 +322,7 @@ impl Simulation {
 
     /// The report of the initial state (step 0): contacts closed when their gap is
     /// within round-off of zero, no forces.
-    pub fn initial_report(&self) -> StepReport {
+    pub(crate) fn initial_report(&self) -> StepReport {
         let (set, p) = (&self.model.contacts, &self.previous_forces);
         let contacts = (set.slots().iter().zip(&self.frames))
             .map(|(s, f)| {

@@ -30,9 +30,9 @@ pub struct Work {
 pub(super) struct StepMotion<'a> {
     pub du: &'a [f64],
     pub velocities: Velocities<'a>,
-    pub v_new: &'a [f64],
+    pub(crate) v_new: &'a [f64],
     pub load: &'a [f64],
-    pub previous_load: &'a [f64],
+    pub(crate) previous_load: &'a [f64],
 }
 
 /// The velocities a scheme's work terms read besides the new one.
