@@ -9,6 +9,14 @@ pub struct Node {
     pub position: [f64; 2],
 }
 
+/// One dof of a node, before numbering: `component` 0..dim is a translation (x, then
+/// y), `dim` the rotation of a frame or rigid-body node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct NodeDof {
+    pub node: usize,
+    pub component: usize,
+}
+
 /// Node -> dof numbering. Each node has `per_node` dof slots: the translations
 /// `0..dim` (x, then y) and, in frame models, the rotation `dim`. Free dofs come first
 /// (`0..n_free`), prescribed ones after (`n_free..n_dofs`); fixed dofs have no number.

@@ -9,7 +9,7 @@ use crate::fem::beam::{beam_mass, beam_stiffness, BeamSection};
 use crate::fem::continuum::{
     quad4_mass, quad4_stiffness, tri3_mass, tri3_stiffness, ElementError, PlaneMaterial,
 };
-pub use crate::fem::dofs::{component_name, DofMap, Node};
+pub use crate::fem::dofs::{component_name, DofMap, Node, NodeDof};
 use crate::fem::element::{axial_link, bar_mass, LocalMatrix, MassKind};
 use crate::fem::rigid::RigidBody;
 use crate::fem::time_function::TimeFunction;
@@ -121,12 +121,18 @@ pub struct Link {
     pub direction: Vec<f64>,
 }
 
-/// A force on one dof: `value(t)` in direction `component`.
+/// A force `function(t)` on one dof.
 #[derive(Debug, Clone)]
 pub struct NodalLoad {
-    pub node: usize,
-    pub component: usize,
+    pub dof: NodeDof,
     pub function: TimeFunction,
+}
+
+/// A displacement `displacement(t)` imposed on one dof.
+#[derive(Debug, Clone)]
+pub struct PrescribedDisplacement {
+    pub dof: NodeDof,
+    pub displacement: TimeFunction,
 }
 
 /// Everything the builder needs; fill the public fields, then call [`Self::build`].
@@ -144,10 +150,10 @@ pub struct ModelBuilder {
     pub dashpots: Vec<Link>,
     /// `(node, mass)`, the same mass in every direction.
     pub point_masses: Vec<(usize, f64)>,
-    /// `(node, component)` held at zero.
-    pub fixed: Vec<(usize, usize)>,
-    /// `(node, component, u(t))` with prescribed displacement.
-    pub prescribed: Vec<NodalLoad>,
+    /// Dofs held at zero.
+    pub fixed: Vec<NodeDof>,
+    /// Dofs with a prescribed displacement.
+    pub prescribed: Vec<PrescribedDisplacement>,
     pub loads: Vec<NodalLoad>,
     /// Initial velocity per node and direction (`dim` entries per node).
     pub(crate) initial_velocity: Vec<f64>,
@@ -318,19 +324,19 @@ impl ModelBuilder {
             c.add(t.row, t.col, beta * t.val);
         }
 
-        let dof_of = |l: &NodalLoad| dofs.dof(l.node, l.component);
+        let dof_of = |d: NodeDof| dofs.dof(d.node, d.component);
         let loads = self
             .loads
             .iter()
-            .filter_map(|l| dof_of(l).map(|d| (d, l.function.clone())))
+            .filter_map(|l| dof_of(l.dof).map(|d| (d, l.function.clone())))
             .collect();
         let prescribed = self
             .prescribed
             .iter()
-            .map(|l| {
+            .map(|p| {
                 (
-                    dof_of(l).expect("prescribed dofs are numbered"),
-                    l.function.clone(),
+                    dof_of(p.dof).expect("prescribed dofs are numbered"),
+                    p.displacement.clone(),
                 )
             })
             .collect();
@@ -414,7 +420,7 @@ impl ModelBuilder {
         let mut fixed: HashSet<usize> = self
             .fixed
             .iter()
-            .map(|&(nd, c)| nd * per_node + c)
+            .map(|d| d.node * per_node + d.component)
             .collect();
         if self.rotations {
             let on_frame: HashSet<usize> = (self.beams.iter().flat_map(|f| f.nodes))
@@ -427,13 +433,13 @@ impl ModelBuilder {
             );
         }
         let mut prescribed = HashSet::new();
-        for p in &self.prescribed {
-            let slot = p.node * per_node + p.component;
+        for NodeDof { node, component } in self.prescribed.iter().map(|p| p.dof) {
+            let slot = node * per_node + component;
             if fixed.contains(&slot) || !prescribed.insert(slot) {
                 return Err(Error::Model(format!(
                     "node '{}' dof {} is constrained twice",
-                    self.nodes[p.node].name,
-                    component_name(p.component)
+                    self.nodes[node].name,
+                    component_name(component)
                 )));
             }
         }
@@ -446,8 +452,8 @@ impl ModelBuilder {
             }
         }
         let n_free = next;
-        for p in &self.prescribed {
-            numbers[p.node * per_node + p.component] = Some(next);
+        for d in self.prescribed.iter().map(|p| p.dof) {
+            numbers[d.node * per_node + d.component] = Some(next);
             next += 1;
         }
         Ok(DofMap::new(dim, per_node, numbers, n_free, next))

@@ -15,7 +15,8 @@ use crate::fem::beam::BeamSection;
 use crate::fem::continuum::{PlaneKind, PlaneMaterial};
 use crate::fem::mesh::{read_gmsh, rectangle, Grading, Mesh, XSide, YSide};
 use crate::fem::model::{
-    component_name, Bar, BaseExcitation, BeamElement, Link, ModelBuilder, NodalLoad, PlaneElement,
+    component_name, Bar, BaseExcitation, BeamElement, Link, ModelBuilder, NodalLoad, NodeDof,
+    PlaneElement, PrescribedDisplacement,
 };
 use crate::fem::time_function::TimeFunction;
 use crate::io::limits::Limits;
@@ -1175,11 +1176,16 @@ impl<'a> Builder<'a> {
                     ));
                 }
                 match &s.displacement {
-                    None => self.model.fixed.push((nd, c)),
-                    Some(func) => self.model.prescribed.push(NodalLoad {
+                    None => self.model.fixed.push(NodeDof {
                         node: nd,
                         component: c,
-                        function: func.clone(),
+                    }),
+                    Some(func) => self.model.prescribed.push(PrescribedDisplacement {
+                        dof: NodeDof {
+                            node: nd,
+                            component: c,
+                        },
+                        displacement: func.clone(),
                     }),
                 }
             }
@@ -1194,8 +1200,10 @@ impl<'a> Builder<'a> {
             let component = self.component(format!("{f}.component"), &l.component)?;
             self.time_function(&format!("{f}.force"), &l.force)?;
             self.model.loads.push(NodalLoad {
-                node: nd,
-                component,
+                dof: NodeDof {
+                    node: nd,
+                    component,
+                },
                 function: l.force.clone(),
             });
         }
@@ -1481,18 +1489,16 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
+    /// Whether `dof` is held: fixed or with a prescribed displacement.
+    fn held(&self, dof: NodeDof) -> bool {
+        self.model.fixed.contains(&dof) || self.model.prescribed.iter().any(|p| p.dof == dof)
+    }
+
     /// The law a contact node of friction coefficient `friction` may carry: a node
     /// held in a direction (a symmetry plane) keeps only the normal row,
     /// frictionless, since B must keep full row rank (docs/method.md section 5).
     fn allowed_law(&self, node: usize, friction: f64) -> Law {
-        let held = (0..self.dim).any(|c| {
-            self.model.fixed.contains(&(node, c))
-                || self
-                    .model
-                    .prescribed
-                    .iter()
-                    .any(|p| p.node == node && p.component == c)
-        });
+        let held = (0..self.dim).any(|component| self.held(NodeDof { node, component }));
         if held {
             Law::Frictionless
         } else {

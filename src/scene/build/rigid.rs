@@ -5,6 +5,7 @@
 use super::{num, Builder};
 use crate::contact::rigid::ContactPoint;
 use crate::error::Result;
+use crate::fem::model::NodeDof;
 use crate::fem::rigid::{rotate, RigidBody, Shape, ShapeError};
 use crate::scene::rigid::ShapeSection;
 use crate::scene::SceneFile;
@@ -177,9 +178,10 @@ impl Builder<'_> {
                 .sum();
             let held = (0..3)
                 .filter(|&c| {
-                    self.model.fixed.contains(&(body.node, c))
-                        || (self.model.prescribed.iter())
-                            .any(|p| p.node == body.node && p.component == c)
+                    self.held(NodeDof {
+                        node: body.node,
+                        component: c,
+                    })
                 })
                 .count();
             if rows > 3 - held {
