@@ -118,9 +118,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Rigid-body problems with exact answers in rapier (default and tuned settings)
-    /// and, where it can model them, pqcontact on deformable bodies; and a stack of
-    /// boxes at rest (issue 14).
+    /// Rigid-body problems with exact answers in pqcontact with rigid bodies (the
+    /// shipped scenes/rigid/ at three time steps), with a stiff FE body where it fits,
+    /// and in rapier (default and tuned settings); and a stack of boxes at rest in
+    /// rapier (issue 14).
     Rigid {
         /// Print a JSON list of rows instead of Markdown.
         #[arg(long)]

@@ -45,7 +45,7 @@ pub const EXAMPLES: [(&str, &str); 8] = [
     ),
     (
         "rigid",
-        "Rigid-body problems: rapier against exact solutions, and pqcontact where it fits",
+        "Rigid-body problems: pqcontact rigid and FE, and rapier, against exact solutions",
     ),
 ];
 

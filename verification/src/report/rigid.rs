@@ -10,18 +10,17 @@ use serde_json::json;
 
 pub fn page(ctx: &Context) -> Result<Page> {
     let c = rigid::full()?;
-    let mut md = format!(
-        "rapier2d-f64 {} against the exact solutions of verification/src/exact/rigid.rs, at rapier's default integration parameters (level 0: dt = 1/60, `num_solver_iterations` = 4, which rapier 0.36 runs as 4 substeps) and tuned ones (level 1: dt = 1/240, 8 substeps; level 2: dt = 1/960, 16 substeps), sleeping off. pqcontact runs, where it can model a problem today, on deformable bodies: a plane-strain Q4 block (E = 1e6, mass 1, its weight as nodal loads: the scene format has no gravity) on a rigid surface with Coulomb friction at dt = {:?} (levels 0-2), and the rigid mass as a point mass striking a fixed-end FE bar ({:?} elements, dt = h). Rigid bodies in pqcontact are issue 14 item 1: its column says so where they are needed. Errors are relative, absolute where the exact value is 0 (creep, penetration, the tip/slide outcome coded 0 slide, 1 tip). The incline's threshold is found on a 0.25 deg sweep centred on atan(mu) (an exact engine finds it exactly); a block slides if it moved more than 1 cm in 2 s. The tilting plane is a turned gravity vector at 0.02 rad/s (quasi-static); a box's first motion is when its downhill corner slides at 1e-4 m/s or it turns at 1e-3 rad/s (an exact sliding box is 0.035 deg late by that rule). The bouncing ends after the last step with |v_y| >= 1e-3 of the first impact speed (exactly: at the impact whose rebound falls below it). pqcontact's incline ramps the weight in over 0.1 s (with the weight applied at once the elastic block vibrates, its contact force swinging about the weight, and it slipped 0.125 deg below the threshold at dt = 2.5e-3 and 6.25e-4); rapier's is applied at once. Wall times are one run each (release build, shared machine).\n\n",
-        c.rapier_version,
-        rigid::BLOCK_DTS,
-        rigid::BAR_ELEMENTS
-    );
-    md += "## What rapier gets right and wrong\n\n";
+    let mut md = header(&c)?;
+    md += "## What pqcontact rigid and FE get\n\n";
+    for line in pqcontact_verdict(&c)? {
+        md += &format!("- {line}\n");
+    }
+    md += "\n## What rapier gets right and wrong\n\n";
     for line in verdict(&c) {
         md += &format!("- {line}\n");
     }
     md += "\n## What the measurements say, scene by scene\n\n";
-    for line in findings(&c) {
+    for line in findings(&c)? {
         md += &format!("- {line}\n");
     }
     md += "\n## Every scene, quantity and level\n\n";
@@ -29,7 +28,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
         stack: Vec::new(),
         ..c.clone()
     });
-    md += "## Error against wall time\n\nOne point per setting level (errors of exactly 0 cannot be drawn on a log scale and are left out; the table has them).\n\n";
+    md += "## Error against wall time\n\nOne point per engine and setting level (errors of exactly 0 cannot be drawn on a log scale and are left out; the table has them).\n\n";
     for scene in scenes(&c.rows) {
         let file = format!("rigid_{}.svg", slug(&scene));
         log_log(
@@ -42,9 +41,8 @@ pub fn page(ctx: &Context) -> Result<Page> {
         md += &format!("![{scene}]({file})\n\n");
     }
     md += &format!(
-        "## A stack of boxes at rest\n\nN unit boxes (friction 0.5) stacked on the ground, touching, at rest, held {} s in rapier at level 0 and level 2; drift is the top box's height change, jitter its RMS speed over the last second. pqcontact: {}.\n\n",
+        "## A stack of boxes at rest\n\nN unit boxes (friction 0.5) stacked on the ground, touching, at rest, held {} s in rapier at level 0 and level 2; drift is the top box's height change, jitter its RMS speed over the last second. pqcontact: not run (a box resting on a face with friction gives four contact rows on its three dofs, docs/method.md 5.13).\n\n",
         rigid::STACK_TIME,
-        rigid::NEEDS_RIGID
     );
     md += &rigid::markdown(&Comparison {
         rows: Vec::new(),
@@ -91,12 +89,21 @@ fn series(rows: &[Row], scene: &str) -> Vec<LogSeries> {
             .filter(of)
             .filter_map(|r| Some((r.pqcontact_wall_s?, r.pqcontact_error?)))
             .collect();
+        let fe: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(of)
+            .filter_map(|r| Some((r.pqcontact_fe_wall_s?, r.pqcontact_fe_error?)))
+            .collect();
         let rp: Vec<(f64, f64)> = rows
             .iter()
             .filter(of)
             .filter_map(|r| Some((r.rapier_wall_s?, r.rapier_error?)))
             .collect();
-        for (engine, points) in [("pqcontact", pq), ("rapier", rp)] {
+        for (engine, points) in [
+            ("pqcontact rigid", pq),
+            ("pqcontact FE", fe),
+            ("rapier", rp),
+        ] {
             if !points.is_empty() {
                 out.push(LogSeries {
                     name: format!("{engine}: {q}"),
@@ -166,56 +173,155 @@ fn num(x: Option<f64>) -> String {
     })
 }
 
-/// Sentences built from the measured rows, per scene: rapier at level 0 and 2, and
-/// pqcontact where it ran.
-fn findings(c: &Comparison) -> Vec<String> {
+/// `f` of the row (`scene`, `quantity`) at levels 0, 1 and 2, formatted by `fmt` and
+/// joined as "a, b, c".
+fn at_levels(
+    c: &Comparison,
+    scene: &str,
+    quantity: &str,
+    f: &dyn Fn(&Row) -> Option<f64>,
+    fmt: fn(Option<f64>) -> String,
+) -> String {
+    (0..3)
+        .map(|l| fmt(row(c, scene, quantity, l).and_then(f)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The largest error of engine `f` over the quantities of `scene` starting with
+/// `quantity`, at `level`.
+fn worst_of(
+    c: &Comparison,
+    scene: &str,
+    quantity: &str,
+    level: usize,
+    f: &dyn Fn(&Row) -> Option<f64>,
+) -> Option<f64> {
+    c.rows
+        .iter()
+        .filter(|r| r.scene == scene && r.quantity.starts_with(quantity) && r.level == level)
+        .filter_map(f)
+        .reduce(f64::max)
+}
+
+fn sci(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.1e}"))
+}
+
+/// Whether the errors `e` at levels 0, 1, 2 fall with each level ("falling"), or
+/// what they do.
+fn trend(e: [Option<f64>; 3]) -> &'static str {
+    match e {
+        [Some(a), Some(b), Some(c)] if a > b && b > c => "falling with dt",
+        [Some(a), Some(b), Some(c)] if a >= b && b >= c => "not growing as dt falls",
+        [Some(_), Some(_), Some(_)] => "NOT falling monotonically with dt",
+        _ => "not measured at every level",
+    }
+}
+
+/// Sentences built from the measured rows, per scene, the three engines at levels 0,
+/// 1 and 2.
+fn findings(c: &Comparison) -> Result<Vec<String>> {
     let mut out = Vec::new();
-    let both = |scene: &str, q: &str, f: &dyn Fn(&Row) -> Option<f64>| -> (String, String) {
-        (
-            num(row(c, scene, q, 0).and_then(f)),
-            num(row(c, scene, q, 2).and_then(f)),
-        )
-    };
-    let e = |scene: &str, q: &str, f: &dyn Fn(&Row) -> Option<f64>| -> (String, String) {
-        (
-            pct(row(c, scene, q, 0).and_then(f)),
-            pct(row(c, scene, q, 2).and_then(f)),
-        )
-    };
     let rap = |r: &Row| r.rapier_error;
     let pq = |r: &Row| r.pqcontact_error;
-    let (a, b) = e("slide to rest", "stop distance", &rap);
-    let (pa, pb) = e("slide to rest", "stop distance", &pq);
-    out.push(format!("Block sliding to rest: rapier's stop distance is off by {a} at default settings and {b} at level 2; pqcontact's (stiff Q4 block) by {pa} at dt = 1e-2 and {pb} at dt = 6.25e-4."));
-    let (a, b) = both("incline", "threshold angle (deg)", &|r| r.rapier);
-    let (pa, pb) = both("incline", "threshold angle (deg)", &|r| r.pqcontact);
-    let (ca, cb) = both("incline", "creep speed 2 deg below (m/s)", &|r| r.rapier);
-    let (qa, qb) = both("incline", "creep speed 2 deg below (m/s)", &|r| r.pqcontact);
-    let exact = num(row(c, "incline", "threshold angle (deg)", 0).and_then(|r| r.exact));
-    out.push(format!("Incline (exact threshold {exact} deg): rapier finds {a} deg (default) and {b} deg (level 2), creeping at {ca} and {cb} m/s 2 deg below it; pqcontact finds {pa} and {pb} deg, with a mean speed over the last second of {qa} and {qb} m/s (its block's elastic vibration, not creep: its contacts stick)."));
-    let (a, b) = both("bounce", "apex ratio h1/h0", &|r| r.rapier);
-    let (a3, b3) = both("bounce", "apex ratio h3/h2", &|r| r.rapier);
-    let (ta, tb) = e("bounce", "bouncing ends", &rap);
-    out.push(format!("Bouncing disc (e = 0.8, exact apex ratio 0.64): rapier's first apex ratio is {a} at default and {b} at level 2, the third {a3} and {b3}; the end of the bouncing is off by {ta} and {tb}. pqcontact: {}.", rigid::NEEDS_RIGID));
-    let (a, b) = e("two discs", "velocity after, disc 1", &rap);
-    let (ma, mb) = e("two discs", "momentum after", &rap);
-    let (ea, eb) = e("two discs", "energy lost", &rap);
-    out.push(format!("Two discs (e = 0.6): rapier's post-impact velocity of disc 1 is off by {a} (default) and {b} (level 2), momentum by {ma} and {mb}, the energy lost by {ea} and {eb}."));
+    let fe = |r: &Row| r.pqcontact_fe_error;
+    let l3 = |s: &str, q: &str, f: &dyn Fn(&Row) -> Option<f64>| at_levels(c, s, q, f, pct);
+    let n3 = |s: &str, q: &str, f: &dyn Fn(&Row) -> Option<f64>| at_levels(c, s, q, f, num);
+    let s = "slide to rest";
+    out.push(format!(
+        "Block sliding to rest (levels 0, 1, 2): stop distance off by {} (pqcontact rigid), {} (pqcontact FE), {} (rapier); stop time off by {}, {}, {}.",
+        l3(s, "stop distance", &pq),
+        l3(s, "stop distance", &fe),
+        l3(s, "stop distance", &rap),
+        l3(s, "stop time", &pq),
+        l3(s, "stop time", &fe),
+        l3(s, "stop time", &rap),
+    ));
+    let s = "incline";
+    let exact = num(row(c, s, "threshold angle (deg)", 0).and_then(|r| r.exact));
+    out.push(format!(
+        "Incline (exact threshold {exact} deg): pqcontact rigid finds {} deg, creeping at {} m/s 2 deg below it; pqcontact FE {} deg, {} m/s (its block's elastic vibration after the weight ramp: its contacts stick); rapier {} deg, {} m/s. The acceleration 5 deg above is off by {} (rigid), {} (FE), {} (rapier).",
+        n3(s, "threshold angle (deg)", &|r| r.pqcontact),
+        n3(s, "creep speed 2 deg below (m/s)", &|r| r.pqcontact),
+        n3(s, "threshold angle (deg)", &|r| r.pqcontact_fe),
+        n3(s, "creep speed 2 deg below (m/s)", &|r| r.pqcontact_fe),
+        n3(s, "threshold angle (deg)", &|r| r.rapier),
+        n3(s, "creep speed 2 deg below (m/s)", &|r| r.rapier),
+        l3(s, "acceleration 5 deg above", &pq),
+        l3(s, "acceleration 5 deg above", &fe),
+        l3(s, "acceleration 5 deg above", &rap),
+    ));
+    let s = "bounce";
+    let apex = |l: usize, f: &dyn Fn(&Row) -> Option<f64>| pct(worst_of(c, s, "apex", l, f));
+    out.push(format!(
+        "Bouncing disc (e = 0.8, exact apex ratio e^2 = 0.64): the largest error of the first three apex ratios is {}, {}, {} in pqcontact rigid (Moreau-Jean) and {}, {}, {} in rapier; the end of the bouncing is off by {} and {}; the largest penetration is {} and {} m.",
+        apex(0, &pq),
+        apex(1, &pq),
+        apex(2, &pq),
+        apex(0, &rap),
+        apex(1, &rap),
+        apex(2, &rap),
+        l3(s, "bouncing ends", &pq),
+        l3(s, "bouncing ends", &rap),
+        n3(s, "max penetration", &|r| r.pqcontact),
+        n3(s, "max penetration", &|r| r.rapier),
+    ));
+    let s = "two discs";
+    let v = |l: usize, f: &dyn Fn(&Row) -> Option<f64>| sci(worst_of(c, s, "velocity", l, f));
+    out.push(format!(
+        "Two discs (e = 0.6): the post-impact velocities are off by at most {}, {}, {} (relative) in pqcontact rigid (Moreau-Jean) and {}, {}, {} in rapier; momentum by {} and {}, the energy lost by {} and {}.",
+        v(0, &pq),
+        v(1, &pq),
+        v(2, &pq),
+        v(0, &rap),
+        v(1, &rap),
+        v(2, &rap),
+        at_levels(c, s, "momentum after", &pq, sci),
+        at_levels(c, s, "momentum after", &rap, sci),
+        at_levels(c, s, "energy lost", &pq, sci),
+        at_levels(c, s, "energy lost", &rap, sci),
+    ));
     for b in &rigid::problems::TILTS {
         let s = rigid::problems::tilt_name(b);
-        let (oa, ob) = both(&s, "outcome (0 slide, 1 tip)", &|r| r.rapier);
-        let (aa, ab) = both(&s, "first motion angle (deg)", &|r| r.rapier);
         let x = num(row(c, &s, "first motion angle (deg)", 0).and_then(|r| r.exact));
         let xo = num(row(c, &s, "outcome (0 slide, 1 tip)", 0).and_then(|r| r.exact));
-        out.push(format!("Tilting box, w/H = 0.5, mu = {}: exact outcome {xo} (0 slide, 1 tip) at {x} deg; rapier gives {oa} at {aa} deg (default) and {ob} at {ab} deg (level 2).", b.mu));
+        out.push(format!(
+            "Tilting box, w/H = 0.5, mu = {}: exact outcome {xo} (0 slide, 1 tip) at {x} deg; pqcontact FE gives {} at {} deg, its pivot pre-slipping {} m at 0.9 of the threshold; rapier gives {} at {} deg, pre-slipping {} m. pqcontact rigid: {}.",
+            b.mu,
+            n3(&s, "outcome (0 slide, 1 tip)", &|r| r.pqcontact_fe),
+            n3(&s, "first motion angle (deg)", &|r| r.pqcontact_fe),
+            n3(&s, "pivot pre-slip at 0.9 threshold (m)", &|r| r.pqcontact_fe),
+            n3(&s, "outcome (0 slide, 1 tip)", &|r| r.rapier),
+            n3(&s, "first motion angle (deg)", &|r| r.rapier),
+            n3(&s, "pivot pre-slip at 0.9 threshold (m)", &|r| r.rapier),
+            rigid::BOX_ON_FACE,
+        ));
     }
+    let elements = rigid::pqcontact_rigid::bar_levels()?;
     for &ratio in &rigid::problems::BAR_RATIOS {
         let s = rigid::problems::bar_name(ratio);
-        let (da, db) = both(&s, "contact duration", &|r| r.pqcontact);
-        let (va, vb) = e(&s, "mass velocity after", &pq);
-        let (fa, fb) = both(&s, "force history RMS error / peak", &|r| r.pqcontact);
-        let x = num(row(c, &s, "contact duration", 0).and_then(|r| r.exact));
-        out.push(format!("Rigid mass on a fixed-end bar, M/m = {ratio}: exact contact duration {x}; pqcontact gives {da} ({} elements) and {db} ({} elements), the mass's velocity after off by {va} and {vb}, the force history's RMS error {fa} and {fb} of the peak. rapier has no elastic bar.", rigid::BAR_ELEMENTS[0], rigid::BAR_ELEMENTS[2]));
+        let x = row(c, &s, "contact duration", 0).and_then(|r| r.exact);
+        let steps: Vec<String> = (0..3)
+            .map(|l| {
+                let d = row(c, &s, "contact duration", l).and_then(|r| r.pqcontact);
+                let dt = 1.0 / elements[l] as f64;
+                d.zip(x)
+                    .map_or("-".into(), |(d, x)| format!("{:+.1}", (d - x) / dt))
+            })
+            .collect();
+        let rms =
+            |l: usize| row(c, &s, "force history RMS error / peak", l).and_then(|r| r.pqcontact);
+        out.push(format!(
+            "Rigid box striking the fixed-end FE bar, M/m = {ratio} ({} elements, dt = h): exact contact duration {}; pqcontact rigid's is {} ({} steps of dt off), the mass's velocity after off by {}, the force history's RMS error {} of the peak ({}). rapier has no elastic bar.",
+            elements.map(|n| n.to_string()).join(", "),
+            num(x),
+            n3(&s, "contact duration", &|r| r.pqcontact),
+            steps.join(", "),
+            l3(&s, "mass velocity after", &pq),
+            n3(&s, "force history RMS error / peak", &|r| r.pqcontact),
+            trend([rms(0), rms(1), rms(2)]),
+        ));
     }
     let cost = |s: &str, n: usize| {
         c.stack
@@ -232,7 +338,7 @@ fn findings(c: &Comparison) -> Vec<String> {
             out.push(format!("Stack of {n} boxes, rapier {s}: {step:.2e} s per step, top box drift {drift:.2e} m and jitter {jitter:.2e} m/s after {} s.", rigid::STACK_TIME));
         }
     }
-    out
+    Ok(out)
 }
 
 /// The largest rapier error of `quantity` (over the scenes whose name starts with
@@ -251,7 +357,6 @@ fn worst(c: &Comparison, scene: &str, quantity: &str, level: usize) -> Option<f6
 /// settings, and the cost, in sentences built from the measurements.
 fn verdict(c: &Comparison) -> Vec<String> {
     let w = |s: &str, q: &str, l: usize| worst(c, s, q, l);
-    let sci = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.1e}"));
     let discs = |l: usize| {
         ["velocity", "momentum", "energy"]
             .iter()
@@ -309,24 +414,177 @@ fn verdict(c: &Comparison) -> Vec<String> {
         out.push(format!(
             "Cost: {:.1e} s per step for {n} boxes at default and {:.1e} s at level 2, so 10 s of the stack take {:.2} s and {:.2} s; all the single-body scenes together take {} s at default and {} s at level 2.",
             a.step_s, b.step_s, a.wall_s, b.wall_s,
-            format_args!("{:.3}", level_wall(c, 0)), format_args!("{:.3}", level_wall(c, 2))
+            format_args!("{:.3}", level_wall(c, 0, &[], &|r| r.rapier_wall_s)),
+            format_args!("{:.3}", level_wall(c, 2, &[], &|r| r.rapier_wall_s))
         ));
     }
     out
 }
 
-/// rapier's wall time over every scene at `level`.
-fn level_wall(c: &Comparison, level: usize) -> f64 {
+/// An engine's (`f`: its wall time in a row) wall time over every scene at `level`,
+/// the scenes `only` names or all with `only` empty.
+fn level_wall(c: &Comparison, level: usize, only: &[&str], f: &dyn Fn(&Row) -> Option<f64>) -> f64 {
     c.rows
         .iter()
         .filter(|r| r.level == level && r.quantity == "max penetration")
-        .filter_map(|r| r.rapier_wall_s)
+        .filter(|r| only.is_empty() || only.contains(&r.scene.as_str()))
+        .filter_map(f)
         .sum()
+}
+
+/// The page's opening: what each engine runs, at which levels, and how each
+/// quantity is measured.
+fn header(c: &Comparison) -> Result<String> {
+    use rigid::pqcontact_rigid::{bar_levels, level_dts};
+    let dts = |name: &str| -> Result<String> {
+        Ok(level_dts(name)?.map(|d| format!("{d:e}")).join(", "))
+    };
+    Ok(format!(
+        "Three engines against the exact solutions of verification/src/exact/rigid.rs.\n\n\
+**pqcontact rigid**: pqcontact's rigid bodies (docs/method.md 5.13) under the scene's `gravity`, each problem built from its shipped scene in scenes/rigid/ (`pqcontact run scenes/rigid/<name>.toml` reruns it) with only what a level changes edited: the time step, the end time and the history at every step; for the incline also the plane's slope and the block's position on it, for the bar the elements and the mass. Each problem runs with the scheme section 5.13 recommends, the shipped one: PQP Newmark with the contact-stabilised remedy for lasting contact (slide and incline; the block is a disc whose rotation is held: one contact point, a block that cannot tip), Moreau-Jean with Newton's impact law for the rigid impacts (bounce, e = 0.8; two discs, e = 0.6), and for the rigid box striking the elastic bar (a plane-strain Q4 column with consistent mass, nu = 0 on lateral rollers: the 1-D bar, dt = h) PQP Newmark with mass redistribution on the bar's contact nodes. Its levels are the shipped time step 4x coarser (0), as shipped (1) and 4x finer (2): dt = {} for the slide, the incline and the two discs, {} for the bounce; {} bar elements. The bar is struck at v0 = 0.01 (1% strain) and its forces and velocities are given per unit impact speed (the problem is linear in v0).\n\n\
+**pqcontact FE**: where it fits (the slide, the incline and the tilting box), the stiff elastic FE body in the rigid one's place: a plane-strain Q4 block of one element (E = 1e6, mass 1; 1 x 0.5 for the slide and the incline, w x H = 1 x 2 for the tilting box), its weight as nodal loads, on level rigid ground with Coulomb friction at its two bottom nodes, PQP Newmark with mass redistribution, at dt = {:?} (levels 0-2). On the incline and the tilting plane the weight is turned (the plane stays level, as in rapier) and ramped in over 0.1 s (with the weight applied at once the elastic block vibrates, its contact force swinging about the weight, and on the incline it slipped 0.125 deg below the threshold at dt = 2.5e-3 and 6.25e-4); the rigid body's and rapier's weight acts at once. The FE box tips if it turned 0.02 rad ((u_y uphill - u_y pivot) / w) before its downhill bottom node slid 1 cm, as rapier's is judged.\n\n\
+**rapier**: rapier2d-f64 {} at its default integration parameters (level 0: dt = 1/60, `num_solver_iterations` = 4, which rapier 0.36 runs as 4 substeps) and tuned ones (level 1: dt = 1/240, 8 substeps; level 2: dt = 1/960, 16 substeps), sleeping off.\n\n\
+Not run in pqcontact rigid: the tilting box and the stack (not run in pqcontact at all). A rigid box resting on two corners (or on a face) with friction gives four contact rows on its three dofs, which the PQP LCP cannot take (section 5.13, the rank condition); lifting it needs the LCP in the reaction form.\n\n\
+Measurement. Errors are relative, absolute where the exact value is 0 (creep, penetration, the tip/slide outcome coded 0 slide, 1 tip). The sliding block's stop is, in pqcontact rigid, the end of the last step that moved it (after it the position stays put to 1e-13 m; contact-stabilised Newmark leaves an alternating velocity), in pqcontact FE and rapier the first step with v_x <= 1e-3 v0. The incline's threshold is found on a 0.25 deg sweep centred on atan(mu) (an exact engine finds it exactly); a block slides if it moved more than 1 cm in 2 s; the creep is the mean speed over the last of 3 s, 2 deg below the threshold; the acceleration 5 deg above it is 2 d / t^2 from the distance d in t = 1 s (FE: corrected for its ramp). An apex is a step higher than the one before and not lower than the one after. The bouncing ends after the last step with |v_y| >= 1e-3 of the first impact speed (exactly: at the impact whose rebound falls below it). The mass on the bar's contact duration is the last step that carries force, its force history error the RMS over the steps of the exact contact, relative to the exact peak. The tilting plane is a turned gravity vector at 0.02 rad/s (quasi-static); a box's first motion is when its downhill corner slides at 1e-4 m/s or it turns at 1e-3 rad/s (an exact sliding box is 0.035 deg late by that rule). Wall times are one run each (release build, shared machine), the stepper's build included.\n\n",
+        dts("slide_to_rest")?,
+        dts("bounce")?,
+        bar_levels()?.map(|n| n.to_string()).join(", "),
+        rigid::BLOCK_DTS,
+        c.rapier_version,
+    ))
+}
+
+/// What pqcontact rigid and FE get, from the measured rows, against the issue's
+/// acceptance figures.
+fn pqcontact_verdict(c: &Comparison) -> Result<Vec<String>> {
+    let pq = |r: &Row| r.pqcontact_error;
+    let fe = |r: &Row| r.pqcontact_fe_error;
+    let w = |s: &str, q: &str, l: usize, f: &dyn Fn(&Row) -> Option<f64>| worst_of(c, s, q, l, f);
+    let three =
+        |s: &str, q: &str, f: &dyn Fn(&Row) -> Option<f64>| [0, 1, 2].map(|l| w(s, q, l, f));
+    let worst3 = |e: [Option<f64>; 3]| e.into_iter().flatten().reduce(f64::max);
+    let stop_d = three("slide to rest", "stop distance", &pq);
+    let stop_t = three("slide to rest", "stop time", &pq);
+    let apex = three("bounce", "apex", &pq);
+    let discs = three("two discs", "velocity", &pq);
+    let th = three("incline", "threshold", &pq);
+    let creep = three("incline", "creep", &pq);
+    let rigid_scenes = ["slide to rest", "incline", "bounce", "two discs"];
+    let wall = |l: usize, f: &dyn Fn(&Row) -> Option<f64>| level_wall(c, l, &rigid_scenes, f);
+    let fe_scenes = [
+        "slide to rest",
+        "incline",
+        "tilting box mu = 0.3",
+        "tilting box mu = 0.8",
+    ];
+    let fe_wall = |l: usize, f: &dyn Fn(&Row) -> Option<f64>| level_wall(c, l, &fe_scenes, f);
+    let rp_wall = |r: &Row| r.rapier_wall_s;
+    let elements = rigid::pqcontact_rigid::bar_levels()?;
+    let (mut within, mut runs, mut misses) = (0, 0, Vec::new());
+    let mut rms = Vec::new();
+    for &ratio in &rigid::problems::BAR_RATIOS {
+        let s = rigid::problems::bar_name(ratio);
+        for (l, n) in elements.iter().enumerate() {
+            let Some(r) = row(c, &s, "contact duration", l) else {
+                continue;
+            };
+            if let (Some(d), Some(x)) = (r.pqcontact, r.exact) {
+                let steps = (d - x) * *n as f64;
+                runs += 1;
+                if steps.abs() <= 2.0 + 1e-9 {
+                    within += 1;
+                } else {
+                    misses.push(format!("M/m = {ratio} at {n} elements, {steps:+.1} dt"));
+                }
+            }
+        }
+        let e = [0, 1, 2]
+            .map(|l| row(c, &s, "force history RMS error / peak", l).and_then(|r| r.pqcontact));
+        rms.push(format!(
+            "{} for M/m = {ratio} ({})",
+            e.map(num).join(", "),
+            trend(e)
+        ));
+    }
+    let missed = if misses.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; not within 2 dt: {} (there the coarse bar's dispersed front, reflected from the fixed end, swings the force through zero before the release)",
+            misses.join(", ")
+        )
+    };
+    Ok(vec![
+        format!(
+            "Sliding to rest (issue: within 1% and converging in dt): the rigid block's stop distance is off by {} at levels 0, 1, 2 ({}), its stop time by {} ({}); it sticks in the step where the slip would reverse, so the time is within a step and the distance within that step's arc. The stiff FE block's stop distance is off by {} (pqcontact FE's levels: dt = 1e-2, 2.5e-3, 6.25e-4).",
+            stop_d.map(pct).join(", "),
+            trend(stop_d),
+            stop_t.map(pct).join(", "),
+            trend(stop_t),
+            three("slide to rest", "stop distance", &fe).map(pct).join(", "),
+        ),
+        format!(
+            "Incline (issue: the threshold exact to the sweep's resolution, no creep below it): the rigid block's threshold error is {} deg at levels 0, 1, 2 (the sweep's resolution is 0.25 deg: an error of 0 is the exact threshold found), its creep 2 deg below {} m/s (the tests also ask |v| < 1e-12 at every step, 0.125 deg and 2 deg below), its acceleration 5 deg above off by {}. The FE block finds the same threshold ({} deg) but moves at {} m/s below it: its elastic vibration, not slip.",
+            th.map(|e| e.map_or("-".into(), |e| format!("{e:.1e}"))).join(", "),
+            creep.map(sci).join(", "),
+            three("incline", "acceleration", &pq).map(pct).join(", "),
+            three("incline", "threshold", &fe).map(sci).join(", "),
+            three("incline", "creep", &fe).map(sci).join(", "),
+        ),
+        format!(
+            "Impacts (issue: apex ratios within 1% of e^2 with Moreau-Jean, two-disc velocities to 1e-10): Moreau-Jean's apex ratios are off by at most {} at levels 0, 1, 2 (worst {}), the bouncing's end by {}; the two discs' post-impact velocities by at most {} (relative): Newton's law is solved exactly in the step of the impact, at any dt.",
+            apex.map(pct).join(", "),
+            pct(worst3(apex)),
+            three("bounce", "bouncing ends", &pq).map(pct).join(", "),
+            discs.map(sci).join(", "),
+        ),
+        format!(
+            "Rigid box striking the FE bar (issue: contact duration within 2 dt, the force history converging): the duration is within 2 dt in {within} of {runs} runs ({} elements, dt = h){missed}. The force history's RMS error relative to the exact peak is {}.",
+            elements.map(|n| n.to_string()).join(", "),
+            rms.join("; "),
+        ),
+        format!(
+            "Tilting box, on the stiff FE block only ({}): its outcome is right in {} of {} runs; its first motion is {} deg from the exact angle at worst (an exact box is 0.035 deg late sliding and 0.14 deg late tipping by the first-motion rule).",
+            rigid::BOX_ON_FACE,
+            c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact_fe_error == Some(0.0)).count(),
+            c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact_fe.is_some()).count(),
+            num(c.rows.iter().filter(|r| r.quantity.starts_with("first motion")).filter_map(|r| Some((r.pqcontact_fe? - r.exact?).abs())).reduce(f64::max)),
+        ),
+        format!(
+            "Cost: pqcontact rigid takes {:.3} s, {:.3} s and {:.3} s for the slide, incline, bounce and two discs at levels 0, 1, 2 (rapier {:.3} s, {:.3} s, {:.3} s); the FE block's slide, incline and tilting boxes take {:.3} s, {:.3} s, {:.3} s (rapier {:.3} s, {:.3} s, {:.3} s).",
+            wall(0, &|r| r.pqcontact_wall_s),
+            wall(1, &|r| r.pqcontact_wall_s),
+            wall(2, &|r| r.pqcontact_wall_s),
+            wall(0, &rp_wall),
+            wall(1, &rp_wall),
+            wall(2, &rp_wall),
+            fe_wall(0, &|r| r.pqcontact_fe_wall_s),
+            fe_wall(1, &|r| r.pqcontact_fe_wall_s),
+            fe_wall(2, &|r| r.pqcontact_fe_wall_s),
+            fe_wall(0, &rp_wall),
+            fe_wall(1, &rp_wall),
+            fe_wall(2, &rp_wall),
+        ),
+    ])
 }
 
 fn headline(c: &Comparison) -> Vec<String> {
     let r = |s: &str, q: &str, l: usize| pct(row(c, s, q, l).and_then(|r| r.rapier_error));
+    let p = |s: &str, q: &str, l: usize| pct(worst_of(c, s, q, l, &|r| r.pqcontact_error));
     vec![
+        format!(
+            "pqcontact rigid: stop distance error {} (level 0) / {} (level 2); apex ratios within {} / {} of e^2 (Moreau-Jean); two-disc velocities to {}",
+            p("slide to rest", "stop distance", 0),
+            p("slide to rest", "stop distance", 2),
+            p("bounce", "apex", 0),
+            p("bounce", "apex", 2),
+            sci(worst_of(c, "two discs", "velocity", 0, &|r| r.pqcontact_error)),
+        ),
+        format!(
+            "pqcontact FE (stiff Q4 block): stop distance error {} at dt = 1e-2, {} at 6.25e-4",
+            pct(row(c, "slide to rest", "stop distance", 0).and_then(|r| r.pqcontact_fe_error)),
+            pct(row(c, "slide to rest", "stop distance", 2).and_then(|r| r.pqcontact_fe_error))
+        ),
         format!(
             "rapier {}: stop distance error {} (default) / {} (dt/16, 16 substeps); first apex ratio error {} / {}",
             c.rapier_version,
@@ -334,11 +592,6 @@ fn headline(c: &Comparison) -> Vec<String> {
             r("slide to rest", "stop distance", 2),
             r("bounce", "apex ratio h1/h0", 0),
             r("bounce", "apex ratio h1/h0", 2)
-        ),
-        format!(
-            "pqcontact (stiff Q4 block): stop distance error {} at dt = 1e-2, {} at 6.25e-4",
-            pct(row(c, "slide to rest", "stop distance", 0).and_then(|r| r.pqcontact_error)),
-            pct(row(c, "slide to rest", "stop distance", 2).and_then(|r| r.pqcontact_error))
         ),
     ]
 }

@@ -1,11 +1,13 @@
 //! The rigid-body comparison (issue 14, items 2-3): the problems of
-//! [`crate::exact::rigid`] run in rapier at its default and tuned integration
-//! parameters and, where today's pqcontact can model them, on deformable bodies
-//! ([`pqcontact_runs`]); and a stack of boxes at rest in rapier. Each row is one
-//! quantity of one scene at one setting level, with both engines' values, errors and
-//! wall times.
+//! [`crate::exact::rigid`] run on pqcontact's rigid bodies from the shipped scenes
+//! ([`pqcontact_rigid`]), where it fits on a stiff elastic FE block
+//! ([`pqcontact_fe`]), and in rapier at its default and tuned integration parameters
+//! ([`rapier_runs`]); and a stack of boxes at rest in rapier. Each row is one
+//! quantity of one scene at one setting level, with each engine's value, error and
+//! wall time.
 
-pub mod pqcontact_runs;
+pub mod pqcontact_fe;
+pub mod pqcontact_rigid;
 pub mod problems;
 pub mod rapier_runs;
 
@@ -14,18 +16,22 @@ use problems::{Measured, BAR_RATIOS, BOUNCE, DISCS, G, INCLINE_MU, SLIDE, TILTS}
 use rapier_runs::SETTINGS;
 use serde::{Deserialize, Serialize};
 
-/// What the pqcontact column says where pqcontact cannot model a problem yet.
-pub const NEEDS_RIGID: &str = "needs rigid bodies (issue 14 item 1)";
+/// Why pqcontact's rigid column is empty for boxes resting on a face (the tilting
+/// box, the stack): a box on two corners with friction gives four contact rows on
+/// its three dofs, which the PQP LCP cannot take (docs/method.md 5.13, the rank
+/// condition).
+pub const BOX_ON_FACE: &str =
+    "not run: a box on its face with friction has more contact rows than dofs (docs/method.md 5.13)";
 
-/// pqcontact's time steps for the block scenes, one per setting level.
+/// pqcontact FE's time steps for the block scenes, one per setting level.
 pub const BLOCK_DTS: [f64; 3] = [1e-2, 2.5e-3, 6.25e-4];
-/// Elements of the bar (dt = h) per setting level.
-pub const BAR_ELEMENTS: [usize; 3] = [50, 100, 200];
 /// Stack heights, held 10 s at rapier's first and last settings.
 pub const STACK_SIZES: [usize; 6] = [1, 2, 5, 10, 20, 50];
 pub const STACK_TIME: f64 = 10.0;
 
-/// One quantity of one scene at one setting level.
+/// One quantity of one scene at one setting level. `pqcontact` is pqcontact with
+/// rigid bodies, `pqcontact_fe` pqcontact with a stiff elastic FE body in their place
+/// (absent from data recorded before it, hence the defaults).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Row {
     pub scene: String,
@@ -45,6 +51,22 @@ pub struct Row {
     /// Why a column is empty.
     pub pqcontact_note: Option<String>,
     pub rapier_note: Option<String>,
+    /// What pqcontact's column models: "rigid body".
+    #[serde(default)]
+    pub pqcontact_model: Option<String>,
+    /// What the FE column models: the elastic body and its stiffness.
+    #[serde(default)]
+    pub pqcontact_fe_model: Option<String>,
+    #[serde(default)]
+    pub pqcontact_fe_setting: Option<String>,
+    #[serde(default)]
+    pub pqcontact_fe: Option<f64>,
+    #[serde(default)]
+    pub pqcontact_fe_error: Option<f64>,
+    #[serde(default)]
+    pub pqcontact_fe_wall_s: Option<f64>,
+    #[serde(default)]
+    pub pqcontact_fe_note: Option<String>,
 }
 
 /// The error of `value` against `exact`: relative, or absolute where exact is 0.
@@ -80,52 +102,77 @@ pub struct Comparison {
     pub stack: Vec<StackPoint>,
 }
 
-/// One engine's run of a scene at a level: what it measured, or why there is none.
+/// One engine's run of a scene at a level: what it measured and its setting, or why
+/// there is none.
 enum Column {
     Ran(Measured, String),
     Absent(String),
 }
 
-fn rows_of(scene: &str, level: usize, pq: Column, rapier: Column) -> Vec<Row> {
+impl Column {
+    fn value(&self, q: &str) -> Option<f64> {
+        match self {
+            Self::Ran(m, _) if q == "max penetration" => Some(m.penetration),
+            Self::Ran(m, _) => m.get(q),
+            Self::Absent(_) => None,
+        }
+    }
+
+    fn wall(&self) -> Option<f64> {
+        match self {
+            Self::Ran(m, _) => Some(m.wall_s),
+            Self::Absent(_) => None,
+        }
+    }
+
+    fn setting(&self) -> Option<String> {
+        match self {
+            Self::Ran(_, s) => Some(s.clone()),
+            Self::Absent(_) => None,
+        }
+    }
+
+    fn note(&self) -> Option<String> {
+        match self {
+            Self::Ran(..) => None,
+            Self::Absent(n) => Some(n.clone()),
+        }
+    }
+}
+
+/// What the FE column models.
+pub const FE_MODEL: &str = "plane-strain Q4 block (one element), E = 1e6, mass 1";
+
+/// The three engines' runs of `scene` at `level`, one row per quantity.
+fn rows_of(scene: &str, level: usize, rigid: Column, fe: Column, rapier: Column) -> Vec<Row> {
     let mut exact = problems::exact(scene);
     exact.push(("max penetration".into(), 0.0));
-    let value = |c: &Column, q: &str| match c {
-        Column::Ran(m, _) if q == "max penetration" => Some(m.penetration),
-        Column::Ran(m, _) => m.get(q),
-        Column::Absent(_) => None,
-    };
-    let wall = |c: &Column| match c {
-        Column::Ran(m, _) => Some(m.wall_s),
-        Column::Absent(_) => None,
-    };
-    let setting = |c: &Column| match c {
-        Column::Ran(_, s) => Some(s.clone()),
-        Column::Absent(_) => None,
-    };
-    let note = |c: &Column| match c {
-        Column::Ran(..) => None,
-        Column::Absent(n) => Some(n.clone()),
-    };
     exact
         .into_iter()
         .map(|(q, x)| {
-            let p = value(&pq, &q);
-            let r = value(&rapier, &q);
+            let (p, f, r) = (rigid.value(&q), fe.value(&q), rapier.value(&q));
             Row {
                 scene: scene.to_string(),
                 quantity: q,
                 level,
-                rapier_setting: setting(&rapier),
-                pqcontact_setting: setting(&pq),
+                rapier_setting: rapier.setting(),
+                pqcontact_setting: rigid.setting(),
                 exact: Some(x),
                 pqcontact: p,
                 rapier: r,
                 pqcontact_error: p.map(|p| error(p, x)),
                 rapier_error: r.map(|r| error(r, x)),
-                pqcontact_wall_s: wall(&pq),
-                rapier_wall_s: wall(&rapier),
-                pqcontact_note: note(&pq),
-                rapier_note: note(&rapier),
+                pqcontact_wall_s: rigid.wall(),
+                rapier_wall_s: rapier.wall(),
+                pqcontact_note: rigid.note(),
+                rapier_note: rapier.note(),
+                pqcontact_model: Some("rigid body".into()),
+                pqcontact_fe_model: fe.setting().map(|_| FE_MODEL.into()),
+                pqcontact_fe_setting: fe.setting(),
+                pqcontact_fe: f,
+                pqcontact_fe_error: f.map(|f| error(f, x)),
+                pqcontact_fe_wall_s: fe.wall(),
+                pqcontact_fe_note: fe.note(),
             }
         })
         .collect()
@@ -189,62 +236,76 @@ pub struct Plan {
 
 /// Runs the plan's scenes and stacks.
 pub fn compare(plan: &Plan) -> Result<Comparison> {
+    use pqcontact_rigid as pr;
     let mut rows = Vec::new();
     let skip = || Column::Absent("not run".into());
-    let rigid = || Column::Absent(NEEDS_RIGID.into());
     let ran = |m: Measured, level: usize| Column::Ran(m, rapier_label(level));
+    let no_fe = |why: &str| Column::Absent(why.into());
     for &l in &plan.levels {
         let s = &SETTINGS[l];
         let dt = BLOCK_DTS[l];
-        let block = |m: Result<Measured>| -> Result<Column> {
-            Ok(Column::Ran(m?, format!("Q4 block, dt = {dt:e}")))
+        // pqcontact's rigid run of shipped scene `file`, or `skip` without pqcontact
+        let rigid = |m: &dyn Fn() -> Result<Measured>, file: &str| -> Result<Column> {
+            if !plan.pqcontact {
+                return Ok(skip());
+            }
+            Ok(Column::Ran(m()?, pr::setting(file, l)?))
         };
-        let pq = if plan.pqcontact {
-            block(pqcontact_runs::slide(dt))?
-        } else {
-            skip()
+        let fe = |m: &dyn Fn() -> Result<Measured>| -> Result<Column> {
+            if !plan.pqcontact {
+                return Ok(skip());
+            }
+            Ok(Column::Ran(
+                m()?,
+                format!("Q4 block, PQP Newmark, mass_redistribution, dt = {dt:e}"),
+            ))
         };
         rows.extend(rows_of(
             "slide to rest",
             l,
-            pq,
+            rigid(&|| pr::slide(l), "slide_to_rest")?,
+            fe(&|| pqcontact_fe::slide(dt))?,
             ran(rapier_runs::slide(&SLIDE, s), l),
         ));
-        let pq = if plan.pqcontact {
-            block(pqcontact_runs::incline(dt))?
-        } else {
-            skip()
-        };
-        let rp = ran(rapier_runs::incline(INCLINE_MU, G, s), l);
-        rows.extend(rows_of("incline", l, pq, rp));
+        rows.extend(rows_of(
+            "incline",
+            l,
+            rigid(&|| pr::incline(l), "incline")?,
+            fe(&|| pqcontact_fe::incline(dt))?,
+            ran(rapier_runs::incline(INCLINE_MU, G, s), l),
+        ));
+        let impacts = "not run (a rigid impact)";
         rows.extend(rows_of(
             "bounce",
             l,
-            rigid(),
+            rigid(&|| pr::bounce(l), "bounce")?,
+            no_fe(impacts),
             ran(rapier_runs::bounce(&BOUNCE, s), l),
         ));
         rows.extend(rows_of(
             "two discs",
             l,
-            rigid(),
+            rigid(&|| pr::two_discs(l), "two_discs")?,
+            no_fe(impacts),
             ran(rapier_runs::two_discs(&DISCS, s), l),
         ));
         for b in &TILTS {
-            let rp = ran(rapier_runs::tilting_box(b, G, s), l);
-            rows.extend(rows_of(&problems::tilt_name(b), l, rigid(), rp));
+            rows.extend(rows_of(
+                &problems::tilt_name(b),
+                l,
+                Column::Absent(BOX_ON_FACE.into()),
+                fe(&|| pqcontact_fe::tilting_box(b, dt))?,
+                ran(rapier_runs::tilting_box(b, G, s), l),
+            ));
         }
         for &ratio in &BAR_RATIOS {
-            let n = BAR_ELEMENTS[l];
-            let pq = if plan.pqcontact {
-                Column::Ran(
-                    pqcontact_runs::mass_on_bar(ratio, n)?,
-                    format!("point mass on {n}-element bar, dt = h"),
-                )
-            } else {
-                skip()
-            };
-            let rp = Column::Absent("rapier has no elastic bar (rigid bodies only)".into());
-            rows.extend(rows_of(&problems::bar_name(ratio), l, pq, rp));
+            rows.extend(rows_of(
+                &problems::bar_name(ratio),
+                l,
+                rigid(&|| pr::mass_on_bar(ratio, l), "mass_on_bar")?,
+                no_fe("(the bar is FE)"),
+                Column::Absent("rapier has no elastic bar (rigid bodies only)".into()),
+            ));
         }
     }
     let mut stack = Vec::new();
@@ -275,7 +336,10 @@ pub fn markdown(c: &Comparison) -> String {
         "quantity",
         "level",
         "exact",
-        "pqcontact",
+        "pqcontact rigid",
+        "error",
+        "wall (s)",
+        "pqcontact FE",
         "error",
         "wall (s)",
         "rapier",
@@ -294,13 +358,20 @@ pub fn markdown(c: &Comparison) -> String {
                 cell(r.pqcontact, &r.pqcontact_note),
                 cell(r.pqcontact_error, &None),
                 cell(r.pqcontact_wall_s, &None),
+                cell(r.pqcontact_fe, &r.pqcontact_fe_note),
+                cell(r.pqcontact_fe_error, &None),
+                cell(r.pqcontact_fe_wall_s, &None),
                 cell(r.rapier, &r.rapier_note),
                 cell(r.rapier_error, &None),
                 cell(r.rapier_wall_s, &None),
             ]
         })
         .collect();
-    let mut md = crate::report::table(&header, &rows);
+    let mut md = if rows.is_empty() {
+        String::new()
+    } else {
+        crate::report::table(&header, &rows)
+    };
     if !c.stack.is_empty() {
         let rows: Vec<Vec<String>> = c
             .stack
@@ -336,7 +407,8 @@ pub fn markdown(c: &Comparison) -> String {
 }
 
 /// The rows and the stack as one JSON list of objects (the stack's rows have
-/// quantity drift, lateral, jitter, penetration and step_s, rapier only).
+/// quantity drift, lateral, jitter, penetration and step_s, rapier only: boxes
+/// resting on their faces are [`BOX_ON_FACE`] in pqcontact).
 pub fn json_list(c: &Comparison) -> serde_json::Value {
     let mut list: Vec<serde_json::Value> = c
         .rows
@@ -366,7 +438,7 @@ pub fn json_list(c: &Comparison) -> serde_json::Value {
                 "rapier_error": exact.map(|e| error(x, e)),
                 "pqcontact_wall_s": null,
                 "rapier_wall_s": p.wall_s,
-                "pqcontact_note": NEEDS_RIGID,
+                "pqcontact_note": BOX_ON_FACE,
                 "rapier_version": c.rapier_version,
             }));
         }

@@ -141,6 +141,18 @@ pub fn last_bounce() -> u32 {
         .expect("e < 1") as u32
 }
 
+/// The `k`-th apex ratio (k = 0: h1 / h0) of the apex heights `apexes` measured in a
+/// run of the bounce from `h0` (0 if the run has no apex k, NaN if it has none
+/// before it).
+pub fn apex_ratio(apexes: &[f64], h0: f64, k: usize) -> f64 {
+    let prev = if k == 0 {
+        h0
+    } else {
+        apexes.get(k - 1).copied().unwrap_or(f64::NAN)
+    };
+    apexes.get(k).copied().unwrap_or(0.0) / prev
+}
+
 /// The scene name of a tilting box.
 pub fn tilt_name(b: &TiltingBox) -> String {
     format!("tilting box mu = {}", b.mu)

@@ -183,14 +183,7 @@ pub fn bounce(p: &Bounce, s: &Setting) -> Measured {
         }
         vy_prev = vy;
     }
-    let ratio = |k: usize| {
-        let prev = if k == 0 {
-            p.h0
-        } else {
-            apexes.get(k - 1).copied().unwrap_or(f64::NAN)
-        };
-        apexes.get(k).copied().unwrap_or(0.0) / prev
-    };
+    let ratio = |k: usize| problems::apex_ratio(&apexes, p.h0, k);
     Measured::new(start, pen)
         .with("apex ratio h1/h0", ratio(0))
         .with("apex ratio h2/h1", ratio(1))

@@ -1,17 +1,17 @@
-//! The comparison problems that today's pqcontact can model, run on deformable
-//! bodies: a stiff plane-strain Q4 block (E = 1e6, 1 x 0.5, mass 1) on a rigid
-//! surface with friction for the slide and the incline, and the rigid mass striking the
-//! elastic bar as a point mass in node-to-node contact with a fixed-end FE bar. The
-//! scene format has no gravity: the block's weight is four nodal loads of m g / 4
-//! (the lumped mass of one Q4 element is m / 4 per node, so these are its weight), and
-//! the incline turns them (the plane stays level, as in the rapier runs). The contact
-//! nodes carry no mass (`mass_redistribution`, the default), so these loads go
-//! straight into the contact and the other nodes carry the block's mass: the weight
-//! is the same resultant. Problems with rotating or colliding bodies need rigid
-//! bodies in pqcontact (issue 14 item 1).
+//! The stiff elastic FE body beside pqcontact's rigid one (issue 14 item 3: "where it
+//! fits, pqcontact with a stiff elastic FE body"): a plane-strain Q4 block (E = 1e6,
+//! 1 x 0.5, mass 1) on a rigid surface with friction, for the slide and the incline.
+//! Its weight is four nodal loads of m g / 4 (the lumped mass of one Q4 element is
+//! m / 4 per node, so these are its weight), and the incline turns them (the plane
+//! stays level, as in the rapier runs). The contact nodes carry no mass
+//! (`mass_redistribution`, the default), so these loads go straight into the contact
+//! and the other nodes carry the block's mass: the weight is the same resultant.
+//! (Scene-level gravity, the load M r_g, has the same resultant; the nodal loads are
+//! kept because the incline ramps them in, see [`RAMP`], and a scene's gravity is
+//! constant.)
 
 use super::problems::{self, Measured, G, INCLINE_MU, SLIDE};
-use crate::exact::rigid::Incline;
+use crate::exact::rigid::{Incline, TiltOutcome, TiltingBox};
 use pqcontact::error::Result;
 use pqcontact::run::simulate;
 use pqcontact::scene::{Scene, SceneFile};
@@ -51,6 +51,14 @@ fn force(value: f64, ramp: bool) -> String {
 fn block_scene(dt: f64, t_end: f64, v0: f64, mu: f64, theta: f64, ramp: bool) -> String {
     let fx = force(MASS * G * theta.sin() / 4.0, ramp);
     let fy = force(-MASS * G * theta.cos() / 4.0, ramp);
+    block_text([1.0, 0.5], dt, t_end, v0, mu, &fx, &fy)
+}
+
+/// A `size` block of mass [`MASS`] (one Q4 element, E = 1e6) on level rigid ground
+/// with friction `mu`, moving at `v0`, the time functions `fx` and `fy` on each of
+/// its four nodes.
+fn block_text(size: [f64; 2], dt: f64, t_end: f64, v0: f64, mu: f64, fx: &str, fy: &str) -> String {
+    let density = MASS / (size[0] * size[1]);
     let loads: String = (0..4)
         .map(|i| {
             format!(
@@ -69,11 +77,11 @@ t_end = {t_end:e}
 name = "stiff"
 youngs_modulus = 1.0e6
 poisson = 0.3
-density = 2.0
+density = {density:e}
 [[blocks]]
 name = "block"
 origin = [0.0, 0.0]
-size = [1.0, 0.5]
+size = [{:e}, {:e}]
 nx = 1
 ny = 1
 material = "stiff"
@@ -91,7 +99,8 @@ friction = {mu:e}
 probes = ["block.0", "block.1", "block.2", "block.3"]
 history = false
 plot = false
-"#
+"#,
+        size[0], size[1]
     )
 }
 
@@ -189,78 +198,90 @@ pub fn incline(dt: f64) -> Result<Measured> {
         .with("acceleration 5 deg above", acceleration))
 }
 
-/// The rigid mass (a point mass `ratio` at v0 = 1) striking the unit fixed-end bar
-/// (E = rho = A = L = 1) of `elements` elements (consistent mass), dt = h (Courant 1):
-/// contact duration (the first open step), the mass's velocity after, the peak
-/// force, and the force history's RMS error over the exact contact relative to the
-/// exact peak.
-pub fn mass_on_bar(ratio: f64, elements: usize) -> Result<Measured> {
-    let exact = problems::mass_on_bar(ratio);
-    let dt = 1.0 / elements as f64;
-    let t_end = exact.duration() + 0.5;
-    let text = format!(
-        r#"name = "rigid_mass_on_bar"
-[time]
-dt = {dt:e}
-t_end = {t_end:e}
-[[materials]]
-name = "bar"
-youngs_modulus = 1.0
-density = 1.0
-[[bars]]
-name = "bar"
-start = 0.0
-length = 1.0
-area = 1.0
-material = "bar"
-elements = {elements}
-mass = "consistent"
-[[nodes]]
-name = "striker"
-x = 0.0
-velocity = 1.0
-[[point_masses]]
-node = "striker"
-mass = {ratio:e}
-[[supports]]
-node = "bar.end"
-[[contacts]]
-name = "impact"
-node1 = "striker"
-node2 = "bar.start"
-normal = [1.0]
-[output]
-probes = ["striker"]
-history = false
-plot = false
-"#
+/// The time between the samples of the tilting weight's table (s): the plane turns
+/// 0.002 rad in it, and the linear interpolation's error in sin and cos is below
+/// (0.002)^2 / 8 = 5e-7 of the weight.
+const TILT_SAMPLE: f64 = 0.1;
+
+/// The weight of the tilting plane's block on one of four nodes, component `c` (0 x,
+/// 1 y) as a table: ramped in over [`RAMP`] (as on the incline), its direction
+/// turning at [`problems::TILT_RATE`] from t = 0, to `t_end`.
+fn tilting_weight(c: usize, t_end: f64) -> String {
+    let n = (t_end / TILT_SAMPLE).ceil() as usize;
+    let (mut ts, mut vs) = (Vec::new(), Vec::new());
+    for k in 0..=n {
+        let t = k as f64 * TILT_SAMPLE;
+        let theta = problems::TILT_RATE * t;
+        let dir = if c == 0 { theta.sin() } else { -theta.cos() };
+        ts.push(format!("{t:e}"));
+        vs.push(format!("{:e}", (t / RAMP).min(1.0) * MASS * G * dir / 4.0));
+    }
+    format!(
+        "{{ kind = \"table\", t = [{}], value = [{}] }}",
+        ts.join(", "),
+        vs.join(", ")
+    )
+}
+
+/// The box of `b` (w x h, mass 1, one Q4 element, E = 1e6) on level ground with its
+/// weight turning at [`problems::TILT_RATE`], measured as rapier's in
+/// [`super::rapier_runs::tilting_box`]: the downhill (+x) bottom node is the pivot;
+/// the box turns by (u_y uphill - u_y pivot) / w; it tipped if it turned 0.02 rad
+/// before the pivot slid 1 cm, else it slid (also if neither by 1.2 rad); the first
+/// motion angle is the plane's when the pivot first slid at [`problems::FIRST_SLIP`]
+/// or the box first turned at [`problems::FIRST_TURN`]; the pre-slip is the pivot's
+/// displacement at 0.9 of the exact threshold. The run stops at the outcome.
+pub fn tilting_box(b: &TiltingBox, dt: f64) -> Result<Measured> {
+    let t_end = 1.2 / problems::TILT_RATE;
+    let text = block_text(
+        [b.w, b.h],
+        dt,
+        t_end,
+        0.0,
+        b.mu,
+        &tilting_weight(0, t_end),
+        &tilting_weight(1, t_end),
     );
-    // the duration is the last step that carries force: near the release the FE
-    // bar's dispersed force crosses zero at round-off level, and a one-step opening
-    // there (measured at t = 4.64 of 4.69 for M/m = 2, 100 elements, on one build
-    // and not on another) is not the end of the impact
-    let (mut duration, mut v_after, mut peak, mut pen) = (f64::NAN, 0.0, 0.0f64, 0.0f64);
-    let (mut sq, mut n) = (0.0, 0usize);
-    let peak_exact = problems::peak_force(&exact);
-    let wall = run(&text, |v, _, r| {
-        let force = r.contacts.first().map_or(0.0, |c| -c.normal_force);
-        pen = pen.max(penetration(r));
-        if r.step > 0 && force > 0.0 {
-            duration = r.t;
-            peak = peak.max(force);
+    let raw = SceneFile::parse(&text, "rigid.toml")?;
+    let scene = Scene::from_raw(raw, "rigid.toml", "rigid")?;
+    let (uphill, pivot) = (scene.probes[0].1, scene.probes[1].1);
+    let start = Instant::now();
+    let mut sim = scene.stepper()?;
+    let (mut pen, mut first, mut pre_slip) = (0.0f64, f64::NAN, f64::NAN);
+    let (mut pivot_prev, mut angle_prev) = (0.0, 0.0);
+    let mut outcome = TiltOutcome::Slide;
+    for _ in 0..scene.steps() {
+        let r = sim.step()?;
+        let u = |node: usize, c: usize| {
+            sim.model()
+                .dofs
+                .dof(node, c)
+                .map_or(0.0, |d| sim.state().u[d])
+        };
+        pen = pen.max(penetration(&r));
+        let theta = problems::TILT_RATE * r.t;
+        let slip = u(pivot, 0);
+        let angle = (u(uphill, 1) - u(pivot, 1)) / b.w;
+        let slip_rate = (slip - pivot_prev).abs() / dt;
+        let turn_rate = (angle - angle_prev).abs() / dt;
+        (pivot_prev, angle_prev) = (slip, angle);
+        if first.is_nan() && (slip_rate > problems::FIRST_SLIP || turn_rate > problems::FIRST_TURN)
+        {
+            first = theta;
         }
-        if r.step > 0 && r.t <= exact.duration() {
-            sq += (force - exact.force(r.t)).powi(2);
-            n += 1;
+        if pre_slip.is_nan() && theta >= 0.9 * b.threshold() {
+            pre_slip = slip.abs();
         }
-        v_after = v[0];
-    })?;
-    Ok(Measured::timed(wall, pen)
-        .with("contact duration", duration)
-        .with("mass velocity after", v_after)
-        .with("peak force", peak)
-        .with(
-            "force history RMS error / peak",
-            (sq / n.max(1) as f64).sqrt() / peak_exact,
-        ))
+        if angle.abs() > 0.02 {
+            outcome = TiltOutcome::Tip;
+            break;
+        }
+        if slip.abs() > 0.01 {
+            break;
+        }
+    }
+    Ok(Measured::timed(start.elapsed().as_secs_f64(), pen)
+        .with("outcome (0 slide, 1 tip)", problems::outcome_value(outcome))
+        .with("first motion angle (deg)", first.to_degrees())
+        .with("pivot pre-slip at 0.9 threshold (m)", pre_slip))
 }
