@@ -159,8 +159,15 @@ fn row<'a>(c: &'a Comparison, scene: &str, quantity: &str, level: usize) -> Opti
         .find(|r| r.scene == scene && r.quantity == quantity && r.level == level)
 }
 
+/// A relative error in percent (in scientific notation below 0.01%).
 fn pct(x: Option<f64>) -> String {
-    x.map_or("-".into(), |e| format!("{:.2}%", 100.0 * e))
+    x.map_or("-".into(), |e| {
+        if e != 0.0 && e.abs() < 1e-4 {
+            format!("{:.1e}%", 100.0 * e)
+        } else {
+            format!("{:.2}%", 100.0 * e)
+        }
+    })
 }
 
 fn num(x: Option<f64>) -> String {
@@ -208,12 +215,15 @@ fn sci(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.1e}"))
 }
 
-/// Whether the errors `e` at levels 0, 1, 2 fall with each level ("falling"), or
-/// what they do.
+/// Whether the errors `e` at levels 0, 1, 2 fall with each level, or what they do
+/// (equal to round-off, 1e-6 relative, counts as not growing).
 fn trend(e: [Option<f64>; 3]) -> &'static str {
+    let grows = |a: f64, b: f64| b > a * (1.0 + 1e-6);
     match e {
         [Some(a), Some(b), Some(c)] if a > b && b > c => "falling with dt",
-        [Some(a), Some(b), Some(c)] if a >= b && b >= c => "not growing as dt falls",
+        [Some(a), Some(b), Some(c)] if !grows(a, b) && !grows(b, c) && c < a => {
+            "not growing as dt falls, smaller at level 2"
+        }
         [Some(_), Some(_), Some(_)] => "NOT falling monotonically with dt",
         _ => "not measured at every level",
     }
@@ -230,7 +240,7 @@ fn findings(c: &Comparison) -> Result<Vec<String>> {
     let n3 = |s: &str, q: &str, f: &dyn Fn(&Row) -> Option<f64>| at_levels(c, s, q, f, num);
     let s = "slide to rest";
     out.push(format!(
-        "Block sliding to rest (levels 0, 1, 2): stop distance off by {} (pqcontact rigid), {} (pqcontact FE), {} (rapier); stop time off by {}, {}, {}.",
+        "Block sliding to rest (levels 0, 1, 2): stop distance off by {} (pqcontact rigid), {} (pqcontact FE), {} (rapier); stop time off by {} (rigid), {} (FE), {} (rapier).",
         l3(s, "stop distance", &pq),
         l3(s, "stop distance", &fe),
         l3(s, "stop distance", &rap),
@@ -544,11 +554,26 @@ fn pqcontact_verdict(c: &Comparison) -> Result<Vec<String>> {
             rms.join("; "),
         ),
         format!(
-            "Tilting box, on the stiff FE block only ({}): its outcome is right in {} of {} runs; its first motion is {} deg from the exact angle at worst (an exact box is 0.035 deg late sliding and 0.14 deg late tipping by the first-motion rule).",
+            "Tilting box, on the stiff FE block only (pqcontact rigid: {}): its outcome is right in {} of {} runs; its first motion is {} deg from the exact angle at worst (an exact box is 0.035 deg late sliding and 0.14 deg late tipping by the first-motion rule).",
             rigid::BOX_ON_FACE,
             c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact_fe_error == Some(0.0)).count(),
             c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact_fe.is_some()).count(),
             num(c.rows.iter().filter(|r| r.quantity.starts_with("first motion")).filter_map(|r| Some((r.pqcontact_fe? - r.exact?).abs())).reduce(f64::max)),
+        ),
+        format!(
+            "Side by side with rapier at level 0: the bounce's apex ratios within {} of e^2 in pqcontact rigid ({:.3} s) against rapier's {} at default ({:.3} s); the sliding block's stop distance within {} ({:.3} s) against {} ({:.3} s); the resting block's penetration {} m against {} m, and the incline's creep {} m/s against {} m/s.",
+            pct(w("bounce", "apex", 0, &pq)),
+            row(c, "bounce", "max penetration", 0).and_then(|r| r.pqcontact_wall_s).unwrap_or(f64::NAN),
+            pct(w("bounce", "apex", 0, &|r| r.rapier_error)),
+            row(c, "bounce", "max penetration", 0).and_then(|r| r.rapier_wall_s).unwrap_or(f64::NAN),
+            pct(w("slide to rest", "stop distance", 0, &pq)),
+            row(c, "slide to rest", "max penetration", 0).and_then(|r| r.pqcontact_wall_s).unwrap_or(f64::NAN),
+            pct(w("slide to rest", "stop distance", 0, &|r| r.rapier_error)),
+            row(c, "slide to rest", "max penetration", 0).and_then(|r| r.rapier_wall_s).unwrap_or(f64::NAN),
+            sci(w("slide to rest", "max penetration", 0, &|r| r.pqcontact)),
+            sci(w("slide to rest", "max penetration", 0, &|r| r.rapier)),
+            sci(w("incline", "creep", 0, &|r| r.pqcontact)),
+            sci(w("incline", "creep", 0, &|r| r.rapier)),
         ),
         format!(
             "Cost: pqcontact rigid takes {:.3} s, {:.3} s and {:.3} s for the slide, incline, bounce and two discs at levels 0, 1, 2 (rapier {:.3} s, {:.3} s, {:.3} s); the FE block's slide, incline and tilting boxes take {:.3} s, {:.3} s, {:.3} s (rapier {:.3} s, {:.3} s, {:.3} s).",

@@ -20,8 +20,7 @@ use serde::{Deserialize, Serialize};
 /// box, the stack): a box on two corners with friction gives four contact rows on
 /// its three dofs, which the PQP LCP cannot take (docs/method.md 5.13, the rank
 /// condition).
-pub const BOX_ON_FACE: &str =
-    "not run: a box on its face with friction has more contact rows than dofs (docs/method.md 5.13)";
+pub const BOX_ON_FACE: &str = "not run: more contact rows than dofs (docs/method.md 5.13)";
 
 /// pqcontact FE's time steps for the block scenes, one per setting level.
 pub const BLOCK_DTS: [f64; 3] = [1e-2, 2.5e-3, 6.25e-4];

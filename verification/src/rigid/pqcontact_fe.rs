@@ -224,13 +224,9 @@ fn tilting_weight(c: usize, t_end: f64) -> String {
 }
 
 /// The box of `b` (w x h, mass 1, one Q4 element, E = 1e6) on level ground with its
-/// weight turning at [`problems::TILT_RATE`], measured as rapier's in
-/// [`super::rapier_runs::tilting_box`]: the downhill (+x) bottom node is the pivot;
-/// the box turns by (u_y uphill - u_y pivot) / w; it tipped if it turned 0.02 rad
-/// before the pivot slid 1 cm, else it slid (also if neither by 1.2 rad); the first
-/// motion angle is the plane's when the pivot first slid at [`problems::FIRST_SLIP`]
-/// or the box first turned at [`problems::FIRST_TURN`]; the pre-slip is the pivot's
-/// displacement at 0.9 of the exact threshold. The run stops at the outcome.
+/// weight turning at [`problems::TILT_RATE`], measured as rapier's by
+/// [`problems::TiltWatch`]: the downhill (+x) bottom node is the pivot, and the box
+/// turns by (u_y uphill - u_y pivot) / w. The run stops at the outcome.
 pub fn tilting_box(b: &TiltingBox, dt: f64) -> Result<Measured> {
     let t_end = 1.2 / problems::TILT_RATE;
     let text = block_text(
@@ -247,8 +243,8 @@ pub fn tilting_box(b: &TiltingBox, dt: f64) -> Result<Measured> {
     let (uphill, pivot) = (scene.probes[0].1, scene.probes[1].1);
     let start = Instant::now();
     let mut sim = scene.stepper()?;
-    let (mut pen, mut first, mut pre_slip) = (0.0f64, f64::NAN, f64::NAN);
-    let (mut pivot_prev, mut angle_prev) = (0.0, 0.0);
+    let mut pen = 0.0f64;
+    let mut watch = problems::TiltWatch::new(b, dt);
     let mut outcome = TiltOutcome::Slide;
     for _ in 0..scene.steps() {
         let r = sim.step()?;
@@ -259,29 +255,11 @@ pub fn tilting_box(b: &TiltingBox, dt: f64) -> Result<Measured> {
                 .map_or(0.0, |d| sim.state().u[d])
         };
         pen = pen.max(penetration(&r));
-        let theta = problems::TILT_RATE * r.t;
-        let slip = u(pivot, 0);
         let angle = (u(uphill, 1) - u(pivot, 1)) / b.w;
-        let slip_rate = (slip - pivot_prev).abs() / dt;
-        let turn_rate = (angle - angle_prev).abs() / dt;
-        (pivot_prev, angle_prev) = (slip, angle);
-        if first.is_nan() && (slip_rate > problems::FIRST_SLIP || turn_rate > problems::FIRST_TURN)
-        {
-            first = theta;
-        }
-        if pre_slip.is_nan() && theta >= 0.9 * b.threshold() {
-            pre_slip = slip.abs();
-        }
-        if angle.abs() > 0.02 {
-            outcome = TiltOutcome::Tip;
-            break;
-        }
-        if slip.abs() > 0.01 {
+        if let Some(o) = watch.step(problems::TILT_RATE * r.t, u(pivot, 0), angle) {
+            outcome = o;
             break;
         }
     }
-    Ok(Measured::timed(start.elapsed().as_secs_f64(), pen)
-        .with("outcome (0 slide, 1 tip)", problems::outcome_value(outcome))
-        .with("first motion angle (deg)", first.to_degrees())
-        .with("pivot pre-slip at 0.9 threshold (m)", pre_slip))
+    Ok(watch.measured(Measured::timed(start.elapsed().as_secs_f64(), pen), outcome))
 }

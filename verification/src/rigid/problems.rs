@@ -209,6 +209,65 @@ pub fn sweep_threshold(exact: f64, mut slides: impl FnMut(f64) -> bool) -> f64 {
     }
 }
 
+/// The tilting box's measurement, step by step, the same for every engine: it slid if
+/// its downhill bottom corner (the tipping pivot) moved 1 cm along the plane before
+/// the box turned 0.02 rad, else it tipped (and slid if neither by 1.2 rad of tilt);
+/// the first motion angle is the plane's when the pivot first slid at [`FIRST_SLIP`]
+/// or the box first turned at [`FIRST_TURN`]; the pre-slip is the pivot's
+/// displacement at 0.9 times the exact threshold.
+#[derive(Debug, Clone)]
+pub struct TiltWatch {
+    threshold: f64,
+    dt: f64,
+    pivot_prev: f64,
+    angle_prev: f64,
+    first: f64,
+    pre_slip: f64,
+}
+
+impl TiltWatch {
+    /// Watches the box `b` stepped at `dt`.
+    pub fn new(b: &TiltingBox, dt: f64) -> Self {
+        Self {
+            threshold: b.threshold(),
+            dt,
+            pivot_prev: 0.0,
+            angle_prev: 0.0,
+            first: f64::NAN,
+            pre_slip: f64::NAN,
+        }
+    }
+
+    /// After a step that ended at the plane's angle `theta` with the pivot displaced
+    /// by `pivot` along the plane and the box turned by `angle`: the outcome, once
+    /// it is decided.
+    pub fn step(&mut self, theta: f64, pivot: f64, angle: f64) -> Option<TiltOutcome> {
+        let slip_rate = (pivot - self.pivot_prev).abs() / self.dt;
+        let turn_rate = (angle - self.angle_prev).abs() / self.dt;
+        (self.pivot_prev, self.angle_prev) = (pivot, angle);
+        if self.first.is_nan() && (slip_rate > FIRST_SLIP || turn_rate > FIRST_TURN) {
+            self.first = theta;
+        }
+        if self.pre_slip.is_nan() && theta >= 0.9 * self.threshold {
+            self.pre_slip = pivot.abs();
+        }
+        if angle.abs() > 0.02 {
+            Some(TiltOutcome::Tip)
+        } else if pivot.abs() > 0.01 || theta > 1.2 {
+            Some(TiltOutcome::Slide)
+        } else {
+            None
+        }
+    }
+
+    /// `m` with the outcome, the first motion angle and the pre-slip.
+    pub fn measured(&self, m: Measured, outcome: TiltOutcome) -> Measured {
+        m.with("outcome (0 slide, 1 tip)", outcome_value(outcome))
+            .with("first motion angle (deg)", self.first.to_degrees())
+            .with("pivot pre-slip at 0.9 threshold (m)", self.pre_slip)
+    }
+}
+
 /// What one run measured: named values, the largest penetration and the wall time.
 #[derive(Debug, Clone)]
 pub struct Measured {

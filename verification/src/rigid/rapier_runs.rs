@@ -5,7 +5,7 @@
 //! Sleeping is off so that a body at rest is measured, not frozen.
 
 use super::problems::{self, Measured};
-use crate::exact::rigid::{Bounce, Incline, SlideToRest, TiltOutcome, TiltingBox, TwoDiscs};
+use crate::exact::rigid::{Bounce, Incline, SlideToRest, TiltingBox, TwoDiscs};
 use rapier2d_f64::prelude::*;
 use std::time::Instant;
 
@@ -233,13 +233,9 @@ pub fn two_discs(p: &TwoDiscs, s: &Setting) -> Measured {
 }
 
 /// The box (w x h) on a plane tilted at [`problems::TILT_RATE`] from level (the
-/// downhill side is +x): it slid if its downhill bottom corner (the tipping pivot)
-/// moved 1 cm along the plane before the box turned 0.02 rad, else it tipped. The
-/// first motion angle is the plane's angle when that corner first slid at
-/// [`problems::FIRST_SLIP`] or the box first turned at [`problems::FIRST_TURN`]
-/// (rates: rapier's soft contacts let the pivot creep and the box lean in proportion
-/// to the tilt, well below these rates, long before the threshold); the pre-slip is
-/// the pivot's displacement at 0.9 times the exact threshold.
+/// downhill side is +x), measured by [`problems::TiltWatch`] (rates: rapier's soft
+/// contacts let the pivot creep and the box lean in proportion to the tilt, well
+/// below its rates, long before the threshold).
 pub fn tilting_box(p: &TiltingBox, g: f64, s: &Setting) -> Measured {
     let (hx, hy) = (0.5 * p.w, 0.5 * p.h);
     let start = Instant::now();
@@ -251,9 +247,7 @@ pub fn tilting_box(p: &TiltingBox, g: f64, s: &Setting) -> Measured {
     );
     let mut pen = 0.0f64;
     let mut k = 0usize;
-    let mut first = f64::NAN;
-    let mut pre_slip = f64::NAN;
-    let (mut pivot_prev, mut angle_prev) = (0.0, 0.0);
+    let mut watch = problems::TiltWatch::new(p, s.dt);
     let outcome = loop {
         k += 1;
         let theta = problems::TILT_RATE * k as f64 * s.dt;
@@ -263,30 +257,11 @@ pub fn tilting_box(p: &TiltingBox, g: f64, s: &Setting) -> Measured {
         pen = pen.max(-box_bottom(body, hx, hy));
         let angle = body.rotation().angle();
         let pivot = body.translation().x + hx * angle.cos() + hy * angle.sin() - hx;
-        let slip_rate = (pivot - pivot_prev).abs() / s.dt;
-        let turn_rate = (angle - angle_prev).abs() / s.dt;
-        (pivot_prev, angle_prev) = (pivot, angle);
-        if first.is_nan() && (slip_rate > problems::FIRST_SLIP || turn_rate > problems::FIRST_TURN)
-        {
-            first = theta;
-        }
-        if pre_slip.is_nan() && theta >= 0.9 * p.threshold() {
-            pre_slip = pivot.abs();
-        }
-        if angle.abs() > 0.02 {
-            break TiltOutcome::Tip;
-        }
-        if pivot.abs() > 0.01 {
-            break TiltOutcome::Slide;
-        }
-        if theta > 1.2 {
-            break TiltOutcome::Slide;
+        if let Some(outcome) = watch.step(theta, pivot, angle) {
+            break outcome;
         }
     };
-    Measured::new(start, pen)
-        .with("outcome (0 slide, 1 tip)", problems::outcome_value(outcome))
-        .with("first motion angle (deg)", first.to_degrees())
-        .with("pivot pre-slip at 0.9 threshold (m)", pre_slip)
+    watch.measured(Measured::new(start, pen), outcome)
 }
 
 /// A stack of `n` unit boxes resting on the ground for `t_end` seconds: the drift of
