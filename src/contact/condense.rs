@@ -163,6 +163,33 @@ impl Condensation {
         g: Mat<f64>,
         compliance: f64,
     ) -> Result<ContactOperator, CondenseError> {
+        self.build_operator(rows, a, g, compliance, false)
+    }
+
+    /// The operator of the hard constraint whatever the rank of B: if its rows are
+    /// linearly dependent (W singular), W is kept unfactored and the operator
+    /// [`ContactOperator::is_dependent`], for the LCP in the reaction form
+    /// (docs/method.md section 5.13, `crate::contact::reaction`).
+    pub fn any_rank_operator(
+        &self,
+        rows: Vec<SparseRow>,
+        a: Mat<f64>,
+        g: Mat<f64>,
+    ) -> ContactOperator {
+        self.build_operator(rows, a, g, 0.0, true)
+            .expect("dependent rows are accepted")
+    }
+
+    /// W = B_c S B_c^T (+ compliance I) and its Cholesky factor; dependent rows are
+    /// an error unless `any_rank`, which leaves W unfactored instead.
+    fn build_operator(
+        &self,
+        rows: Vec<SparseRow>,
+        a: Mat<f64>,
+        g: Mat<f64>,
+        compliance: f64,
+        any_rank: bool,
+    ) -> Result<ContactOperator, CondenseError> {
         let nr = rows.len();
         // B on the candidate dofs, sparse: a contact row touches a few dofs only
         let b: Vec<Vec<(usize, f64)>> = rows
@@ -188,21 +215,23 @@ impl Condensation {
         let w = Mat::from_fn(nr, nr, |i, j| {
             0.5 * (w[(i, j)] + w[(j, i)]) + if i == j { compliance } else { 0.0 }
         });
+        // L_ii^2 / W_ii is the part of row i independent of rows < i (in the W
+        // metric): below 1e-12 the rows are dependent to round-off.
+        let independent = |llt: &DenseLlt<f64>| {
+            let l = llt.L();
+            (0..nr).all(|i| l[(i, i)] * l[(i, i)] >= 1e-12 * w[(i, i)]) && l.is_all_finite()
+        };
         let llt = if nr == 0 {
             None
         } else {
-            let llt = w
-                .llt(Side::Lower)
-                .map_err(|_| CondenseError::DependentContactRows)?;
-            // L_ii^2 / W_ii is the part of row i independent of rows < i (in the
-            // W metric): below 1e-12 the rows are dependent to round-off.
-            let l = llt.L();
-            if (0..nr).any(|i| l[(i, i)] * l[(i, i)] < 1e-12 * w[(i, i)]) || !l.is_all_finite() {
-                return Err(CondenseError::DependentContactRows);
+            match w.llt(Side::Lower) {
+                Ok(llt) if independent(&llt) => Some(llt),
+                _ if any_rank => None,
+                _ => return Err(CondenseError::DependentContactRows),
             }
-            Some(llt)
         };
         Ok(ContactOperator {
+            dependent: nr > 0 && llt.is_none(),
             rows,
             b,
             w,
@@ -252,8 +281,11 @@ pub struct ContactOperator {
     b: Vec<Vec<(usize, f64)>>,
     /// The Delassus operator W = B_c S B_c^T (n_rows x n_rows).
     w: Mat<f64>,
-    /// W = L L^T (`None` without rows).
+    /// W = L L^T (`None` without rows, or with dependent rows).
     llt: Option<DenseLlt<f64>>,
+    /// The rows of B are linearly dependent (W singular, not factored): the LCP is
+    /// solved in the reaction form (docs/method.md section 5.13).
+    dependent: bool,
     /// A and G, block diagonal (n_lambda x n_rows).
     a: Mat<f64>,
     g: Mat<f64>,
@@ -267,11 +299,22 @@ impl ContactOperator {
     }
 
     /// W^-1 y (empty without rows).
+    ///
+    /// # Panics
+    /// If the rows are dependent: W has no inverse ([`Self::is_dependent`]).
     fn w_inv_times(&self, y: faer::MatRef<'_, f64>) -> Mat<f64> {
+        assert!(!self.dependent, "W^-1 of dependent contact rows");
         match &self.llt {
             Some(llt) => llt.solve(y),
             None => y.to_owned(),
         }
+    }
+
+    /// Whether the rows of B are linearly dependent, so that W is singular and the
+    /// boxed LCP of section 4 (M = A W^-1 G^T) does not exist: the step's LCP is then
+    /// solved in the reaction form ([`crate::contact::reaction`]).
+    pub fn is_dependent(&self) -> bool {
+        self.dependent
     }
 
     /// The Delassus operator W = B_c S B_c^T (docs/method.md section 4).

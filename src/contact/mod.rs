@@ -6,6 +6,7 @@
 
 pub mod closest;
 pub mod condense;
+pub mod reaction;
 pub mod rigid;
 pub mod set;
 pub mod step_lcp;
@@ -13,7 +14,7 @@ pub mod step_lcp;
 pub use set::{ContactRecord, ContactSet};
 
 use crate::contact::closest::{Closest, Neighbours, Polyline, Segments};
-use crate::contact::rigid::{rotation_coefficient, ContactPoint};
+use crate::contact::rigid::{rotation_coefficient, BodyOutline, ContactPoint};
 use crate::fem::dofs::{DofMap, Node};
 use crate::fem::time_function::TimeFunction;
 use serde::Serialize;
@@ -159,6 +160,9 @@ pub enum Counterpart {
     /// A deformable body's surface of [`Surfaces::deformable`] (node-to-segment,
     /// docs/method.md sections 1 and 5).
     Deformable(usize),
+    /// Another rigid body, of reference node `node` (docs/method.md section 5.13,
+    /// body-to-body contact): its outline at its current position and angle.
+    Body { node: usize, outline: BodyOutline },
 }
 
 /// The surfaces contacts refer to by index: body 1 of the node-to-surface contacts.
@@ -226,6 +230,7 @@ impl RigidSurface {
             motion_normal: [normal[0] / cos, normal[1] / cos],
             master: Vec::new(),
             arm: [0.0; 2],
+            master_arm: None,
         }
     }
 
@@ -380,6 +385,7 @@ fn frame_of(near: &Closest, master: Vec<(usize, f64)>) -> Frame {
         motion_normal: [nx, ny],
         master,
         arm: [0.0; 2],
+        master_arm: None,
     }
 }
 
@@ -403,6 +409,10 @@ pub struct Frame {
     /// point, in the current configuration; zero for a node
     /// ([`crate::contact::rigid`]).
     pub arm: [f64; 2],
+    /// Body 1's lever arm when body 1 is a rigid body (its node is `master`'s one
+    /// entry): from its reference node to its point of contact
+    /// ([`crate::contact::rigid::BodyOutline`]).
+    pub master_arm: Option<[f64; 2]>,
 }
 
 /// Whether two sets of frames give rows of B that agree to `2 tol` in every
@@ -417,6 +427,8 @@ pub fn frames_agree(a: &[Frame], b: &[Frame], tol: f64) -> bool {
             close(&fa.normal, &fb.normal)
                 && close(&fa.tangent, &fb.tangent)
                 && close(&fa.arm, &fb.arm)
+                && fa.master_arm.is_some() == fb.master_arm.is_some()
+                && (fa.master_arm.zip(fb.master_arm)).is_none_or(|(x, y)| close(&x, &y))
                 && fa.master.len() == fb.master.len()
                 && (fa.master.iter().zip(&fb.master))
                     .all(|(&(na, wa), &(nb, wb))| na == nb && (wa - wb).abs() <= tol)
@@ -501,6 +513,7 @@ impl Contact {
             Counterpart::Node { node, .. } => nodes.push(*node),
             Counterpart::Surface { .. } => {}
             Counterpart::Deformable(s) => nodes.extend(surfaces[*s].nodes()),
+            Counterpart::Body { node, .. } => nodes.push(*node),
         }
         nodes
     }
@@ -555,6 +568,7 @@ impl Contact {
                     motion_normal: normal,
                     master: vec![(*node, 1.0)],
                     arm: [0.0; 2],
+                    master_arm: None,
                 }
             }
             Counterpart::Surface {
@@ -570,6 +584,9 @@ impl Contact {
                 surfaces.rigid[*surface].body_frame_at(x0, u, *e, t)
             }
             Counterpart::Deformable(s) => surfaces.deformable[*s].frame_at(body2, current),
+            Counterpart::Body { node, outline } => {
+                outline.frame_at(*node, current(*node), disp(*node, dofs.dim()), body2)
+            }
         };
         self.point.complete(frame, phi)
     }
@@ -579,7 +596,9 @@ impl Contact {
     /// in B).
     pub fn motion_in(&self, surfaces: &Surfaces, t0: f64, t1: f64) -> [f64; 2] {
         match &self.counterpart {
-            Counterpart::Node { .. } | Counterpart::Deformable(_) => [0.0; 2],
+            Counterpart::Node { .. } | Counterpart::Deformable(_) | Counterpart::Body { .. } => {
+                [0.0; 2]
+            }
             Counterpart::Surface { surface, .. } => {
                 let (a, b) = (
                     surfaces.rigid[*surface].offset(t0),
@@ -625,6 +644,12 @@ impl Contact {
             if self.point.is_rigid() {
                 let coefficient = rotation_coefficient(*dir, frame.arm);
                 if let (Some(i), true) = (dofs.dof(self.node, dofs.dim()), coefficient != 0.0) {
+                    r.push((i, coefficient));
+                }
+            }
+            if let (Some(arm), Some(&(node, _))) = (frame.master_arm, frame.master.first()) {
+                let coefficient = -rotation_coefficient(*dir, arm);
+                if let (Some(i), true) = (dofs.dof(node, dofs.dim()), coefficient != 0.0) {
                     r.push((i, coefficient));
                 }
             }

@@ -15,7 +15,7 @@
 //! the model.
 
 use crate::contact::step_lcp::{lay_out, Slot};
-use crate::contact::{Contact, ContactState, Frame, Law, SparseRow, Surfaces};
+use crate::contact::{Contact, ContactState, Counterpart, Frame, Law, SparseRow, Surfaces};
 use crate::fem::dofs::{DofMap, Node};
 use crate::lcp::{CoveringVector, Lemke};
 use faer::Mat;
@@ -128,9 +128,18 @@ impl ContactSet {
             .iter()
             .flat_map(|c| c.nodes(&self.surfaces.deformable))
             .flat_map(|nd| dofs.node_dofs(nd).iter().flatten().copied());
-        let rotations = (self.contacts.iter())
-            .filter(|c| c.point.is_rigid())
-            .filter_map(|c| dofs.dof(c.node, dofs.dim()));
+        let rotations = (self.contacts.iter()).flat_map(|c| {
+            let master = match c.counterpart {
+                Counterpart::Body { node, .. } => Some(node),
+                _ => None,
+            };
+            (c.point
+                .is_rigid()
+                .then_some(c.node)
+                .into_iter()
+                .chain(master))
+            .filter_map(move |node| dofs.dof(node, dofs.dim()))
+        });
         translations.chain(rotations).collect()
     }
 

@@ -232,13 +232,7 @@ impl ContactLcp<'_> {
         let lemke = self.lemke;
         let mut cache = self.cache.borrow_mut();
         let Some(entry) = self.restricted(&mut cache.entry, carried, (rows, mults)) else {
-            return Err(LcpSolution {
-                z: Vec::new(),
-                w: Vec::new(),
-                status: LcpStatus::NumericalFailure,
-                pivots: 0,
-                residual: f64::INFINITY,
-            });
+            return Err(LcpSolution::not_attempted());
         };
         let w_cc_inv = entry.w_cc_inv.inverse();
         let s_c: Vec<f64> = rows.iter().map(|&r| s_free[r]).collect();

@@ -73,6 +73,20 @@ pub struct LcpSolution {
     pub residual: f64,
 }
 
+impl LcpSolution {
+    /// The failure of an LCP that could not be set up (no solver ran): empty z and w,
+    /// [`LcpStatus::NumericalFailure`], no pivots, an infinite residual.
+    pub fn not_attempted() -> Self {
+        Self {
+            z: Vec::new(),
+            w: Vec::new(),
+            status: LcpStatus::NumericalFailure,
+            pivots: 0,
+            residual: f64::INFINITY,
+        }
+    }
+}
+
 /// Relative complementarity residual of (z, w) for the LCP (M, q):
 ///
 /// `max(|w - M z - q|_inf, |min(z, 0)|_inf, |min(w, 0)|_inf, max_i |z_i w_i|) / scale`,

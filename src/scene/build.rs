@@ -323,8 +323,9 @@ impl<'a> Builder<'a> {
         self.loads(&raw)?;
         self.contacts(&raw)?;
         self.rigid_contacts(&raw)?;
+        self.body_contacts(&raw)?;
         self.surface_contacts(&raw)?;
-        self.rigid_rows()?;
+        self.rigid_rows(&raw)?;
         self.base_excitation(&raw)?;
         let d = &raw.damping;
         self.model.rayleigh = (
@@ -457,6 +458,7 @@ impl<'a> Builder<'a> {
     fn central_difference(&self, raw: &SceneFile, penalty: Option<f64>) -> Result<Method> {
         let any_contacts = !raw.contacts.is_empty()
             || !raw.rigid_contacts.is_empty()
+            || !raw.body_contacts.is_empty()
             || !raw.surface_contacts.is_empty();
         if penalty.is_none() && any_contacts {
             return Err(self.err(
@@ -532,6 +534,12 @@ impl<'a> Builder<'a> {
                     .iter()
                     .enumerate()
                     .map(|(i, c)| (format!("rigid_contacts[{i}]"), c.friction)),
+            )
+            .chain(
+                raw.body_contacts
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (format!("body_contacts[{i}]"), c.friction)),
             )
             .chain(
                 raw.surface_contacts

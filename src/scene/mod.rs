@@ -65,6 +65,8 @@ pub struct SceneFile {
     pub base_excitation: Option<BaseExcitationSection>,
     #[serde(default)]
     pub rigid_bodies: Vec<rigid::RigidBodySection>,
+    #[serde(default)]
+    pub body_contacts: Vec<rigid::BodyContactSection>,
     /// Gravity (g_x, g_y), a load on every mass.
     pub gravity: Option<[f64; 2]>,
     #[serde(default)]

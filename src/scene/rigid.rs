@@ -1,5 +1,5 @@
-//! The scene sections of rigid bodies (`[[rigid_bodies]]`, docs/scene-format.md
-//! "Rigid bodies"; docs/method.md section 5.13).
+//! The scene sections of rigid bodies (`[[rigid_bodies]]` and `[[body_contacts]]`,
+//! docs/scene-format.md "Rigid bodies"; docs/method.md section 5.13).
 
 use serde::Deserialize;
 
@@ -44,4 +44,19 @@ pub enum ShapeSection {
     Polygon {
         vertices: Vec<[f64; 2]>,
     },
+}
+
+/// Contact between two rigid bodies: every contact point of each body (a polygon's
+/// vertices, a disc's rim) against the other's outline, paired afresh every step;
+/// two discs touch with one point. Contacts are named `<name>.<body>.v<k>` and
+/// `<name>.<body>.rim` after the body whose point touches.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyContactSection {
+    pub name: String,
+    /// The two bodies, by name.
+    pub bodies: Vec<String>,
+    /// Coulomb's coefficient (0: frictionless).
+    #[serde(default)]
+    pub friction: f64,
 }

@@ -8,6 +8,7 @@ use super::operators::{Operators, Pass, WarmStart};
 use super::scheme::Carried;
 use super::{lcp_failure, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
+use crate::contact::reaction::solve_reaction;
 use crate::contact::step_lcp::{ContactLcp, RestrictedCache};
 use crate::contact::ContactRecord;
 use crate::error::{Error, Result};
@@ -92,6 +93,13 @@ impl ContactSolver {
             || {
                 let s_free = operator.contact_strain(du, input.delta_hat);
                 match (&ops.lcp, &mut diag.export) {
+                    (LcpMethod::Lemke(lemke), None) if operator.is_dependent() => {
+                        let (basis, _) = warm.for_pass(pass);
+                        reaction_lcp(operator, lemke, input, basis, &s_free)
+                    }
+                    (lcp, export) if operator.is_dependent() => {
+                        Err(dependent_rows(input, lcp.name(), export.is_some()))
+                    }
                     (LcpMethod::Lemke(lemke), None) => {
                         let (basis, cache) = warm.for_pass(pass);
                         let lent = (basis, cache, ops.generation);
@@ -149,6 +157,44 @@ fn restricted_lcp(
         *b = *l > 0.0;
     }
     Ok((sol.p, sol.lambda, sol.pivots, sol.residual))
+}
+
+/// Dependent rows of B (docs/method.md section 5.13): the LCP in the reaction form
+/// over every contact, by Lemke; the warm-start basis is kept up to date for the
+/// steps after it.
+fn reaction_lcp(
+    operator: &ContactOperator,
+    lemke: &Lemke,
+    input: &StepInput<'_>,
+    basis: &mut [bool],
+    s_free: &[f64],
+) -> Result<LcpSolved> {
+    let laws = input.model.contacts.laws();
+    let sol = solve_reaction(operator.delassus(), s_free, &laws, lemke)
+        .map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
+    for (b, l) in basis.iter_mut().zip(&sol.lambda) {
+        *b = *l > 0.0;
+    }
+    Ok((sol.p, sol.lambda, sol.pivots, sol.residual))
+}
+
+/// The error of a step with dependent rows of B and another solver than Lemke, or an
+/// LCP export: the boxed LCP they take does not exist (W is singular).
+fn dependent_rows(input: &StepInput<'_>, solver: &str, export: bool) -> Error {
+    let what = if export {
+        "an LCP export".to_string()
+    } else {
+        format!("lcp.solver = \"{solver}\"")
+    };
+    Error::Numerical {
+        step: input.step,
+        time: input.t,
+        what: format!(
+            "the contact rows of B are linearly dependent (W singular), which only the reaction-form LCP with Lemke solves, not {what}"
+        ),
+        hint: "use lcp.solver = \"lemke\" without --export-lcp (docs/method.md section 5.13)"
+            .into(),
+    }
 }
 
 /// Any other solver than Lemke, or an export: the full LCP (docs/method.md section

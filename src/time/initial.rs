@@ -4,11 +4,12 @@
 
 use super::{lcp_failure, State};
 use crate::contact::condense::Condensation;
-use crate::contact::SparseRow;
+use crate::contact::reaction::solve_reaction;
+use crate::contact::{Law, SparseRow};
 use crate::error::{Error, Result};
 use crate::fem::assembly::{column_entries, mul_add, TripletAssembler};
 use crate::fem::model::Model;
-use crate::lcp::{LcpStatus, Lemke};
+use crate::lcp::{LcpSolution, LcpStatus, Lemke};
 use crate::linalg::factor::Factor;
 
 /// Initial state: u = 0 (or the prescribed values), v = v0, and a0 from
@@ -84,18 +85,26 @@ pub(super) fn resting_contact_forces(
     let sub_rows = contacts.select_rows(&rows, &resting);
     let n = sub_rows.len();
     let (a, g) = contacts.law_matrices(&resting);
-    let op = cond
-        .operator(sub_rows, a, g)
-        .map_err(|_| Error::Model("the resting contacts at t = 0 are linearly dependent".into()))?;
+    // dependent rows (a box on two corners with friction): the reaction form
+    // (docs/method.md section 5.13)
+    let op = cond.any_rank_operator(sub_rows, a, g);
     let s = op.contact_strain(&state.a, &vec![0.0; n]);
-    let lemke = contacts.with_covering(lemke.clone(), &resting);
-    let sol = lemke.solve(op.lcp_matrix().as_ref(), &op.lcp_vector(&s));
-    if sol.status != LcpStatus::Solved {
-        return Err(lcp_failure(0, 0.0, sol.status, sol.pivots, sol.residual));
-    }
+    let failed = |f: LcpSolution| lcp_failure(0, 0.0, f.status, f.pivots, f.residual);
+    let p = if op.is_dependent() {
+        let laws: Vec<Law> = resting.iter().map(|&k| contacts.law(k)).collect();
+        solve_reaction(op.delassus(), &s, &laws, lemke)
+            .map_err(failed)?
+            .p
+    } else {
+        let lemke = contacts.with_covering(lemke.clone(), &resting);
+        let sol = lemke.solve(op.lcp_matrix().as_ref(), &op.lcp_vector(&s));
+        if sol.status != LcpStatus::Solved {
+            return Err(failed(sol));
+        }
+        op.forces(&s, &sol.z)
+    };
     // a_free came from `initial_state`: the correction -M^-1 B^T p is the back
     // substitution of -Y B_c^T p alone
-    let p = op.forces(&s, &sol.z);
     let mut correction = cond.zero_increment();
     op.apply_forces(&cond, &p, &mut correction);
     let mut da = vec![0.0; state.a.len()];

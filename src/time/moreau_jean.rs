@@ -13,11 +13,13 @@
 //! s_free = B v_free + w + {0, e U_n,k} in place of the displacement increments.
 
 use crate::contact::condense::{Condensation, ContactOperator};
-use crate::contact::{ContactRecord, ContactState, SparseRow};
+use crate::contact::reaction::solve_reaction;
+use crate::contact::step_lcp::ContactSolution;
+use crate::contact::{ContactRecord, ContactState, Law, SparseRow};
 use crate::error::{Error, Result};
 use crate::fem::assembly::{combine, mul_add};
 use crate::fem::model::Model;
-use crate::lcp::{LcpStatus, Lemke};
+use crate::lcp::{LcpSolution, LcpStatus, Lemke};
 use crate::time::{lcp_failure, LcpRecord, State, StepReport, Work};
 
 /// The Moreau-Jean time loop.
@@ -172,18 +174,32 @@ impl MoreauJean {
         let mut impulses = vec![None; self.model.contacts.len()];
         let mut lcp = None;
         if !active.is_empty() {
-            self.update_operator(&active, active_rows, step, t)?;
+            self.update_operator(&active, active_rows);
             let (_, _, op) = self.operator.as_ref().expect("built");
             let s_free = op.contact_strain(&v_new, &w);
-            let q = op.lcp_vector(&s_free);
-            let lemke = (self.model.contacts).with_covering(self.lemke.clone(), &active);
-            let sol = lemke.solve(op.lcp_matrix().as_ref(), &q);
-            if sol.status != LcpStatus::Solved {
-                return Err(lcp_failure(step, t, sol.status, sol.pivots, sol.residual));
-            }
-            let inc = free.take().expect("one recovery");
-            let p = op.recover(&self.condensation, inc, &s_free, &sol.z, &mut dv);
-            let records = self.model.contacts.records(&active, &p, &sol.z, 1e-12);
+            let contacts = &self.model.contacts;
+            let failed = |f: LcpSolution| lcp_failure(step, t, f.status, f.pivots, f.residual);
+            let sol = if op.is_dependent() {
+                let laws: Vec<Law> = active.iter().map(|&k| contacts.law(k)).collect();
+                solve_reaction(op.delassus(), &s_free, &laws, &self.lemke).map_err(failed)?
+            } else {
+                let q = op.lcp_vector(&s_free);
+                let lemke = contacts.with_covering(self.lemke.clone(), &active);
+                let sol = lemke.solve(op.lcp_matrix().as_ref(), &q);
+                if sol.status != LcpStatus::Solved {
+                    return Err(failed(sol));
+                }
+                ContactSolution {
+                    p: op.forces(&s_free, &sol.z),
+                    lambda: sol.z,
+                    pivots: sol.pivots,
+                    residual: sol.residual,
+                }
+            };
+            let mut inc = free.take().expect("one recovery");
+            op.apply_forces(&self.condensation, &sol.p, &mut inc);
+            self.condensation.back(inc, &mut dv);
+            let records = contacts.records(&active, &sol.p, &sol.lambda, 1e-12);
             for (&k, record) in active.iter().zip(records) {
                 impulses[k] = Some(record);
             }
@@ -241,31 +257,17 @@ impl MoreauJean {
 
     /// Builds the operator of the active contacts unless they and their rows are
     /// those of the current one.
-    fn update_operator(
-        &mut self,
-        active: &[usize],
-        rows: Vec<SparseRow>,
-        step: usize,
-        t: f64,
-    ) -> Result<()> {
+    fn update_operator(&mut self, active: &[usize], rows: Vec<SparseRow>) {
         if let Some((a, r, _)) = &self.operator {
             if a == active && *r == rows {
-                return Ok(());
+                return;
             }
         }
         let (a, g) = self.model.contacts.law_matrices(active);
-        let op = self
-            .condensation
-            .operator(rows.clone(), a, g)
-            .map_err(|_| Error::Numerical {
-                step,
-                time: t,
-                what: "the active contact constraints are linearly dependent".into(),
-                hint: "check for two contact nodes on the same dofs".into(),
-            })?;
+        // dependent rows are solved in the reaction form (docs/method.md section 5.13)
+        let op = self.condensation.any_rank_operator(rows.clone(), a, g);
         self.operator = Some((active.to_vec(), rows, op));
         self.operator_builds += 1;
-        Ok(())
     }
 
     /// Per-contact records: the mean force p/h over the step, the gap at u_k+1, and the

@@ -75,9 +75,7 @@ impl Operators {
             }
             };
             let c = Condensation::new(k0, model.n_free(), &candidates).map_err(map)?;
-            let op = c
-                .penalty_operator(rows.clone(), a.clone(), g.clone(), compliance)
-                .map_err(map)?;
+            let op = hard_or_penalty(&c, rows.clone(), (&a, &g), compliance).map_err(map)?;
             Ok((c, op))
         };
         let k0 = match c.alpha {
@@ -137,17 +135,32 @@ impl Operators {
             hint: "check for two contact nodes on the same dofs, or a node touching two surfaces at a corner".into(),
         }
         };
-        let (a, g) = &self.law;
-        self.operator = self
-            .condensation
-            .penalty_operator(rows.clone(), a.clone(), g.clone(), self.compliance)
+        let law = (&self.law.0, &self.law.1);
+        self.operator = hard_or_penalty(&self.condensation, rows.clone(), law, self.compliance)
             .map_err(fail)?;
         if let Some((c, op)) = &mut self.predictor {
-            *op = c.operator(rows, a.clone(), g.clone()).map_err(fail)?;
+            *op = hard_or_penalty(c, rows, law, 0.0).map_err(fail)?;
         }
         self.generation += 1;
         self.frames = frames.to_vec();
         Ok(())
+    }
+}
+
+/// The contact operator of `rows` on `c` with the law blocks `(a, g)`: for the hard
+/// constraint (zero `compliance`) of any rank, dependent rows being solved in the
+/// reaction form (docs/method.md section 5.13); for penalty contact W + compliance I,
+/// which is definite whenever the compliance is positive.
+fn hard_or_penalty(
+    c: &Condensation,
+    rows: Vec<crate::contact::SparseRow>,
+    (a, g): (&Mat<f64>, &Mat<f64>),
+    compliance: f64,
+) -> std::result::Result<ContactOperator, CondenseError> {
+    if compliance == 0.0 {
+        Ok(c.any_rank_operator(rows, a.clone(), g.clone()))
+    } else {
+        c.penalty_operator(rows, a.clone(), g.clone(), compliance)
     }
 }
 

@@ -276,15 +276,6 @@ fn bad_rigid_bodies_are_one_line_errors() {
         msg.contains("rigid_contacts[0].nodes[0]") && msg.contains("inside the surface"),
         "{msg}"
     );
-    let msg = rejected(
-        "slide_to_rest",
-        shape,
-        r#"shape = { kind = "box", width = 0.2, height = 0.2 }"#,
-    );
-    assert!(
-        msg.contains("contact rows") && msg.contains("\"block\""),
-        "{msg}"
-    );
 }
 
 /// The contact interval of the rigid mass on the bar: the first and last steps with a

@@ -3,7 +3,8 @@
 //! (docs/scene-format.md, "Rigid bodies").
 
 use super::{num, Builder};
-use crate::contact::rigid::ContactPoint;
+use crate::contact::rigid::{BodyOutline, ContactPoint};
+use crate::contact::{Contact, Counterpart};
 use crate::error::Result;
 use crate::fem::rigid::{rotate, RigidBody, Shape, ShapeError};
 use crate::scene::rigid::ShapeSection;
@@ -162,11 +163,15 @@ impl Builder<'_> {
         Ok(())
     }
 
-    /// Every rigid body's contacts against rigid surfaces keep at most as many rows
-    /// of B (two per frictional contact, one per frictionless one) as the body has
-    /// free dofs: their rows involve only those dofs, and the PQP LCP needs
-    /// W = B K0bar^-1 B^T invertible (docs/method.md sections 4.2 and 5.13).
-    pub(super) fn rigid_rows(&self) -> Result<()> {
+    /// A rigid body with more contact rows of B against rigid surfaces (two per
+    /// frictional contact, one per frictionless one) than free dofs has dependent
+    /// rows: their rows involve only those dofs. The step's LCP is then solved in the
+    /// reaction form by Lemke (docs/method.md section 5.13), which the other LCP
+    /// solvers cannot do: `lcp.solver` naming one of them is refused here.
+    pub(super) fn rigid_rows(&self, raw: &SceneFile) -> Result<()> {
+        let Some(solver) = raw.lcp.solver.as_deref().filter(|&s| s != "lemke") else {
+            return Ok(());
+        };
         for body in &self.model.rigid_bodies {
             let on_body = |c: &&crate::contact::Contact| {
                 c.node == body.node
@@ -183,15 +188,112 @@ impl Builder<'_> {
                 })
                 .count();
             if rows > 3 - held {
-                let field = self.body_names.get(&body.name).cloned().unwrap_or_default();
                 return Err(self.err(
-                    field,
-                    format!("\"{}\"", body.name),
+                    "lcp.solver",
+                    format!("\"{solver}\""),
                     &format!(
-                        "has {rows} contact rows against rigid surfaces (2 per frictional point, 1 per frictionless one) on {} free dofs: the contact LCP needs independent rows (docs/method.md section 5.13): name fewer points (<body>.v<k>), a frictionless polygon touching with at most 3 vertices, or a disc",
+                        "cannot solve dependent contact rows: rigid body '{}' has {rows} contact rows against rigid surfaces (2 per frictional point, 1 per frictionless one) on {} free dofs, which only Lemke solves, in the reaction form (docs/method.md section 5.13): remove lcp.solver or set it to \"lemke\"",
+                        body.name,
                         3 - held
                     ),
                 ));
+            }
+        }
+        Ok(())
+    }
+
+    /// `[[body_contacts]]`: each body's contact points against the other's outline
+    /// (docs/method.md section 5.13, body-to-body contact), named
+    /// `<name>.<body>.<point>`; the gap at t = 0 must not be negative.
+    pub(super) fn body_contacts(&mut self, raw: &SceneFile) -> Result<()> {
+        for (i, bc) in raw.body_contacts.iter().enumerate() {
+            let f = format!("body_contacts[{i}]");
+            self.contact_table(format!("{f}.name"), &bc.name)?;
+            if bc.bodies.len() != 2 {
+                return Err(self.err(
+                    format!("{f}.bodies"),
+                    format!("{:?}", bc.bodies),
+                    "must name two rigid bodies",
+                ));
+            }
+            let mut pair = Vec::new();
+            for (k, name) in bc.bodies.iter().enumerate() {
+                let Some(&b) = self.rigid.get(name) else {
+                    return Err(self.err(
+                        format!("{f}.bodies[{k}]"),
+                        format!("\"{name}\""),
+                        "no rigid body of that name",
+                    ));
+                };
+                pair.push(b);
+            }
+            if pair[0] == pair[1] {
+                return Err(self.err(
+                    format!("{f}.bodies[1]"),
+                    format!("\"{}\"", bc.bodies[1]),
+                    "pairs the body with itself: name two different bodies",
+                ));
+            }
+            let friction = self.non_negative(format!("{f}.friction"), bc.friction)?;
+            let bodies = &self.model.rigid_bodies;
+            let both_discs = (pair.iter()).all(|&b| matches!(bodies[b].shape, Shape::Disc { .. }));
+            // each body's points against the other; two discs touch at one point
+            let sides: &[(usize, usize)] = if both_discs {
+                &[(1, 0)]
+            } else {
+                &[(1, 0), (0, 1)]
+            };
+            let plan: Vec<(usize, String, usize, String, BodyOutline)> = (sides.iter())
+                .map(|&(k2, k1)| {
+                    let (slave, master) = (&bodies[pair[k2]], &bodies[pair[k1]]);
+                    let outline = match &master.shape {
+                        Shape::Polygon(v) => BodyOutline::Polygon(
+                            v.iter().map(|&r| rotate(r, master.angle)).collect(),
+                        ),
+                        Shape::Disc { radius } => BodyOutline::Disc { radius: *radius },
+                    };
+                    let names = (slave.name.clone(), master.name.clone());
+                    (k2, names.0, master.node, names.1, outline)
+                })
+                .collect();
+            for (k2, slave_name, master_node, master_name, outline) in plan {
+                let (node, points) = self
+                    .rigid_points(&slave_name)
+                    .expect("a rigid body has contact points");
+                for (suffix, point) in points {
+                    let contact_name = format!("{}.{slave_name}.{suffix}", bc.name);
+                    let field = format!("{f}.bodies[{k2}]");
+                    self.contact_made(field.clone(), &format!("\"{slave_name}\""), &contact_name)?;
+                    let position = self.model.nodes[node].position;
+                    let frame = outline.frame_at(
+                        master_node,
+                        self.model.nodes[master_node].position,
+                        0.0,
+                        point.pairing_position(position, 0.0),
+                    );
+                    let gap = point.complete(frame, 0.0).gap;
+                    if gap < -1e-12 * (1.0 + gap.abs()) {
+                        return Err(self.err(
+                            field,
+                            format!("\"{slave_name}\""),
+                            &format!(
+                                "starts with its point {suffix} {:.6e} inside '{master_name}': the bodies overlap at t = 0",
+                                -gap
+                            ),
+                        ));
+                    }
+                    let law = self.allowed_law(node, friction);
+                    self.model.contacts.push(Contact {
+                        name: contact_name,
+                        node,
+                        point,
+                        counterpart: Counterpart::Body {
+                            node: master_node,
+                            outline: outline.clone(),
+                        },
+                        law,
+                    });
+                }
             }
         }
         Ok(())
