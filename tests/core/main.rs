@@ -31,6 +31,7 @@ mod penalty;
 mod principal_inverse;
 mod punch;
 mod rigid;
+mod rigid_lcp;
 mod scene_errors;
 mod snapshots;
 mod static_contact;
