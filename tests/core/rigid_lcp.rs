@@ -367,3 +367,121 @@ fn bad_body_contacts_are_one_line_errors() {
         "{msg}"
     );
 }
+
+/// Disc to edge: a disc (m = 2) resting on the top edge of a fixed box, friction
+/// 0.5, by contact-stabilised Newmark. In the first step the rim carries m g to the
+/// round-off of the step's equilibrium (below; measured 1.1e-10); the disc does not
+/// move (gap within 1e-14 of 0; measured 3e-17), and the box's vertices, far from
+/// the disc, carry nothing. As in the stack, velocity round-off grows (measured
+/// 2.8e-11 m/s over 0.5 s, asserted below 1e-9) and the force carries its M dv / dt
+/// (measured 5.6e-9 relative, asserted 3e-7).
+#[test]
+fn disc_rests_on_a_box_edge() {
+    let text = r#"
+dimension = 2
+gravity = [0.0, -9.81]
+[time]
+dt = 0.001
+t_end = 0.5
+[contact_method]
+remedy = "contact_stabilized"
+[[rigid_bodies]]
+name = "base"
+shape = { kind = "box", width = 1.0, height = 0.2 }
+mass = 10.0
+position = [0.0, 0.1]
+[[rigid_bodies]]
+name = "ball"
+shape = { kind = "disc", radius = 0.1 }
+mass = 2.0
+position = [0.15, 0.3]
+[[supports]]
+node = "base"
+components = ["x", "y", "rz"]
+[[body_contacts]]
+name = "on"
+bodies = ["base", "ball"]
+friction = 0.5
+[output]
+probes = ["ball"]
+"#;
+    let run = pqcontact::run(&Scene::from_toml(text, "disc.toml", "disc").unwrap());
+    assert_eq!(run.summary.status, "complete", "{:?}", run.summary.error);
+    // the force comes out of K0bar du with K0bar = 4 m / dt^2 on the disc's dofs:
+    // round-off eps |x| of its position (|x| <= 0.34) times that, four times over
+    let tol = 4.0 * (4.0 * 2.0 / 1e-6) * f64::EPSILON * 0.34;
+    let n = column(&run, "on.ball.rim.normal_force");
+    let gap = column(&run, "on.ball.rim.gap");
+    for k in 1..n.len() {
+        let tol = if k == 1 { tol } else { 3e-7 * 2.0 * G };
+        assert!((n[k] + 2.0 * G).abs() < tol, "step {k}: {} ({tol:e})", n[k]);
+        assert!(gap[k].abs() < 1e-14, "step {k}: gap {}", gap[k]);
+        for v in 0..4 {
+            let f = column(&run, &format!("on.base.v{v}.normal_force"))[k];
+            assert_eq!(f, 0.0, "base.v{v} at step {k}");
+        }
+    }
+    for c in ["vx", "vy", "omega"] {
+        let v = (column(&run, &format!("ball.{c}")).iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(v < 1e-9, "ball.{c} {v:e}");
+    }
+}
+
+/// Moreau-Jean with dependent rows: the box of box_slide.toml dropped flat from
+/// 1 cm onto its two corners (four rows on three dofs), e = 0, mu = 0.3, no initial
+/// velocity. It lands without bouncing and rests: from 0.1 s on (the landing is
+/// at sqrt(2 h / g) = 0.045 s) the velocities are zero to 1e-12 (Moreau-Jean's
+/// velocity-level law holds a resting body at zero velocity; round-off of the
+/// impulses) and the normal impulses over h add up to m g to 1e-10; the gaps stay
+/// above -h v_impact, v_impact = sqrt(2 g 0.01) (the velocity-level law closes a
+/// contact once its predicted gap g + h U_n / 2 is closed, so it can pass the
+/// surface by up to a step's travel at the impact speed; measured 1.5e-4 of 4.4e-4).
+#[test]
+fn box_dropped_on_two_corners_rests_under_moreau_jean() {
+    let scene = edited(
+        "box_slide",
+        &[
+            ("velocity = [2.0, 0.0]", "velocity = [0.0, 0.0]"),
+            ("position = [0.0, 0.05]", "position = [0.0, 0.06]"),
+            (
+                "[contact_method]\nremedy = \"contact_stabilized\"",
+                "method = \"moreau_jean\"\nrestitution = 0.0\n\n[contact_method]\nremedy = \"none\"",
+            ),
+        ],
+    );
+    let run = pqcontact::run(&scene);
+    assert_eq!(run.summary.status, "complete", "{:?}", run.summary.error);
+    let t = column(&run, "t");
+    let n0 = column(&run, "floor.box.v0.normal_force");
+    let n1 = column(&run, "floor.box.v1.normal_force");
+    let (g0, g1) = (
+        column(&run, "floor.box.v0.gap"),
+        column(&run, "floor.box.v1.gap"),
+    );
+    let (vx, vy, om) = (
+        column(&run, "box.vx"),
+        column(&run, "box.vy"),
+        column(&run, "box.omega"),
+    );
+    let depth = 0.001 * (2.0 * G * 0.01f64).sqrt();
+    for k in 0..t.len() {
+        assert!(
+            g0[k] > -depth && g1[k] > -depth,
+            "t {}: {} {}",
+            t[k],
+            g0[k],
+            g1[k]
+        );
+        if t[k] >= 0.1 {
+            let v = vx[k].abs().max(vy[k].abs()).max(om[k].abs());
+            assert!(v < 1e-12, "t {}: velocity {v:e}", t[k]);
+            assert!(
+                (n0[k] + n1[k] + G).abs() < 1e-10,
+                "t {}: {} {}",
+                t[k],
+                n0[k],
+                n1[k]
+            );
+        }
+    }
+}
