@@ -263,8 +263,12 @@ pub fn history_header(scene: &Scene) -> Vec<String> {
         ]
         .map(String::from),
     );
-    if scene.settings.method.kind() == TimeMethod::GeneralizedAlpha {
+    let kind = scene.settings.method.kind();
+    if kind.has_algorithmic_dissipation() {
         h.push("algorithmic_dissipation".into());
+    }
+    if kind == TimeMethod::NonsmoothGeneralizedAlpha {
+        h.push("impact_dissipation".into());
     }
     h
 }
@@ -329,8 +333,12 @@ fn history_row(scene: &Scene, sim: &dyn Stepper, r: &StepReport) -> Vec<Value> {
     }
     let (k, s, w) = (r.kinetic_energy, r.strain_energy, r.work);
     row.extend([k, s, k + s, w.external, w.dissipated, w.contact].map(Number));
-    if scene.settings.method.kind() == TimeMethod::GeneralizedAlpha {
+    let kind = scene.settings.method.kind();
+    if kind.has_algorithmic_dissipation() {
         row.push(Number(w.algorithmic));
+    }
+    if kind == TimeMethod::NonsmoothGeneralizedAlpha {
+        row.push(Number(w.impact));
     }
     row
 }
@@ -362,7 +370,8 @@ fn empty_summary(scene: &Scene) -> Summary {
             .map(|c| ContactSummary::new(&c.name))
             .collect(),
         energy: crate::io::output::EnergySummaryJson {
-            algorithmic_dissipation: (scene.settings.method.kind() == TimeMethod::GeneralizedAlpha)
+            algorithmic_dissipation: method.kind().has_algorithmic_dissipation().then_some(0.0),
+            impact_dissipation: (method.kind() == TimeMethod::NonsmoothGeneralizedAlpha)
                 .then_some(0.0),
             ..Default::default()
         },

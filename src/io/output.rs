@@ -168,8 +168,12 @@ pub struct EnergySummaryJson {
     /// absent for the other methods.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub algorithmic_dissipation: Option<f64>,
-    /// (final - initial) - (external - dissipated + contact - algorithmic), divided by
-    /// max(initial, max, |external|, dissipated).
+    /// The nonsmooth generalized-alpha scheme's impact dissipation
+    /// ([`crate::time::Work::impact`]); absent for the other methods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impact_dissipation: Option<f64>,
+    /// (final - initial) - (external - dissipated + contact - algorithmic - impact),
+    /// divided by max(initial, max, |external|, dissipated).
     pub balance_error: f64,
 }
 
@@ -193,6 +197,9 @@ impl Summary {
         if let Some(d) = &mut self.energy.algorithmic_dissipation {
             *d = w.algorithmic;
         }
+        if let Some(d) = &mut self.energy.impact_dissipation {
+            *d = w.impact;
+        }
         let scale = self
             .energy
             .initial
@@ -200,9 +207,7 @@ impl Summary {
             .max(w.external.abs())
             .max(w.dissipated)
             .max(f64::MIN_POSITIVE);
-        self.energy.balance_error = ((e - self.energy.initial)
-            - (w.external - w.dissipated + w.contact - w.algorithmic))
-            / scale;
+        self.energy.balance_error = ((e - self.energy.initial) - w.balance()) / scale;
         if let Some(l) = r.lcp {
             self.lcp.solves += 1;
             self.lcp.pivots_max = self.lcp.pivots_max.max(l.pivots);

@@ -395,8 +395,11 @@ impl<'a> Builder<'a> {
             },
             TimeMethod::CentralDifference => self.central_difference(raw, penalty)?,
             TimeMethod::MoreauJean => self.moreau_jean(raw, penalty)?,
+            TimeMethod::NonsmoothGeneralizedAlpha => {
+                self.nonsmooth_generalized_alpha(raw, penalty)?
+            }
         };
-        if raw.time.method != TimeMethod::GeneralizedAlpha {
+        if !raw.time.method.has_algorithmic_dissipation() {
             let t = &raw.time;
             for (key, v) in [
                 ("rho_inf", t.rho_inf),
@@ -407,16 +410,24 @@ impl<'a> Builder<'a> {
                     return Err(self.err(
                         format!("time.{key}"),
                         v,
-                        "belongs to generalized-alpha (method = \"generalized_alpha\")",
+                        "belongs to generalized-alpha (method = \"generalized_alpha\" or \"nonsmooth_generalized_alpha\")",
                     ));
                 }
             }
         }
+        let impulses = matches!(
+            raw.time.method,
+            TimeMethod::MoreauJean | TimeMethod::NonsmoothGeneralizedAlpha
+        );
+        if let (Some(v), false) = (raw.time.restitution, impulses) {
+            return Err(self.err(
+                "time.restitution",
+                v,
+                "belongs to the impulse methods (method = \"moreau_jean\" or \"nonsmooth_generalized_alpha\")",
+            ));
+        }
         if raw.time.method != TimeMethod::MoreauJean {
-            for (key, v) in [
-                ("theta", raw.time.theta),
-                ("restitution", raw.time.restitution),
-            ] {
+            for (key, v) in [("theta", raw.time.theta)] {
                 if let Some(v) = v {
                     return Err(self.err(
                         format!("time.{key}"),
@@ -434,13 +445,15 @@ impl<'a> Builder<'a> {
         };
         let explicit_or_impulses = matches!(
             raw.time.method,
-            TimeMethod::CentralDifference | TimeMethod::MoreauJean
+            TimeMethod::CentralDifference
+                | TimeMethod::MoreauJean
+                | TimeMethod::NonsmoothGeneralizedAlpha
         );
         if let (Some(name), true) = (&raw.lcp.solver, explicit_or_impulses) {
             return Err(self.err(
                 "lcp.solver",
                 format!("\"{name}\""),
-                "chooses the LCP solver of Newmark (method = \"newmark\"): Moreau-Jean solves its LCPs with Lemke (lcp.max_pivots applies), central differences solve none",
+                "chooses the LCP solver of Newmark (method = \"newmark\" or \"generalized_alpha\"): Moreau-Jean and the nonsmooth generalized-alpha scheme solve their LCPs with Lemke (lcp.max_pivots applies), central differences solve none",
             ));
         }
         self.symmetric_solver(raw, &solver)?;
@@ -510,6 +523,45 @@ impl<'a> Builder<'a> {
             theta,
             restitution,
             remedy,
+        })
+    }
+
+    /// `method = "nonsmooth_generalized_alpha"` (docs/method.md section 5.15): the
+    /// generalized-alpha weights as for `"generalized_alpha"`, restitution (default 0)
+    /// in [0, 1], the PQP law and remedy = "none" only (its position correction and
+    /// velocity jump act through M^-1, which mass redistribution makes singular; the
+    /// contact-stabilised scheme is another scheme).
+    fn nonsmooth_generalized_alpha(
+        &self,
+        raw: &SceneFile,
+        penalty: Option<f64>,
+    ) -> Result<Method> {
+        if penalty.is_some() {
+            return Err(self.err(
+                "contact_method.law",
+                "penalty",
+                "the nonsmooth generalized-alpha scheme enforces the contact at position and velocity level without penalty: use law = \"pqp\"",
+            ));
+        }
+        let remedy = match raw.contact_method.remedy {
+            ChatterRemedy::None => None,
+            ChatterRemedy::MassRedistribution => Some("mass_redistribution"),
+            ChatterRemedy::ContactStabilized => Some("contact_stabilized"),
+        };
+        if let Some(remedy) = remedy {
+            return Err(self.err(
+                "contact_method.remedy",
+                remedy,
+                "the nonsmooth generalized-alpha scheme is its own remedy and needs mass at every node (its corrections act through M^-1): use remedy = \"none\"",
+            ));
+        }
+        let restitution = raw.time.restitution.unwrap_or(0.0);
+        if !(0.0..=1.0).contains(&restitution) {
+            return Err(self.err("time.restitution", restitution, "must be in [0, 1]"));
+        }
+        Ok(Method::NonsmoothGeneralizedAlpha {
+            alpha: self.generalized_alpha(raw)?,
+            restitution,
         })
     }
 

@@ -27,7 +27,8 @@
 //! [`Settings`] (`settings.rs`); it builds the stepper.
 //!
 //! The other time-stepping methods sit beside it: central differences
-//! (`explicit.rs`) and Moreau-Jean (`moreau_jean.rs`), all behind the one
+//! (`explicit.rs`), Moreau-Jean (`moreau_jean.rs`) and the nonsmooth
+//! generalized-alpha scheme (`nonsmooth_generalized_alpha.rs`), all behind the one
 //! [`Stepper`] interface (`stepper.rs`), with the divergence guard and the per-step
 //! invariants that every method shares (`divergence.rs`, `invariants.rs`).
 
@@ -39,6 +40,7 @@ mod initial;
 pub mod invariants;
 pub mod moreau_jean;
 mod newmark;
+pub mod nonsmooth_generalized_alpha;
 mod operators;
 mod report;
 mod scheme;

@@ -5,6 +5,7 @@
 
 use super::explicit::CentralDifference;
 use super::moreau_jean::MoreauJean;
+use super::nonsmooth_generalized_alpha::NonsmoothGeneralizedAlpha;
 use super::{GeneralizedAlpha, Newmark, Scheme, Simulation, Stepper};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
@@ -57,6 +58,18 @@ pub enum Method {
         /// with contacts, `None` in a model without any.
         penalty: Option<f64>,
     },
+    /// The nonsmooth generalized-alpha scheme (Chen, Acary, Virlez, Bruls 2013; Bruls,
+    /// Acary, Cardona 2014; docs/method.md section 5.15): generalized-alpha for the
+    /// smooth motion, a position correction and velocity jumps with Newton's impact
+    /// law (src/time/nonsmooth_generalized_alpha.rs). The PQP law, no chatter remedy
+    /// (its corrections act through M^-1: mass at every free dof).
+    NonsmoothGeneralizedAlpha {
+        /// `time.rho_inf` (default 1), or `time.alpha_m` and `time.alpha_f`, as for
+        /// [`Method::GeneralizedAlpha`].
+        alpha: GeneralizedAlpha,
+        /// `time.restitution`, Newton's coefficient e in [0, 1]; default 0.
+        restitution: f64,
+    },
     /// Moreau-Jean velocity-impulse time stepping on the PQP law
     /// (src/time/moreau_jean.rs).
     MoreauJean {
@@ -95,6 +108,19 @@ pub enum TimeMethod {
     CentralDifference,
     /// [`Method::MoreauJean`].
     MoreauJean,
+    /// [`Method::NonsmoothGeneralizedAlpha`].
+    NonsmoothGeneralizedAlpha,
+}
+
+impl TimeMethod {
+    /// Whether the method reports generalized-alpha's algorithmic dissipation
+    /// ([`crate::time::Work::algorithmic`]).
+    pub fn has_algorithmic_dissipation(self) -> bool {
+        matches!(
+            self,
+            TimeMethod::GeneralizedAlpha | TimeMethod::NonsmoothGeneralizedAlpha
+        )
+    }
 }
 
 /// Remedy for contact chatter (docs/method.md section 8): the values of
@@ -133,16 +159,20 @@ impl Method {
             Method::GeneralizedAlpha { .. } => TimeMethod::GeneralizedAlpha,
             Method::CentralDifference { .. } => TimeMethod::CentralDifference,
             Method::MoreauJean { .. } => TimeMethod::MoreauJean,
+            Method::NonsmoothGeneralizedAlpha { .. } => TimeMethod::NonsmoothGeneralizedAlpha,
         }
     }
 
-    /// The chatter remedy; central differences take none.
+    /// The chatter remedy; central differences and the nonsmooth generalized-alpha
+    /// scheme take none.
     pub fn remedy(&self) -> ChatterRemedy {
         match *self {
             Method::Newmark { remedy, .. }
             | Method::GeneralizedAlpha { remedy, .. }
             | Method::MoreauJean { remedy, .. } => remedy,
-            Method::CentralDifference { .. } => ChatterRemedy::None,
+            Method::CentralDifference { .. } | Method::NonsmoothGeneralizedAlpha { .. } => {
+                ChatterRemedy::None
+            }
         }
     }
 
@@ -160,7 +190,8 @@ impl Method {
             Method::CentralDifference { penalty } => penalty,
             Method::Newmark { .. }
             | Method::GeneralizedAlpha { .. }
-            | Method::MoreauJean { .. } => None,
+            | Method::MoreauJean { .. }
+            | Method::NonsmoothGeneralizedAlpha { .. } => None,
         }
     }
 
@@ -169,7 +200,8 @@ impl Method {
     pub fn newmark(&self) -> Option<Newmark> {
         match *self {
             Method::Newmark { newmark, .. } => Some(newmark),
-            Method::GeneralizedAlpha { alpha, .. } => Some(alpha.newmark()),
+            Method::GeneralizedAlpha { alpha, .. }
+            | Method::NonsmoothGeneralizedAlpha { alpha, .. } => Some(alpha.newmark()),
             Method::CentralDifference { .. } | Method::MoreauJean { .. } => None,
         }
     }
@@ -193,7 +225,8 @@ pub fn newmark_scheme(remedy: ChatterRemedy, contact: ContactModel) -> Result<Sc
 pub struct LcpSettings {
     /// `lcp.solver`: the solver, with its default settings; default
     /// [`LcpMethod::Lemke`]. Its Lemke stage (alone or in `"robust"`) is
-    /// [`LcpSettings::lemke`]. Moreau-Jean and the static solves use Lemke.
+    /// [`LcpSettings::lemke`]. Moreau-Jean, the nonsmooth generalized-alpha scheme and
+    /// the static solves use Lemke.
     pub solver: LcpMethod,
     /// `lcp.max_pivots`: Lemke's pivot limit; default `None`, 50 n + 100 for n
     /// unknowns (`max_pivots = 0` in a scene).
@@ -237,6 +270,9 @@ impl Settings {
                 restitution,
                 self.lcp.lemke(),
             )?),
+            Method::NonsmoothGeneralizedAlpha { alpha, restitution } => Box::new(
+                NonsmoothGeneralizedAlpha::new(model, alpha, restitution, dt, self.lcp.lemke())?,
+            ),
         })
     }
 
@@ -260,7 +296,9 @@ impl Settings {
                 let scheme = newmark_scheme(remedy, contact)?;
                 Simulation::generalized_alpha(model, alpha, scheme, dt, &self.lcp)
             }
-            Method::CentralDifference { .. } | Method::MoreauJean { .. } => {
+            Method::CentralDifference { .. }
+            | Method::MoreauJean { .. }
+            | Method::NonsmoothGeneralizedAlpha { .. } => {
                 Err(Error::Model(format!(
                     "a Newmark simulation needs method = \"newmark\" or \"generalized_alpha\" (got {:?})",
                     self.method.kind()

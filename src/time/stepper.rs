@@ -1,14 +1,17 @@
 //! The time-stepping methods behind one interface, so the run loop, the output
 //! files and the studies drive any of them: PQP Newmark (with its remedies or the
 //! penalty law, [`crate::time::Simulation`]) and explicit central differences
-//! with penalty contact ([`crate::time::explicit::CentralDifference`]) and Moreau-Jean
-//! velocity impulses ([`crate::time::moreau_jean::MoreauJean`]).
+//! with penalty contact ([`crate::time::explicit::CentralDifference`]), Moreau-Jean
+//! velocity impulses ([`crate::time::moreau_jean::MoreauJean`]) and the nonsmooth
+//! generalized-alpha scheme
+//! ([`crate::time::nonsmooth_generalized_alpha::NonsmoothGeneralizedAlpha`]).
 
 use crate::error::Result;
 use crate::fem::model::Model;
 use crate::io::output::CriticalSteps;
 use crate::time::explicit::CentralDifference;
 use crate::time::moreau_jean::MoreauJean;
+use crate::time::nonsmooth_generalized_alpha::NonsmoothGeneralizedAlpha;
 use crate::time::{Simulation, State, StepReport, StepTimes};
 
 /// One time-stepping method on one model.
@@ -152,5 +155,32 @@ impl Stepper for MoreauJean {
     }
     fn positional_complementarity(&self) -> bool {
         false
+    }
+}
+
+impl Stepper for NonsmoothGeneralizedAlpha {
+    fn model(&self) -> &Model {
+        NonsmoothGeneralizedAlpha::model(self)
+    }
+    fn state(&self) -> &State {
+        NonsmoothGeneralizedAlpha::state(self)
+    }
+    fn initial_report(&self) -> StepReport {
+        NonsmoothGeneralizedAlpha::initial_report(self)
+    }
+    fn step(&mut self) -> Result<StepReport> {
+        NonsmoothGeneralizedAlpha::step(self)
+    }
+    fn operator_builds(&self) -> usize {
+        NonsmoothGeneralizedAlpha::operator_builds(self)
+    }
+    fn warning(&self) -> Option<String> {
+        None
+    }
+    fn critical_steps(&self) -> Option<CriticalSteps> {
+        None
+    }
+    fn divergence_hint(&self) -> String {
+        "reduce dt, or take rho_inf below 1 to damp the modes the impacts excite; check masses, stiffnesses and loads for extreme values".into()
     }
 }

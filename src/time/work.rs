@@ -1,7 +1,8 @@
 //! The energy bookkeeping of a step (docs/method.md section 3, energy bookkeeping):
 //! the external work, the viscous dissipation and the contact work, each by the
 //! trapezoidal rule over the increment (generalized-alpha adds its algorithmic
-//! dissipation, `generalized_alpha.rs`).
+//! dissipation, `generalized_alpha.rs`, and the nonsmooth generalized-alpha scheme
+//! its impact dissipation, `nonsmooth_generalized_alpha.rs`).
 
 use crate::contact::{ContactRecord, SparseRow};
 use crate::fem::assembly::mul_add;
@@ -24,6 +25,19 @@ pub struct Work {
     /// terms (docs/method.md section 5.14): kinetic + strain energy - initial =
     /// external - dissipated + contact - algorithmic. Zero for the other schemes.
     pub algorithmic: f64,
+    /// The kinetic energy the velocity jumps of the nonsmooth generalized-alpha scheme
+    /// remove (docs/method.md section 5.15): sum -(W^T M v~ + W^T M W / 2), >= 0 for
+    /// frictionless contacts and e <= 1. Then kinetic + strain - initial = external -
+    /// dissipated + contact - algorithmic - impact. Zero for the other schemes.
+    pub impact: f64,
+}
+
+impl Work {
+    /// external - dissipated + contact - algorithmic - impact: what the energy
+    /// balance says kinetic + strain energy - initial should be.
+    pub fn balance(&self) -> f64 {
+        self.external - self.dissipated + self.contact - self.algorithmic - self.impact
+    }
 }
 
 /// One step's motion and loads, as the work terms need them.
