@@ -531,11 +531,7 @@ impl<'a> Builder<'a> {
     /// in [0, 1], the PQP law and remedy = "none" only (its position correction and
     /// velocity jump act through M^-1, which mass redistribution makes singular; the
     /// contact-stabilised scheme is another scheme).
-    fn nonsmooth_generalized_alpha(
-        &self,
-        raw: &SceneFile,
-        penalty: Option<f64>,
-    ) -> Result<Method> {
+    fn nonsmooth_generalized_alpha(&self, raw: &SceneFile, penalty: Option<f64>) -> Result<Method> {
         if penalty.is_some() {
             return Err(self.err(
                 "contact_method.law",

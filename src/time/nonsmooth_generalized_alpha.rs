@@ -111,7 +111,9 @@ impl NonsmoothGeneralizedAlpha {
         let candidates = model.contacts.candidate_dofs(&model.dofs);
         let k0 = generalized_alpha::effective_stiffness(&model, &coefficients, alpha);
         let smooth = Condensation::new(k0, model.n_free(), &candidates).map_err(|_| {
-            Error::Model("the generalized-alpha effective stiffness is not positive definite".into())
+            Error::Model(
+                "the generalized-alpha effective stiffness is not positive definite".into(),
+            )
         })?;
         let impulse = Condensation::new(model.mass.clone(), model.n_free(), &candidates)
             .map_err(|_| {
@@ -180,7 +182,8 @@ impl NonsmoothGeneralizedAlpha {
         let dt = self.coefficients.dt;
         let t = step as f64 * dt;
         let model = &self.model;
-        let (rows, frames) = (model.contacts).rows_at(&model.nodes, &model.dofs, &self.state.u, t - dt);
+        let (rows, frames) =
+            (model.contacts).rows_at(&model.nodes, &model.dofs, &self.state.u, t - dt);
         let delta_hat = model.contacts.delta_hat(&frames, t - dt, t);
         let geometry = (&rows[..], &frames[..], &delta_hat[..]);
         let (mut lasting, hit) = self.closed_at_start(geometry);
@@ -224,10 +227,13 @@ impl NonsmoothGeneralizedAlpha {
         let model = &self.model;
         self.frames = (model.contacts).frames(&model.nodes, &model.dofs, &self.state.u, t);
         let records = self.records(&smooth, &impulses);
-        let lcp = [start_lcp, smooth.lcp, jump.2].into_iter().flatten().reduce(|a, b| LcpRecord {
-            pivots: a.pivots + b.pivots,
-            residual: a.residual.max(b.residual),
-        });
+        let lcp = [start_lcp, smooth.lcp, jump.2]
+            .into_iter()
+            .flatten()
+            .reduce(|a, b| LcpRecord {
+                pivots: a.pivots + b.pivots,
+                residual: a.residual.max(b.residual),
+            });
         Ok(self.report(records, lcp))
     }
 
@@ -292,7 +298,15 @@ impl NonsmoothGeneralizedAlpha {
             let s_free = strain(&sub, du, &set.select_rows(delta_hat, lasting));
             let law = set.law_matrices(lasting);
             let covered = set.with_covering(self.lemke.clone(), lasting);
-            let solved = self.solve(Pass::Smooth, lasting, sub, law, &s_free, &covered, (step, t))?;
+            let solved = self.solve(
+                Pass::Smooth,
+                lasting,
+                sub,
+                law,
+                &s_free,
+                &covered,
+                (step, t),
+            )?;
             let op = self.op(Pass::Smooth);
             op.apply_forces(&self.smooth, &solved.p, &mut free);
             let set = &self.model.contacts;
@@ -340,9 +354,7 @@ impl NonsmoothGeneralizedAlpha {
             generalized_alpha::algorithmic_dissipation(model, self.alpha, rows, &states);
         let motion = StepMotion {
             du,
-            velocities: Velocities::Newmark {
-                v_old: Some(v_old),
-            },
+            velocities: Velocities::Newmark { v_old: Some(v_old) },
             v_new: &self.state.v,
             load,
             previous_load: &self.previous_load,
@@ -424,7 +436,15 @@ impl NonsmoothGeneralizedAlpha {
         let s_free = strain(&sub, &self.state.v, &w);
         let law = set.law_matrices(touching);
         let covered = set.with_covering(self.lemke.clone(), touching);
-        let solved = self.solve(Pass::Velocity, touching, sub, law, &s_free, &covered, (step, t))?;
+        let solved = self.solve(
+            Pass::Velocity,
+            touching,
+            sub,
+            law,
+            &s_free,
+            &covered,
+            (step, t),
+        )?;
         self.correction(Pass::Velocity, &solved.p, &mut jump);
         let set = &self.model.contacts;
         let records = set.records(touching, &solved.p, &solved.lambda, self.gap_tol);
@@ -450,7 +470,12 @@ impl NonsmoothGeneralizedAlpha {
             (self.state.v.iter_mut().zip(jump)).for_each(|(v, w)| *v += w);
         }
         self.products.ku.fill(0.0);
-        mul_add(model.stiffness.as_ref(), &self.state.u, 1.0, &mut self.products.ku);
+        mul_add(
+            model.stiffness.as_ref(),
+            &self.state.u,
+            1.0,
+            &mut self.products.ku,
+        );
     }
 
     /// Per-contact records at t_n+1: the normal and tangential force are the smooth
@@ -504,12 +529,14 @@ impl NonsmoothGeneralizedAlpha {
                 Pass::Smooth => &self.smooth,
                 Pass::Position | Pass::Velocity => &self.impulse,
             };
-            let op = cond.operator(rows.clone(), a, g).map_err(|_| Error::Numerical {
-                step,
-                time: t,
-                what: "the active contact constraints are linearly dependent".into(),
-                hint: "check for two contact nodes on the same dofs".into(),
-            })?;
+            let op = cond
+                .operator(rows.clone(), a, g)
+                .map_err(|_| Error::Numerical {
+                    step,
+                    time: t,
+                    what: "the active contact constraints are linearly dependent".into(),
+                    hint: "check for two contact nodes on the same dofs".into(),
+                })?;
             *slot = Some(Cached {
                 active: active.to_vec(),
                 rows,

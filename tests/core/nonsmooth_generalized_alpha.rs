@@ -119,8 +119,7 @@ fn second_order_in_a_smooth_phase() {
             })
             .collect();
         let n = points.len() as f64;
-        let (xs, ys): (Vec<f64>, Vec<f64>) =
-            points.iter().map(|&(h, e)| (h.ln(), e.ln())).unzip();
+        let (xs, ys): (Vec<f64>, Vec<f64>) = points.iter().map(|&(h, e)| (h.ln(), e.ln())).unzip();
         let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
         let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
         let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
@@ -143,13 +142,20 @@ fn no_penetration_and_a_closed_balance_on_the_shipped_bars() {
             let r = reports(&bars);
             for rep in &r {
                 let gap = rep.contacts[0].gap;
-                assert!(gap >= -1e-12, "{name} rho {rho} step {}: gap {gap}", rep.step);
+                assert!(
+                    gap >= -1e-12,
+                    "{name} rho {rho} step {}: gap {gap}",
+                    rep.step
+                );
             }
             let e0 = r[0].kinetic_energy + r[0].strain_energy;
             let gap = balance_gap(&r);
             assert!(gap < 1e-12 * e0, "{name} rho {rho}: balance off by {gap}");
             let impact = r.last().unwrap().work.impact;
-            assert!(impact > 0.0, "{name} rho {rho}: impact dissipation {impact}");
+            assert!(
+                impact > 0.0,
+                "{name} rho {rho}: impact dissipation {impact}"
+            );
         }
     }
 }
@@ -172,7 +178,12 @@ fn no_penetration_and_a_closed_balance_on_the_shipped_bars() {
 #[test]
 fn bar_impacts_against_the_exact_release() {
     let cases = [
-        ("bar_impact", 0.2, 1, [(0.9, -0.01..0.0), (0.5, -0.04..-0.01)]),
+        (
+            "bar_impact",
+            0.2,
+            1,
+            [(0.9, -0.01..0.0), (0.5, -0.04..-0.01)],
+        ),
         (
             "bar_impact_dissimilar",
             2.0 / 7.0,
@@ -187,7 +198,11 @@ fn bar_impacts_against_the_exact_release() {
             assert!(run.error.is_none(), "{:?}", run.error);
             let c = &run.summary.contacts[0];
             let n = c.closed_intervals.len();
-            assert!((1..=intervals).contains(&n), "{name} rho {rho}: {:?}", c.closed_intervals);
+            assert!(
+                (1..=intervals).contains(&n),
+                "{name} rho {rho}: {:?}",
+                c.closed_intervals
+            );
             let release = c.closed_intervals[n - 1].1.expect("released");
             assert!(
                 (release - exact).abs() <= 2.0 * bars.dt + 1e-12,
@@ -255,15 +270,25 @@ fn coulomb_friction_in_the_jump_and_the_smooth_step() {
         if !checked && v[1] > -1e-9 && v_old[1] < -0.5 {
             let removed = v[1] - (v_old[1] - g * dt);
             let dvx = v[0] - v_old[0];
-            assert!((dvx + mu * removed).abs() < 1e-12, "dvx {dvx}, removed {removed}");
+            assert!(
+                (dvx + mu * removed).abs() < 1e-12,
+                "dvx {dvx}, removed {removed}"
+            );
             checked = true;
         }
         reports.push(r);
     }
     assert!(checked, "no impact step found");
     let last = reports.last().unwrap();
-    assert!(stepper.state().v[0].abs() < 1e-12, "{:?}", stepper.state().v);
-    assert_ne!(last.contacts[0].state, pqcontact::contact::ContactState::Open);
+    assert!(
+        stepper.state().v[0].abs() < 1e-12,
+        "{:?}",
+        stepper.state().v
+    );
+    assert_ne!(
+        last.contacts[0].state,
+        pqcontact::contact::ContactState::Open
+    );
     assert!(balance_gap(&reports) < 1e-12, "{}", balance_gap(&reports));
 }
 
@@ -287,7 +312,10 @@ fn scene_keys_and_errors() {
     };
     assert_eq!(restitution, 0.3);
     assert!((alpha.alpha_f - 1.0 / 3.0).abs() < 1e-15, "{alpha:?}");
-    assert_eq!(ok.settings.method.kind(), TimeMethod::NonsmoothGeneralizedAlpha);
+    assert_eq!(
+        ok.settings.method.kind(),
+        TimeMethod::NonsmoothGeneralizedAlpha
+    );
     let explicit = scene(&shipped_nsga("bar_impact", 0.5, "").replace(
         "rho_inf = 0.5",
         "alpha_m = 0.0\nalpha_f = 0.3333333333333333",
@@ -338,11 +366,16 @@ fn scene_keys_and_errors() {
         assert_eq!(msg.lines().count(), 1, "{msg}");
     }
     // restitution under generalized-alpha belongs to the impulse methods
-    let msg = refused(&shipped_nsga("bar_impact", 0.5, "restitution = 0.2").replace(
-        "method = \"nonsmooth_generalized_alpha\"",
-        "method = \"generalized_alpha\"",
-    ));
-    assert!(msg.contains("time.restitution = 0.2: belongs to the impulse methods"), "{msg}");
+    let msg = refused(
+        &shipped_nsga("bar_impact", 0.5, "restitution = 0.2").replace(
+            "method = \"nonsmooth_generalized_alpha\"",
+            "method = \"generalized_alpha\"",
+        ),
+    );
+    assert!(
+        msg.contains("time.restitution = 0.2: belongs to the impulse methods"),
+        "{msg}"
+    );
 
     // a massless node: the corrections need M^-1
     let massless = scene(
@@ -376,4 +409,3 @@ fn scene_keys_and_errors() {
     let err = massless.stepper().err().expect("refused").to_string();
     assert!(err.contains("needs mass at every free dof"), "{err}");
 }
-

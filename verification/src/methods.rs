@@ -34,13 +34,20 @@ pub enum Method {
     /// high-frequency dissipation.
     #[serde(rename = "pqp_generalized_alpha_0_5")]
     PqpGeneralizedAlpha05,
+    /// The nonsmooth generalized-alpha scheme, rho_inf = 0.9, e = 0, no remedy
+    /// (docs/method.md section 5.15).
+    #[serde(rename = "nonsmooth_generalized_alpha_0_9")]
+    NonsmoothGeneralizedAlpha09,
+    /// The nonsmooth generalized-alpha scheme, rho_inf = 0.5, e = 0, no remedy.
+    #[serde(rename = "nonsmooth_generalized_alpha_0_5")]
+    NonsmoothGeneralizedAlpha05,
 }
 
 /// Newmark gamma of [`Method::PqpDissipative`].
 pub const DISSIPATIVE_GAMMA: f64 = 0.6;
 
 impl Method {
-    pub const ALL: [Method; 9] = [
+    pub const ALL: [Method; 11] = [
         Method::PqpPlain,
         Method::PqpMassRedistribution,
         Method::PqpContactStabilized,
@@ -50,6 +57,8 @@ impl Method {
         Method::MoreauJean,
         Method::PqpGeneralizedAlpha09,
         Method::PqpGeneralizedAlpha05,
+        Method::NonsmoothGeneralizedAlpha09,
+        Method::NonsmoothGeneralizedAlpha05,
     ];
 
     pub fn label(self) -> &'static str {
@@ -67,14 +76,17 @@ impl Method {
             Method::PqpGeneralizedAlpha05 => {
                 "PQP, generalized-alpha rho = 0.5, mass redistribution"
             }
+            Method::NonsmoothGeneralizedAlpha09 => "nonsmooth generalized-alpha rho = 0.9, e = 0",
+            Method::NonsmoothGeneralizedAlpha05 => "nonsmooth generalized-alpha rho = 0.5, e = 0",
         }
     }
 
-    /// generalized-alpha's rho_inf for its methods, `None` for the others.
+    /// generalized-alpha's rho_inf for its methods (the nonsmooth scheme's too), `None`
+    /// for the others.
     pub fn rho_inf(self) -> Option<f64> {
         match self {
-            Method::PqpGeneralizedAlpha09 => Some(0.9),
-            Method::PqpGeneralizedAlpha05 => Some(0.5),
+            Method::PqpGeneralizedAlpha09 | Method::NonsmoothGeneralizedAlpha09 => Some(0.9),
+            Method::PqpGeneralizedAlpha05 | Method::NonsmoothGeneralizedAlpha05 => Some(0.5),
             _ => None,
         }
     }
@@ -113,6 +125,9 @@ impl Method {
             Method::MoreauJean => TimeMethod::MoreauJean,
             Method::PqpGeneralizedAlpha09 | Method::PqpGeneralizedAlpha05 => {
                 TimeMethod::GeneralizedAlpha
+            }
+            Method::NonsmoothGeneralizedAlpha09 | Method::NonsmoothGeneralizedAlpha05 => {
+                TimeMethod::NonsmoothGeneralizedAlpha
             }
             _ => TimeMethod::Newmark,
         };
