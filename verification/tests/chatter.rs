@@ -100,6 +100,31 @@ fn small_chatter_map() {
             Scheme::DissipativeMassRedistribution => {
                 check(r.is_some_and(|r| r.0 == 1 && (-0.15..-0.005).contains(&r.2)))
             }
+            // The nonsmooth generalized-alpha scheme (docs/method.md section 5.15): no
+            // penetration at position level (measured <= 7e-18, round-off of u); at
+            // rho_inf = 0.5 at most one spurious opening and never an energy gain
+            // (measured 1-2 intervals, energy -0.20% to -4.3%: the nodes' inelastic jump
+            // at t = 0 and the algorithmic dissipation of the ringing); at 0.9 the
+            // energy stays within 1% (measured -0.94% to +0.06%) but the soft or stiff
+            // short-round-trip pairs chatter (up to 18 intervals). Bands: penetration
+            // < 1e-12; 0.5: <= 2 intervals, energy in (-6%, 0); 0.9: energy in
+            // (-2%, +0.5%).
+            Scheme::Method(
+                m @ (Method::NonsmoothGeneralizedAlpha05 | Method::NonsmoothGeneralizedAlpha09),
+            ) => {
+                let penetration = match &c.outcome {
+                    Outcome::Ran {
+                        max_penetration, ..
+                    } => *max_penetration,
+                    Outcome::Failed { .. } => f64::INFINITY,
+                };
+                let band = if m == Method::NonsmoothGeneralizedAlpha05 {
+                    r.is_some_and(|r| r.0 <= 2 && (-0.06..0.0).contains(&r.2))
+                } else {
+                    r.is_some_and(|r| (-0.02..0.005).contains(&r.2))
+                };
+                check(penetration < 1e-12 && band)
+            }
             _ => {}
         }
     }
@@ -111,6 +136,14 @@ fn small_chatter_map() {
     // Equal bars: mass redistribution meets the acceptance at every Courant number and
     // mesh of the small map (measured: 1 interval, release 1-2 dt late, energy < 0.05%).
     for c in cells(&map, pqp(Method::PqpMassRedistribution))
+        .filter(|c| c.impedance_ratio == 1.0 && c.length_ratio == 1.0)
+    {
+        assert_eq!(c.verdict(), Verdict::Accepted, "{}", what(c));
+    }
+    // Equal bars: the nonsmooth scheme at rho_inf = 0.9 meets the acceptance at every
+    // Courant number and mesh of the small map (measured: 1 interval, release 1-2 dt
+    // late, energy -0.12% to -0.46%).
+    for c in cells(&map, pqp(Method::NonsmoothGeneralizedAlpha09))
         .filter(|c| c.impedance_ratio == 1.0 && c.length_ratio == 1.0)
     {
         assert_eq!(c.verdict(), Verdict::Accepted, "{}", what(c));
