@@ -84,6 +84,14 @@ struct Smooth {
     lcp: Option<LcpRecord>,
 }
 
+/// A velocity jump: W over all dofs, the impulses of every contact that takes part
+/// (their records, per contact), and the LCP's record.
+struct Jump {
+    change: Vec<f64>,
+    impulses: Vec<Option<ContactRecord>>,
+    lcp: Option<LcpRecord>,
+}
+
 /// The solution of one of the scheme's LCPs on the contacts `active`: the
 /// multipliers (forces or impulses) p per active row, lambda, and Lemke's record.
 struct Solved {
@@ -193,10 +201,10 @@ impl NonsmoothGeneralizedAlpha {
             // Newton's law at t_n+: contacts closed and approaching at the start (only
             // at t = 0: every step ends with the jump of the contacts it closes)
             let v = self.state.v.clone();
-            let (jump, imp, lcp) = self.velocity_jump(step, t, geometry, &hit, &v)?;
-            self.apply_corrections(&[], &jump);
-            impulses = imp;
-            start_lcp = lcp;
+            let jump = self.velocity_jump(step, t, geometry, &hit, &v)?;
+            self.apply_corrections(&[], &jump.change);
+            impulses = jump.impulses;
+            start_lcp = jump.lcp;
             lasting.extend(hit);
             lasting.sort_unstable();
         }
@@ -217,8 +225,8 @@ impl NonsmoothGeneralizedAlpha {
             .filter(|&k| gaps[k] <= self.gap_tol)
             .collect();
         let jump = self.velocity_jump(step, t, geometry, &touching, &v_old)?;
-        self.apply_corrections(&shift, &jump.0);
-        add_impulses(&mut impulses, &jump.1);
+        self.apply_corrections(&shift, &jump.change);
+        add_impulses(&mut impulses, &jump.impulses);
 
         self.previous_load = load;
         self.previous_forces.clone_from(&smooth.forces);
@@ -227,7 +235,7 @@ impl NonsmoothGeneralizedAlpha {
         let model = &self.model;
         self.frames = (model.contacts).frames(&model.nodes, &model.dofs, &self.state.u, t);
         let records = self.records(&smooth, &impulses);
-        let lcp = [start_lcp, smooth.lcp, jump.2]
+        let lcp = [start_lcp, smooth.lcp, jump.lcp]
             .into_iter()
             .flatten()
             .reduce(|a, b| LcpRecord {
@@ -413,12 +421,16 @@ impl NonsmoothGeneralizedAlpha {
         (rows, frames, delta_hat): (&[SparseRow], &[Frame], &[f64]),
         touching: &[usize],
         v_old: &[f64],
-    ) -> Result<(Vec<f64>, Vec<Option<ContactRecord>>, Option<LcpRecord>)> {
+    ) -> Result<Jump> {
         let set = &self.model.contacts;
         let mut jump = vec![0.0; self.model.n_dofs()];
         let mut impulses = vec![None; set.len()];
         if touching.is_empty() {
-            return Ok((jump, impulses, None));
+            return Ok(Jump {
+                change: jump,
+                impulses,
+                lcp: None,
+            });
         }
         let dt = self.coefficients.dt;
         let mut w = Vec::new();
@@ -451,7 +463,11 @@ impl NonsmoothGeneralizedAlpha {
         for (&k, r) in touching.iter().zip(records) {
             impulses[k] = Some(r);
         }
-        Ok((jump, impulses, Some(solved.record)))
+        Ok(Jump {
+            change: jump,
+            impulses,
+            lcp: Some(solved.record),
+        })
     }
 
     /// u_n+1 = u~ + U and v_n+1 = v~ + W (a_n+1 stays the smooth one), with their
