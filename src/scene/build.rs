@@ -478,12 +478,7 @@ impl<'a> Builder<'a> {
                 "explicit central differences need penalty contact: set [contact_method] law = \"penalty\" and penalty",
             ));
         }
-        let remedy = match raw.contact_method.remedy {
-            ChatterRemedy::None => None,
-            ChatterRemedy::MassRedistribution => Some("mass_redistribution"),
-            ChatterRemedy::ContactStabilized => Some("contact_stabilized"),
-        };
-        if let Some(remedy) = remedy {
+        if let Some(remedy) = remedy_name(raw.contact_method.remedy) {
             return Err(self.err(
                 "contact_method.remedy",
                 remedy,
@@ -539,12 +534,7 @@ impl<'a> Builder<'a> {
                 "the nonsmooth generalized-alpha scheme enforces the contact at position and velocity level without penalty: use law = \"pqp\"",
             ));
         }
-        let remedy = match raw.contact_method.remedy {
-            ChatterRemedy::None => None,
-            ChatterRemedy::MassRedistribution => Some("mass_redistribution"),
-            ChatterRemedy::ContactStabilized => Some("contact_stabilized"),
-        };
-        if let Some(remedy) = remedy {
+        if let Some(remedy) = remedy_name(raw.contact_method.remedy) {
             return Err(self.err(
                 "contact_method.remedy",
                 remedy,
@@ -1701,5 +1691,15 @@ fn num(v: f64) -> String {
         format!("{v:e}")
     } else {
         v.to_string()
+    }
+}
+
+/// The scene value of a chatter remedy other than "none", for the methods that take
+/// none; `None` for [`ChatterRemedy::None`].
+fn remedy_name(remedy: ChatterRemedy) -> Option<&'static str> {
+    match remedy {
+        ChatterRemedy::None => None,
+        ChatterRemedy::MassRedistribution => Some("mass_redistribution"),
+        ChatterRemedy::ContactStabilized => Some("contact_stabilized"),
     }
 }

@@ -304,17 +304,7 @@ impl NonsmoothGeneralizedAlpha {
         if !lasting.is_empty() {
             let sub = set.select_rows(rows, lasting);
             let s_free = strain(&sub, du, &set.select_rows(delta_hat, lasting));
-            let law = set.law_matrices(lasting);
-            let covered = set.with_covering(self.lemke.clone(), lasting);
-            let solved = self.solve(
-                Pass::Smooth,
-                lasting,
-                sub,
-                law,
-                &s_free,
-                &covered,
-                (step, t),
-            )?;
+            let solved = self.solve(Pass::Smooth, lasting, sub, &s_free, (step, t))?;
             let op = self.op(Pass::Smooth);
             op.apply_forces(&self.smooth, &solved.p, &mut free);
             let set = &self.model.contacts;
@@ -396,10 +386,7 @@ impl NonsmoothGeneralizedAlpha {
             .map(|&k| rows[set.slot(k).normal()].clone())
             .collect();
         let g: Vec<f64> = closed.iter().map(|&k| predicted[k]).collect();
-        let m = closed.len();
-        let law = (Mat::identity(m, m), Mat::identity(m, m));
-        let lemke = self.lemke.clone();
-        let solved = self.solve(Pass::Position, closed, normal, law, &g, &lemke, (step, t))?;
+        let solved = self.solve(Pass::Position, closed, normal, &g, (step, t))?;
         self.correction(Pass::Position, &solved.p, &mut shift);
         for (&k, gap) in closed.iter().zip(&solved.lambda) {
             gaps[k] = *gap;
@@ -446,17 +433,7 @@ impl NonsmoothGeneralizedAlpha {
         }
         let sub = set.select_rows(rows, touching);
         let s_free = strain(&sub, &self.state.v, &w);
-        let law = set.law_matrices(touching);
-        let covered = set.with_covering(self.lemke.clone(), touching);
-        let solved = self.solve(
-            Pass::Velocity,
-            touching,
-            sub,
-            law,
-            &s_free,
-            &covered,
-            (step, t),
-        )?;
+        let solved = self.solve(Pass::Velocity, touching, sub, &s_free, (step, t))?;
         self.correction(Pass::Velocity, &solved.p, &mut jump);
         let set = &self.model.contacts;
         let records = set.records(touching, &solved.p, &solved.lambda, self.gap_tol);
@@ -524,18 +501,22 @@ impl NonsmoothGeneralizedAlpha {
 
     /// Solves the LCP of `pass` on the contacts `active` with rows `rows` (their
     /// operator rebuilt only when the contacts or rows change) for the free strain
-    /// `s_free`: lambda, and p = W^-1 (s_free - G^T lambda).
-    #[allow(clippy::too_many_arguments)]
+    /// `s_free`: lambda, and p = W^-1 (s_free - G^T lambda). The smooth step and the
+    /// jump take the contacts' laws (A, G) and Lemke's friction covering vector; the
+    /// position correction is frictionless on the normal rows (A = G = I).
     fn solve(
         &mut self,
         pass: Pass,
         active: &[usize],
         rows: Vec<SparseRow>,
-        (a, g): (Mat<f64>, Mat<f64>),
         s_free: &[f64],
-        lemke: &Lemke,
         (step, t): (usize, f64),
     ) -> Result<Solved> {
+        let set = &self.model.contacts;
+        let lemke = match pass {
+            Pass::Position => self.lemke.clone(),
+            Pass::Smooth | Pass::Velocity => set.with_covering(self.lemke.clone(), active),
+        };
         let slot = &mut self.operators[pass as usize];
         let fresh = !slot
             .as_ref()
@@ -544,6 +525,13 @@ impl NonsmoothGeneralizedAlpha {
             let cond = match pass {
                 Pass::Smooth => &self.smooth,
                 Pass::Position | Pass::Velocity => &self.impulse,
+            };
+            let (a, g) = match pass {
+                Pass::Position => (
+                    Mat::identity(rows.len(), rows.len()),
+                    Mat::identity(rows.len(), rows.len()),
+                ),
+                Pass::Smooth | Pass::Velocity => set.law_matrices(active),
             };
             let op = cond
                 .operator(rows.clone(), a, g)

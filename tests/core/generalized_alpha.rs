@@ -40,7 +40,7 @@ fn forced_oscillator(rho_inf: f64, dt: f64, t_end: f64) -> Simulation {
 }
 
 /// The exact solution (u, v) of [`forced_oscillator`] at t.
-fn forced_exact(t: f64) -> (f64, f64) {
+pub(crate) fn forced_exact(t: f64) -> (f64, f64) {
     let (m, k, f, big, v0) = (2.0f64, 50.0f64, 10.0f64, std::f64::consts::PI, 1.0f64);
     let omega = (k / m).sqrt();
     let amp = f / (k - m * big * big);
@@ -52,7 +52,7 @@ fn forced_exact(t: f64) -> (f64, f64) {
 }
 
 /// Least-squares slope of log(error) against log(dt).
-fn slope(points: &[(f64, f64)]) -> f64 {
+pub(crate) fn slope(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
     let (xs, ys): (Vec<f64>, Vec<f64>) = points.iter().map(|&(h, e)| (h.ln(), e.ln())).unzip();
     let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);

@@ -4,6 +4,7 @@
 //! balance with the impact dissipation, Newton's law and Coulomb's law in the velocity
 //! jump, and the scene errors of its keys.
 
+use crate::generalized_alpha::{forced_exact, slope};
 use crate::{block_on_floor, repo_path, scene};
 use pqcontact::scene::Scene;
 use pqcontact::time::{Method, StepReport, TimeMethod};
@@ -44,8 +45,8 @@ fn balance_gap(reports: &[StepReport]) -> f64 {
         .fold(0.0, |m: f64, g| m.max(g.abs()))
 }
 
-/// m u'' + k u = F sin(Omega t) (m = 2, k = 50, F = 10, Omega = pi, v0 = 1) with the
-/// nonsmooth scheme at `rho_inf`, or with generalized-alpha when `nonsmooth` is false.
+/// The forced oscillator of tests/core/generalized_alpha.rs (m = 2, k = 50, F = 10,
+/// Omega = pi, v0 = 1, exact solution `forced_exact`) run by `method` at `rho_inf`.
 fn oscillator(method: &str, rho_inf: f64, dt: f64) -> Scene {
     scene(&format!(
         r#"
@@ -71,18 +72,6 @@ fn oscillator(method: &str, rho_inf: f64, dt: f64) -> Scene {
         force = {{ kind = "sine", amplitude = 10.0, frequency = 0.5 }}
         "#
     ))
-}
-
-/// The exact (u, v) of [`oscillator`] at t.
-fn oscillator_exact(t: f64) -> (f64, f64) {
-    let (m, k, f, big, v0) = (2.0f64, 50.0f64, 10.0f64, std::f64::consts::PI, 1.0f64);
-    let omega = (k / m).sqrt();
-    let amp = f / (k - m * big * big);
-    let b = (v0 - amp * big) / omega;
-    (
-        amp * (big * t).sin() + b * (omega * t).sin(),
-        amp * big * (big * t).cos() + b * omega * (omega * t).cos(),
-    )
 }
 
 /// In a smooth phase (no contact) the scheme is generalized-alpha: second order, the
@@ -113,17 +102,12 @@ fn second_order_in_a_smooth_phase() {
                     s.step().unwrap();
                 }
                 let st = s.state();
-                let (u, v) = oscillator_exact(st.t);
+                let (u, v) = forced_exact(st.t);
                 let err = ((st.u[0] - u).powi(2) + ((st.v[0] - v) / 5.0).powi(2)).sqrt();
                 (dt, err)
             })
             .collect();
-        let n = points.len() as f64;
-        let (xs, ys): (Vec<f64>, Vec<f64>) = points.iter().map(|&(h, e)| (h.ln(), e.ln())).unzip();
-        let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
-        let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
-        let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-        let p = sxy / sxx;
+        let p = slope(&points);
         assert!((p - 2.0).abs() < 0.1, "rho {rho}: slope {p}, {points:?}");
     }
 }
