@@ -100,6 +100,23 @@ fn small_chatter_map() {
             Scheme::DissipativeMassRedistribution => {
                 check(r.is_some_and(|r| r.0 == 1 && (-0.15..-0.005).contains(&r.2)))
             }
+            // Generalized-alpha with mass redistribution (docs/method.md section 5.14),
+            // measured on this grid in the full map (reports/chatter.json): at rho_inf =
+            // 0.9 the energy stays where mass redistribution's does (-0.08% to +0.10%;
+            // band 0.5%) and the intervals are the same (1 to 12); at 0.5 the dissipation
+            // leaves at most two spurious openings (measured 1 to 3 intervals) and always
+            // loses energy (-0.12% to -3.6%); bands: <= 3 intervals, energy in (-5%, 0).
+            Scheme::Method(Method::PqpGeneralizedAlpha09) => {
+                check(r.is_some_and(|r| r.2.abs() < 5e-3))
+            }
+            Scheme::Method(Method::PqpGeneralizedAlpha05) => {
+                check(r.is_some_and(|r| r.0 <= 3 && (-0.05..0.0).contains(&r.2)))
+            }
+            // rho_inf = 0.5 without a remedy: the energy stays within a few percent
+            // (measured -4.3% to +0.20%; band (-6%, +0.5%)); its chatter is counted below.
+            Scheme::PlainGeneralizedAlpha => {
+                check(r.is_some_and(|r| (-0.06..0.005).contains(&r.2)))
+            }
             // The nonsmooth generalized-alpha scheme (docs/method.md section 5.15): no
             // penetration at position level (measured <= 7e-18, round-off of u); at
             // rho_inf = 0.5 at most one spurious opening and never an energy gain
@@ -134,12 +151,26 @@ fn small_chatter_map() {
         failures.join("\n")
     );
     // Equal bars: mass redistribution meets the acceptance at every Courant number and
-    // mesh of the small map (measured: 1 interval, release 1-2 dt late, energy < 0.05%).
-    for c in cells(&map, pqp(Method::PqpMassRedistribution))
-        .filter(|c| c.impedance_ratio == 1.0 && c.length_ratio == 1.0)
-    {
-        assert_eq!(c.verdict(), Verdict::Accepted, "{}", what(c));
+    // mesh of the small map (measured: 1 interval, release 1-2 dt late, energy < 0.05%),
+    // and so does generalized-alpha at rho_inf = 0.9 with it (energy <= 0.04%).
+    for m in [Method::PqpMassRedistribution, Method::PqpGeneralizedAlpha09] {
+        for c in cells(&map, pqp(m)).filter(|c| c.impedance_ratio == 1.0 && c.length_ratio == 1.0) {
+            assert_eq!(c.verdict(), Verdict::Accepted, "{}", what(c));
+        }
     }
+    // Numerical dissipation alone does not remove the chatter: generalized-alpha at
+    // rho_inf = 0.5 without a remedy opens spuriously in 30 of the 36 runs (measured);
+    // asserted: in at least two thirds.
+    let plain: Vec<_> = cells(&map, Scheme::PlainGeneralizedAlpha).collect();
+    let chattering = plain
+        .iter()
+        .filter(|c| ran(c).is_some_and(|r| r.0 >= 2))
+        .count();
+    assert!(
+        3 * chattering >= 2 * plain.len(),
+        "plain generalized-alpha chattered in {chattering} of {} runs",
+        plain.len()
+    );
     // Equal bars: the nonsmooth scheme at rho_inf = 0.9 meets the acceptance at every
     // Courant number and mesh of the small map (measured: 1 interval, release 1-2 dt
     // late, energy -0.12% to -0.46%).
