@@ -83,6 +83,11 @@ impl Condensation {
         &self.factor
     }
 
+    /// K0bar_ff, the matrix [`Self::factor`] factors (assembled anew from K0bar).
+    pub fn k0_ff(&self) -> SparseMatrix {
+        free_block(&self.k0, self.n_free)
+    }
+
     /// The candidate contact dofs (the columns of Y).
     pub fn contact_dofs(&self) -> usize {
         self.dofs.len()

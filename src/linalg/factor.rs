@@ -14,18 +14,20 @@ use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::sparse::linalg::cholesky::supernodal::{SupernodalLltRef, SymbolicSupernodalCholesky};
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, SymbolicCholesky, SymbolicCholeskyRaw,
-};
+use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymbolicCholeskyRaw};
 use faer::sparse::linalg::triangular_solve as sparse_triangular;
 use faer::sparse::SparseColMatRef;
 use faer::{get_global_parallelism, Accum, ColMut, ColRef, Conj, Mat, MatMut, Par, Side};
 use std::sync::Arc;
 
+pub use crate::linalg::ordering::Ordering;
+
 /// A = P^T L L^T P, factored once.
 #[derive(Clone)]
 pub struct Factor {
     symbolic: Arc<SymbolicCholesky<usize>>,
+    /// The ordering of `symbolic`: [`Ordering::Amd`] or [`Ordering::NestedDissection`].
+    ordering: Ordering,
     /// The values of L, in the layout of `symbolic`.
     values: Vec<f64>,
 }
@@ -68,27 +70,32 @@ pub enum FactorError {
 }
 
 impl Factor {
-    /// Factors the symmetric positive definite `a` from its lower triangle.
+    /// Factors the symmetric positive definite `a` from its lower triangle, in the
+    /// ordering of fewer entries in L ([`Ordering::Fewest`]).
     pub fn new(a: SparseColMatRef<'_, usize, f64>) -> Result<Self, FactorError> {
-        let symbolic = factorize_symbolic_cholesky(
-            a.symbolic(),
-            Side::Lower,
-            Default::default(),
-            Default::default(),
-        )
-        .map_err(|_| FactorError::TooLarge)?;
-        Self::numeric(Arc::new(symbolic), a)
+        Self::with_ordering(a, Ordering::default())
+    }
+
+    /// Factors `a` (as [`Self::new`]) in the fill-reducing ordering `ordering`.
+    pub fn with_ordering(
+        a: SparseColMatRef<'_, usize, f64>,
+        ordering: Ordering,
+    ) -> Result<Self, FactorError> {
+        let (symbolic, ordering) = crate::linalg::ordering::analyse(a.symbolic(), ordering)
+            .map_err(|_| FactorError::TooLarge)?;
+        Self::numeric(Arc::new(symbolic), ordering, a)
     }
 
     /// Factors `a`, of the same pattern as the matrix this factor came from, reusing
     /// its symbolic analysis (ordering and elimination tree).
     pub fn refactor(&self, a: SparseColMatRef<'_, usize, f64>) -> Result<Self, FactorError> {
-        Self::numeric(self.symbolic.clone(), a)
+        Self::numeric(self.symbolic.clone(), self.ordering, a)
     }
 
     /// The numeric factorisation of `a` on the analysis `symbolic`.
     fn numeric(
         symbolic: Arc<SymbolicCholesky<usize>>,
+        ordering: Ordering,
         a: SparseColMatRef<'_, usize, f64>,
     ) -> Result<Self, FactorError> {
         let mut values = vec![0.0; symbolic.len_val()];
@@ -105,7 +112,17 @@ impl Factor {
                 Default::default(),
             )
             .map_err(|_| FactorError::NotPositiveDefinite)?;
-        Ok(Self { symbolic, values })
+        Ok(Self {
+            symbolic,
+            ordering,
+            values,
+        })
+    }
+
+    /// The fill-reducing ordering this factor uses ([`Ordering::Amd`] or
+    /// [`Ordering::NestedDissection`]).
+    pub fn ordering(&self) -> Ordering {
+        self.ordering
     }
 
     pub fn n(&self) -> usize {

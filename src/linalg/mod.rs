@@ -1,8 +1,10 @@
-//! Linear algebra: every sparse Cholesky ([`factor`]), one Lanczos (`lanczos`,
+//! Linear algebra: every sparse Cholesky ([`factor`]) and its fill-reducing
+//! ordering ([`ordering`]), one Lanczos (`lanczos`,
 //! crate-private), the shift-invert eigensolver built on both ([`shift_invert`]), and
 //! the inverse of a principal block kept while its index set changes ([`principal`]).
 
 pub mod factor;
 pub(crate) mod lanczos;
+pub mod ordering;
 pub mod principal;
 pub mod shift_invert;

@@ -26,6 +26,7 @@ mod modal;
 mod modes;
 mod moreau_jean;
 mod newmark;
+mod ordering;
 mod pairing;
 mod penalty;
 mod principal_inverse;

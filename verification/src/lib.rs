@@ -10,6 +10,7 @@ pub mod h_structure;
 pub mod lcp_robustness;
 pub mod methods;
 pub mod observe;
+pub mod ordering;
 pub mod parallel;
 pub mod penalty_limit;
 pub mod performance;

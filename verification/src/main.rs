@@ -1,8 +1,11 @@
 //! `pqcontact-verification`: convergence studies of the paper's examples.
 
 use clap::{Parser, Subcommand};
+use pqcontact::linalg::factor::Ordering;
 use pqcontact::scene::{ContactNormalSection, SceneFile};
-use pqcontact_verification::{bars, chatter, parallel, performance, report, scale, wedge};
+use pqcontact_verification::{
+    bars, chatter, ordering, parallel, performance, report, scale, wedge,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -118,6 +121,28 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The fill-reducing ordering of K0bar_ff on a punch scene at n x n elements:
+    /// AMD against nested dissection (entries of L, factorisation, median solve)
+    /// and which one the factor keeps.
+    Ordering {
+        /// Punch scene with one block [default: scenes/punch_friction.toml].
+        scene: Option<PathBuf>,
+        /// Elements along each side of the block.
+        #[arg(long, value_delimiter = ',', default_value = "10,20,40,100,224")]
+        n: Vec<usize>,
+        /// Solves timed per ordering at least (and 50 ms of them; the median).
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        /// Run exactly this many solves per ordering and time none (for a profiler).
+        #[arg(long)]
+        solves: Option<usize>,
+        /// Only this ordering [default: both].
+        #[arg(long, value_enum)]
+        only: Option<FillOrdering>,
+        /// Print JSON instead of Markdown.
+        #[arg(long)]
+        json: bool,
+    },
     /// Rigid-body problems with exact answers in rapier (default and tuned settings)
     /// and, where it can model them, pqcontact on deformable bodies; and a stack of
     /// boxes at rest (issue 14).
@@ -129,6 +154,13 @@ enum Command {
         #[arg(long)]
         write_golden: bool,
     },
+}
+
+/// A fill-reducing ordering on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FillOrdering {
+    Amd,
+    NestedDissection,
 }
 
 fn main() -> ExitCode {
@@ -186,6 +218,21 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             repeats,
             json,
         } => scale_study(scene, &n, repeats, json),
+        Command::Ordering {
+            scene,
+            n,
+            repeats,
+            solves,
+            only,
+            json,
+        } => {
+            let orderings = match only {
+                None => vec![Ordering::Amd, Ordering::NestedDissection],
+                Some(FillOrdering::Amd) => vec![Ordering::Amd],
+                Some(FillOrdering::NestedDissection) => vec![Ordering::NestedDissection],
+            };
+            ordering_study(scene, &n, &orderings, repeats, solves, json)
+        }
         Command::Rigid { json, write_golden } => {
             use pqcontact_verification::rigid;
             if write_golden {
@@ -267,8 +314,8 @@ fn scale_study(
     let (file, raw) = load_or(scene, "punch_friction")?;
     if !json {
         println!("## {file}: cost per step at scale (wall clock; meshes set up in under 1 s are run until 0.5 s of stepping)\n");
-        println!("| n x n | dofs | contact dofs | nnz(L) | nnz(Y) | setup | one solve | runs | mean step | step / solve | last 10 steps | / solve | free increment | LCP | recovery |");
-        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        println!("| n x n | dofs | contact dofs | ordering | nnz(L) | nnz(Y) | setup | one solve | runs | mean step | step / solve | last 10 steps | / solve | free increment | LCP | recovery |");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
     let mut points = Vec::new();
     for &n in sizes {
@@ -282,13 +329,55 @@ fn scale_study(
                 }
             };
             println!(
-                "| {n} x {n} | {} | {} | {} | {} | {:.2} s | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} | {} |",
-                p.dofs, p.contact_dofs, p.factor_nnz, p.contact_columns_nnz, p.setup_s,
+                "| {n} x {n} | {} | {} | {} | {} | {} | {:.2} s | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} | {} |",
+                p.dofs, p.contact_dofs, p.ordering, p.factor_nnz, p.contact_columns_nnz, p.setup_s,
                 ms(p.solve_s), p.runs, ms(p.step_s), p.ratio, ms(p.late_step_s), p.late_ratio,
                 ms(p.free_increment_s), ms(p.lcp_s), ms(p.recovery_s)
             );
         }
         points.push(p);
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&points).expect("serialises")
+        );
+    }
+    Ok(())
+}
+
+fn ordering_study(
+    scene: Option<PathBuf>,
+    sizes: &[usize],
+    orderings: &[Ordering],
+    repeats: usize,
+    solves: Option<usize>,
+    json: bool,
+) -> pqcontact::error::Result<()> {
+    let (file, raw) = load_or(scene, "punch_friction")?;
+    if !json {
+        println!("## {file}: fill-reducing ordering of K0bar_ff (wall clock)\n");
+        println!("| n x n | free dofs | ordering | nnz(L) stored | nnz(L) by column | supernodal | analysis + factorisation | one solve | kept |");
+        println!("|---|---|---|---|---|---|---|---|---|");
+    }
+    let mut points = Vec::new();
+    for &n in sizes {
+        for p in ordering::compare(&raw, &file, n, orderings, repeats, solves)? {
+            if !json {
+                println!(
+                    "| {n} x {n} | {} | {} | {} | {} | {} | {:.3} s | {:.1} us | {} |",
+                    p.free_dofs,
+                    p.ordering,
+                    p.factor_nnz,
+                    p.column_nnz,
+                    p.supernodal,
+                    p.factor_s,
+                    p.solve_s * 1e6,
+                    if p.chosen { "yes" } else { "" }
+                );
+            }
+            points.push(p);
+        }
     }
     if json {
         println!(

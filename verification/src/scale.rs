@@ -20,6 +20,8 @@ pub struct ScalePoint {
     pub dofs: usize,
     /// Candidate contact dofs: the columns of Y = L^-1 P E_c.
     pub contact_dofs: usize,
+    /// The fill-reducing ordering of L ("amd" or "nested dissection").
+    pub ordering: String,
     /// Stored entries of L and of Y.
     pub factor_nnz: usize,
     pub contact_columns_nnz: usize,
@@ -79,7 +81,8 @@ pub fn measure(raw: &SceneFile, file: &str, n: usize, repeats: usize) -> Result<
     }
     solves.sort_unstable();
     let solve_s = solves[solves.len() / 2].as_secs_f64();
-    let (contact_dofs, factor_nnz, contact_columns_nnz) = (
+    let (ordering, contact_dofs, factor_nnz, contact_columns_nnz) = (
+        factor.ordering(),
         condensation.contact_dofs(),
         factor.nnz(),
         condensation.contact_columns_nnz(),
@@ -120,6 +123,7 @@ pub fn measure(raw: &SceneFile, file: &str, n: usize, repeats: usize) -> Result<
         n,
         dofs: scene.model.n_dofs(),
         contact_dofs,
+        ordering: crate::ordering::name(ordering).into(),
         factor_nnz,
         contact_columns_nnz,
         setup_s,

@@ -1,0 +1,111 @@
+//! The fill-reducing ordering of K0bar_ff on the punch at n x n elements
+//! (`pqcontact-verification ordering`): for AMD and for nested dissection, the
+//! entries of L, the analysis and factorisation time and the median forward and back
+//! substitution, and which of the two [`Factor::new`] keeps.
+//!
+//! Times are wall clock, one factorisation and the median of at least `repeats`
+//! solves (and of 50 ms of them) per ordering; `--solves` instead runs exactly that
+//! many solves per ordering and times nothing else, for a profiler
+//! (benches/comparing-revisions.md counts their instructions with callgrind).
+
+use crate::scale::refined;
+use pqcontact::error::{Error, Result};
+use pqcontact::linalg::factor::{Factor, Ordering};
+use pqcontact::linalg::ordering::column_entries;
+use pqcontact::scene::{Scene, SceneFile};
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// One ordering of one mesh.
+#[derive(Debug, Clone, Serialize)]
+pub struct OrderingPoint {
+    /// Elements along each side.
+    pub n: usize,
+    /// Rows of K0bar_ff.
+    pub free_dofs: usize,
+    /// "amd" or "nested dissection".
+    pub ordering: String,
+    /// Stored entries of L (with the supernodes' dense blocks), and its entries
+    /// counted column by column ([`pqcontact::linalg::ordering::column_entries`]).
+    pub factor_nnz: usize,
+    pub column_nnz: usize,
+    pub supernodal: bool,
+    /// Symbolic analysis (with the ordering) and numeric factorisation.
+    pub factor_s: f64,
+    /// The median forward and back substitution (0 when `solves` was given).
+    pub solve_s: f64,
+    /// Whether [`Factor::new`] keeps this ordering for this matrix.
+    pub chosen: bool,
+}
+
+/// The name an ordering is printed with.
+pub fn name(ordering: Ordering) -> &'static str {
+    match ordering {
+        Ordering::Amd => "amd",
+        Ordering::NestedDissection => "nested dissection",
+        Ordering::Fewest => "fewest",
+    }
+}
+
+/// Factors the punch's K0bar_ff at n x n with each of `orderings`; with `solves`,
+/// runs exactly that many solves with each instead of timing them.
+pub fn compare(
+    raw: &SceneFile,
+    file: &str,
+    n: usize,
+    orderings: &[Ordering],
+    repeats: usize,
+    solves: Option<usize>,
+) -> Result<Vec<OrderingPoint>> {
+    let scene = Scene::from_raw(refined(raw, n)?, file, "ordering")?;
+    let sim = scene.simulation()?;
+    let a = sim.condensation().k0_ff();
+    let chosen = sim.condensation().factor().ordering();
+    let mut points = Vec::new();
+    for &ordering in orderings {
+        let start = Instant::now();
+        let factor = Factor::with_ordering(a.as_ref(), ordering)
+            .map_err(|e| Error::Model(format!("{file} at {n} x {n}: K0bar_ff: {e}")))?;
+        let factor_s = start.elapsed().as_secs_f64();
+        let rhs = vec![1.0; factor.n()];
+        let solve_s = match solves {
+            Some(count) => {
+                for _ in 0..count {
+                    let mut x = rhs.clone();
+                    factor.solve_in_place(&mut x);
+                    std::hint::black_box(&x);
+                }
+                0.0
+            }
+            None => median_solve(&factor, &rhs, repeats),
+        };
+        points.push(OrderingPoint {
+            n,
+            free_dofs: factor.n(),
+            ordering: name(factor.ordering()).into(),
+            factor_nnz: factor.nnz(),
+            column_nnz: column_entries(a.symbolic(), ordering)
+                .map_err(|e| Error::Model(format!("{file} at {n} x {n}: K0bar_ff: {e}")))?,
+            supernodal: factor.is_supernodal(),
+            factor_s,
+            solve_s,
+            chosen: factor.ordering() == chosen,
+        });
+    }
+    Ok(points)
+}
+
+/// The median of at least `repeats` solves and of 50 ms of them.
+fn median_solve(factor: &Factor, rhs: &[f64], repeats: usize) -> f64 {
+    let mut times = Vec::new();
+    while times.len() < repeats.max(1) || times.iter().sum::<Duration>() < Duration::from_millis(50)
+    {
+        let mut x = rhs.to_vec();
+        let start = Instant::now();
+        factor.solve_in_place(&mut x);
+        times.push(start.elapsed());
+        std::hint::black_box(&x);
+    }
+    times.sort_unstable();
+    times[times.len() / 2].as_secs_f64()
+}
