@@ -16,7 +16,7 @@ use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner}
 fn fe_matrix(nx: usize, ny: usize, mut next: impl FnMut() -> f64) -> SparseMatrix {
     let node = |i: usize, j: usize| j * (nx + 1) + i;
     // dofs of the nodes above the bottom row, numbered row by row
-    let dof = |n: usize, c: usize| (n >= nx + 1).then(|| 2 * (n - (nx + 1)) + c);
+    let dof = |n: usize, c: usize| (n > nx).then(|| 2 * (n - (nx + 1)) + c);
     let n_dofs = 2 * (nx + 1) * ny;
     let mut t = TripletAssembler::default();
     for j in 0..ny {
