@@ -5,11 +5,11 @@ use crate::fem::element::LocalMatrix;
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
 
 /// Sparse matrix type used throughout: compressed columns, `usize` indices.
-pub(crate) type SparseMatrix = SparseColMat<usize, f64>;
+pub type SparseMatrix = SparseColMat<usize, f64>;
 
 /// Collects `(row, col, value)` entries; duplicates are summed on [`Self::build`].
 #[derive(Debug, Clone, Default)]
-pub(crate) struct TripletAssembler {
+pub struct TripletAssembler {
     entries: Vec<Triplet<usize, usize, f64>>,
 }
 

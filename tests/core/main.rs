@@ -27,6 +27,7 @@ mod modes;
 mod moreau_jean;
 mod newmark;
 mod nonsmooth_generalized_alpha;
+mod ordering;
 mod pairing;
 mod penalty;
 mod principal_inverse;
