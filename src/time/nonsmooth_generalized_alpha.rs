@@ -5,14 +5,14 @@
 //! The motion splits into a smooth part and jumps. One step solves three problems,
 //! each in its own function:
 //!
-//! 1. [`smooth_step`]: the generalized-alpha step of section 5.14, with the PQP
+//! 1. `smooth_step`: the generalized-alpha step of section 5.14, with the PQP
 //!    contact force only on the contacts in lasting contact (closed at t_n and not
 //!    approaching); a contact that is hit is left free in this step, so no impact
 //!    enters the acceleration a_n+1.
-//! 2. [`position_correction`]: u_n+1 = u~ + U with M U = -B_n^T nu, the gap at
+//! 2. `position_correction`: u_n+1 = u~ + U with M U = -B_n^T nu, the gap at
 //!    t_n+1 >= 0 complementary to -nu >= 0 (frictionless, normal rows): a shift of
 //!    the positions that changes neither v nor a.
-//! 3. [`velocity_jump`]: v_n+1 = v~ + W with M W = -B^T Lambda on the contacts closed
+//! 3. `velocity_jump`: v_n+1 = v~ + W with M W = -B^T Lambda on the contacts closed
 //!    at t_n+1: Newton's impact law U_n+ + e U_n- >= 0 complementary to -Lambda_n and
 //!    Coulomb's law at velocity level (the LCP of Moreau-Jean, section 5.10, on M).
 //!
