@@ -3,7 +3,7 @@
 //! trapezoidal rule, the energy balance with the algorithmic dissipation, and the bar
 //! impact.
 
-use crate::{bar_impact_with, scene, shipped};
+use crate::{bar_impact_with, oscillator_scene, scene, shipped, SINE_LOAD};
 use pqcontact::scene::Scene;
 use pqcontact::time::{GeneralizedAlpha, Method, Simulation, State, StepReport};
 
@@ -13,30 +13,10 @@ const RHOS: [f64; 5] = [0.0, 0.3, 0.5, 0.9, 1.0];
 /// m u'' + k u = F sin(Omega t) with m = 2, k = 50 (omega = 5), F = 10, Omega = pi,
 /// u0 = 0, v0 = 1, run with generalized-alpha at `rho_inf`.
 fn forced_oscillator(rho_inf: f64, dt: f64, t_end: f64) -> Simulation {
-    scene(&format!(
-        r#"
-        [time]
-        dt = {dt}
-        t_end = {t_end}
-        method = "generalized_alpha"
-        rho_inf = {rho_inf:?}
-        [[nodes]]
-        name = "m"
-        x = 0.0
-        velocity = 1.0
-        [[point_masses]]
-        node = "m"
-        mass = 2.0
-        [[springs]]
-        node1 = "m"
-        stiffness = 50.0
-        [[loads]]
-        node = "m"
-        force = {{ kind = "sine", amplitude = 10.0, frequency = 0.5 }}
-        "#
-    ))
-    .simulation()
-    .unwrap()
+    let time = format!(
+        "dt = {dt}\nt_end = {t_end}\nmethod = \"generalized_alpha\"\nrho_inf = {rho_inf:?}"
+    );
+    oscillator_scene(&time, SINE_LOAD).simulation().unwrap()
 }
 
 /// The exact solution (u, v) of [`forced_oscillator`] at t.
@@ -245,33 +225,12 @@ fn energy_balance_closes_with_the_algorithmic_dissipation() {
         assert!(last > 0.0, "rho {rho}: {last}");
         dissipated.push(last);
 
-        let mut sim = scene(&format!(
-            r#"
-            [time]
-            dt = 0.01
-            t_end = 3.0
-            method = "generalized_alpha"
-            rho_inf = {rho:?}
-            [damping]
-            rayleigh_alpha = 0.3
-            rayleigh_beta = 0.01
-            [[nodes]]
-            name = "m"
-            x = 0.0
-            velocity = 1.0
-            [[point_masses]]
-            node = "m"
-            mass = 2.0
-            [[springs]]
-            node1 = "m"
-            stiffness = 50.0
-            [[loads]]
-            node = "m"
-            force = {{ kind = "sine", amplitude = 10.0, frequency = 0.5 }}
-            "#
-        ))
-        .simulation()
-        .unwrap();
+        let time =
+            format!("dt = 0.01\nt_end = 3.0\nmethod = \"generalized_alpha\"\nrho_inf = {rho:?}");
+        let damping = "[damping]\nrayleigh_alpha = 0.3\nrayleigh_beta = 0.01\n";
+        let mut sim = oscillator_scene(&time, &format!("{damping}{SINE_LOAD}"))
+            .simulation()
+            .unwrap();
         for _ in 0..300 {
             let r = sim.step().unwrap();
             let w = r.work;

@@ -117,6 +117,22 @@ pub fn scene(text: &str) -> Scene {
     Scene::from_toml(text, "test.toml", "test").expect("test scene is valid")
 }
 
+/// The one-dof oscillator of the time-scheme tests: a mass of 2 on a spring of 50 to
+/// ground (omega = 5), from u = 0 at v = 1. `time` holds the `[time]` keys, `tables`
+/// any further tables (loads, damping, contact_method).
+pub fn oscillator_scene(time: &str, tables: &str) -> Scene {
+    scene(&format!(
+        "[time]\n{time}\n{tables}\n\
+         [[nodes]]\nname = \"m\"\nx = 0.0\nvelocity = 1.0\n\
+         [[point_masses]]\nnode = \"m\"\nmass = 2.0\n\
+         [[springs]]\nnode1 = \"m\"\nstiffness = 50.0\n"
+    ))
+}
+
+/// The oscillator's forcing in the second-order tests: 10 sin(pi t).
+pub const SINE_LOAD: &str =
+    "[[loads]]\nnode = \"m\"\nforce = { kind = \"sine\", amplitude = 10.0, frequency = 0.5 }\n";
+
 /// A 2 x 1 plane-strain block (E = 1000, nu = 0.3, 4 x 2 Q4) on rollers (bottom held
 /// in y, left in x) under a rigid plate through (3, `y_right`) and (-1, `y_left`)
 /// moving down at 0.01 per second, dt = 0.1 to t = 1, with one rigid contact entry

@@ -1,29 +1,13 @@
 //! Newmark in total form (docs/method.md section 3) on problems with exact discrete
 //! solutions.
 
-use crate::scene;
+use crate::{oscillator_scene, scene};
 use pqcontact::time::Simulation;
 
 fn oscillator(dt: f64, t_end: f64, extra: &str) -> Simulation {
-    let s = scene(&format!(
-        r#"
-        [time]
-        dt = {dt}
-        t_end = {t_end}
-        [[nodes]]
-        name = "m"
-        x = 0.0
-        velocity = 1.0
-        [[point_masses]]
-        node = "m"
-        mass = 2.0
-        [[springs]]
-        node1 = "m"
-        stiffness = 50.0
-        {extra}
-        "#
-    ));
-    s.simulation().unwrap()
+    oscillator_scene(&format!("dt = {dt}\nt_end = {t_end}"), extra)
+        .simulation()
+        .unwrap()
 }
 
 /// Trapezoidal rule on m u'' + k u = 0, u0 = 0, v0: the discrete solution is exactly

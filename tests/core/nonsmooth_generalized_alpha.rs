@@ -5,7 +5,7 @@
 //! jump, and the scene errors of its keys.
 
 use crate::generalized_alpha::{forced_exact, slope};
-use crate::{block_on_floor, repo_path, scene};
+use crate::{block_on_floor, oscillator_scene, repo_path, scene, SINE_LOAD};
 use pqcontact::scene::Scene;
 use pqcontact::time::{Method, StepReport, TimeMethod};
 
@@ -48,30 +48,11 @@ fn balance_gap(reports: &[StepReport]) -> f64 {
 /// The forced oscillator of tests/core/generalized_alpha.rs (m = 2, k = 50, F = 10,
 /// Omega = pi, v0 = 1, exact solution `forced_exact`) run by `method` at `rho_inf`.
 fn oscillator(method: &str, rho_inf: f64, dt: f64) -> Scene {
-    scene(&format!(
-        r#"
-        [time]
-        dt = {dt}
-        t_end = 2.0
-        method = "{method}"
-        rho_inf = {rho_inf:?}
-        [contact_method]
-        remedy = "none"
-        [[nodes]]
-        name = "m"
-        x = 0.0
-        velocity = 1.0
-        [[point_masses]]
-        node = "m"
-        mass = 2.0
-        [[springs]]
-        node1 = "m"
-        stiffness = 50.0
-        [[loads]]
-        node = "m"
-        force = {{ kind = "sine", amplitude = 10.0, frequency = 0.5 }}
-        "#
-    ))
+    let time = format!("dt = {dt}\nt_end = 2.0\nmethod = \"{method}\"\nrho_inf = {rho_inf:?}");
+    oscillator_scene(
+        &time,
+        &format!("[contact_method]\nremedy = \"none\"\n{SINE_LOAD}"),
+    )
 }
 
 /// In a smooth phase (no contact) the scheme is generalized-alpha: second order, the
