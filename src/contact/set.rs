@@ -306,6 +306,32 @@ impl ContactSet {
             .collect()
     }
 
+    /// The records of every contact at rest in `frames` under the row forces `p`
+    /// (a step-0 report): open beyond `gap_tol`, else stuck with friction and closed
+    /// without.
+    pub(crate) fn resting_records(
+        &self,
+        frames: &[Frame],
+        p: &[f64],
+        gap_tol: f64,
+    ) -> Vec<ContactRecord> {
+        (self.slots.iter().zip(frames))
+            .map(|(s, f)| ContactRecord {
+                normal_force: p[s.normal()],
+                tangential_force: s.tangent().map_or(0.0, |r| p[r]),
+                gap: f.gap,
+                slip: 0.0,
+                state: if f.gap > gap_tol {
+                    ContactState::Open
+                } else if self.law(s.contact).is_frictional() {
+                    ContactState::Stick
+                } else {
+                    ContactState::Closed
+                },
+            })
+            .collect()
+    }
+
     /// The force p of each row of B, in order (tangent, then normal, per contact),
     /// from every contact's `records`.
     pub fn row_forces<'a>(

@@ -171,15 +171,7 @@ impl NonsmoothGeneralizedAlpha {
     /// The report of the initial state: contacts closed within round-off of zero gap.
     pub fn initial_report(&self) -> StepReport {
         let set = &self.model.contacts;
-        let contacts = (set.slots().iter().zip(&self.frames))
-            .map(|(s, f)| ContactRecord {
-                normal_force: self.previous_forces[s.normal()],
-                tangential_force: s.tangent().map_or(0.0, |r| self.previous_forces[r]),
-                gap: f.gap,
-                slip: 0.0,
-                state: closed_state(set.law(s.contact).is_frictional(), f.gap, 0.0, self.gap_tol),
-            })
-            .collect();
+        let contacts = set.resting_records(&self.frames, &self.previous_forces, self.gap_tol);
         self.report(contacts, None)
     }
 

@@ -11,7 +11,7 @@ use super::work::{StepMotion, Velocities};
 use super::{stabilized, LcpRecord, LcpSettings, Scheme, State, StepReport};
 use super::{StepTimes, Work};
 use crate::contact::condense::{Condensation, ContactOperator};
-use crate::contact::{ContactRecord, ContactState, Frame};
+use crate::contact::{ContactRecord, Frame};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, Robust};
@@ -323,26 +323,8 @@ impl Simulation {
     /// The report of the initial state (step 0): contacts closed when their gap is
     /// within round-off of zero, no forces.
     pub(crate) fn initial_report(&self) -> StepReport {
-        let (set, p) = (&self.model.contacts, &self.previous_forces);
-        let contacts = (set.slots().iter().zip(&self.frames))
-            .map(|(s, f)| {
-                let gap = f.gap;
-                let state = if gap > self.gap_tol {
-                    ContactState::Open
-                } else if set.law(s.contact).is_frictional() {
-                    ContactState::Stick
-                } else {
-                    ContactState::Closed
-                };
-                ContactRecord {
-                    normal_force: p[s.normal()],
-                    tangential_force: s.tangent().map_or(0.0, |r| p[r]),
-                    gap,
-                    slip: 0.0,
-                    state,
-                }
-            })
-            .collect();
+        let set = &self.model.contacts;
+        let contacts = set.resting_records(&self.frames, &self.previous_forces, self.gap_tol);
         self.report(contacts, None)
     }
 
