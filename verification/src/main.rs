@@ -247,8 +247,7 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             }
             let c = rigid::full()?;
             if json {
-                let text = serde_json::to_string_pretty(&rigid::json_list(&c)).expect("serialises");
-                println!("{text}");
+                print_json(&rigid::json_list(&c));
             } else {
                 print!("{}", rigid::markdown(&c));
             }
@@ -339,10 +338,7 @@ fn scale_study(
         points.push(p);
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&points).expect("serialises")
-        );
+        print_json(&points);
     }
     Ok(())
 }
@@ -381,10 +377,7 @@ fn ordering_study(
         }
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&points).expect("serialises")
-        );
+        print_json(&points);
     }
     Ok(())
 }
@@ -395,10 +388,7 @@ fn chatter_study(json: bool) -> pqcontact::error::Result<()> {
     let reading = chatter::paper_reading(&base)?;
     if json {
         let all = serde_json::json!({ "map": map, "paper_reading": reading });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&all).expect("serialises")
-        );
+        print_json(&all);
     } else {
         println!("{}", report::chatter::markdown(&map, &reading));
     }
@@ -496,10 +486,7 @@ fn wedge(
         }
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&all).expect("serialises")
-        );
+        print_json(&all);
         return Ok(());
     }
     println!("## P / (E* a tan(theta)), face normal against body normal\n");
@@ -590,10 +577,15 @@ fn refinement(scenes: &[PathBuf], levels: &[usize], json: bool) -> pqcontact::er
         );
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&all).expect("serialises")
-        );
+        print_json(&all);
     }
     Ok(())
+}
+
+/// Prints `value` as pretty JSON (the `--json` output of every study).
+fn print_json(value: &impl serde::Serialize) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).expect("serialises")
+    );
 }
