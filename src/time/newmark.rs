@@ -8,7 +8,7 @@ use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::generalized_alpha::GeneralizedAlpha;
 use super::operators::Pass;
 use super::scheme::Carried;
-use super::State;
+use super::{LcpRecord, State, StepReport, Work};
 use crate::contact::{ContactRecord, SparseRow};
 use crate::error::Result;
 use crate::fem::assembly::{combine, diagonal_block, half_quadratic_form, mul_add, SparseMatrix};
@@ -224,6 +224,28 @@ impl Products {
     /// u^T K u / 2 of the state whose K u is kept.
     pub fn strain_energy(&self, u: &[f64]) -> f64 {
         0.5 * super::work::dot(&self.ku, u)
+    }
+
+    /// The report of step `step` ending in `state`, its energies from these products
+    /// ([`StepReport::measure`] without the two O(nnz) quadratic forms).
+    pub fn report(
+        &self,
+        model: &Model,
+        state: &State,
+        step: usize,
+        contacts: Vec<ContactRecord>,
+        lcp: Option<LcpRecord>,
+        work: Work,
+    ) -> StepReport {
+        StepReport {
+            step,
+            t: state.t,
+            contacts,
+            lcp,
+            kinetic_energy: self.kinetic_energy(model, &state.v),
+            strain_energy: self.strain_energy(&state.u),
+            work,
+        }
     }
 
     /// K u of the updated state `u`. With M diagonal and C = 0, a Newmark step's K du

@@ -568,15 +568,8 @@ impl NonsmoothGeneralizedAlpha {
     }
 
     fn report(&self, contacts: Vec<ContactRecord>, lcp: Option<LcpRecord>) -> StepReport {
-        StepReport {
-            step: self.step,
-            t: self.state.t,
-            contacts,
-            lcp,
-            kinetic_energy: self.products.kinetic_energy(&self.model, &self.state.v),
-            strain_energy: self.products.strain_energy(&self.state.u),
-            work: self.work,
-        }
+        let (model, state) = (&self.model, &self.state);
+        (self.products).report(model, state, self.step, contacts, lcp, self.work)
     }
 }
 
