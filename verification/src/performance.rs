@@ -326,8 +326,17 @@ fn status_mb(field: &str) -> f64 {
         .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
-/// Resets this process's RSS high-water mark (Linux: "5" to /proc/self/clear_refs).
+/// Resets this process's RSS high-water mark (Linux: "5" to /proc/self/clear_refs),
+/// after handing the heap freed by earlier runs back to the system (glibc's
+/// malloc_trim): otherwise a run reuses pages an earlier, larger run left resident, its
+/// RSS does not grow, and its peak is the earlier run's.
 fn reset_peak() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free heap pages to the kernel; no allocation is live
+    // in a state it could disturb (it takes the allocator's own locks).
+    unsafe {
+        libc::malloc_trim(0);
+    }
     let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
