@@ -139,6 +139,12 @@ enum Command {
         /// Only this ordering [default: both].
         #[arg(long, value_enum)]
         only: Option<FillOrdering>,
+        /// Also factor the same matrix with CHOLMOD, its default ordering and its
+        /// best (references/cholmod_solve.py; needs the scikit-fem venv of
+        /// references/regenerate.sh, skipped with the reason otherwise); with
+        /// --json the output is then {"pqcontact": [...], "cholmod": [...]}.
+        #[arg(long)]
+        cholmod: bool,
         /// Print JSON instead of Markdown.
         #[arg(long)]
         json: bool,
@@ -225,6 +231,7 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             repeats,
             solves,
             only,
+            cholmod,
             json,
         } => {
             let orderings = match only {
@@ -232,7 +239,13 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
                 Some(FillOrdering::Amd) => vec![Ordering::Amd],
                 Some(FillOrdering::NestedDissection) => vec![Ordering::NestedDissection],
             };
-            ordering_study(scene, &n, &orderings, repeats, solves, json)
+            let study = OrderingStudy {
+                orderings,
+                repeats,
+                solves,
+                cholmod,
+            };
+            ordering_study(scene, &n, &study, json)
         }
         Command::Rigid { json, write_golden } => {
             use pqcontact_verification::rigid;
@@ -343,23 +356,42 @@ fn scale_study(
     Ok(())
 }
 
+/// What `ordering` compares: pqcontact's orderings, how their solves are timed, and
+/// whether CHOLMOD factors the same matrix too.
+struct OrderingStudy {
+    orderings: Vec<Ordering>,
+    repeats: usize,
+    solves: Option<usize>,
+    cholmod: bool,
+}
+
 fn ordering_study(
     scene: Option<PathBuf>,
     sizes: &[usize],
-    orderings: &[Ordering],
-    repeats: usize,
-    solves: Option<usize>,
+    study: &OrderingStudy,
     json: bool,
 ) -> pqcontact::error::Result<()> {
     let (file, raw) = load_or(scene, "punch_friction")?;
+    // the CHOLMOD script runs in references/: an absolute path
+    let absolute =
+        std::fs::canonicalize(&file).map_err(|e| pqcontact::error::Error::io(&file, e))?;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     if !json {
         println!("## {file}: fill-reducing ordering of K0bar_ff (wall clock)\n");
         println!("| n x n | free dofs | ordering | nnz(L) stored | nnz(L) by column | supernodal | analysis + factorisation | one solve | kept |");
         println!("|---|---|---|---|---|---|---|---|---|");
     }
-    let mut points = Vec::new();
+    let (mut points, mut cholmods) = (Vec::new(), Vec::new());
     for &n in sizes {
-        for p in ordering::compare(&raw, &file, n, orderings, repeats, solves)? {
+        let ours = ordering::compare(
+            &raw,
+            &file,
+            n,
+            &study.orderings,
+            study.repeats,
+            study.solves,
+        )?;
+        for p in &ours {
             if !json {
                 println!(
                     "| {n} x {n} | {} | {} | {} | {} | {} | {:.3} s | {:.1} us | {} |",
@@ -373,10 +405,39 @@ fn ordering_study(
                     if p.chosen { "yes" } else { "" }
                 );
             }
-            points.push(p);
         }
+        if study.cholmod && study.solves.is_none() {
+            for o in ordering::CHOLMOD_ORDERINGS {
+                let Some(c) = ordering::cholmod(
+                    &root,
+                    &absolute.display().to_string(),
+                    n,
+                    o,
+                    study.repeats,
+                    ours[0].solution_norm,
+                )?
+                else {
+                    break;
+                };
+                if !json {
+                    println!(
+                        "| {n} x {n} | {} | CHOLMOD {} (scikit-sparse {}) | | {} | | {:.3} s | {:.1} us | |",
+                        c.free_dofs,
+                        c.ordering,
+                        c.versions.get("scikit-sparse").map_or("?", String::as_str),
+                        c.column_nnz,
+                        c.factor_s,
+                        c.solve_s * 1e6,
+                    );
+                }
+                cholmods.push(c);
+            }
+        }
+        points.extend(ours);
     }
-    if json {
+    if json && study.cholmod {
+        print_json(&serde_json::json!({ "pqcontact": points, "cholmod": cholmods }));
+    } else if json {
         print_json(&points);
     }
     Ok(())

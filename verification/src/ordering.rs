@@ -7,13 +7,22 @@
 //! solves (and of 50 ms of them) per ordering; `--solves` instead runs exactly that
 //! many solves per ordering and times nothing else, for a profiler
 //! (benches/comparing-revisions.md counts their instructions with callgrind).
+//!
+//! With `--cholmod`, [`cholmod`] factors the same matrix with CHOLMOD
+//! (references/cholmod_solve.py in the scikit-fem venv, the peer benchmark's
+//! assembly) and times its solve by the same rule: issue 18 asks that pqcontact's
+//! substitution be at least as fast as CHOLMOD's on the same matrix. That it is the
+//! same matrix is checked, not assumed: both solve K0bar_ff x = (1, ..., 1), and
+//! |x|_2, which no numbering of the dofs changes, must agree to 1e-10.
 
+use crate::performance::{peer_python, run_script};
 use crate::scale::refined;
 use pqcontact::error::{Error, Result};
 use pqcontact::linalg::factor::{Factor, Ordering};
 use pqcontact::linalg::ordering::column_entries;
 use pqcontact::scene::{Scene, SceneFile};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// One ordering of one mesh.
@@ -36,6 +45,67 @@ pub struct OrderingPoint {
     pub solve_s: f64,
     /// Whether [`Factor::new`] keeps this ordering for this matrix.
     pub chosen: bool,
+    /// |x|_2 for K0bar_ff x = (1, ..., 1).
+    pub solution_norm: f64,
+}
+
+/// CHOLMOD's factor of the same matrix (references/cholmod_solve.py).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CholmodPoint {
+    pub free_dofs: usize,
+    /// The ordering asked of CHOLMOD: "default" or "best".
+    pub ordering: String,
+    /// Entries of L counted column by column.
+    pub column_nnz: usize,
+    pub factor_s: f64,
+    /// The median solve, by the rule of [`compare`].
+    pub solve_s: f64,
+    /// |x|_2 for K0bar_ff x = (1, ..., 1).
+    pub solution_norm: f64,
+    pub versions: std::collections::BTreeMap<String, String>,
+}
+
+/// The CHOLMOD orderings compared: its default, and the least fill of the orderings
+/// it has.
+pub const CHOLMOD_ORDERINGS: [&str; 2] = ["default", "best"];
+
+/// CHOLMOD on the scene `file` (a path) refined to n x n, with `ordering`; `Ok(None)`
+/// with the reason printed if the scikit-fem venv is not installed. An error if its
+/// matrix is not pqcontact's: |x|_2 must agree with `solution_norm` to 1e-10.
+pub fn cholmod(
+    root: &Path,
+    file: &str,
+    n: usize,
+    ordering: &str,
+    repeats: usize,
+    solution_norm: f64,
+) -> Result<Option<CholmodPoint>> {
+    let python = match peer_python(root, "skfem") {
+        Ok(p) => p,
+        Err(why) => {
+            eprintln!("ordering: CHOLMOD skipped: {why}");
+            return Ok(None);
+        }
+    };
+    let args = [
+        file.to_string(),
+        "--n".into(),
+        n.to_string(),
+        "--ordering".into(),
+        ordering.into(),
+        "--repeats".into(),
+        repeats.to_string(),
+    ];
+    let p: CholmodPoint = run_script(root, &python, "cholmod_solve.py", &args)?;
+    let gap = (p.solution_norm - solution_norm).abs() / solution_norm;
+    if gap.is_nan() || gap > 1e-10 {
+        return Err(Error::Model(format!(
+            "{file} at {n} x {n}: CHOLMOD's |K0bar^-1 1| = {} but pqcontact's is {solution_norm} \
+             (relative {gap:.1e}): not the same matrix",
+            p.solution_norm
+        )));
+    }
+    Ok(Some(p))
 }
 
 /// The name an ordering is printed with.
@@ -68,6 +138,9 @@ pub fn compare(
             .map_err(|e| Error::Model(format!("{file} at {n} x {n}: K0bar_ff: {e}")))?;
         let factor_s = start.elapsed().as_secs_f64();
         let rhs = vec![1.0; factor.n()];
+        let mut x = rhs.clone();
+        factor.solve_in_place(&mut x);
+        let solution_norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
         let solve_s = match solves {
             Some(count) => {
                 for _ in 0..count {
@@ -90,6 +163,7 @@ pub fn compare(
             factor_s,
             solve_s,
             chosen: factor.ordering() == chosen,
+            solution_norm,
         });
     }
     Ok(points)

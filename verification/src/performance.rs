@@ -229,7 +229,7 @@ pub fn venv(tool: &str) -> Venv {
 }
 
 /// How to install the peers: one command.
-pub const INSTALL: &str = "apt-get install -y libsuitesparse-dev && references/regenerate.sh";
+pub const INSTALL: &str = "apt-get install -y libsuitesparse-dev && references/install-peers.sh";
 
 /// The Python of a peer tool when its venv exists and imports the peer's packages;
 /// otherwise the reason.
@@ -284,17 +284,35 @@ pub fn run_peer(
     n: Option<usize>,
     config: &Config,
 ) -> Result<Measurement> {
+    let mut args = vec![
+        engine.to_string(),
+        root.join(scene).display().to_string(),
+        "--penalty".into(),
+        config.penalty.to_string(),
+        "--repeats".into(),
+        config.repeats.to_string(),
+        "--budget".into(),
+        config.budget_s.to_string(),
+    ];
+    if let Some(n) = n {
+        args.extend(["--n".into(), n.to_string()]);
+    }
+    run_script(root, python, "peer_bench.py", &args)
+        .map_err(|e| Error::Model(format!("{engine} {scene} (n = {n:?}): {e}")))
+}
+
+/// Runs `references/<script> <args>` with `python`, single-threaded, and reads the one
+/// JSON object it prints; its last lines of stderr are the error if it fails.
+pub fn run_script<T: serde::de::DeserializeOwned>(
+    root: &Path,
+    python: &Path,
+    script: &str,
+    args: &[String],
+) -> Result<T> {
     let mut cmd = Command::new(python);
     cmd.current_dir(root.join("references"))
-        .arg("peer_bench.py")
-        .arg(engine)
-        .arg(root.join(scene))
-        .args(["--penalty", &config.penalty.to_string()])
-        .args(["--repeats", &config.repeats.to_string()])
-        .args(["--budget", &config.budget_s.to_string()]);
-    if let Some(n) = n {
-        cmd.args(["--n", &n.to_string()]);
-    }
+        .arg(script)
+        .args(args);
     let out = single_thread(&mut cmd)
         .output()
         .map_err(|e| Error::io(python, e))?;
@@ -302,16 +320,13 @@ pub fn run_peer(
     if !out.status.success() {
         let tail: Vec<&str> = stderr.lines().rev().take(3).collect();
         return Err(Error::Model(format!(
-            "peer_bench.py {engine} {scene} (n = {n:?}) failed: {}",
+            "{script} failed: {}",
             tail.into_iter().rev().collect::<Vec<_>>().join(" / ")
         )));
     }
     let text = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(text.trim()).map_err(|e| {
-        Error::Model(format!(
-            "peer_bench.py {engine} {scene}: unreadable output ({e})"
-        ))
-    })
+    serde_json::from_str(text.trim())
+        .map_err(|e| Error::Model(format!("{script}: unreadable output ({e})")))
 }
 
 /// RSS figures of this process in MB from /proc/self/status ("VmHWM", "VmRSS").

@@ -193,3 +193,44 @@ fn load(root: &Path, relative: &str) -> SceneFile {
     )
     .unwrap()
 }
+
+/// CHOLMOD factors the same K0bar_ff as pqcontact (`ordering --cholmod`): at 10 x 10
+/// both solve K0bar_ff x = 1 and |x|_2 agrees to 1e-10 (checked inside
+/// [`ordering::cholmod`]; measured 1e-15), and CHOLMOD's L has the same order of
+/// entries as pqcontact's (both within 20% of each other: 3 762-3 911 against 3 857).
+#[test]
+fn cholmod_factors_the_same_matrix() {
+    use pqcontact_verification::ordering;
+    let root = root();
+    if let Err(why) = performance::peer_python(&root, "skfem") {
+        println!("SKIPPED cholmod_factors_the_same_matrix: {why}");
+        return;
+    }
+    let scene = PUNCHES[1];
+    let raw = load(&root, scene);
+    let ours = ordering::compare(
+        &raw,
+        scene,
+        10,
+        &[pqcontact::linalg::factor::Ordering::Amd],
+        1,
+        None,
+    )
+    .unwrap();
+    let file = root.join(scene).canonicalize().unwrap();
+    for o in ordering::CHOLMOD_ORDERINGS {
+        let c = ordering::cholmod(
+            &root,
+            &file.display().to_string(),
+            10,
+            o,
+            1,
+            ours[0].solution_norm,
+        )
+        .unwrap()
+        .expect("the venv is installed");
+        assert_eq!(c.free_dofs, ours[0].free_dofs);
+        let ratio = c.column_nnz as f64 / ours[0].column_nnz as f64;
+        assert!((0.8..1.25).contains(&ratio), "{o}: {ratio}");
+    }
+}
