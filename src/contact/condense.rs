@@ -15,6 +15,7 @@
 use crate::contact::SparseRow;
 use crate::fem::assembly::{free_block, SparseMatrix};
 use crate::linalg::factor::{Factor, SparseColumns};
+use crate::linalg::spare::Spare;
 use faer::linalg::solvers::{Llt as DenseLlt, Solve};
 use faer::{Mat, MatMut, Side};
 
@@ -44,6 +45,11 @@ pub struct Condensation {
     y: SparseColumns,
     /// S = E_c^T K0bar_ff^-1 E_c = Y^T Y (n_c x n_c).
     s: Mat<f64>,
+    /// The vector z of the last free increment, after its back substitution: the
+    /// next one is formed in it.
+    spare_z: Spare<Vec<f64>>,
+    /// The vector B_c^T p of the last recovery ([`ContactOperator::apply_forces`]).
+    spare_y: Spare<Vec<f64>>,
 }
 
 /// A free increment between its forward and its back substitution:
@@ -75,6 +81,8 @@ impl Condensation {
             dofs,
             y,
             s,
+            spare_z: Spare::default(),
+            spare_y: Spare::default(),
         })
     }
 
@@ -106,7 +114,8 @@ impl Condensation {
     /// [`Self::back`]; the prescribed ones hold du_p).
     pub fn forward(&self, rbar: &[f64], du: &mut [f64]) -> FreeIncrement {
         let nf = self.n_free;
-        let mut z = vec![0.0; nf];
+        // every entry of z is written by the permutation
+        let mut z = self.free_vector();
         self.factor.permute(&rbar[..nf], &mut z);
         let k = self.k0.as_ref();
         let (col_ptr, row_idx, val) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
@@ -127,12 +136,22 @@ impl Condensation {
         FreeIncrement { z }
     }
 
+    /// A vector of n_free entries for z: the kept one (of unspecified values) or a
+    /// new one of zeros.
+    fn free_vector(&self) -> Vec<f64> {
+        let nf = self.n_free;
+        self.spare_z
+            .take()
+            .filter(|z| z.len() == nf)
+            .unwrap_or_else(|| vec![0.0; nf])
+    }
+
     /// The free increment of a zero right-hand side and zero du_p (z = 0), for a
     /// correction alone.
     pub(crate) fn zero_increment(&self) -> FreeIncrement {
-        FreeIncrement {
-            z: vec![0.0; self.n_free],
-        }
+        let mut z = self.free_vector();
+        z.fill(0.0);
+        FreeIncrement { z }
     }
 
     /// The second half: the back substitution du_f = P^T L^-T z (docs/method.md
@@ -144,6 +163,7 @@ impl Condensation {
         self.factor
             .back(MatMut::from_column_major_slice_mut(&mut z, nf, 1));
         self.factor.unpermute(&z, &mut du[..nf]);
+        self.spare_z.put(z);
     }
 
     /// The operator of the contact rows `rows` (over all numbered dofs; their free
@@ -344,11 +364,18 @@ impl ContactOperator {
     /// Relative displacement of the contact rows for an increment:
     /// s = B du + delta_hat (docs/method.md section 1, contact "strain" of eq. 9).
     pub fn contact_strain(&self, du: &[f64], delta_hat: &[f64]) -> Vec<f64> {
-        self.rows
-            .iter()
-            .zip(delta_hat)
-            .map(|(row, d)| d + row.iter().map(|&(i, c)| c * du[i]).sum::<f64>())
-            .collect()
+        let mut s = Vec::with_capacity(self.rows.len());
+        self.contact_strain_into(du, delta_hat, &mut s);
+        s
+    }
+
+    /// [`Self::contact_strain`] written into `s` (its previous entries dropped).
+    pub(crate) fn contact_strain_into(&self, du: &[f64], delta_hat: &[f64], s: &mut Vec<f64>) {
+        s.clear();
+        s.extend(
+            (self.rows.iter().zip(delta_hat))
+                .map(|(row, d)| d + row.iter().map(|&(i, c)| c * du[i]).sum::<f64>()),
+        );
     }
 
     /// q = -A W^-1 s_free (docs/method.md section 4, boxed equation).
@@ -387,13 +414,16 @@ impl ContactOperator {
     /// (docs/method.md section 4, recovery); the columns of Y under the rows with
     /// p != 0 only.
     pub fn apply_forces(&self, condensation: &Condensation, p: &[f64], inc: &mut FreeIncrement) {
-        let mut y = vec![0.0; condensation.s.nrows()];
+        let mut y = condensation.spare_y.take().unwrap_or_default();
+        y.clear();
+        y.resize(condensation.s.nrows(), 0.0);
         for (row, &pr) in self.b.iter().zip(p).filter(|(_, &pr)| pr != 0.0) {
             for &(k, coef) in row {
                 y[k] += coef * pr;
             }
         }
         condensation.subtract_y(&y, inc);
+        condensation.spare_y.put(y);
     }
 }
 

@@ -152,9 +152,24 @@ impl ContactSet {
     /// The frame of every contact in the configuration `u` (over `dofs`, the nodes
     /// at their reference positions `nodes`) at time `t`.
     pub fn frames(&self, nodes: &[Node], dofs: &DofMap, u: &[f64], t: f64) -> Vec<Frame> {
-        (self.contacts.iter())
-            .map(|c| self.frame(c, nodes, dofs, u, t))
-            .collect()
+        let mut frames = Vec::with_capacity(self.len());
+        self.frames_into(nodes, dofs, u, t, &mut frames);
+        frames
+    }
+
+    /// [`Self::frames`] written into `frames` (its previous entries dropped): no
+    /// allocation but of body 1's shape functions ([`Frame::master`], none for a
+    /// rigid surface).
+    pub(crate) fn frames_into(
+        &self,
+        nodes: &[Node],
+        dofs: &DofMap,
+        u: &[f64],
+        t: f64,
+        frames: &mut Vec<Frame>,
+    ) {
+        frames.clear();
+        frames.extend((self.contacts.iter()).map(|c| self.frame(c, nodes, dofs, u, t)));
     }
 
     /// B: every contact's rows in its frame (docs/method.md section 1), in LCP order.
@@ -190,9 +205,24 @@ impl ContactSet {
     /// delta_hat over every row of B for the step (t0, t1) from the `frames` at t0
     /// (docs/method.md section 5, [`Contact::delta_hat`]).
     pub fn delta_hat(&self, frames: &[Frame], t0: f64, t1: f64) -> Vec<f64> {
-        (self.contacts.iter().zip(frames))
-            .flat_map(|(c, f)| c.delta_hat(f, self.motion(c, t0, t1)))
-            .collect()
+        let mut delta_hat = Vec::with_capacity(self.n_rows());
+        self.delta_hat_into(frames, t0, t1, &mut delta_hat);
+        delta_hat
+    }
+
+    /// [`Self::delta_hat`] written into `delta_hat` (its previous entries dropped).
+    pub(crate) fn delta_hat_into(
+        &self,
+        frames: &[Frame],
+        t0: f64,
+        t1: f64,
+        delta_hat: &mut Vec<f64>,
+    ) {
+        delta_hat.clear();
+        delta_hat.extend(
+            (self.contacts.iter().zip(frames))
+                .flat_map(|(c, f)| c.delta_hat(f, self.motion(c, t0, t1))),
+        );
     }
 
     /// The entries of `per_row` (one per row of B: rows, forces, strains) of the
@@ -254,9 +284,15 @@ impl ContactSet {
 
     /// Which contacts carry force in `p` (one entry per row of B): any nonzero row.
     pub fn carrying(&self, p: &[f64]) -> Vec<bool> {
-        (self.slots.iter())
-            .map(|s| p[s.rows.clone()].iter().any(|&x| x != 0.0))
-            .collect()
+        let mut carrying = Vec::with_capacity(self.len());
+        self.carrying_into(p, &mut carrying);
+        carrying
+    }
+
+    /// [`Self::carrying`] written into `carrying` (its previous entries dropped).
+    pub(crate) fn carrying_into(&self, p: &[f64], carrying: &mut Vec<bool>) {
+        carrying.clear();
+        carrying.extend((self.slots.iter()).map(|s| p[s.rows.clone()].iter().any(|&x| x != 0.0)));
     }
 
     /// The records of the contacts `which` from the solution of their LCP: the forces

@@ -502,7 +502,15 @@ impl Model {
     /// External load P(t) on the numbered dofs: nodal loads plus the base
     /// excitation's effective load -M r a_g(t) and gravity M r_g.
     pub(crate) fn load_vector(&self, t: f64) -> Vec<f64> {
-        let mut p = vec![0.0; self.n_dofs()];
+        let mut p = Vec::with_capacity(self.n_dofs());
+        self.load_vector_into(t, &mut p);
+        p
+    }
+
+    /// [`Self::load_vector`] written into `p` (its previous entries dropped).
+    pub(crate) fn load_vector_into(&self, t: f64, p: &mut Vec<f64>) {
+        p.clear();
+        p.resize(self.n_dofs(), 0.0);
         for (d, f) in &self.loads {
             p[*d] += f.value(t);
         }
@@ -517,7 +525,6 @@ impl Model {
                 *pi += w;
             }
         }
-        p
     }
 
     pub fn n_free(&self) -> usize {

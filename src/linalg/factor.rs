@@ -20,6 +20,8 @@ use faer::sparse::SparseColMatRef;
 use faer::{get_global_parallelism, Accum, ColMut, ColRef, Conj, Mat, MatMut, Par, Side};
 use std::sync::Arc;
 
+use crate::linalg::spare::Spare;
+
 pub use crate::linalg::ordering::Ordering;
 
 /// A = P^T L L^T P, factored once.
@@ -30,6 +32,10 @@ pub struct Factor {
     ordering: Ordering,
     /// The values of L, in the layout of `symbolic`.
     values: Vec<f64>,
+    /// The workspace of the last supernodal substitution and its number of
+    /// right-hand sides: a time step's two substitutions of one column reuse it
+    /// instead of sizing and allocating one each.
+    scratch: Spare<(usize, MemBuffer)>,
 }
 
 /// Sparse columns in the factor's ordering: column k holds
@@ -116,6 +122,7 @@ impl Factor {
             symbolic,
             ordering,
             values,
+            scratch: Spare::default(),
         })
     }
 
@@ -176,8 +183,10 @@ impl Factor {
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let l = supernodal_ref(s, &self.values);
-                let mut buf = stack(s, z.ncols(), par);
+                let ncols = z.ncols();
+                let mut buf = self.workspace(s, ncols, par);
                 l.l_solve_with_conj(Conj::No, z, par, MemStack::new(&mut buf));
+                self.scratch.put((ncols, buf));
             }
         }
     }
@@ -192,9 +201,25 @@ impl Factor {
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let l = supernodal_ref(s, &self.values);
-                let mut buf = stack(s, z.ncols(), par);
+                let ncols = z.ncols();
+                let mut buf = self.workspace(s, ncols, par);
                 l.l_transpose_solve_with_conj(Conj::No, z, par, MemStack::new(&mut buf));
+                self.scratch.put((ncols, buf));
             }
+        }
+    }
+
+    /// The workspace of a supernodal substitution with `ncols` right-hand sides: the
+    /// kept one if it was made for as many, else a new one.
+    fn workspace(
+        &self,
+        s: &SymbolicSupernodalCholesky<usize>,
+        ncols: usize,
+        par: Par,
+    ) -> MemBuffer {
+        match self.scratch.take() {
+            Some((n, buf)) if n == ncols => buf,
+            _ => MemBuffer::new(s.solve_in_place_scratch::<f64>(ncols, par)),
         }
     }
 
@@ -296,11 +321,6 @@ fn column_mut(c: ColMut<'_, f64>) -> &mut [f64] {
     c.try_as_col_major_mut()
         .expect("contiguous column")
         .as_slice_mut()
-}
-
-/// Workspace of a supernodal substitution with `ncols` right-hand sides.
-fn stack(s: &SymbolicSupernodalCholesky<usize>, ncols: usize, par: Par) -> MemBuffer {
-    MemBuffer::new(s.solve_in_place_scratch::<f64>(ncols, par))
 }
 
 fn supernodal_ref<'a>(

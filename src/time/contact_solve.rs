@@ -10,7 +10,7 @@ use super::{lcp_failure, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
 use crate::contact::reaction::solve_reaction;
 use crate::contact::step_lcp::{ContactLcp, RestrictedCache};
-use crate::contact::ContactRecord;
+use crate::contact::{ContactRecord, Law};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::{LcpMethod, LcpSolver, LcpStatus, Lemke};
@@ -48,13 +48,24 @@ pub(super) struct Diagnostics {
     pub export: Option<LcpExport>,
 }
 
-/// The contact solves of a run: the operators, apart from the warm start and the
-/// diagnostics the solves change.
+/// The contact solves of a run: the operators, apart from the warm start, the
+/// diagnostics and the workspace the solves change.
 #[derive(Clone)]
 pub(super) struct ContactSolver {
     pub ops: Operators,
     pub warm: WarmStart,
     pub diag: Diagnostics,
+    pub work: SolveBuffers,
+}
+
+/// The vectors of the last contact solve, in which the next one writes its own
+/// (their previous values are never read).
+#[derive(Clone, Default)]
+pub(super) struct SolveBuffers {
+    /// s_free = B du + delta_hat per row.
+    s_free: Vec<f64>,
+    /// Which contacts carried force in the previous step.
+    guess: Vec<bool>,
 }
 
 impl ContactSolver {
@@ -81,7 +92,12 @@ impl ContactSolver {
         mut free: FreeIncrement,
         du: &mut [f64],
     ) -> Result<(Vec<ContactRecord>, Option<LcpRecord>)> {
-        let Self { ops, warm, diag } = self;
+        let Self {
+            ops,
+            warm,
+            diag,
+            work,
+        } = self;
         let (condensation, operator) = ops.of(pass);
         let times = &mut diag.times;
         if operator.n_rows() == 0 {
@@ -91,11 +107,12 @@ impl ContactSolver {
         let solved = times.timed(
             |t| &mut t.lcp,
             || {
-                let s_free = operator.contact_strain(du, input.delta_hat);
+                let SolveBuffers { s_free, guess } = work;
+                operator.contact_strain_into(du, input.delta_hat, s_free);
                 match (&ops.lcp, &mut diag.export) {
                     (LcpMethod::Lemke(lemke), None) if operator.is_dependent() => {
                         let (basis, _) = warm.for_pass(pass);
-                        reaction_lcp(operator, lemke, input, basis, &s_free)
+                        reaction_lcp(operator, lemke, input, &ops.laws, basis, s_free)
                     }
                     (lcp, export) if operator.is_dependent() => {
                         Err(dependent_rows(input, lcp.name(), export.is_some()))
@@ -103,9 +120,12 @@ impl ContactSolver {
                     (LcpMethod::Lemke(lemke), None) => {
                         let (basis, cache) = warm.for_pass(pass);
                         let lent = (basis, cache, ops.generation);
-                        restricted_lcp(operator, lemke, input, lent, &s_free)
+                        // the contacts that carried force in the previous step
+                        (input.model.contacts).carrying_into(input.previous_forces, guess);
+                        let laws = (&ops.laws[..], &guess[..]);
+                        restricted_lcp(operator, lemke, input, laws, lent, s_free)
                     }
-                    (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, &s_free),
+                    (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, s_free),
                 }
             },
         );
@@ -125,19 +145,17 @@ type LcpSolved = (Vec<f64>, Vec<f64>, usize, f64);
 
 /// The fast path (docs/method.md section 4.8): Lemke on the contacts that carry force,
 /// warm-started from the previous basis, the restricted operators from the cache
-/// (`warm`: the basis, the cache of this pass and the operators' generation).
+/// (`laws`: every contact's law and whether it carried force in the previous step;
+/// `warm`: the basis, the cache of this pass and the operators' generation).
 fn restricted_lcp(
     operator: &ContactOperator,
     lemke: &Lemke,
     input: &StepInput<'_>,
+    (laws, guess): (&[Law], &[bool]),
     warm: (&mut [bool], &mut RestrictedCache, usize),
     s_free: &[f64],
 ) -> Result<LcpSolved> {
     let (basis, cache, generation) = warm;
-    let contacts = &input.model.contacts;
-    let laws = contacts.laws();
-    // the contacts that carried force in the previous step
-    let guess = contacts.carrying(input.previous_forces);
     let (w, (a, g)) = (operator.delassus(), operator.law());
     // `ContactLcp` borrows its cache through a RefCell: lend it this step's
     let lent = RefCell::new(std::mem::take(cache));
@@ -145,12 +163,12 @@ fn restricted_lcp(
         w,
         a,
         g,
-        laws: &laws,
+        laws,
         generation,
         lemke,
         cache: &lent,
     };
-    let sol = lcp.solve(s_free, &guess, basis);
+    let sol = lcp.solve(s_free, guess, basis);
     *cache = lent.into_inner();
     let sol = sol.map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
     for (b, l) in basis.iter_mut().zip(&sol.lambda) {
@@ -166,11 +184,11 @@ fn reaction_lcp(
     operator: &ContactOperator,
     lemke: &Lemke,
     input: &StepInput<'_>,
+    laws: &[Law],
     basis: &mut [bool],
     s_free: &[f64],
 ) -> Result<LcpSolved> {
-    let laws = input.model.contacts.laws();
-    let sol = solve_reaction(operator.delassus(), s_free, &laws, lemke)
+    let sol = solve_reaction(operator.delassus(), s_free, laws, lemke)
         .map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
     for (b, l) in basis.iter_mut().zip(&sol.lambda) {
         *b = *l > 0.0;

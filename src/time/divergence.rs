@@ -40,18 +40,23 @@ pub struct Guard {
     previous: Vec<(f64, f64)>,
     /// The time and (p_t, p_n) per contact at the previous check.
     previous_forces: (f64, Vec<(f64, f64)>),
+    /// P at the check's time, with prescribed dofs (the vector of the last check:
+    /// a check allocates nothing).
+    load: Vec<f64>,
 }
 
 impl Guard {
     /// A guard whose initial energy is that of `report`, the run's step 0.
     pub fn new(model: &Model, state: &State, report: &StepReport) -> Self {
+        let mut load = Vec::new();
         Self {
             initial_energy: report.kinetic_energy + report.strain_energy,
             external: 0.0,
             drive: 0.0,
             drive_max: 0.0,
-            previous: prescribed_reactions(model, state),
-            previous_forces: (report.t, forces(report)),
+            previous: prescribed_reactions(model, state, &mut load).collect(),
+            previous_forces: (report.t, forces(report).collect()),
+            load,
         }
     }
 
@@ -82,16 +87,19 @@ impl Guard {
         })
     }
 
-    /// Folds the step's work into the maxima of E_in.
+    /// Folds the step's work into the maxima of E_in, and keeps the step's reactions
+    /// and forces (in place of the previous check's) for the next.
     fn add_work(&mut self, model: &Model, state: &State, report: &StepReport) {
-        let reactions = prescribed_reactions(model, state);
-        self.drive += (reactions.iter().zip(&self.previous))
-            .map(|(&(u, r), &(u0, r0))| (u - u0) * 0.5 * (r + r0))
+        let reactions = prescribed_reactions(model, state, &mut self.load);
+        self.drive += (reactions.zip(&mut self.previous))
+            .map(|((u, r), previous)| {
+                let (u0, r0) = std::mem::replace(previous, (u, r));
+                (u - u0) * 0.5 * (r + r0)
+            })
             .sum::<f64>();
-        self.previous = reactions;
-        let now = forces(report);
-        let (t0, before) = &self.previous_forces;
-        for ((c, &(pt, pn)), &(pt0, pn0)) in model.contacts.iter().zip(&now).zip(before) {
+        let (t0, before) = &mut self.previous_forces;
+        for ((c, (pt, pn)), previous) in (model.contacts.iter().zip(forces(report))).zip(before) {
+            let (pt0, pn0) = std::mem::replace(previous, (pt, pn));
             let dd = model.contacts.motion(c, *t0, report.t);
             if dd == [0.0; 2] {
                 continue;
@@ -101,7 +109,7 @@ impl Guard {
             self.drive -=
                 0.5 * ((pn + pn0) * along(f.motion_normal) + (pt + pt0) * along(f.tangent));
         }
-        self.previous_forces = (report.t, now);
+        *t0 = report.t;
         self.drive_max = self.drive_max.max(self.drive.abs());
         self.external = self.external.max(report.work.external.abs());
     }
@@ -133,29 +141,28 @@ impl Guard {
 }
 
 /// (p_t, p_n) per contact of `report`.
-fn forces(report: &StepReport) -> Vec<(f64, f64)> {
-    (report.contacts.iter())
-        .map(|c| (c.tangential_force, c.normal_force))
-        .collect()
+fn forces(report: &StepReport) -> impl Iterator<Item = (f64, f64)> + '_ {
+    (report.contacts.iter()).map(|c| (c.tangential_force, c.normal_force))
 }
 
-/// (u_p, r_p) for each prescribed dof p: r = M a + C v + K u - P on its row.
-fn prescribed_reactions(model: &Model, state: &State) -> Vec<(f64, f64)> {
-    if model.prescribed.is_empty() {
-        return Vec::new();
+/// (u_p, r_p) for each prescribed dof p: r = M a + C v + K u - P on its row, with P
+/// at the state's time formed in `load` (if there are prescribed dofs).
+fn prescribed_reactions<'a>(
+    model: &'a Model,
+    state: &'a State,
+    load: &'a mut Vec<f64>,
+) -> impl Iterator<Item = (f64, f64)> + 'a {
+    if !model.prescribed.is_empty() {
+        model.load_vector_into(state.t, load);
     }
-    let load = model.load_vector(state.t);
-    model
-        .prescribed
-        .iter()
-        .map(|&(p, _)| {
-            let r = row_dot(model.mass.as_ref(), p, &state.a)
-                + row_dot(model.damping.as_ref(), p, &state.v)
-                + row_dot(model.stiffness.as_ref(), p, &state.u)
-                - load[p];
-            (state.u[p], r)
-        })
-        .collect()
+    let load = &*load;
+    model.prescribed.iter().map(move |&(p, _)| {
+        let r = row_dot(model.mass.as_ref(), p, &state.a)
+            + row_dot(model.damping.as_ref(), p, &state.v)
+            + row_dot(model.stiffness.as_ref(), p, &state.u)
+            - load[p];
+        (state.u[p], r)
+    })
 }
 
 /// Row `p` of the symmetric `a` (its column `p`) times `x`.

@@ -76,6 +76,9 @@ pub struct Invariants {
     /// The undeformed smallest corner det J of each plane element.
     #[serde(skip)]
     reference_jacobian: Vec<f64>,
+    /// The current corners of the element of the last mesh check.
+    #[serde(skip)]
+    corners: Vec<[f64; 2]>,
 }
 
 impl Invariants {
@@ -101,6 +104,7 @@ impl Invariants {
             max_force: 0.0,
             inverted: vec![false; reference_jacobian.len()],
             reference_jacobian,
+            corners: Vec::new(),
         }
     }
 
@@ -172,7 +176,7 @@ impl Invariants {
             let d = |c: usize| model.dofs.dof(n, c).map_or(0.0, |i| u[i]);
             [p[0] + d(0), p[1] + d(1)]
         };
-        let mut xy = Vec::with_capacity(4);
+        let mut xy = std::mem::take(&mut self.corners);
         for (k, e) in model.plane_elements.iter().enumerate() {
             xy.clear();
             xy.extend(e.nodes.iter().map(|&n| current(n)));
@@ -195,6 +199,7 @@ impl Invariants {
                 ));
             }
         }
+        self.corners = xy;
     }
 }
 

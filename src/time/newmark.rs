@@ -109,29 +109,31 @@ pub(super) fn effective_stiffness(model: &Model, c: &Coefficients) -> SparseMatr
 /// The effective load of the step in total form (docs/method.md section 3),
 /// Rbar = P_k - K u_k-1 + M (v_k-1/(beta dt) + (1/(2 beta) - 1) a_k-1) +
 /// C ((gamma/beta - 1) v_k-1 + dt (gamma/(2 beta) - 1) a_k-1), with K u_k-1 kept in
-/// `products` (section 4.7).
+/// `products` (section 4.7), written into `rbar` (its previous entries dropped: a
+/// step passes the vector of the step before). With M diagonal and C = 0 it
+/// allocates nothing; M's and C's products take a vector each.
 pub(super) fn residual(
     c: &Coefficients,
     model: &Model,
     products: &Products,
-    load: &[f64],
-    v: &[f64],
-    a: &[f64],
+    (load, v, a): (&[f64], &[f64], &[f64]),
+    mut rbar: Vec<f64>,
 ) -> Vec<f64> {
     let n = model.n_dofs();
     let (c_v, c_a) = (c.velocity, c.acceleration);
     let ku = &products.ku;
-    let mut rbar: Vec<f64> = match &products.lumped_mass {
-        Some(m) => (load.iter().zip(ku).zip(m).zip(v.iter().zip(a)))
-            .map(|(((p, k), m), (v, a))| p - k + m * (c_v * v + c_a * a))
-            .collect(),
+    rbar.clear();
+    match &products.lumped_mass {
+        Some(m) => rbar.extend(
+            (load.iter().zip(ku).zip(m).zip(v.iter().zip(a)))
+                .map(|(((p, k), m), (v, a))| p - k + m * (c_v * v + c_a * a)),
+        ),
         None => {
-            let mut rbar: Vec<f64> = (0..n).map(|i| load[i] - ku[i]).collect();
+            rbar.extend((0..n).map(|i| load[i] - ku[i]));
             let inertia: Vec<f64> = (0..n).map(|i| c_v * v[i] + c_a * a[i]).collect();
             mul_add(model.mass.as_ref(), &inertia, 1.0, &mut rbar);
-            rbar
         }
-    };
+    }
     if !model.is_undamped() {
         let (c_cv, c_ca) = c.viscous;
         let viscous: Vec<f64> = (0..n).map(|i| c_cv * v[i] + c_ca * a[i]).collect();
@@ -140,17 +142,19 @@ pub(super) fn residual(
     rbar
 }
 
-/// One Newmark step (docs/method.md sections 3 and 4.6): Rbar, the free increment,
-/// the contact solve, the update.
+/// One Newmark step (docs/method.md sections 3 and 4.6): Rbar (formed in the vector
+/// `rbar`, which the step carries back), the free increment, the contact solve, the
+/// update.
 pub(super) fn step(
     c: &Coefficients,
     products: &Products,
     solver: &mut ContactSolver,
     state: &mut State,
     input: &StepInput<'_>,
-    du: &mut [f64],
+    (du, rbar): (&mut [f64], Vec<f64>),
 ) -> Result<Solved> {
-    let rbar = residual(c, input.model, products, input.load, &state.v, &state.a);
+    let motion = (input.load, &state.v[..], &state.a[..]);
+    let rbar = residual(c, input.model, products, motion, rbar);
     advance(c, solver, state, input, du, rbar)
 }
 

@@ -9,7 +9,7 @@ use super::newmark::{effective_stiffness, Coefficients};
 use super::Scheme;
 use crate::contact::condense::{Condensation, CondenseError, ContactOperator};
 use crate::contact::step_lcp::RestrictedCache;
-use crate::contact::{frames_agree, rows_agree, Frame};
+use crate::contact::{frames_agree, rows_agree, Frame, Law};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::LcpMethod;
@@ -27,6 +27,8 @@ pub(super) struct Operators {
     pub predictor: Option<(Condensation, ContactOperator)>,
     /// The law blocks A and G, kept to rebuild operators when frames change.
     pub law: (Mat<f64>, Mat<f64>),
+    /// Every contact's law, in the order of the rows of B (for the LCP's layout).
+    pub laws: Vec<Law>,
     /// 1/eps of penalty contact; 0 for the hard constraint.
     pub compliance: f64,
     /// The per-step LCP solver (Lemke with the friction covering vector by default).
@@ -98,6 +100,7 @@ impl Operators {
             operator,
             predictor,
             law: (a, g),
+            laws: contacts.laws(),
             compliance,
             lcp,
             frames,

@@ -1,6 +1,7 @@
 //! The PQP Newmark time loop (docs/method.md sections 3 and 4.6): set up once, then
 //! one step after the other.
 
+use super::contact_solve::SolveBuffers;
 use super::contact_solve::{ContactSolver, Diagnostics, LcpExport, Solved, StepInput};
 use super::generalized_alpha::{self, GeneralizedAlpha, StepStates};
 use super::initial::{initial_state, resting_contact_forces};
@@ -35,6 +36,18 @@ pub struct Simulation {
     /// The contact frames in the current configuration (u at t), evaluated once per
     /// step: for the gaps it reports and the rows of the next step.
     frames: Vec<Frame>,
+    /// The vectors of the last step (P_k, delta_hat, du, Rbar), in which the next
+    /// one writes its own: a step allocates none of them.
+    buffers: StepBuffers,
+}
+
+/// The vectors a step fills (their previous values are never read).
+#[derive(Clone, Default)]
+struct StepBuffers {
+    load: Vec<f64>,
+    delta_hat: Vec<f64>,
+    du: Vec<f64>,
+    rbar: Vec<f64>,
 }
 
 impl Simulation {
@@ -114,7 +127,9 @@ impl Simulation {
                     export: lcp.export.clone().map(LcpExport::new),
                     ..Diagnostics::default()
                 },
+                work: SolveBuffers::default(),
             },
+            buffers: StepBuffers::default(),
             coefficients,
             scheme,
             previous_forces,
@@ -140,13 +155,21 @@ impl Simulation {
             .then(|| self.state.v.clone());
         let a_old = alpha.map(|_| self.state.a.clone());
         self.solver.ops.follow(&self.model, &self.frames, step, t)?;
-        let delta_hat = self.delta_hat(t);
-        let load = self.model.load_vector(t);
-        let mut du = self.state.prescribed_increment(&self.model, t);
+        self.delta_hat(t);
+        let StepBuffers {
+            load,
+            delta_hat,
+            du,
+            rbar,
+        } = &mut self.buffers;
+        self.model.load_vector_into(t, load);
+        let mut du = std::mem::take(du);
+        self.state
+            .prescribed_increment_into(&self.model, t, &mut du);
         let input = StepInput {
             model: &self.model,
-            delta_hat: &delta_hat,
-            load: &load,
+            delta_hat,
+            load,
             previous_load: &self.previous_load,
             previous_forces: &self.previous_forces,
             gap_tol: self.gap_tol,
@@ -163,7 +186,8 @@ impl Simulation {
                 generalized_alpha::step(c, alpha, products, solver, state, &input, &mut du)?
             }
             (Scheme::Newmark | Scheme::Penalty { .. }, None) => {
-                newmark::step(c, products, solver, state, &input, &mut du)?
+                let rbar = std::mem::take(rbar);
+                newmark::step(c, products, solver, state, &input, (&mut du, rbar))?
             }
         };
         if let (Some(alpha), Some(v_old), Some(a_old)) = (alpha, &v_old, &a_old) {
@@ -171,7 +195,7 @@ impl Simulation {
                 du: &du,
                 v: (v_old, &self.state.v),
                 a: (a_old, &self.state.a),
-                load: (&self.previous_load, &load),
+                load: (&self.previous_load, &self.buffers.load),
                 forces: (
                     &self.previous_forces,
                     generalized_alpha::forces_per_row(&self.model, &solved.records),
@@ -181,51 +205,67 @@ impl Simulation {
             self.work.algorithmic +=
                 generalized_alpha::algorithmic_dissipation(&self.model, alpha, rows, &states);
         }
-        self.account_work(&du, v_old.as_deref(), &load, &solved);
-        self.previous_load = load;
+        self.account_work(&du, v_old.as_deref(), &solved);
+        std::mem::swap(&mut self.previous_load, &mut self.buffers.load);
         let rows = self.solver.ops.operator.rows();
-        let contact = (rows, &solved.records[..]);
-        let rbar = match &solved.carried {
+        let Solved {
+            records,
+            lcp,
+            carried,
+        } = solved;
+        let rbar = match &carried {
             Carried::Rbar(rbar) => Some(&rbar[..]),
             Carried::PredictorVelocity(_) => None,
         };
         let (model, c) = (&self.model, &self.coefficients);
+        let contact = (rows, &records[..]);
         (self.products).update(model, c, step, rbar, &self.state.u, &du, contact);
-        Ok(self.finish(step, t, solved))
+        if let Carried::Rbar(rbar) = carried {
+            self.buffers.rbar = rbar;
+        }
+        self.buffers.du = du;
+        Ok(self.finish(step, t, records, lcp))
     }
 
-    /// The state at t_k and its frames, which give the reported gaps.
-    fn finish(&mut self, step: usize, t: f64, solved: Solved) -> StepReport {
+    /// The state at t_k and its frames, which give the reported gaps of the step's
+    /// contact `records`.
+    fn finish(
+        &mut self,
+        step: usize,
+        t: f64,
+        mut records: Vec<ContactRecord>,
+        lcp: Option<LcpRecord>,
+    ) -> StepReport {
         self.state.t = t;
         self.step = step;
-        let model = &self.model;
-        self.frames = (model.contacts).frames(&model.nodes, &model.dofs, &self.state.u, t);
-        let mut records = solved.records;
+        let (model, u) = (&self.model, &self.state.u);
+        (model.contacts).frames_into(&model.nodes, &model.dofs, u, t, &mut self.frames);
         for (rec, f) in records.iter_mut().zip(&self.frames) {
             rec.gap = f.gap;
         }
-        self.report(records, solved.lcp)
+        self.report(records, lcp)
     }
 
     /// delta_hat of every contact in the frames at t_k-1 with its counterpart's
-    /// prescribed motion to `t` (docs/method.md sections 1 and 5.1). Penalty contact
-    /// carries the tangential force: its trial value p_t,k + eps s_t enters as the
-    /// shift p_t,k / eps of the tangent entry (docs/penalty.md).
-    fn delta_hat(&self, t: f64) -> Vec<f64> {
+    /// prescribed motion to `t` (docs/method.md sections 1 and 5.1), into the step's
+    /// vector. Penalty contact carries the tangential force: its trial value
+    /// p_t,k + eps s_t enters as the shift p_t,k / eps of the tangent entry
+    /// (docs/penalty.md).
+    fn delta_hat(&mut self, t: f64) {
         let (model, dt) = (&self.model, self.coefficients.dt);
-        let mut delta_hat = model.contacts.delta_hat(&self.frames, t - dt, t);
+        let delta_hat = &mut self.buffers.delta_hat;
+        (model.contacts).delta_hat_into(&self.frames, t - dt, t, delta_hat);
         if let Scheme::Penalty { .. } = self.scheme {
             let compliance = self.solver.ops.compliance;
             for r in model.contacts.slots().iter().filter_map(|s| s.tangent()) {
                 delta_hat[r] += compliance * self.previous_forces[r];
             }
         }
-        delta_hat
     }
 
-    /// Adds the step's work terms ([`Work::add_step`]), then keeps its forces as
-    /// p_k-1 of the next step.
-    fn account_work(&mut self, du: &[f64], v_old: Option<&[f64]>, load: &[f64], solved: &Solved) {
+    /// Adds the step's work terms ([`Work::add_step`]) under the step's load P_k,
+    /// then keeps its forces as p_k-1 of the next step.
+    fn account_work(&mut self, du: &[f64], v_old: Option<&[f64]>, solved: &Solved) {
         let velocities = match &solved.carried {
             Carried::Rbar(_) => Velocities::Newmark { v_old },
             Carried::PredictorVelocity(v_start) => Velocities::Stabilized {
@@ -237,7 +277,7 @@ impl Simulation {
             du,
             velocities,
             v_new: &self.state.v,
-            load,
+            load: &self.buffers.load,
             previous_load: &self.previous_load,
         };
         let rows = self.solver.ops.operator.rows();

@@ -33,10 +33,17 @@ impl State {
     /// The increment to time `t`: the prescribed dofs' increments f(t) - u, zeros
     /// elsewhere (docs/method.md section 3, prescribed dofs).
     pub(super) fn prescribed_increment(&self, model: &Model, t: f64) -> Vec<f64> {
-        let mut du = vec![0.0; model.n_dofs()];
+        let mut du = Vec::with_capacity(model.n_dofs());
+        self.prescribed_increment_into(model, t, &mut du);
+        du
+    }
+
+    /// [`Self::prescribed_increment`] written into `du` (its previous entries dropped).
+    pub(super) fn prescribed_increment_into(&self, model: &Model, t: f64, du: &mut Vec<f64>) {
+        du.clear();
+        du.resize(model.n_dofs(), 0.0);
         for (d, f) in &model.prescribed {
             du[*d] = f.value(t) - self.u[*d];
         }
-        du
     }
 }

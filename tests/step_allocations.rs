@@ -1,0 +1,123 @@
+//! Heap allocations of a PQP Newmark time step in the steady state, counted by this
+//! binary's global allocator (its own test binary: the allocator is process-wide).
+//! The count is per thread, so the tests of this binary may run side by side; a step
+//! runs on its caller's thread (the substitutions are sequential, `Par::Seq`, and the
+//! small dense LCP work spawns nothing).
+//!
+//! What a step may allocate (docs/method.md section 4.7: a step is one forward and one
+//! back substitution plus the LCP): the contact records of the [`StepReport`] it
+//! returns (one vector, when the model has contacts), and what the contact LCP
+//! allocates (`src/contact/step_lcp.rs`, `src/lcp`), which these tests count
+//! separately. Everything else, the effective load, the free increment and its
+//! workspace, s_free, the recovery, the update, K u, the work terms and the frames,
+//! writes into the vectors of the step before.
+
+use pqcontact::{Scene, Simulation};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    ALLOCATIONS.with(|n| n.set(n.get() + 1));
+}
+
+// SAFETY: every call is forwarded to the system allocator unchanged; the counter is
+// a const-initialised thread local, which allocates nothing itself.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        System.alloc(layout)
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        System.alloc_zeroed(layout)
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        System.realloc(ptr, layout, new_size)
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations (and reallocations) made on this thread by `f`.
+fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let before = ALLOCATIONS.with(Cell::get);
+    let out = f();
+    (ALLOCATIONS.with(Cell::get) - before, out)
+}
+
+/// The allocations of each step of `sim` after its first `warm_up` steps, until
+/// `steps` in all, and the contact operators built during those steps.
+fn per_step(sim: &mut Simulation, warm_up: usize, steps: usize) -> (Vec<usize>, usize) {
+    for _ in 0..warm_up {
+        sim.step().expect("step");
+    }
+    let builds = sim.operator_builds();
+    let counts = (warm_up..steps)
+        .map(|_| allocations(|| sim.step().expect("step")).0)
+        .collect();
+    (counts, sim.operator_builds() - builds)
+}
+
+const PUNCH: &str = include_str!("../scenes/punch_friction.toml");
+
+/// The friction punch, its block meshed by n x n elements, without output files.
+fn punch(n: usize) -> Scene {
+    let text = PUNCH
+        .replace("nx = 10\n", &format!("nx = {n}\n"))
+        .replace("ny = 10\n", &format!("ny = {n}\n"))
+        .replace("vtk_every = 6", "plot = false");
+    Scene::from_toml(&text, "punch_friction.toml", "punch").expect("scene")
+}
+
+/// Without contacts a step allocates nothing at all once its vectors exist: the
+/// block of the punch scene, lumped mass, undamped, under a sine load on its top
+/// corner node, 20 x 20 Q4 (the supernodal substitutions: the workspace of faer's
+/// supernodal solve is kept by the factor).
+#[test]
+fn a_contact_free_step_allocates_nothing() {
+    let start = PUNCH.find("[[rigid_surfaces]]").expect("surface table");
+    let end = PUNCH.find("[output]").expect("output table");
+    let text = format!(
+        "{}[[loads]]\nnode = \"body.440\"\ncomponent = \"y\"\nforce = {{ kind = \"sine\", amplitude = 1.0, frequency = 50.0 }}\n\n[output]\nplot = false\n",
+        &PUNCH[..start]
+    )
+    .replace("nx = 10\n", "nx = 20\n")
+    .replace("ny = 10\n", "ny = 20\n");
+    assert!(PUNCH[end..].starts_with("[output]"));
+    let scene = Scene::from_toml(&text, "block.toml", "block").expect("scene");
+    let mut sim = scene.simulation().expect("simulation");
+    assert!(sim.condensation().factor().is_supernodal());
+    let (counts, _) = per_step(&mut sim, 2, 40);
+    assert!(counts.iter().all(|&n| n == 0), "{counts:?}");
+    // the load did move the block: the steps did their work
+    let v = sim.state().v.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(v > 0.0);
+}
+
+/// With contacts, a steady step of the friction punch (10 x 10, the contact set and
+/// the rows of B unchanged, steps 40 to 60) allocates the report's contact records
+/// and what the contact LCP allocates, nothing else; see [`LCP_ALLOCATIONS`].
+#[test]
+fn a_steady_contact_step_allocates_only_in_the_lcp() {
+    let mut sim = punch(10).simulation().expect("simulation");
+    let (counts, builds) = per_step(&mut sim, 40, 60);
+    assert_eq!(builds, 0, "the rows of B changed: not a steady stretch");
+    assert!(
+        counts.iter().all(|&n| n <= 1 + LCP_ALLOCATIONS),
+        "{counts:?}"
+    );
+}
