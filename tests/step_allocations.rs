@@ -84,33 +84,34 @@ fn punch(n: usize) -> Scene {
 }
 
 /// Without contacts a step allocates nothing at all once its vectors exist: the
-/// block of the punch scene, lumped mass, undamped, under a sine load on its top
-/// corner node, 20 x 20 Q4 (the supernodal substitutions: the workspace of faer's
-/// supernodal solve is kept by the factor).
+/// block of the punch scene (lumped mass, undamped) without the punch, under a sine
+/// load on its top corner node, at 10 x 10 Q4 (a simplicial factor) and 100 x 100
+/// (supernodal: the workspace of faer's supernodal solve is kept by the factor).
 #[test]
 fn a_contact_free_step_allocates_nothing() {
-    let start = PUNCH.find("[[rigid_surfaces]]").expect("surface table");
-    let end = PUNCH.find("[output]").expect("output table");
-    let text = format!(
-        "{}[[loads]]\nnode = \"body.440\"\ncomponent = \"y\"\nforce = {{ kind = \"sine\", amplitude = 1.0, frequency = 50.0 }}\n\n[output]\nplot = false\n",
-        &PUNCH[..start]
-    )
-    .replace("nx = 10\n", "nx = 20\n")
-    .replace("ny = 10\n", "ny = 20\n");
-    assert!(PUNCH[end..].starts_with("[output]"));
-    let scene = Scene::from_toml(&text, "block.toml", "block").expect("scene");
-    let mut sim = scene.simulation().expect("simulation");
-    assert!(sim.condensation().factor().is_supernodal());
-    let (counts, _) = per_step(&mut sim, 2, 40);
-    assert!(counts.iter().all(|&n| n == 0), "{counts:?}");
-    // the load did move the block: the steps did their work
-    let v = sim.state().v.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    assert!(v > 0.0);
+    let surface = PUNCH.find("[[rigid_surfaces]]").expect("surface table");
+    for (n, supernodal) in [(10, false), (100, true)] {
+        let text = format!(
+            "{}[[loads]]\nnode = \"body.{}\"\ncomponent = \"y\"\nforce = {{ kind = \"sine\", amplitude = 1.0, frequency = 50.0 }}\n\n[output]\nplot = false\n",
+            &PUNCH[..surface],
+            (n + 1) * (n + 1) - 1,
+        )
+        .replace("nx = 10\n", &format!("nx = {n}\n"))
+        .replace("ny = 10\n", &format!("ny = {n}\n"));
+        let scene = Scene::from_toml(&text, "block.toml", "block").expect("scene");
+        let mut sim = scene.simulation().expect("simulation");
+        assert_eq!(sim.condensation().factor().is_supernodal(), supernodal);
+        let (counts, _) = per_step(&mut sim, 2, 20);
+        assert!(counts.iter().all(|&n| n == 0), "{n} x {n}: {counts:?}");
+        // the load did move the block: the steps did their work
+        let v = sim.state().v.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(v > 0.0);
+    }
 }
 
-/// With contacts, a steady step of the friction punch (10 x 10, the contact set and
-/// the rows of B unchanged, steps 40 to 60) allocates the report's contact records
-/// and what the contact LCP allocates, nothing else; see [`LCP_ALLOCATIONS`].
+/// With contacts, a steady step of the friction punch (10 x 10, the rows of B
+/// unchanged, steps 40 to 60) allocates the report's contact records (one vector)
+/// and what the contact LCP allocates, nothing else: [`LCP_ALLOCATIONS`].
 #[test]
 fn a_steady_contact_step_allocates_only_in_the_lcp() {
     let mut sim = punch(10).simulation().expect("simulation");
@@ -121,3 +122,11 @@ fn a_steady_contact_step_allocates_only_in_the_lcp() {
         "{counts:?}"
     );
 }
+
+/// The most the contact LCP (`ContactLcp::solve` with `solve_by_exchanges`, Lemke,
+/// `PrincipalInverse` and faer's small dense products inside it) allocates in one
+/// of those steps, as of main e4698b3: the steps allocate 22 to 102 times, and
+/// callgrind attributes every allocation of a step to those but the report's
+/// vector of records (`ContactSet::all_records`). To be lowered as the LCP stops
+/// allocating.
+const LCP_ALLOCATIONS: usize = 101;

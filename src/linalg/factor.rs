@@ -179,7 +179,12 @@ impl Factor {
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
-                sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, z, par);
+                match one_column(z) {
+                    Ok(x) => simplicial_forward(l, x),
+                    Err(z) => {
+                        sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, z, par)
+                    }
+                }
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let l = supernodal_ref(s, &self.values);
@@ -197,7 +202,15 @@ impl Factor {
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
-                sparse_triangular::solve_lower_triangular_transpose_in_place(l, Conj::No, z, par);
+                match one_column(z) {
+                    Ok(x) => simplicial_back(l, x),
+                    Err(z) => sparse_triangular::solve_lower_triangular_transpose_in_place(
+                        l,
+                        Conj::No,
+                        z,
+                        par,
+                    ),
+                }
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let l = supernodal_ref(s, &self.values);
@@ -310,6 +323,49 @@ impl Factor {
                 }
             }
         }
+    }
+}
+
+/// `z` as a slice if it is one contiguous column (a time step's substitutions).
+fn one_column(z: MatMut<'_, f64>) -> Result<&mut [f64], MatMut<'_, f64>> {
+    if z.ncols() == 1 && (z.row_stride() == 1 || z.nrows() <= 1) {
+        Ok(column_mut(z.col_mut(0)))
+    } else {
+        Err(z)
+    }
+}
+
+/// x <- L^-1 x for a simplicial L, each column's diagonal entry first: faer's
+/// `solve_lower_triangular_in_place` for one column, in its order of operations (the
+/// same results to the bit), without its generic per-entry index handling (at 210
+/// dofs it took 11 instructions per entry of L).
+fn simplicial_forward(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
+    assert_eq!(x.len(), l.nrows());
+    for j in 0..x.len() {
+        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+        let xj = x[j] * (1.0 / values[0]);
+        x[j] = xj;
+        for (&i, &lij) in rows[1..].iter().zip(&values[1..]) {
+            // SAFETY: a row index of a column of L is below L's nrows (faer's
+            // invariant of the symbolic factor), which is x.len() (asserted above)
+            unsafe { *x.get_unchecked_mut(i) -= lij * xj };
+        }
+    }
+}
+
+/// x <- L^-T x for a simplicial L: faer's `solve_lower_triangular_transpose_in_place`
+/// for one column, in its order of operations (each column's dot product summed
+/// from its last entry up), as [`simplicial_forward`].
+fn simplicial_back(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
+    assert_eq!(x.len(), l.nrows());
+    for j in (0..x.len()).rev() {
+        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+        let mut acc = 0.0;
+        for (&i, &lij) in rows[1..].iter().zip(&values[1..]).rev() {
+            // SAFETY: as in `simplicial_forward`, i < L's nrows = x.len()
+            acc += lij * unsafe { x.get_unchecked(i) };
+        }
+        x[j] = (x[j] - acc) * (1.0 / values[0]);
     }
 }
 

@@ -208,3 +208,37 @@ fn split_solve_matches_the_sparse_cholesky_solve() {
         }
     }
 }
+
+/// The substitutions of one column, the time step's (written out for a simplicial
+/// factor, src/linalg/factor.rs), agree to the bit with faer's of two columns on the
+/// friction punch's K0bar (210 dofs, a simplicial factor): the same operations in
+/// the same order, so no result of a run changes with them.
+#[test]
+fn one_column_substitutions_match_faers_to_the_bit() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/punch_friction.toml");
+    let scene = pqcontact::Scene::load(path.as_ref()).unwrap();
+    let sim = scene.simulation().unwrap();
+    let factor = sim.condensation().factor();
+    assert!(!factor.is_supernodal());
+    let n = factor.n();
+    let x: Vec<f64> = (0..n)
+        .map(|i| ((i * 7919) % 1000) as f64 / 250.0 - 2.0)
+        .collect();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (mut one, mut two) = (x.clone(), [&x[..], &x[..]].concat());
+    for back in [false, true] {
+        let substitute = |v: &mut [f64], k: usize| {
+            let m = faer::MatMut::from_column_major_slice_mut(v, n, k);
+            if back {
+                factor.back(m)
+            } else {
+                factor.forward(m)
+            }
+        };
+        substitute(&mut one, 1);
+        substitute(&mut two, 2);
+        assert_eq!(bits(&one), bits(&two[..n]), "back: {back}");
+        assert_eq!(bits(&one), bits(&two[n..]), "back: {back}");
+    }
+    assert_ne!(bits(&one), bits(&x));
+}
