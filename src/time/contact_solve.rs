@@ -55,7 +55,7 @@ pub(super) struct ContactSolver {
     pub ops: Operators,
     pub warm: WarmStart,
     pub diag: Diagnostics,
-    pub work: SolveBuffers,
+    pub buffers: SolveBuffers,
 }
 
 /// The vectors of the last contact solve, in which the next one writes its own
@@ -96,7 +96,7 @@ impl ContactSolver {
             ops,
             warm,
             diag,
-            work,
+            buffers,
         } = self;
         let (condensation, operator) = ops.of(pass);
         let times = &mut diag.times;
@@ -107,7 +107,7 @@ impl ContactSolver {
         let solved = times.timed(
             |t| &mut t.lcp,
             || {
-                let SolveBuffers { s_free, guess } = work;
+                let SolveBuffers { s_free, guess } = buffers;
                 operator.contact_strain_into(du, input.delta_hat, s_free);
                 match (&ops.lcp, &mut diag.export) {
                     (LcpMethod::Lemke(lemke), None) if operator.is_dependent() => {

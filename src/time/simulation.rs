@@ -1,8 +1,9 @@
 //! The PQP Newmark time loop (docs/method.md sections 3 and 4.6): set up once, then
 //! one step after the other.
 
-use super::contact_solve::SolveBuffers;
-use super::contact_solve::{ContactSolver, Diagnostics, LcpExport, Solved, StepInput};
+use super::contact_solve::{
+    ContactSolver, Diagnostics, LcpExport, SolveBuffers, Solved, StepInput,
+};
 use super::generalized_alpha::{self, GeneralizedAlpha, StepStates};
 use super::initial::{initial_state, resting_contact_forces};
 use super::newmark::{self, Coefficients, Newmark, Products};
@@ -127,7 +128,7 @@ impl Simulation {
                     export: lcp.export.clone().map(LcpExport::new),
                     ..Diagnostics::default()
                 },
-                work: SolveBuffers::default(),
+                buffers: SolveBuffers::default(),
             },
             buffers: StepBuffers::default(),
             coefficients,
