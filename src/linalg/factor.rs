@@ -20,6 +20,8 @@ use faer::sparse::SparseColMatRef;
 use faer::{get_global_parallelism, Accum, ColMut, ColRef, Conj, Mat, MatMut, Par, Side};
 use std::sync::Arc;
 
+use crate::linalg::spare::Spare;
+
 pub use crate::linalg::ordering::Ordering;
 
 /// A = P^T L L^T P, factored once.
@@ -30,6 +32,10 @@ pub struct Factor {
     ordering: Ordering,
     /// The values of L, in the layout of `symbolic`.
     values: Vec<f64>,
+    /// The workspace of the last supernodal substitution and its number of
+    /// right-hand sides: a time step's two substitutions of one column reuse it
+    /// instead of sizing and allocating one each.
+    scratch: Spare<(usize, MemBuffer)>,
 }
 
 /// Sparse columns in the factor's ordering: column k holds
@@ -116,6 +122,7 @@ impl Factor {
             symbolic,
             ordering,
             values,
+            scratch: Spare::default(),
         })
     }
 
@@ -172,12 +179,19 @@ impl Factor {
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
-                sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, z, par);
+                match one_column(z) {
+                    Ok(x) => simplicial_forward(l, x),
+                    Err(z) => {
+                        sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, z, par)
+                    }
+                }
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let l = supernodal_ref(s, &self.values);
-                let mut buf = stack(s, z.ncols(), par);
+                let ncols = z.ncols();
+                let mut buf = self.workspace(s, ncols, par);
                 l.l_solve_with_conj(Conj::No, z, par, MemStack::new(&mut buf));
+                self.scratch.put((ncols, buf));
             }
         }
     }
@@ -188,13 +202,37 @@ impl Factor {
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
-                sparse_triangular::solve_lower_triangular_transpose_in_place(l, Conj::No, z, par);
+                match one_column(z) {
+                    Ok(x) => simplicial_back(l, x),
+                    Err(z) => sparse_triangular::solve_lower_triangular_transpose_in_place(
+                        l,
+                        Conj::No,
+                        z,
+                        par,
+                    ),
+                }
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let l = supernodal_ref(s, &self.values);
-                let mut buf = stack(s, z.ncols(), par);
+                let ncols = z.ncols();
+                let mut buf = self.workspace(s, ncols, par);
                 l.l_transpose_solve_with_conj(Conj::No, z, par, MemStack::new(&mut buf));
+                self.scratch.put((ncols, buf));
             }
+        }
+    }
+
+    /// The workspace of a supernodal substitution with `ncols` right-hand sides: the
+    /// kept one if it was made for as many, else a new one.
+    fn workspace(
+        &self,
+        s: &SymbolicSupernodalCholesky<usize>,
+        ncols: usize,
+        par: Par,
+    ) -> MemBuffer {
+        match self.scratch.take() {
+            Some((n, buf)) if n == ncols => buf,
+            _ => MemBuffer::new(s.solve_in_place_scratch::<f64>(ncols, par)),
         }
     }
 
@@ -288,6 +326,49 @@ impl Factor {
     }
 }
 
+/// `z` as a slice if it is one contiguous column (a time step's substitutions).
+fn one_column(z: MatMut<'_, f64>) -> Result<&mut [f64], MatMut<'_, f64>> {
+    if z.ncols() == 1 && (z.row_stride() == 1 || z.nrows() <= 1) {
+        Ok(column_mut(z.col_mut(0)))
+    } else {
+        Err(z)
+    }
+}
+
+/// x <- L^-1 x for a simplicial L, each column's diagonal entry first: faer's
+/// `solve_lower_triangular_in_place` for one column, in its order of operations (the
+/// same results to the bit), without its generic per-entry index handling (at 210
+/// dofs it took 11 instructions per entry of L).
+fn simplicial_forward(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
+    assert_eq!(x.len(), l.nrows());
+    for j in 0..x.len() {
+        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+        let xj = x[j] * (1.0 / values[0]);
+        x[j] = xj;
+        for (&i, &lij) in rows[1..].iter().zip(&values[1..]) {
+            // SAFETY: a row index of a column of L is below L's nrows (faer's
+            // invariant of the symbolic factor), which is x.len() (asserted above)
+            unsafe { *x.get_unchecked_mut(i) -= lij * xj };
+        }
+    }
+}
+
+/// x <- L^-T x for a simplicial L: faer's `solve_lower_triangular_transpose_in_place`
+/// for one column, in its order of operations (each column's dot product summed
+/// from its last entry up), as [`simplicial_forward`].
+fn simplicial_back(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
+    assert_eq!(x.len(), l.nrows());
+    for j in (0..x.len()).rev() {
+        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+        let mut acc = 0.0;
+        for (&i, &lij) in rows[1..].iter().zip(&values[1..]).rev() {
+            // SAFETY: as in `simplicial_forward`, i < L's nrows = x.len()
+            acc += lij * unsafe { x.get_unchecked(i) };
+        }
+        x[j] = (x[j] - acc) * (1.0 / values[0]);
+    }
+}
+
 fn column(c: ColRef<'_, f64>) -> &[f64] {
     c.try_as_col_major().expect("contiguous column").as_slice()
 }
@@ -296,11 +377,6 @@ fn column_mut(c: ColMut<'_, f64>) -> &mut [f64] {
     c.try_as_col_major_mut()
         .expect("contiguous column")
         .as_slice_mut()
-}
-
-/// Workspace of a supernodal substitution with `ncols` right-hand sides.
-fn stack(s: &SymbolicSupernodalCholesky<usize>, ncols: usize, par: Par) -> MemBuffer {
-    MemBuffer::new(s.solve_in_place_scratch::<f64>(ncols, par))
 }
 
 fn supernodal_ref<'a>(
