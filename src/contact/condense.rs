@@ -18,6 +18,17 @@ use crate::linalg::factor::{Factor, SparseColumns};
 use faer::linalg::solvers::{Llt as DenseLlt, Solve};
 use faer::{Mat, MatMut, Side};
 
+/// The least L_ii^2 / W_ii of W's Cholesky factor for which [`Condensation::any_rank_operator`]
+/// takes the rows of B as independent (docs/method.md section 5.13). Rows dependent
+/// to round-off give 1e-16; rows nearly dependent give small pivots, and the boxed
+/// LCP then works with W^-1 of condition number about W_ii / L_ii^2: a rigid box
+/// just tipped off one of its two corners by phi (scenes/rigid/tilting_box.toml)
+/// has its two tangent rows apart by w phi, and at phi = 1.1e-5 (L_ii^2 / W_ii
+/// near 1e-10) the boxed LCP returned a tensile normal force and a penetration of
+/// 4e-7 m (measured). Below 1e-8 the step takes the reaction form, which needs no
+/// inverse of W, so W^-1 never loses more than 8 of its 16 digits.
+pub const DEPENDENT_ROWS: f64 = 1e-8;
+
 /// Why a condensation could not be built.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CondenseError {
@@ -221,10 +232,12 @@ impl Condensation {
             0.5 * (w[(i, j)] + w[(j, i)]) + if i == j { compliance } else { 0.0 }
         });
         // L_ii^2 / W_ii is the part of row i independent of rows < i (in the W
-        // metric): below 1e-12 the rows are dependent to round-off.
+        // metric): below 1e-12 the rows are dependent to round-off; where the
+        // reaction form can take the step, below DEPENDENT_ROWS already
+        let least = if any_rank { DEPENDENT_ROWS } else { 1e-12 };
         let independent = |llt: &DenseLlt<f64>| {
             let l = llt.L();
-            (0..nr).all(|i| l[(i, i)] * l[(i, i)] >= 1e-12 * w[(i, i)]) && l.is_all_finite()
+            (0..nr).all(|i| l[(i, i)] * l[(i, i)] >= least * w[(i, i)]) && l.is_all_finite()
         };
         let llt = if nr == 0 {
             None

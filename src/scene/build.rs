@@ -463,6 +463,7 @@ impl<'a> Builder<'a> {
             solver,
             max_pivots: NonZeroUsize::new(raw.lcp.max_pivots),
             export: None,
+            reaction_over_all: false,
         };
         Ok(Settings { method, lcp })
     }

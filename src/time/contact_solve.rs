@@ -8,7 +8,7 @@ use super::operators::{Operators, Pass, WarmStart};
 use super::scheme::Carried;
 use super::{lcp_failure, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
-use crate::contact::reaction::solve_reaction;
+use crate::contact::reaction::ReactionLcp;
 use crate::contact::step_lcp::{ContactLcp, RestrictedCache};
 use crate::contact::ContactRecord;
 use crate::error::{Error, Result};
@@ -54,6 +54,8 @@ pub(super) struct Diagnostics {
 pub(super) struct ContactSolver {
     pub ops: Operators,
     pub warm: WarmStart,
+    /// [`crate::time::settings::LcpSettings::reaction_over_all`].
+    pub reaction_over_all: bool,
     pub diag: Diagnostics,
 }
 
@@ -81,7 +83,12 @@ impl ContactSolver {
         mut free: FreeIncrement,
         du: &mut [f64],
     ) -> Result<(Vec<ContactRecord>, Option<LcpRecord>)> {
-        let Self { ops, warm, diag } = self;
+        let Self {
+            ops,
+            warm,
+            reaction_over_all,
+            diag,
+        } = self;
         let (condensation, operator) = ops.of(pass);
         let times = &mut diag.times;
         if operator.n_rows() == 0 {
@@ -95,15 +102,25 @@ impl ContactSolver {
                 match (&ops.lcp, &mut diag.export) {
                     (LcpMethod::Lemke(lemke), None) if operator.is_dependent() => {
                         let (basis, _) = warm.for_pass(pass);
-                        reaction_lcp(operator, lemke, input, basis, &s_free)
+                        let all = *reaction_over_all;
+                        reaction_lcp(operator, lemke, input, (basis, all), &s_free)
                     }
                     (lcp, export) if operator.is_dependent() => {
                         Err(dependent_rows(input, lcp.name(), export.is_some()))
                     }
                     (LcpMethod::Lemke(lemke), None) => {
                         let (basis, cache) = warm.for_pass(pass);
-                        let lent = (basis, cache, ops.generation);
-                        restricted_lcp(operator, lemke, input, lent, &s_free)
+                        let lent = (&mut *basis, cache, ops.generation);
+                        // rows dependent to 1e-6 rather than to round-off (a box just
+                        // tipped off one of its corners) can leave the boxed LCP
+                        // too ill-conditioned for Lemke: the reaction form, which
+                        // does not invert W, solves the same step (docs/method.md
+                        // section 5.13)
+                        restricted_lcp(operator, lemke, input, lent, &s_free).or_else(|e| {
+                            let all = *reaction_over_all;
+                            reaction_lcp(operator, lemke, input, (basis, all), &s_free)
+                                .map_err(|_| e)
+                        })
                     }
                     (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, &s_free),
                 }
@@ -159,19 +176,34 @@ fn restricted_lcp(
     Ok((sol.p, sol.lambda, sol.pivots, sol.residual))
 }
 
-/// Dependent rows of B (docs/method.md section 5.13): the LCP in the reaction form
-/// over every contact, by Lemke; the warm-start basis is kept up to date for the
-/// steps after it.
+/// Dependent rows of B (docs/method.md section 5.13): the LCP in the reaction form on
+/// the contacts that may carry force, warm-started from the previous step's forces
+/// and basis ([`ReactionLcp::solve`]); the basis is kept up to date for the steps
+/// after it. `over_all`: over every contact, cold ([`ReactionLcp::solve_all`]).
 fn reaction_lcp(
     operator: &ContactOperator,
     lemke: &Lemke,
     input: &StepInput<'_>,
-    basis: &mut [bool],
+    (basis, over_all): (&mut [bool], bool),
     s_free: &[f64],
 ) -> Result<LcpSolved> {
-    let laws = input.model.contacts.laws();
-    let sol = solve_reaction(operator.delassus(), s_free, &laws, lemke)
-        .map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
+    let contacts = &input.model.contacts;
+    let laws = contacts.laws();
+    // lambda_1 or lambda_2 > 0: the contact slipped
+    let slipped: Vec<bool> = (contacts.slots().iter())
+        .map(|s| s.multipliers.len() == 3 && basis[s.multipliers.start..][..2].contains(&true))
+        .collect();
+    let lcp = ReactionLcp {
+        w: operator.delassus(),
+        laws: &laws,
+        lemke,
+    };
+    let sol = if over_all {
+        lcp.solve_all(s_free)
+    } else {
+        lcp.solve(s_free, input.previous_forces, &slipped)
+    };
+    let sol = sol.map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
     for (b, l) in basis.iter_mut().zip(&sol.lambda) {
         *b = *l > 0.0;
     }

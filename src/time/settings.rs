@@ -234,6 +234,11 @@ pub struct LcpSettings {
     /// `--export-lcp`: a folder for every per-step LCP of the Newmark schemes
     /// ([`Simulation`], which then solves each LCP in full); default `None`.
     pub export: Option<PathBuf>,
+    /// Solve the reaction-form LCP of dependent rows (docs/method.md section 5.13)
+    /// over every candidate contact, cold, instead of on the contacts that may carry
+    /// force with the warm start: the reference the restricted solve is checked
+    /// against (no scene key); default false.
+    pub reaction_over_all: bool,
 }
 
 impl LcpSettings {

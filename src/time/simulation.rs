@@ -110,6 +110,7 @@ impl Simulation {
             solver: ContactSolver {
                 ops,
                 warm,
+                reaction_over_all: lcp.reaction_over_all,
                 diag: Diagnostics {
                     export: lcp.export.clone().map(LcpExport::new),
                     ..Diagnostics::default()

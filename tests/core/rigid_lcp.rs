@@ -125,10 +125,9 @@ fn box_slides_to_rest_on_two_corners() {
 /// angle below -1e-6 (clockwise about the right corner), the left corner open, the
 /// right one closed (1e-8: the steps' linearisation of the rotation,
 /// dphi^2 |r| / 2 summed, is 3e-8 at most; measured 4e-10) and moved by less than
-/// a tenth of the centroid's travel (a slide moves both alike; not zero: the box
-/// rocks on its corners for the first 40 steps of the tip, the left corner
-/// closing again twice, and the pivot slips by 1.7e-5 then, against 5.9e-4 of the
-/// centroid at the check). mu = 0.4 < w / H slides: x beyond 1e-6, the angle
+/// 3e-8 m, the same bound (a slide moves both corners alike, by the centroid's
+/// 2.7e-4 m; measured 1.5e-9: the box tips without rocking, the left corner open
+/// from t = 2.001 s on). mu = 0.4 < w / H slides: x beyond 1e-6, the angle
 /// below 1e-12 and both corners closed (gaps below 1e-12).
 #[test]
 fn tilting_box_tips_or_slides_by_mu_against_w_over_h() {
@@ -156,6 +155,8 @@ fn tilting_box_tips_or_slides_by_mu_against_w_over_h() {
         let k = (0..t.len())
             .find(|&k| t[k] >= threshold + 0.1)
             .expect("the run passes the threshold");
+        // the first step after the one that reaches the threshold
+        let threshold_step = (0..t.len()).find(|&k| t[k] > threshold + 1e-9).unwrap();
         if mu > 0.5 {
             assert!(
                 angle[k] < -1e-6,
@@ -167,9 +168,13 @@ fn tilting_box_tips_or_slides_by_mu_against_w_over_h() {
             // the right corner (0.1, -0.2) turned by the angle
             let corner = x[k] + 0.1 * angle[k].cos() + 0.2 * angle[k].sin();
             assert!(
-                (corner - 0.1).abs() < 0.1 * x[k].abs(),
+                (corner - 0.1).abs() < 3e-8,
                 "the pivot slipped: {corner}, centroid {}",
                 x[k]
+            );
+            assert!(
+                g0[threshold_step..k].iter().all(|&g| g > 0.0),
+                "the box rocked"
             );
         } else {
             assert!(
@@ -322,6 +327,72 @@ fn stack_of_boxes_stays_at_rest() {
         }
     }
 }
+
+/// Every shipped rigid scene run twice: with the reaction-form LCP of dependent rows
+/// restricted to the contacts that may carry force and warm-started (the default),
+/// and over every candidate contact from no basis
+/// (`LcpSettings::reaction_over_all`, docs/method.md 5.13). Both solve the same LCP,
+/// and where the motion is unique (the strains s, hence the steps) they give the
+/// same bodies' positions, angles and velocities at every step, to
+/// [`SAME_MOTION`] relative to each column's largest value (at least 1): the two
+/// LCPs are pivoted in different orders, so they differ by round-off, which the
+/// steps carry on. Scenes without dependent rows (and Moreau-Jean's, whose active set
+/// is already its closed contacts) never take the reaction form: their runs are
+/// identical.
+#[test]
+fn restricted_reaction_form_follows_the_full_one() {
+    let scenes = [
+        "bounce",
+        "box_slide",
+        "incline",
+        "mass_on_bar",
+        "slide_to_rest",
+        "stack",
+        "tilting_box",
+        "two_discs",
+    ];
+    for name in scenes {
+        let scene = edited(name, &[]);
+        let mut full = scene.clone();
+        full.settings.lcp.reaction_over_all = true;
+        let (restricted, full) = (pqcontact::run(&scene), pqcontact::run(&full));
+        for run in [&restricted, &full] {
+            assert_eq!(
+                run.summary.status, "complete",
+                "{name}: {:?}",
+                run.summary.error
+            );
+        }
+        let mut worst = (0.0f64, String::new(), 0);
+        for body in &scene.model.rigid_bodies {
+            for c in body.columns() {
+                let (a, b) = (column(&restricted, &c), column(&full, &c));
+                assert_eq!(a.len(), b.len());
+                let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+                    let d = (x - y).abs() / scale;
+                    if d > worst.0 {
+                        worst = (d, c.clone(), k);
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "{name}: largest relative difference {:e} ({} at row {})",
+            worst.0, worst.1, worst.2
+        );
+        assert!(
+            worst.0 <= SAME_MOTION,
+            "{name}: the restricted run departs from the full one by {:e} ({} at row {})",
+            worst.0,
+            worst.1,
+            worst.2
+        );
+    }
+}
+
+/// The tolerance of [`restricted_reaction_form_follows_the_full_one`].
+const SAME_MOTION: f64 = 1e-10;
 
 /// [`crate::scene_errors::rejected`] on stack.toml.
 fn rejected(from: &str, to: &str) -> String {
