@@ -403,3 +403,52 @@ fn json_rows_have_the_issues_fields() {
         assert!(rows[0].get(key).is_some(), "{key} missing in {}", rows[0]);
     }
 }
+
+/// The rigid box on the tilting plane (scenes/rigid/tilting_box.toml edited to w x H
+/// = 1 x 2 and each mu, the reaction-form LCP of its two corners) at level 0 (dt =
+/// 4e-3): the outcome of each friction coefficient right (slides at mu = 0.3 < w/H,
+/// tips at mu = 0.8 > w/H), its first motion within 0.3 deg of the exact threshold
+/// (the first-motion rule is late for an exact box by 0.035 deg sliding and 0.14 deg
+/// tipping, see the FE test above) and no pre-slip of the pivot at 0.9 of the
+/// threshold beyond 1e-12 m (its corners stick exactly: no soft contact).
+#[test]
+fn rigid_box_on_the_tilting_plane_slides_or_tips_as_the_exact_box() {
+    for b in &problems::TILTS {
+        let m = pr::tilting_box(b, 0).expect("runs");
+        let outcome = m.get("outcome (0 slide, 1 tip)").unwrap();
+        assert_eq!(outcome, problems::outcome_value(b.outcome()), "mu {}", b.mu);
+        let first = m.get("first motion angle (deg)").unwrap();
+        let exact = b.threshold().to_degrees();
+        assert!(
+            (first - exact).abs() < 0.3,
+            "mu {}: {first} vs {exact}",
+            b.mu
+        );
+        let pre = m.get("pivot pre-slip at 0.9 threshold (m)").unwrap();
+        assert!(pre.abs() < 1e-12, "mu {}: pre-slip {pre:e}", b.mu);
+    }
+}
+
+/// A stack of 10 rigid boxes at rest ([`pr::stack_scene`]) held 1 s at level 0 (dt =
+/// 4e-3, 250 steps): the floor carries the whole weight N m g at every step to
+/// 1e-9 relative (statics solved to round-off; the velocity round-off that
+/// contact-stabilised Newmark's update lets grow adds M dv / dt, measured in the
+/// 4-box core test at 5e-8 relative over 1000 steps at dt = 1e-3), the top box keeps
+/// its height and x within 1e-12 m (positions of order 1 m, round-off 1e-16 per step
+/// over 250 steps is 2.5e-14: the displacement-level constraint is exact), its
+/// jitter is below 1e-9 m/s, and no contact penetrates beyond 1e-12 m. Measured:
+/// floor load 3.3e-13 off, drift 1.1e-16 m, jitter 1.8e-13 m/s, penetration
+/// 2.2e-16 m.
+#[test]
+fn rigid_stack_of_ten_stays_at_rest_carrying_its_weight() {
+    let run = pr::stack(10, 1.0, 0).expect("runs");
+    let p = &run.point;
+    assert!(
+        run.floor_load_error < 1e-9,
+        "floor load off by {:e}",
+        run.floor_load_error
+    );
+    assert!(p.drift.abs() < 1e-12 && p.lateral.abs() < 1e-12, "{p:?}");
+    assert!(p.jitter < 1e-9, "jitter {:e}", p.jitter);
+    assert!(p.penetration < 1e-12, "penetration {:e}", p.penetration);
+}

@@ -26,6 +26,7 @@ pub fn page(ctx: &Context) -> Result<Page> {
     md += "\n## Every scene, quantity and level\n\n";
     md += &rigid::markdown(&Comparison {
         stack: Vec::new(),
+        pqcontact_stack: Vec::new(),
         ..c.clone()
     });
     md += "## Error against wall time\n\nOne point per engine and setting level (errors of exactly 0 cannot be drawn on a log scale and are left out; the table has them).\n\n";
@@ -40,20 +41,22 @@ pub fn page(ctx: &Context) -> Result<Page> {
         )?;
         md += &format!("![{scene}]({file})\n\n");
     }
-    md += &format!(
-        "## A stack of boxes at rest\n\nN unit boxes (friction 0.5) stacked on the ground, touching, at rest, held {} s in rapier at level 0 and level 2; drift is the top box's height change, jitter its RMS speed over the last second. pqcontact: not run (a box resting on a face with friction gives four contact rows on its three dofs, docs/method.md 5.13).\n\n",
-        rigid::STACK_TIME,
-    );
+    md += &stack_section(&c)?;
     md += &rigid::markdown(&Comparison {
         rows: Vec::new(),
         ..c.clone()
     });
-    stack_charts(ctx, &c.stack)?;
+    stack_charts(ctx, &c)?;
     md += "![cost per step](rigid_stack_cost.svg)\n\n![drift](rigid_stack_drift.svg)\n\n";
     let headline = headline(&c);
     Ok(Page {
         markdown: md,
-        summary: json!({ "rapier_version": c.rapier_version, "rows": c.rows, "stack": c.stack }),
+        summary: json!({
+            "rapier_version": c.rapier_version,
+            "rows": c.rows,
+            "stack": c.stack,
+            "pqcontact_stack": c.pqcontact_stack,
+        }),
         headline,
     })
 }
@@ -116,24 +119,30 @@ fn series(rows: &[Row], scene: &str) -> Vec<LogSeries> {
     out
 }
 
-fn stack_charts(ctx: &Context, stack: &[StackPoint]) -> Result<()> {
-    let mut settings: Vec<String> = Vec::new();
-    for p in stack {
-        if !settings.contains(&p.setting) {
-            settings.push(p.setting.clone());
+/// The stack's cost per step and |drift| against N, one series per engine and level.
+fn stack_charts(ctx: &Context, c: &Comparison) -> Result<()> {
+    let mut keys: Vec<(&str, String)> = Vec::new();
+    let pq: Vec<StackPoint> = c.pqcontact_stack.iter().flatten().cloned().collect();
+    for (engine, points) in [("pqcontact", &pq), ("rapier", &c.stack)] {
+        for p in points.iter() {
+            if !keys.contains(&(engine, p.setting.clone())) {
+                keys.push((engine, p.setting.clone()));
+            }
         }
     }
     let of = |f: &dyn Fn(&StackPoint) -> f64| -> Vec<LogSeries> {
-        settings
-            .iter()
-            .map(|s| LogSeries {
-                name: format!("rapier {s}"),
-                points: stack
-                    .iter()
-                    .filter(|p| &p.setting == s)
-                    .map(|p| (p.boxes as f64, f(p)))
-                    .collect(),
-                slope: None,
+        (keys.iter())
+            .map(|(engine, s)| {
+                let points = if *engine == "rapier" { &c.stack } else { &pq };
+                LogSeries {
+                    name: format!("{engine} {s}"),
+                    points: (points.iter())
+                        .filter(|p| &p.setting == s)
+                        .map(|p| (p.boxes as f64, f(p)))
+                        .filter(|&(_, y)| y > 0.0)
+                        .collect(),
+                    slope: None,
+                }
             })
             .collect()
     };
@@ -146,11 +155,99 @@ fn stack_charts(ctx: &Context, stack: &[StackPoint]) -> Result<()> {
     )?;
     log_log(
         &ctx.figure("rigid_stack_drift.svg"),
-        "stack: |top box drift| after 10 s",
+        "stack: |top box drift| after 10 s (zero drift is not drawn)",
         "boxes",
         "m",
         &of(&|p| p.drift.abs()),
     )
+}
+
+/// The least-squares slope of log(cost per step) against log(N) over the points of
+/// setting `setting` with N >= `from`, and their N range.
+fn cost_slope(points: &[StackPoint], setting: &str, from: usize) -> Option<(f64, usize, usize)> {
+    let xy: Vec<(f64, f64)> = (points.iter())
+        .filter(|p| p.setting == setting && p.boxes >= from && p.step_s > 0.0)
+        .map(|p| ((p.boxes as f64).ln(), p.step_s.ln()))
+        .collect();
+    if xy.len() < 2 {
+        return None;
+    }
+    let n = xy.len() as f64;
+    let (mx, my) = (
+        xy.iter().map(|p| p.0).sum::<f64>() / n,
+        xy.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = xy.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let range = (points.iter()).filter(|p| p.setting == setting && p.boxes >= from);
+    let lo = range.clone().map(|p| p.boxes).min()?;
+    let hi = range.map(|p| p.boxes).max()?;
+    Some((sxy / sxx, lo, hi))
+}
+
+/// The stack section's text: the two stacks, the scheme pqcontact runs and why, and
+/// what the measurements say.
+fn stack_section(c: &Comparison) -> Result<String> {
+    let widths = rigid::pqcontact_rigid::stack_widths(*rigid::STACK_SIZES.last().expect("sizes"));
+    let mut md = format!(
+        "## A stack of boxes at rest\n\nrapier: N unit boxes (friction 0.5) stacked on the ground, touching, at rest, held {t} s at level 0 and level 2. pqcontact rigid: N boxes 0.1 m high (density 1000, friction 0.5) from scenes/rigid/stack.toml, 0.4 m wide at the bottom and narrowing by min(0.04, 0.2 / N) m per box (the top box of 50 is {top:.3} m wide), so that no corner rests on a corner (docs/method.md 5.13: a corner meeting a corner takes the bisector as its normal), held {t} s at the shipped step 4x coarser (level 0, dt = 4e-3) and, for N up to {fine}, 4x finer (level 2, dt = 2.5e-4: 40 000 steps; the larger stacks there are not run, see the cost below). Drift is the top box's height change after {t} s, jitter its RMS speed over the last second, as in rapier's runs.\n\n\
+*The scheme for a resting stack.* pqcontact runs the shipped one, PQP Newmark with the contact-stabilised remedy (docs/method.md 5.13, 4.9): its contact conditions hold on displacements, so every closed corner keeps its gap at zero to round-off and the stack neither sinks nor creeps; Moreau-Jean holds them on velocities and lets a resting contact's gap drift by the round-off of h v, and PQP Newmark without a remedy chatters on lasting contact. Each box on the one below has two closed corners with friction, four contact rows on the three relative dofs, so every step is solved in the reaction form (section 5.13), restricted to the contacts that may carry force and warm-started from the previous step's basis; of the 2 + 8 (N - 1) candidate vertex contacts only the 2 N closed corners enter it.\n\n",
+        t = rigid::STACK_TIME,
+        top = widths.last().expect("boxes"),
+        fine = rigid::PQCONTACT_FINE_STACK,
+    );
+    for line in stack_findings(c) {
+        md += &format!("- {line}\n");
+    }
+    md += "\n";
+    Ok(md)
+}
+
+/// Sentences on the stacks from the measurements: drift, jitter and penetration at
+/// the largest N, and the cost per step against N with its fitted slope.
+fn stack_findings(c: &Comparison) -> Vec<String> {
+    let mut out = Vec::new();
+    let n = *rigid::STACK_SIZES.last().expect("stack sizes");
+    let largest = |points: &[StackPoint], s: &str| {
+        (points.iter())
+            .filter(|p| p.setting == s)
+            .max_by_key(|p| p.boxes)
+            .cloned()
+    };
+    let mut settings: Vec<String> = Vec::new();
+    let pq: Vec<StackPoint> = c.pqcontact_stack.iter().flatten().cloned().collect();
+    for p in &pq {
+        if !settings.contains(&p.setting) {
+            settings.push(p.setting.clone());
+        }
+    }
+    for s in &settings {
+        let Some(p) = largest(&pq, s) else {
+            continue;
+        };
+        let slope = cost_slope(&pq, s, 5).map_or("-".into(), |(k, lo, hi)| {
+            format!("{k:.2} (N = {lo} to {hi})")
+        });
+        out.push(format!(
+            "pqcontact rigid, {s}: the stack of {} keeps its top box within {:.1e} m of its height (lateral {:.1e} m) after {} s, jitter {:.1e} m/s, penetration {:.1e} m; {:.2e} s per step ({:.2} s in all); the cost per step grows as N^k with k = {slope} (least squares in log-log).",
+            p.boxes, p.drift.abs(), p.lateral.abs(), rigid::STACK_TIME, p.jitter, p.penetration, p.step_s, p.wall_s,
+        ));
+    }
+    for s in [
+        rigid::rapier_runs::SETTINGS[0].name,
+        rigid::rapier_runs::SETTINGS[2].name,
+    ] {
+        if let Some(p) = largest(&c.stack, s).filter(|p| p.boxes == n) {
+            let slope = cost_slope(&c.stack, s, 5).map_or("-".into(), |(k, lo, hi)| {
+                format!("{k:.2} (N = {lo} to {hi})")
+            });
+            out.push(format!(
+                "rapier, {s}: the stack of {n}'s top box sinks {:.3} m (lateral {:.1e} m), jitter {:.1e} m/s, penetration {:.2e} m; {:.2e} s per step ({:.2} s in all), cost per step as N^k with k = {slope}.",
+                -p.drift, p.lateral.abs(), p.jitter, p.penetration, p.step_s, p.wall_s,
+            ));
+        }
+    }
+    out
 }
 
 fn row<'a>(c: &'a Comparison, scene: &str, quantity: &str, level: usize) -> Option<&'a Row> {
@@ -297,15 +394,17 @@ fn findings(c: &Comparison) -> Result<Vec<String>> {
         let x = num(row(c, &s, "first motion angle (deg)", 0).and_then(|r| r.exact));
         let xo = num(row(c, &s, "outcome (0 slide, 1 tip)", 0).and_then(|r| r.exact));
         out.push(format!(
-            "Tilting box, w/H = 0.5, mu = {}: exact outcome {xo} (0 slide, 1 tip) at {x} deg; pqcontact FE gives {} at {} deg, its pivot pre-slipping {} m at 0.9 of the threshold; rapier gives {} at {} deg, pre-slipping {} m. pqcontact rigid: {}.",
+            "Tilting box, w/H = 0.5, mu = {}: exact outcome {xo} (0 slide, 1 tip) at {x} deg; pqcontact rigid gives {} at {} deg, its pivot pre-slipping {} m at 0.9 of the threshold; pqcontact FE gives {} at {} deg, pre-slipping {} m; rapier gives {} at {} deg, pre-slipping {} m.",
             b.mu,
+            n3(&s, "outcome (0 slide, 1 tip)", &|r| r.pqcontact),
+            n3(&s, "first motion angle (deg)", &|r| r.pqcontact),
+            n3(&s, "pivot pre-slip at 0.9 threshold (m)", &|r| r.pqcontact),
             n3(&s, "outcome (0 slide, 1 tip)", &|r| r.pqcontact_fe),
             n3(&s, "first motion angle (deg)", &|r| r.pqcontact_fe),
             n3(&s, "pivot pre-slip at 0.9 threshold (m)", &|r| r.pqcontact_fe),
             n3(&s, "outcome (0 slide, 1 tip)", &|r| r.rapier),
             n3(&s, "first motion angle (deg)", &|r| r.rapier),
             n3(&s, "pivot pre-slip at 0.9 threshold (m)", &|r| r.rapier),
-            rigid::BOX_ON_FACE,
         ));
     }
     let elements = rigid::pqcontact_rigid::bar_levels()?;
@@ -332,21 +431,6 @@ fn findings(c: &Comparison) -> Result<Vec<String>> {
             n3(&s, "force history RMS error / peak", &|r| r.pqcontact),
             trend([rms(0), rms(1), rms(2)]),
         ));
-    }
-    let cost = |s: &str, n: usize| {
-        c.stack
-            .iter()
-            .find(|p| p.boxes == n && p.setting == s)
-            .map(|p| (p.step_s, p.drift, p.jitter))
-    };
-    let n = *rigid::STACK_SIZES.last().expect("stack sizes");
-    for s in [
-        rigid::rapier_runs::SETTINGS[0].name,
-        rigid::rapier_runs::SETTINGS[2].name,
-    ] {
-        if let Some((step, drift, jitter)) = cost(s, n) {
-            out.push(format!("Stack of {n} boxes, rapier {s}: {step:.2e} s per step, top box drift {drift:.2e} m and jitter {jitter:.2e} m/s after {} s.", rigid::STACK_TIME));
-        }
     }
     Ok(out)
 }
@@ -454,7 +538,7 @@ fn header(c: &Comparison) -> Result<String> {
 **pqcontact rigid**: pqcontact's rigid bodies (docs/method.md 5.13) under the scene's `gravity`, each problem built from its shipped scene in scenes/rigid/ (`pqcontact run scenes/rigid/<name>.toml` reruns it) with only what a level changes edited: the time step, the end time and the history at every step; for the incline also the plane's slope and the block's position on it, for the bar the elements and the mass. Each problem runs with the scheme section 5.13 recommends, the shipped one: PQP Newmark with the contact-stabilised remedy for lasting contact (slide and incline; the block is a disc whose rotation is held: one contact point, a block that cannot tip), Moreau-Jean with Newton's impact law for the rigid impacts (bounce, e = 0.8; two discs, e = 0.6), and for the rigid box striking the elastic bar (a plane-strain Q4 column with consistent mass, nu = 0 on lateral rollers: the 1-D bar, dt = h) PQP Newmark with mass redistribution on the bar's contact nodes. Its levels are the shipped time step 4x coarser (0), as shipped (1) and 4x finer (2): dt = {} for the slide, the incline and the two discs, {} for the bounce; {} bar elements. The bar is struck at v0 = 0.01 (1% strain) and its forces and velocities are given per unit impact speed (the problem is linear in v0).\n\n\
 **pqcontact FE**: where it fits (the slide, the incline and the tilting box), the stiff elastic FE body in the rigid one's place: a plane-strain Q4 block of one element (E = 1e6, mass 1; 1 x 0.5 for the slide and the incline, w x H = 1 x 2 for the tilting box), its weight as nodal loads, on level rigid ground with Coulomb friction at its two bottom nodes, PQP Newmark with mass redistribution, at dt = {:?} (levels 0-2). On the incline and the tilting plane the weight is turned (the plane stays level, as in rapier) and ramped in over 0.1 s (with the weight applied at once the elastic block vibrates, its contact force swinging about the weight, and on the incline it slipped 0.125 deg below the threshold at dt = 2.5e-3 and 6.25e-4); the rigid body's and rapier's weight acts at once. The FE box tips if it turned 0.02 rad ((u_y uphill - u_y pivot) / w) before its downhill bottom node slid 1 cm, as rapier's is judged.\n\n\
 **rapier**: rapier2d-f64 {} at its default integration parameters (level 0: dt = 1/60, `num_solver_iterations` = 4, which rapier 0.36 runs as 4 substeps) and tuned ones (level 1: dt = 1/240, 8 substeps; level 2: dt = 1/960, 16 substeps), sleeping off.\n\n\
-Not run in pqcontact rigid: the tilting box and the stack (not run in pqcontact at all). A rigid box resting on two corners (or on a face) with friction gives four contact rows on its three dofs, which the PQP LCP cannot take (section 5.13, the rank condition); lifting it needs the LCP in the reaction form.\n\n\
+The tilting box in pqcontact rigid is scenes/rigid/tilting_box.toml (contact-stabilised PQP Newmark) with the box, the friction and the load edited: w x H = 1 x 2, mass 1, the weight m g and a horizontal push m g tan(0.02 t) on level ground (the tilted plane's resultant in its frame, larger by 1 / cos(theta), which moves neither threshold), at the shipped dt = 1e-3 4x coarser, as shipped and 4x finer. Its two corners give four dependent contact rows, solved in the reaction form (section 5.13).\n\n\
 Measurement. Errors are relative, absolute where the exact value is 0 (creep, penetration, the tip/slide outcome coded 0 slide, 1 tip). The sliding block's stop is, in pqcontact rigid, the end of the last step that moved it (after it the position stays put to 1e-13 m; contact-stabilised Newmark leaves an alternating velocity), in pqcontact FE and rapier the first step with v_x <= 1e-3 v0. The incline's threshold is found on a 0.25 deg sweep centred on atan(mu) (an exact engine finds it exactly); a block slides if it moved more than 1 cm in 2 s; the creep is the mean speed over the last of 3 s, 2 deg below the threshold; the acceleration 5 deg above it is 2 d / t^2 from the distance d in t = 1 s (FE: corrected for its ramp). An apex is a step higher than the one before and not lower than the one after. The bouncing ends after the last step with |v_y| >= 1e-3 of the first impact speed (exactly: at the impact whose rebound falls below it). The mass on the bar's contact duration is the last step that carries force, its force history error the RMS over the steps of the exact contact, relative to the exact peak. The tilting plane is a turned gravity vector at 0.02 rad/s (quasi-static); a box's first motion is when its downhill corner slides at 1e-4 m/s or it turns at 1e-3 rad/s (an exact box is 0.035 deg late by that rule when it slides, 0.14 deg when it tips: past the threshold it turns as phi' = r (cosh(w s) - 1), r the tilt rate, w^2 = m g |r_p| / I_p about the pivot). Wall times are one run each (release build, shared machine), the stepper's build included.\n\n",
         dts("slide_to_rest")?,
         dts("bounce")?,
@@ -557,8 +641,10 @@ fn pqcontact_verdict(c: &Comparison) -> Result<Vec<String>> {
             rms.join("; "),
         ),
         format!(
-            "Tilting box, on the stiff FE block only (pqcontact rigid: {}): its outcome is right in {} of {} runs; its first motion is {} deg from the exact angle at worst (an exact box is 0.035 deg late sliding and 0.14 deg late tipping by the first-motion rule).",
-            rigid::BOX_ON_FACE,
+            "Tilting box (the tip/slide outcome by mu against w/H, on both sides): pqcontact rigid's outcome is right in {} of {} runs, its first motion {} deg from the exact angle at worst; the stiff FE block's outcome is right in {} of {} runs, its first motion {} deg off at worst (an exact box is 0.035 deg late sliding and 0.14 deg late tipping by the first-motion rule).",
+            c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact_error == Some(0.0)).count(),
+            c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact.is_some()).count(),
+            num(c.rows.iter().filter(|r| r.quantity.starts_with("first motion")).filter_map(|r| Some((r.pqcontact? - r.exact?).abs())).reduce(f64::max)),
             c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact_fe_error == Some(0.0)).count(),
             c.rows.iter().filter(|r| r.quantity.starts_with("outcome") && r.pqcontact_fe.is_some()).count(),
             num(c.rows.iter().filter(|r| r.quantity.starts_with("first motion")).filter_map(|r| Some((r.pqcontact_fe? - r.exact?).abs())).reduce(f64::max)),

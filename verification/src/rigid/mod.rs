@@ -16,17 +16,16 @@ use problems::{Measured, BAR_RATIOS, BOUNCE, DISCS, G, INCLINE_MU, SLIDE, TILTS}
 use rapier_runs::SETTINGS;
 use serde::{Deserialize, Serialize};
 
-/// Why pqcontact's rigid column is empty for boxes resting on a face (the tilting
-/// box, the stack): a box on two corners with friction gives four contact rows on
-/// its three dofs, which the PQP LCP cannot take (docs/method.md 5.13, the rank
-/// condition).
-pub const BOX_ON_FACE: &str = "not run: more contact rows than dofs (docs/method.md 5.13)";
-
 /// pqcontact FE's time steps for the block scenes, one per setting level.
 pub const BLOCK_DTS: [f64; 3] = [1e-2, 2.5e-3, 6.25e-4];
 /// Stack heights, held 10 s at rapier's first and last settings.
 pub const STACK_SIZES: [usize; 6] = [1, 2, 5, 10, 20, 50];
 pub const STACK_TIME: f64 = 10.0;
+/// The largest stack pqcontact rigid runs at level 2 (dt = 2.5e-4, 40 000 steps
+/// for 10 s): its cost per step grows about as N^2 (the dense reaction-form LCP of
+/// the 2 N closed corners, solved by Lemke), so the larger stacks run at level 0
+/// only, within the page's time budget.
+pub const PQCONTACT_FINE_STACK: usize = 5;
 
 /// One quantity of one scene at one setting level. `pqcontact` is pqcontact with
 /// rigid bodies, `pqcontact_fe` pqcontact with a stiff elastic FE body in their place
@@ -98,7 +97,13 @@ pub struct StackPoint {
 pub struct Comparison {
     pub rapier_version: String,
     pub rows: Vec<Row>,
+    /// rapier's stack runs.
     pub stack: Vec<StackPoint>,
+    /// pqcontact rigid's stack runs at the same sizes and levels, one per entry of
+    /// `stack` in its order, `None` where not run ([`PQCONTACT_FINE_STACK`]; empty in
+    /// data recorded without pqcontact).
+    #[serde(default)]
+    pub pqcontact_stack: Vec<Option<StackPoint>>,
 }
 
 /// One engine's run of a scene at a level: what it measured and its setting, or why
@@ -292,7 +297,7 @@ pub fn compare(plan: &Plan) -> Result<Comparison> {
             rows.extend(rows_of(
                 &problems::tilt_name(b),
                 l,
-                Column::Absent(BOX_ON_FACE.into()),
+                rigid(&|| pr::tilting_box(b, l), "tilting_box")?,
                 fe(&|| pqcontact_fe::tilting_box(b, dt))?,
                 ran(rapier_runs::tilting_box(b, G, s), l),
             ));
@@ -307,16 +312,25 @@ pub fn compare(plan: &Plan) -> Result<Comparison> {
             ));
         }
     }
-    let mut stack = Vec::new();
+    let (mut stack, mut pqcontact_stack) = (Vec::new(), Vec::new());
     for &n in &plan.stack_sizes {
         for &l in &plan.stack_levels {
             stack.push(rapier_runs::stack(n, STACK_TIME, &SETTINGS[l]));
+            if plan.pqcontact {
+                let run = l == 0 || n <= PQCONTACT_FINE_STACK;
+                pqcontact_stack.push(if run {
+                    Some(pr::stack(n, STACK_TIME, l)?.point)
+                } else {
+                    None
+                });
+            }
         }
     }
     Ok(Comparison {
         rapier_version: rapier_runs::VERSION.into(),
         rows,
         stack,
+        pqcontact_stack,
     })
 }
 
@@ -372,19 +386,25 @@ pub fn markdown(c: &Comparison) -> String {
         crate::report::table(&header, &rows)
     };
     if !c.stack.is_empty() {
-        let rows: Vec<Vec<String>> = c
-            .stack
-            .iter()
-            .map(|p| {
+        let e = |x: Option<f64>| x.map_or("not run".into(), |x| format!("{x:.3e}"));
+        let rows: Vec<Vec<String>> = (c.stack.iter().enumerate())
+            .map(|(i, r)| {
+                let p = c.pqcontact_stack.get(i).and_then(Option::as_ref);
+                let pq = |f: fn(&StackPoint) -> f64| e(p.map(f));
                 vec![
-                    p.boxes.to_string(),
-                    p.setting.clone(),
-                    format!("{:.3e}", p.drift),
-                    format!("{:.3e}", p.lateral),
-                    format!("{:.3e}", p.jitter),
-                    format!("{:.3e}", p.penetration),
-                    format!("{:.3e}", p.step_s),
-                    format!("{:.3}", p.wall_s),
+                    r.boxes.to_string(),
+                    r.setting.clone(),
+                    p.map_or("not run".into(), |p| p.setting.clone()),
+                    pq(|p| p.drift),
+                    e(Some(r.drift)),
+                    pq(|p| p.lateral),
+                    e(Some(r.lateral)),
+                    pq(|p| p.jitter),
+                    e(Some(r.jitter)),
+                    pq(|p| p.penetration),
+                    e(Some(r.penetration)),
+                    pq(|p| p.step_s),
+                    e(Some(r.step_s)),
                 ]
             })
             .collect();
@@ -392,12 +412,17 @@ pub fn markdown(c: &Comparison) -> String {
             &[
                 "boxes",
                 "rapier setting",
-                "top drift (m)",
-                "top lateral (m)",
-                "jitter (m/s)",
-                "max penetration (m)",
-                "wall per step (s)",
-                "wall (s)",
+                "pqcontact setting",
+                "top drift (m) pqcontact",
+                "rapier",
+                "top lateral (m) pqcontact",
+                "rapier",
+                "jitter (m/s) pqcontact",
+                "rapier",
+                "max penetration (m) pqcontact",
+                "rapier",
+                "wall per step (s) pqcontact",
+                "rapier",
             ],
             &rows,
         );
@@ -405,9 +430,12 @@ pub fn markdown(c: &Comparison) -> String {
     md
 }
 
+/// A stack quantity: its name, how a run gives it, its exact value.
+type StackQuantity = (&'static str, fn(&StackPoint) -> f64, Option<f64>);
+
 /// The rows and the stack as one JSON list of objects (the stack's rows have
-/// quantity drift, lateral, jitter, penetration and step_s, rapier only: boxes
-/// resting on their faces are [`BOX_ON_FACE`] in pqcontact).
+/// quantity top drift, top lateral, jitter, max penetration and wall per step, with
+/// pqcontact rigid's value beside rapier's where it was run).
 pub fn json_list(c: &Comparison) -> serde_json::Value {
     let mut list: Vec<serde_json::Value> = c
         .rows
@@ -418,26 +446,30 @@ pub fn json_list(c: &Comparison) -> serde_json::Value {
             v
         })
         .collect();
-    for p in &c.stack {
-        for (q, x, exact) in [
-            ("top drift", p.drift, Some(0.0)),
-            ("top lateral", p.lateral, Some(0.0)),
-            ("jitter", p.jitter, Some(0.0)),
-            ("max penetration", p.penetration, Some(0.0)),
-            ("wall per step", p.step_s, None),
-        ] {
+    let quantities: [StackQuantity; 5] = [
+        ("top drift", |p| p.drift, Some(0.0)),
+        ("top lateral", |p| p.lateral, Some(0.0)),
+        ("jitter", |p| p.jitter, Some(0.0)),
+        ("max penetration", |p| p.penetration, Some(0.0)),
+        ("wall per step", |p| p.step_s, None),
+    ];
+    for (i, r) in c.stack.iter().enumerate() {
+        let pq = c.pqcontact_stack.get(i).and_then(Option::as_ref);
+        for (q, f, exact) in quantities {
+            let (x, y) = (f(r), pq.map(f));
             list.push(serde_json::json!({
-                "scene": format!("stack of {}", p.boxes),
+                "scene": format!("stack of {}", r.boxes),
                 "quantity": q,
-                "rapier_setting": p.setting,
+                "rapier_setting": r.setting,
+                "pqcontact_setting": pq.map(|p| p.setting.clone()),
                 "exact": exact,
-                "pqcontact": null,
+                "pqcontact": y,
                 "rapier": x,
-                "pqcontact_error": null,
+                "pqcontact_error": y.zip(exact).map(|(y, e)| error(y, e)),
                 "rapier_error": exact.map(|e| error(x, e)),
-                "pqcontact_wall_s": null,
-                "rapier_wall_s": p.wall_s,
-                "pqcontact_note": BOX_ON_FACE,
+                "pqcontact_wall_s": pq.map(|p| p.wall_s),
+                "rapier_wall_s": r.wall_s,
+                "pqcontact_note": if pq.is_some() { None } else { Some("not run") },
                 "rapier_version": c.rapier_version,
             }));
         }

@@ -10,14 +10,17 @@
 //! redistribution on the bar's contact nodes (section 5.6; it leaves the rigid body's
 //! node unchanged).
 
-use super::problems::{self, Measured, BOUNCE, DISCS};
-use crate::exact::rigid::Incline;
+use super::problems::{self, Measured, BOUNCE, DISCS, G};
+use super::StackPoint;
+use crate::exact::rigid::{Incline, TiltOutcome, TiltingBox};
 use pqcontact::error::{Error, Result};
 use pqcontact::scene::Scene;
+use pqcontact::time::stepper::Stepper;
+use pqcontact::time::StepReport;
 use std::time::Instant;
 
 /// The shipped scenes the runs start from, by name in scenes/rigid/.
-const SHIPPED: [(&str, &str); 5] = [
+const SHIPPED: [(&str, &str); 7] = [
     (
         "slide_to_rest",
         include_str!("../../../scenes/rigid/slide_to_rest.toml"),
@@ -35,6 +38,11 @@ const SHIPPED: [(&str, &str); 5] = [
         "mass_on_bar",
         include_str!("../../../scenes/rigid/mass_on_bar.toml"),
     ),
+    (
+        "tilting_box",
+        include_str!("../../../scenes/rigid/tilting_box.toml"),
+    ),
+    ("stack", include_str!("../../../scenes/rigid/stack.toml")),
 ];
 
 /// The time step of `level` for a scene shipped at `dt`: 4x coarser at level 0, the
@@ -466,4 +474,167 @@ pub fn mass_on_bar(ratio: f64, level: usize) -> Result<Measured> {
 pub fn level_dts(name: &str) -> Result<[f64; 3]> {
     let dt = Shipped::load(name)?.number("time.dt")?;
     Ok([0, 1, 2].map(|l| level_dt(dt, l)))
+}
+
+/// The centroid position, angle and velocities of rigid body `body` (its index in
+/// the model) in `sim`'s state, as the history reports them.
+fn body_values(sim: &dyn Stepper, body: usize) -> [f64; 6] {
+    let (model, state) = (sim.model(), sim.state());
+    let b = &model.rigid_bodies[body];
+    let slot = |x: &[f64], c: usize| model.dofs.dof(b.node, c).map_or(0.0, |d| x[d]);
+    let (u, v) = (
+        [0, 1, 2].map(|c| slot(&state.u, c)),
+        [0, 1, 2].map(|c| slot(&state.v, c)),
+    );
+    b.values(model.nodes[b.node].position, u, v)
+}
+
+/// The largest penetration of a step, minus its most negative gap (0 if none).
+fn penetration(r: &StepReport) -> f64 {
+    r.contacts.iter().map(|c| -c.gap).fold(0.0, f64::max)
+}
+
+/// The load of the tilting plane (scenes/rigid/tilting_box.toml): the horizontal push
+/// m g tan(theta) on level ground with theta = [`problems::TILT_RATE`] t, sampled
+/// every 0.1 s to `t_end` as a table. With the weight m g it is the resultant of the
+/// plane tilted at theta in the plane's frame, larger by 1 / cos(theta), which moves
+/// neither threshold (tan(theta) = mu or w / H).
+fn tilting_push(mass: f64, t_end: f64) -> toml::Value {
+    let n = (t_end / 0.1).ceil() as usize;
+    let t: Vec<f64> = (0..=n).map(|k| k as f64 * 0.1).collect();
+    let f = t.iter().map(|t| mass * G * (problems::TILT_RATE * t).tan());
+    let mut table = toml::Table::new();
+    table.insert("kind".into(), "table".into());
+    table.insert("t".into(), t.to_vec().into());
+    table.insert("value".into(), f.collect::<Vec<_>>().into());
+    toml::Value::Table(table)
+}
+
+/// The box `b` (w x H, mass 1) on the tilting plane, from scenes/rigid/tilting_box.toml
+/// (contact-stabilised PQP Newmark, the reaction-form LCP of its two corners,
+/// docs/method.md 5.13) at `level`'s time step, under [`tilting_push`], measured as
+/// rapier's by [`problems::TiltWatch`]: the pivot is the downhill (+x) lower corner,
+/// its displacement x_c + (w cos a + H sin a) / 2 - w / 2 for the centroid x_c and
+/// the angle a. The run stops at the outcome (or at theta = 1.2 rad, a slide).
+pub fn tilting_box(b: &TiltingBox, level: usize) -> Result<Measured> {
+    let mut s = Shipped::load("tilting_box")?;
+    let dt = s.at_level(level)?;
+    let t_end = 1.2 / problems::TILT_RATE;
+    let mass = s.number("rigid_bodies.0.mass")?;
+    s.set("time.t_end", t_end)?
+        .set("rigid_bodies.0.shape.width", b.w)?
+        .set("rigid_bodies.0.shape.height", b.h)?
+        .set("rigid_bodies.0.position.1", 0.5 * b.h)?
+        .set("rigid_contacts.0.friction", b.mu)?
+        .set("loads.0.force", tilting_push(mass, t_end))?;
+    let scene = s.scene()?;
+    let start = Instant::now();
+    let mut sim = scene.stepper()?;
+    let (mut pen, mut watch) = (0.0f64, problems::TiltWatch::new(b, dt));
+    let mut outcome = TiltOutcome::Slide;
+    for _ in 0..scene.steps() {
+        let r = sim.step()?;
+        pen = pen.max(penetration(&r));
+        let [x, _, a, ..] = body_values(sim.as_ref(), 0);
+        let pivot = x + 0.5 * (b.w * a.cos() + b.h * a.sin()) - 0.5 * b.w;
+        if let Some(o) = watch.step(problems::TILT_RATE * r.t, pivot, a) {
+            outcome = o;
+            break;
+        }
+    }
+    Ok(watch.measured(Measured::timed(start.elapsed().as_secs_f64(), pen), outcome))
+}
+
+/// The widths of the stack of `n` boxes: 0.4 m at the bottom, narrowing by
+/// min(0.04, 0.2 / n) per box (the shipped stack's 0.04 for n <= 5, the top box at
+/// least 0.2 m wide), so that no corner meets a corner (docs/method.md 5.13).
+pub fn stack_widths(n: usize) -> Vec<f64> {
+    let step = f64::min(0.04, 0.2 / n as f64);
+    (0..n).map(|i| 0.4 - step * i as f64).collect()
+}
+
+/// The stack of scenes/rigid/stack.toml made `n` boxes high ([`stack_widths`], each
+/// 0.1 m high, density 1000, friction 0.5, every box on the one below by
+/// `[[body_contacts]]`), at time step `dt` to `t_end`.
+pub fn stack_scene(n: usize, dt: f64, t_end: f64) -> Result<Scene> {
+    let mut s = Shipped::load("stack")?;
+    let body = s.get("rigid_bodies.0")?.clone();
+    let contact = s.get("body_contacts.0")?.clone();
+    let name = |i: usize| format!("box{i}");
+    let mut bodies = Vec::with_capacity(n);
+    for (i, w) in stack_widths(n).into_iter().enumerate() {
+        let mut b = body.clone();
+        set_in(&mut b, &["name"], name(i).into());
+        set_in(&mut b, &["shape", "width"], w.into());
+        set_in(&mut b, &["position", "1"], (0.05 + 0.1 * i as f64).into());
+        bodies.push(b);
+    }
+    let contacts: Vec<toml::Value> = (1..n)
+        .map(|i| {
+            let mut c = contact.clone();
+            set_in(&mut c, &["name"], format!("on{i}").into());
+            set_in(&mut c, &["bodies"], vec![name(i - 1), name(i)].into());
+            c
+        })
+        .collect();
+    s.set("time.dt", dt)?
+        .set("time.t_end", t_end)?
+        .set("rigid_bodies", bodies)?
+        .set("body_contacts", contacts)?
+        .set("output.probes", Vec::<String>::new())?;
+    s.scene()
+}
+
+/// A stack run: the measures of [`StackPoint`] (as rapier's stack defines them) and
+/// the largest error of the floor's total normal reaction against the weight N m g,
+/// relative to it, over the steps after the first.
+#[derive(Debug, Clone)]
+pub struct StackRun {
+    pub point: StackPoint,
+    pub floor_load_error: f64,
+}
+
+/// The stack of `n` boxes ([`stack_scene`]) at `level`'s time step (from the shipped
+/// 1e-3, [`level_dt`]) held `t_end` seconds: the top box's height change and its x
+/// at the end, its RMS speed over the last second, the largest penetration, the wall
+/// time (stepping only) and per step.
+pub fn stack(n: usize, t_end: f64, level: usize) -> Result<StackRun> {
+    let dt = level_dt(Shipped::load("stack")?.number("time.dt")?, level);
+    let scene = stack_scene(n, dt, t_end)?;
+    let weight: f64 = (stack_widths(n).iter()).map(|w| 1000.0 * w * 0.1 * G).sum();
+    let floor: Vec<usize> = (scene.model.contacts.iter().enumerate())
+        .filter(|(_, c)| c.name.starts_with("floor."))
+        .map(|(k, _)| k)
+        .collect();
+    let mut sim = scene.stepper()?;
+    let [_, y0, ..] = body_values(sim.as_ref(), n - 1);
+    let steps = scene.steps();
+    let last = (1.0 / dt).ceil() as usize;
+    let (mut sq, mut pen, mut floor_load_error) = (0.0, 0.0f64, 0.0f64);
+    let start = Instant::now();
+    for k in 1..=steps {
+        let r = sim.step()?;
+        pen = pen.max(penetration(&r));
+        let carried: f64 = floor.iter().map(|&k| -r.contacts[k].normal_force).sum();
+        floor_load_error = floor_load_error.max((carried - weight).abs() / weight);
+        if k + last > steps {
+            let [_, _, _, vx, vy, _] = body_values(sim.as_ref(), n - 1);
+            sq += vx * vx + vy * vy;
+        }
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    let [x, y, ..] = body_values(sim.as_ref(), n - 1);
+    Ok(StackRun {
+        point: StackPoint {
+            boxes: n,
+            setting: setting("stack", level)?,
+            drift: y - y0,
+            lateral: x,
+            jitter: (sq / last.min(steps) as f64).sqrt(),
+            penetration: pen,
+            wall_s,
+            step_s: wall_s / steps as f64,
+        },
+        floor_load_error,
+    })
 }
