@@ -2,7 +2,7 @@
 //! pqcontact's rigid-body runs (from the shipped scenes/rigid/) and stiff FE block
 //! runs against the exact solutions, with the issue's acceptance tolerances.
 
-use pqcontact_verification::exact::rigid::{FarEnd, MassOnBar};
+use pqcontact_verification::exact::rigid::{FarEnd, MassOnBar, TiltingBox};
 use pqcontact_verification::rigid::pqcontact_rigid::{self as pr, Shipped};
 use pqcontact_verification::rigid::{self, problems, Comparison};
 use std::path::PathBuf;
@@ -365,16 +365,22 @@ fn fe_block_on_the_incline_sticks_below_the_threshold() {
 fn fe_box_on_the_tilting_plane_slides_or_tips_as_the_exact_box() {
     for b in &problems::TILTS {
         let m = rigid::pqcontact_fe::tilting_box(b, 1e-2).expect("runs");
-        let outcome = m.get("outcome (0 slide, 1 tip)").unwrap();
-        assert_eq!(outcome, problems::outcome_value(b.outcome()), "mu {}", b.mu);
-        let first = m.get("first motion angle (deg)").unwrap();
-        let exact = b.threshold().to_degrees();
-        assert!(
-            (first - exact).abs() < 0.3,
-            "mu {}: {first} vs {exact}",
-            b.mu
-        );
+        assert_tilt_outcome(b, &m);
     }
+}
+
+/// The outcome of the box `b` measured in `m` right, and its first motion within 0.3
+/// deg of the exact threshold.
+fn assert_tilt_outcome(b: &TiltingBox, m: &problems::Measured) {
+    let outcome = m.get("outcome (0 slide, 1 tip)").unwrap();
+    assert_eq!(outcome, problems::outcome_value(b.outcome()), "mu {}", b.mu);
+    let first = m.get("first motion angle (deg)").unwrap();
+    let exact = b.threshold().to_degrees();
+    assert!(
+        (first - exact).abs() < 0.3,
+        "mu {}: {first} vs {exact}",
+        b.mu
+    );
 }
 
 /// The JSON list keeps the fields issue 14 asks for on every object, and the FE
@@ -415,15 +421,7 @@ fn json_rows_have_the_issues_fields() {
 fn rigid_box_on_the_tilting_plane_slides_or_tips_as_the_exact_box() {
     for b in &problems::TILTS {
         let m = pr::tilting_box(b, 0).expect("runs");
-        let outcome = m.get("outcome (0 slide, 1 tip)").unwrap();
-        assert_eq!(outcome, problems::outcome_value(b.outcome()), "mu {}", b.mu);
-        let first = m.get("first motion angle (deg)").unwrap();
-        let exact = b.threshold().to_degrees();
-        assert!(
-            (first - exact).abs() < 0.3,
-            "mu {}: {first} vs {exact}",
-            b.mu
-        );
+        assert_tilt_outcome(b, &m);
         let pre = m.get("pivot pre-slip at 0.9 threshold (m)").unwrap();
         assert!(pre.abs() < 1e-12, "mu {}: pre-slip {pre:e}", b.mu);
     }
