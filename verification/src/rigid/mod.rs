@@ -26,6 +26,12 @@ pub const STACK_TIME: f64 = 10.0;
 /// the 2 N closed corners, solved by Lemke), so the larger stacks run at level 0
 /// only, within the page's time budget.
 pub const PQCONTACT_FINE_STACK: usize = 5;
+/// The largest stack pqcontact rigid runs at all: its cost per step grows as N^3
+/// from N = 5 on (Lemke on the 2 N closed corners' reaction-form LCP, whose warm
+/// start seldom holds), and the stack of 50 took 0.227 s a step, 568 s for its 10 s
+/// at level 0 (release build, one run on a loaded machine; docs/method.md 5.13),
+/// ten times the page's budget.
+pub const PQCONTACT_STACK_MAX: usize = 20;
 
 /// One quantity of one scene at one setting level. `pqcontact` is pqcontact with
 /// rigid bodies, `pqcontact_fe` pqcontact with a stiff elastic FE body in their place
@@ -317,7 +323,7 @@ pub fn compare(plan: &Plan) -> Result<Comparison> {
         for &l in &plan.stack_levels {
             stack.push(rapier_runs::stack(n, STACK_TIME, &SETTINGS[l]));
             if plan.pqcontact {
-                let run = l == 0 || n <= PQCONTACT_FINE_STACK;
+                let run = n <= PQCONTACT_STACK_MAX && (l == 0 || n <= PQCONTACT_FINE_STACK);
                 pqcontact_stack.push(if run {
                     Some(pr::stack(n, STACK_TIME, l)?.point)
                 } else {
