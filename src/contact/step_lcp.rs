@@ -13,17 +13,19 @@
 //! that of the LCP of the contacts near the surface, not of all candidates. Each LCP
 //! of C first tries the complementary basis of the previous step (z_j basic where
 //! lambda_j > 0 then; a contact that carried no force enters closed and sticking, all
-//! its multipliers nonbasic), exchanges the variables of wrong sign from it a few
-//! times ([`solve_by_exchanges`]) and runs Lemke only if that gives no solution.
+//! its multipliers nonbasic), exchanges the variables of wrong sign from it by block
+//! principal pivoting ([`solve_by_paired_exchanges`]: lambda_1 and lambda_2 of a
+//! contact, whose columns are opposite, never basic together) and runs Lemke only
+//! if that gives no solution in [`EXCHANGE_BASES`] bases.
 //!
-//! The restricted operators (W_CC^-1, M_C and the LU of the last basis block) are
+//! The restricted operators (W_CC^-1, M_C and the inverse of the last basis block) are
 //! kept in a [`RestrictedCache`] per W, keyed by the generation of W: a step with an
 //! unchanged contact set costs O(l^2) dense work here, and one where contacts join
 //! or leave C updates W_CC^-1 in O(k^2 r) for r rows joining or leaving (a bordered
 //! inverse, [`PrincipalInverse`]) instead of refactoring it in O(k^3).
 
 use crate::contact::Law;
-use crate::lcp::{solve_by_exchanges, BasisFactor, LcpSolution, LcpStatus, Lemke};
+use crate::lcp::{solve_by_paired_exchanges, BasisFactor, LcpSolution, LcpStatus, Lemke};
 use crate::linalg::principal::PrincipalInverse;
 use faer::{Mat, MatRef};
 use std::cell::RefCell;
@@ -38,8 +40,9 @@ pub struct RestrictedCache {
 }
 
 /// W_CC^-1 (kept under changes of C, [`PrincipalInverse`]), the nonzeros of A_C and
-/// G_C per multiplier, M_C = A_C W_CC^-1 G_C^T, and the LU of M_C's block on the last
-/// basis solved; rows and multipliers in the order of the contacts.
+/// G_C per multiplier, M_C = A_C W_CC^-1 G_C^T, and the inverse of M_C's block on
+/// the last basis solved ([`BasisFactor`]); rows and multipliers in the order of
+/// the contacts.
 #[derive(Clone)]
 struct Restricted {
     generation: usize,
@@ -51,10 +54,12 @@ struct Restricted {
     basis: Option<BasisFactor>,
 }
 
-/// Bases tried by [`solve_by_exchanges`] before Lemke: a contact closing or a
-/// stick/slip change is one exchange from the previous basis, and each basis costs
-/// one LU of its basic block, less than Lemke's final LU of the whole basis.
-const EXCHANGE_BASES: usize = 4;
+/// Bases tried by [`solve_by_paired_exchanges`] before Lemke: a contact closing or
+/// a stick/slip change is one exchange from the previous basis, and each basis after
+/// the first costs a bordered update of M_JJ^-1, O(|J|^2) per variable exchanged
+/// (src/lcp/basis.rs); the punch needs at most 10 from 10 x 10 to 707 x 707, Lemke
+/// from scratch 30 to 180 pivots of O(l^2) each.
+const EXCHANGE_BASES: usize = 32;
 
 /// Where one contact sits in an LCP of a sequence of contacts.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -242,12 +247,28 @@ impl ContactLcp<'_> {
             .collect();
         let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
         let m_c = entry.m_c.as_ref();
-        let sol = solve_by_exchanges(m_c, &q_c, &basis_c, EXCHANGE_BASES, &mut entry.basis)
-            .unwrap_or_else(|| {
-                let mut lemke_c = lemke.clone();
-                lemke_c.covering = lemke.covering.restricted(mults);
-                lemke_c.solve(m_c, &q_c)
-            });
+        // lambda_1 and lambda_2 of a frictional contact: opposite columns of M_C
+        let mut opposite = vec![usize::MAX; mults.len()];
+        let mut first = 0;
+        for s in carried {
+            if s.multipliers.len() == 3 {
+                (opposite[first], opposite[first + 1]) = (first + 1, first);
+            }
+            first += s.multipliers.len();
+        }
+        let exch = solve_by_paired_exchanges(
+            m_c,
+            &q_c,
+            &basis_c,
+            EXCHANGE_BASES,
+            &mut entry.basis,
+            &opposite,
+        );
+        let sol = exch.unwrap_or_else(|| {
+            let mut lemke_c = lemke.clone();
+            lemke_c.covering = lemke.covering.restricted(mults);
+            lemke_c.solve(m_c, &q_c)
+        });
         if sol.status != LcpStatus::Solved {
             return Err(sol);
         }

@@ -1,19 +1,55 @@
-//! The LCP solution of a given complementary basis (docs/method.md section 4): the
+//! The LCP solution of a given complementary basis (docs/method.md section 4.8): the
 //! warm start of the contact LCP from the previous step's basis, and block principal
 //! pivoting from it when the contact set or the stick/slip pattern changed.
+//!
+//! A basis J (z_J basic) costs the inverse H = M_JJ^-1 of its block. The exchanges
+//! change J by a few variables at a time, so H is carried from basis to basis
+//! ([`BasisFactor`]) by the bordering formulas of a non-symmetric principal block,
+//! O(|J|^2 r) for r variables leaving or entering instead of O(|J|^3) afresh:
+//!
+//! - leave (J = K + R): M_KK^-1 = H_KK - H_KR H_RR^-1 H_RK;
+//! - enter N: with u = H M_KN, v^T = M_NK H and the Schur complement
+//!   S = M_NN - M_NK u, the inverse of the bordered block is
+//!   [[H + u S^-1 v^T, -u S^-1], [-S^-1 v^T, S^-1]].
+//!
+//! Each basic point is refined once against M_JJ (z_J += H (-q_J - M_JJ z_J)), so
+//! the rounding the updates add to H does not reach the solution, and H is computed
+//! afresh when the variables exchanged since the last fresh H reach |J|.
 
 use super::{complementarity_residual, LcpSolution, LcpStatus};
-use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
 
-/// The LU factor of M_JJ for one basis J, kept for the next right-hand side on the
-/// same M and basis (a step whose contact set and stick/slip pattern did not change:
-/// O(|J|^2) work instead of O(|J|^3)).
+/// The inverse of M_JJ for one basis J, carried to the next basis tried on the same
+/// M (bordered, module documentation) and kept for the next right-hand side (a step
+/// whose contact set and stick/slip pattern did not change: O(|J|^2) work).
 #[derive(Clone)]
 pub struct BasisFactor {
+    /// The basis held, one flag per variable.
     basic: Vec<bool>,
-    lu: PartialPivLu<f64>,
+    /// J, in the order of H's rows (not sorted: entering variables are appended).
+    index: Vec<usize>,
+    /// H = M_JJ^-1.
+    h: Mat<f64>,
+    /// Variables exchanged since H was computed afresh.
+    updated: usize,
+    /// The position of each variable in `index` (`usize::MAX` off J), and scratch.
+    position: Vec<usize>,
+    rhs: Vec<f64>,
+    z: Vec<f64>,
+    w: Vec<f64>,
 }
+
+/// The exchanges of Judice and Pires' safeguard: block exchanges go on while the
+/// number of infeasible variables falls, or for this many more bases; then single
+/// exchanges (Murty's least-index rule, here the largest index) until it falls.
+const SAFEGUARD_TRIES: usize = 3;
+
+/// Relative rounding of a basic point's entries (of z_J = -M_JJ^-1 q_J and of w
+/// = M z + q): a degenerate variable, zero in exact arithmetic, comes out as about
+/// 1e-15 |q| of either sign; read as negative, it is exchanged back and forth for
+/// ever (seen in the punch).
+const SIGN_TOL: f64 = 1e3 * f64::EPSILON;
 
 /// Solves w = M z + q on the complementary basis with z_J basic for J = {j :
 /// `basic[j]`} and w basic elsewhere: M_JJ z_J = -q_J, z = 0 off J, w = M z + q off
@@ -28,18 +64,22 @@ pub struct BasisFactor {
 /// # Panics
 /// If M is not n x n with n = `q.len()` = `basic.len()`.
 pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<LcpSolution> {
-    let (z, w) = basic_point(m, q, basic, &mut None);
-    accept(m, q, basic, z, w)
+    let mut factor = None;
+    basic_point(m, q, basic, &mut factor);
+    let f = factor.as_ref().expect("just computed");
+    accept(m, q, f)
 }
 
 /// Block principal pivoting from the basis `basic` (Judice and Pires 1994): solves on
 /// the basis ([`solve_on_basis`]); while some basic z_j < 0 or nonbasic w_i < 0,
-/// exchanges all of them at once (z_j leaves, z_i enters) and solves again, on at
-/// most `bases` bases in all. Returns the first accepted solution, or `None` (no
-/// basis tried was that of a solution, or one with the right signs was rejected as
-/// numerically singular). The exchanges can cycle on matrices that are not P, so
-/// the caller falls back to Lemke on `None`. `factor` holds the LU of the last basis
-/// factored on this M (reused when a basis tried is that one; replaced otherwise).
+/// exchanges all of them at once (z_j leaves, z_i enters) as long as their number
+/// falls (or [`SAFEGUARD_TRIES`] bases more), else only the one of largest index,
+/// and solves again, on at most `bases` bases in all. On a P-matrix this ends at
+/// the solution (Judice and Pires); the friction LCP's M is not one, so the caller
+/// falls back to Lemke on `None` (no basis tried was that of a solution, or one
+/// with the right signs was rejected as numerically singular). `factor` holds
+/// M_JJ^-1 of the last basis solved on this M: the first basis starts from it
+/// (bordered, module documentation), and it holds the last basis tried on return.
 ///
 /// # Panics
 /// If M is not n x n with n = `q.len()` = `basic.len()`.
@@ -50,90 +90,286 @@ pub fn solve_by_exchanges(
     bases: usize,
     factor: &mut Option<BasisFactor>,
 ) -> Option<LcpSolution> {
-    let mut basic = basic.to_vec();
+    solve_by_paired_exchanges(m, q, basic, bases, factor, &[])
+}
+
+/// [`solve_by_exchanges`] on an LCP whose variables i and `opposite[i]` (for
+/// `opposite[i] != usize::MAX`; symmetric) have opposite columns of M, as lambda_1
+/// and lambda_2 of a frictional contact (slip in either direction, docs/method.md
+/// section 2): a basis with both basic is singular, so when an exchange would make
+/// both basic, the one basic before leaves (the slip reverses), or if both enter,
+/// the one with the smaller w_i (the more negative) enters alone. An empty
+/// `opposite` pairs nothing.
+///
+/// # Panics
+/// If M is not n x n with n = `q.len()` = `basic.len()`, or `opposite` is neither
+/// empty nor of length n.
+pub fn solve_by_paired_exchanges(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    bases: usize,
+    factor: &mut Option<BasisFactor>,
+    opposite: &[usize],
+) -> Option<LcpSolution> {
+    let n = q.len();
+    assert!(opposite.is_empty() || opposite.len() == n);
+    let tol = sign_tolerance(q);
+    let (mut best, mut tries) = (n + 1, SAFEGUARD_TRIES);
+    let mut next = basic.to_vec();
     for _ in 0..bases {
-        let (z, w) = basic_point(m, q, &basic, factor);
-        // every variable of wrong sign is exchanged at once (z and w are this basis's)
-        let mut exchanged = false;
-        for (i, b) in basic.iter_mut().enumerate() {
-            if (*b && z[i] < 0.0) || (!*b && w[i] < 0.0) {
-                *b = !*b;
-                exchanged = true;
-            }
+        basic_point(m, q, &next, factor);
+        let f = factor.as_ref().expect("just computed");
+        let wrong = |i: usize| (if f.basic[i] { f.z[i] } else { f.w[i] }) < -tol;
+        let infeasible = (0..n).filter(|&i| wrong(i)).count();
+        if infeasible == 0 {
+            return accept(m, q, f);
         }
-        if !exchanged {
-            return accept(m, q, &basic, z, w);
+        next.copy_from_slice(&f.basic);
+        if infeasible < best || tries > 0 {
+            if infeasible < best {
+                (best, tries) = (infeasible, SAFEGUARD_TRIES);
+            } else {
+                tries -= 1;
+            }
+            for (i, b) in next.iter_mut().enumerate() {
+                if wrong(i) {
+                    *b = !*b;
+                }
+            }
+        } else {
+            let i = (0..n).rev().find(|&i| wrong(i)).expect("infeasible");
+            next[i] = !next[i];
+        }
+        // never both of an opposite pair basic
+        for (i, &o) in opposite.iter().enumerate() {
+            if o != usize::MAX && i < o && next[i] && next[o] {
+                let drop = match (f.basic[i], f.basic[o]) {
+                    (true, false) => i,
+                    (false, true) => o,
+                    _ if f.w[i] <= f.w[o] => o,
+                    _ => i,
+                };
+                next[drop] = false;
+            }
         }
     }
     None
 }
 
-/// The basic point of the complementary basis: z_J = -M_JJ^-1 q_J, z = 0 off J,
-/// w = M z + q off J and w_J = 0; M_JJ's LU from `factor` if it is that of this
-/// basis, else computed and left in `factor`.
-fn basic_point(
-    m: MatRef<'_, f64>,
-    q: &[f64],
-    basic: &[bool],
-    factor: &mut Option<BasisFactor>,
-) -> (Vec<f64>, Vec<f64>) {
-    let n = q.len();
-    assert!(m.nrows() == n && m.ncols() == n && basic.len() == n);
-    let j: Vec<usize> = (0..n).filter(|&i| basic[i]).collect();
-    let mut z = vec![0.0; n];
-    if !j.is_empty() {
-        if factor.as_ref().is_none_or(|f| f.basic != basic) {
-            let m_jj = Mat::from_fn(j.len(), j.len(), |a, b| m[(j[a], j[b])]);
-            *factor = Some(BasisFactor {
-                basic: basic.to_vec(),
-                lu: m_jj.partial_piv_lu(),
-            });
-        }
-        let lu = &factor.as_ref().expect("just factored").lu;
-        let mut z_j = Mat::from_fn(j.len(), 1, |a, _| -q[j[a]]);
-        lu.solve_in_place(z_j.as_mut());
-        for (a, &i) in j.iter().enumerate() {
-            z[i] = z_j[(a, 0)];
+impl BasisFactor {
+    /// An empty factor for n variables (J empty, H 0 x 0).
+    fn empty(n: usize) -> Self {
+        BasisFactor {
+            basic: vec![false; n],
+            index: Vec::new(),
+            h: Mat::zeros(0, 0),
+            updated: 0,
+            position: vec![usize::MAX; n],
+            rhs: Vec::new(),
+            z: vec![0.0; n],
+            w: vec![0.0; n],
         }
     }
-    let w: Vec<f64> = (0..n)
-        .map(|i| {
-            if basic[i] {
+
+    /// H = M_JJ^-1 afresh for J = `basic` (in increasing order).
+    fn fresh(&mut self, m: MatRef<'_, f64>, basic: &[bool]) {
+        self.basic.copy_from_slice(basic);
+        self.index.clear();
+        self.index.extend((0..basic.len()).filter(|&i| basic[i]));
+        self.position.fill(usize::MAX);
+        for (p, &i) in self.index.iter().enumerate() {
+            self.position[i] = p;
+        }
+        let j = &self.index;
+        self.h = if j.is_empty() {
+            Mat::zeros(0, 0)
+        } else {
+            Mat::from_fn(j.len(), j.len(), |a, b| m[(j[a], j[b])])
+                .partial_piv_lu()
+                .inverse()
+        };
+        self.updated = 0;
+    }
+
+    /// Moves H to the basis `basic`: the variables leaving J, then those entering
+    /// (module documentation), or afresh when they outnumber a third of J or the
+    /// variables exchanged since the last fresh H reach |J|, or when a pivot block
+    /// is not finite after inversion.
+    fn move_to(&mut self, m: MatRef<'_, f64>, basic: &[bool]) {
+        if self.basic == basic {
+            return;
+        }
+        let leaving: Vec<usize> = (0..basic.len())
+            .filter(|&i| self.basic[i] && !basic[i])
+            .collect();
+        let entering: Vec<usize> = (0..basic.len())
+            .filter(|&i| !self.basic[i] && basic[i])
+            .collect();
+        let r = leaving.len() + entering.len();
+        let size = self.index.len().max(basic.iter().filter(|&&b| b).count());
+        if 3 * r > size || self.updated + r >= size || !self.exchange(m, &leaving, &entering) {
+            self.fresh(m, basic);
+            return;
+        }
+        self.basic.copy_from_slice(basic);
+        self.updated += r;
+    }
+
+    /// The bordered updates of H for `leaving` and `entering` (module documentation);
+    /// false (and `self` to be recomputed) if a pivot block's inverse is not finite.
+    fn exchange(&mut self, m: MatRef<'_, f64>, leaving: &[usize], entering: &[usize]) -> bool {
+        if !leaving.is_empty() {
+            let rp: Vec<usize> = leaving.iter().map(|&i| self.position[i]).collect();
+            let kept: Vec<usize> = (self.index.iter())
+                .filter(|&&i| !leaving.contains(&i))
+                .copied()
+                .collect();
+            let kp: Vec<usize> = kept.iter().map(|&i| self.position[i]).collect();
+            let h = self.h.as_ref();
+            let h_rr = gather(h, &rp, &rp);
+            let h_rr_inv = h_rr.partial_piv_lu().inverse();
+            if !finite(h_rr_inv.as_ref()) {
+                return false;
+            }
+            let h_rk = gather(h, &rp, &kp);
+            let h_kr = gather(h, &kp, &rp);
+            let t = &h_rr_inv * &h_rk;
+            self.h = gather(h, &kp, &kp) - &h_kr * &t;
+            self.index = kept;
+        }
+        if !entering.is_empty() {
+            let k = &self.index;
+            let b = gather(m, k, entering);
+            let c = gather(m, entering, k);
+            let u = &self.h * &b;
+            let vt = &c * &self.h;
+            let s = gather(m, entering, entering) - &c * &u;
+            let s_inv = s.partial_piv_lu().inverse();
+            if !finite(s_inv.as_ref()) {
+                return false;
+            }
+            let su = &u * &s_inv;
+            let sv = &s_inv * &vt;
+            let (nk, nn) = (k.len(), entering.len());
+            let h_kk = &self.h + &su * &vt;
+            self.h = Mat::from_fn(nk + nn, nk + nn, |a, b| match (a < nk, b < nk) {
+                (true, true) => h_kk[(a, b)],
+                (true, false) => -su[(a, b - nk)],
+                (false, true) => -sv[(a - nk, b)],
+                (false, false) => s_inv[(a - nk, b - nk)],
+            });
+            self.index.extend_from_slice(entering);
+        }
+        self.position.fill(usize::MAX);
+        for (p, &i) in self.index.iter().enumerate() {
+            self.position[i] = p;
+        }
+        finite(self.h.as_ref())
+    }
+
+    /// z_J = -H q_J refined once against M_JJ, z = 0 off J; w = M z + q off J,
+    /// w_J = 0.
+    fn solve(&mut self, m: MatRef<'_, f64>, q: &[f64]) {
+        let j = &self.index;
+        let nj = j.len();
+        self.rhs.clear();
+        self.rhs.extend(j.iter().map(|&i| -q[i]));
+        self.z.fill(0.0);
+        // z_J = H rhs, then z_J += H (rhs - M_JJ z_J)
+        let z_j = times(self.h.as_ref(), &self.rhs);
+        for (a, &i) in j.iter().enumerate() {
+            self.z[i] = z_j[a];
+        }
+        let residual: Vec<f64> = (0..nj)
+            .map(|a| self.rhs[a] - j.iter().map(|&k| m[(j[a], k)] * self.z[k]).sum::<f64>())
+            .collect();
+        let dz = times(self.h.as_ref(), &residual);
+        for (a, &i) in j.iter().enumerate() {
+            self.z[i] += dz[a];
+        }
+        for i in 0..q.len() {
+            self.w[i] = if self.basic[i] {
                 0.0
             } else {
-                q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()
-            }
-        })
-        .collect();
-    (z, w)
+                q[i] + j.iter().map(|&k| m[(i, k)] * self.z[k]).sum::<f64>()
+            };
+        }
+    }
 }
 
-/// The basic point (z, w) as a solution if z >= 0, w >= 0 and both its
+/// The basic point of the complementary basis `basic` in `factor` (z, w and H of
+/// this basis): z_J = -M_JJ^-1 q_J, z = 0 off J, w = M z + q off J and w_J = 0;
+/// H moved from the basis `factor` holds for this M, or computed afresh.
+fn basic_point(m: MatRef<'_, f64>, q: &[f64], basic: &[bool], factor: &mut Option<BasisFactor>) {
+    let n = q.len();
+    assert!(m.nrows() == n && m.ncols() == n && basic.len() == n);
+    let f = match factor {
+        Some(f) if f.basic.len() == n => {
+            f.move_to(m, basic);
+            f
+        }
+        _ => {
+            let f = factor.insert(BasisFactor::empty(n));
+            f.fresh(m, basic);
+            f
+        }
+    };
+    f.solve(m, q);
+}
+
+/// The basic point (z, w) of `f` as a solution if z >= 0, w >= 0 and both its
 /// [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative to
 /// max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`].
-fn accept(
-    m: MatRef<'_, f64>,
-    q: &[f64],
-    basic: &[bool],
-    z: Vec<f64>,
-    w: Vec<f64>,
-) -> Option<LcpSolution> {
-    if !z.iter().chain(&w).all(|&x| x >= 0.0) {
+fn accept(m: MatRef<'_, f64>, q: &[f64], f: &BasisFactor) -> Option<LcpSolution> {
+    let tol = sign_tolerance(q);
+    if !f.z.iter().chain(&f.w).all(|&x| x >= -tol) {
         return None;
     }
-    let j: Vec<usize> = (0..q.len()).filter(|&i| basic[i]).collect();
+    // the entries within rounding of zero are zero (degenerate variables)
+    let clip = |v: &[f64]| -> Vec<f64> { v.iter().map(|&x| x.max(0.0)).collect() };
+    let (z, w) = (&clip(&f.z), &clip(&f.w));
+    let j = &f.index;
     let q_scale = q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()));
     let equation = j
         .iter()
         .map(|&i| (q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()).abs())
         .fold(0.0_f64, f64::max);
-    let residual = complementarity_residual(m, q, &z, &w);
+    let residual = complementarity_residual(m, q, z, w);
     let accept = super::Lemke::ACCEPT_RESIDUAL;
-    (residual <= accept && equation <= accept * q_scale).then_some(LcpSolution {
-        z,
-        w,
+    (residual <= accept && equation <= accept * q_scale).then(|| LcpSolution {
+        z: z.to_vec(),
+        w: w.to_vec(),
         status: LcpStatus::Solved,
         pivots: 0,
         residual,
     })
+}
+
+/// The sign test of a basic point: z_j and w_i within [`SIGN_TOL`] max(1,
+/// |q|_inf) below zero count as zero (rounding of a degenerate variable, zero in
+/// exact arithmetic), and are returned as zero.
+fn sign_tolerance(q: &[f64]) -> f64 {
+    SIGN_TOL * q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()))
+}
+
+/// h x in plain loops.
+fn times(h: MatRef<'_, f64>, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; h.nrows()];
+    for (j, &xj) in x.iter().enumerate() {
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi += h[(i, j)] * xj;
+        }
+    }
+    y
+}
+
+/// All entries finite.
+fn finite(x: MatRef<'_, f64>) -> bool {
+    (0..x.ncols()).all(|j| (0..x.nrows()).all(|i| x[(i, j)].is_finite()))
+}
+
+/// The block X_IJ.
+fn gather(x: MatRef<'_, f64>, rows: &[usize], cols: &[usize]) -> Mat<f64> {
+    Mat::from_fn(rows.len(), cols.len(), |i, j| x[(rows[i], cols[j])])
 }

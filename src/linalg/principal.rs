@@ -55,12 +55,23 @@ impl PrincipalInverse {
     /// Moves S to `index` (any order; H follows it): the indices not in it leave,
     /// then the new ones join (module documentation), or H is computed afresh when
     /// the indices kept are fewer than those that join, or when the indices updated
-    /// since the last fresh inverse reach |S|. `None` (and `self` unchanged) if W_SS
-    /// is not positive definite. W must be the matrix of the previous calls.
+    /// since the last fresh inverse reach |S|, or when an update's pivot block is
+    /// not positive definite (the updates' round-off, on a W_SS near singular: the
+    /// rigid box on two corners). `None` (and `self` unchanged) if W_SS is not
+    /// positive definite. W must be the matrix of the previous calls.
     pub fn move_to(&mut self, w: MatRef<'_, f64>, index: &[usize]) -> Option<()> {
         if self.index == index {
             return Some(());
         }
+        if self.update(w, index).is_none() {
+            *self = Self::new(w, index)?;
+        }
+        Some(())
+    }
+
+    /// [`Self::move_to`] by the updates; `None` (and `self` unchanged) if a pivot
+    /// block is not positive definite.
+    fn update(&mut self, w: MatRef<'_, f64>, index: &[usize]) -> Option<()> {
         let mut old_position = vec![usize::MAX; w.nrows()];
         for (p, &i) in self.index.iter().enumerate() {
             old_position[i] = p;

@@ -482,3 +482,74 @@ fn proptest_carried_cache_equals_fresh_cache() {
     }
     assert!(changed.get() > 0, "the contact set never changed");
 }
+
+/// The inverse of the basis block carried from basis to basis by bordering
+/// (src/lcp/basis.rs) against a fresh one, and Judice and Pires' safeguard, on the
+/// P-matrix LCPs of [`proptest_solve_on_basis_matches_cold_lemke`] (unique
+/// solution, n up to 12): a first right-hand side q is solved from a random basis,
+/// and a second q2 (the next time step) from the first solution's basis with one to
+/// three variables exchanged, once with the factor the first solve left (so its
+/// bases are reached by bordered updates of the first inverse) and once afresh.
+/// With 64 bases the exchanges must reach cold Lemke's solution of both (on a
+/// P-matrix the safeguard makes them finite; 64 covers every draw, at most n + 2^n
+/// would be needed in the worst case), within 1e-9 of its scale (the acceptance
+/// residual), and the carried and the fresh factor must give the same z to 1e-10
+/// of its scale (one refinement step makes each as accurate as a solve with M_JJ).
+#[test]
+fn proptest_carried_basis_factor_equals_fresh() {
+    let strategy = (2usize..=12).prop_flat_map(|n| {
+        (
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec(-1.0..1.0f64, n),
+            prop::collection::vec(-1.0..1.0f64, n),
+            prop::collection::vec(any::<bool>(), n),
+            prop::collection::vec(0..n, 1..=3),
+        )
+    });
+    let mut runner = TestRunner::new(config(
+        256,
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/basis_factor_carried.txt"
+        ),
+    ));
+    let result = runner.run(&strategy, |(l, skew, q, q2, random, flips)| {
+        let n = q.len();
+        let spd = delassus(&l, n);
+        let m = Mat::from_fn(n, n, |i, j| spd[(i, j)] + skew[i * n + j] - skew[j * n + i]);
+        let matches = |s: &pqcontact::lcp::LcpSolution, q: &[f64]| {
+            let cold = Lemke::default().solve(m.as_ref(), q);
+            cold.status == LcpStatus::Solved
+                && s.residual <= 1e-9
+                && inf_dist(&s.z, &cold.z) <= 1e-9 * inf_norm(&cold.z).max(1.0)
+        };
+        let mut factor = None;
+        let first = solve_by_exchanges(m.as_ref(), &q, &random, 64, &mut factor);
+        prop_assert!(
+            first.as_ref().is_some_and(|s| matches(s, &q)),
+            "q not solved"
+        );
+        let mut start: Vec<bool> = first.unwrap().z.iter().map(|&z| z > 0.0).collect();
+        for i in flips {
+            start[i] = !start[i];
+        }
+        let carried = solve_by_exchanges(m.as_ref(), &q2, &start, 64, &mut factor);
+        let fresh = solve_by_exchanges(m.as_ref(), &q2, &start, 64, &mut None);
+        let (Some(carried), Some(fresh)) = (carried, fresh) else {
+            return Err(TestCaseError::fail("q2 not solved in 64 bases"));
+        };
+        prop_assert!(matches(&fresh, &q2), "q2: another solution");
+        let tol = 1e-10 * inf_norm(&fresh.z).max(1.0);
+        prop_assert!(
+            inf_dist(&carried.z, &fresh.z) <= tol,
+            "carried {:?} vs fresh {:?}",
+            carried.z,
+            fresh.z
+        );
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
