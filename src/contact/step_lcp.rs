@@ -57,7 +57,7 @@ struct Restricted {
 /// Bases tried by [`solve_by_paired_exchanges`] before Lemke: a contact closing or
 /// a stick/slip change is one exchange from the previous basis, and each basis after
 /// the first costs a bordered update of M_JJ^-1, O(|J|^2) per variable exchanged
-/// (src/lcp/basis.rs); the punch needs at most 10 from 10 x 10 to 707 x 707, Lemke
+/// (src/lcp/basis.rs); the punch needs at most 13 at 224 x 224 and 707 x 707, Lemke
 /// from scratch 30 to 180 pivots of O(l^2) each.
 const EXCHANGE_BASES: usize = 32;
 
