@@ -123,10 +123,12 @@ fn a_steady_contact_step_allocates_only_in_the_lcp() {
     );
 }
 
-/// The most the contact LCP (`ContactLcp::solve` with `solve_by_exchanges`, Lemke,
-/// `PrincipalInverse` and faer's small dense products inside it) allocates in one
-/// of those steps, as of main e4698b3: the steps allocate 22 to 102 times, and
-/// callgrind attributes every allocation of a step to those but the report's
-/// vector of records (`ContactSet::all_records`). To be lowered as the LCP stops
+/// The most the contact LCP (`ContactLcp::solve` with its block principal pivoting,
+/// Lemke, `PrincipalInverse` and faer's small dense products inside it) allocates in
+/// one of those steps. At e4698b3 the steps allocated 22 to 102 times and callgrind
+/// attributed every allocation of a step to those but the report's vector of records
+/// (`ContactSet::all_records`); the safeguarded exchanges with a carried M_JJ^-1
+/// (merge 48004c1, which changed only the LCP's files) allocate 25 to 110 times a
+/// step, the most at the steps where contacts join. To be lowered as the LCP stops
 /// allocating.
-const LCP_ALLOCATIONS: usize = 101;
+const LCP_ALLOCATIONS: usize = 109;
