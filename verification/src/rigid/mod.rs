@@ -28,9 +28,9 @@ pub const STACK_TIME: f64 = 10.0;
 pub const PQCONTACT_FINE_STACK: usize = 5;
 /// The largest stack pqcontact rigid runs at all: its cost per step grows as N^3
 /// from N = 5 on (Lemke on the 2 N closed corners' reaction-form LCP, whose warm
-/// start seldom holds), and the stack of 50 took 0.227 s a step, 568 s for its 10 s
-/// at level 0 (release build, one run on a loaded machine; docs/method.md 5.13),
-/// ten times the page's budget.
+/// start seldom holds), and the stack of 50 takes 0.107 s a step at level 0 (release
+/// build, quiet machine; docs/method.md 5.13), 270 s for its 10 s, several times the
+/// page's budget.
 pub const PQCONTACT_STACK_MAX: usize = 20;
 
 /// One quantity of one scene at one setting level. `pqcontact` is pqcontact with
