@@ -16,7 +16,7 @@
 //! its multipliers nonbasic), exchanges the variables of wrong sign from it by block
 //! principal pivoting ([`solve_by_paired_exchanges`]: lambda_1 and lambda_2 of a
 //! contact, whose columns are opposite, never basic together) and runs Lemke only
-//! if that gives no solution in [`EXCHANGE_BASES`] bases.
+//! if that gives no solution in `EXCHANGE_BASES` bases.
 //!
 //! The restricted operators (W_CC^-1, M_C and the inverse of the last basis block) are
 //! kept in a [`RestrictedCache`] per W, keyed by the generation of W: a step with an

@@ -73,7 +73,7 @@ pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<L
 /// Block principal pivoting from the basis `basic` (Judice and Pires 1994): solves on
 /// the basis ([`solve_on_basis`]); while some basic z_j < 0 or nonbasic w_i < 0,
 /// exchanges all of them at once (z_j leaves, z_i enters) as long as their number
-/// falls (or [`SAFEGUARD_TRIES`] bases more), else only the one of largest index,
+/// falls (or `SAFEGUARD_TRIES` bases more), else only the one of largest index,
 /// and solves again, on at most `bases` bases in all. On a P-matrix this ends at
 /// the solution (Judice and Pires); the friction LCP's M is not one, so the caller
 /// falls back to Lemke on `None` (no basis tried was that of a solution, or one

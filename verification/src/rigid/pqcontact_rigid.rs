@@ -512,7 +512,7 @@ fn tilting_push(mass: f64, t_end: f64) -> toml::Value {
 
 /// The box `b` (w x H, mass 1) on the tilting plane, from scenes/rigid/tilting_box.toml
 /// (contact-stabilised PQP Newmark, the reaction-form LCP of its two corners,
-/// docs/method.md 5.13) at `level`'s time step, under [`tilting_push`], measured as
+/// docs/method.md 5.13) at `level`'s time step, under `tilting_push`, measured as
 /// rapier's by [`problems::TiltWatch`]: the pivot is the downhill (+x) lower corner,
 /// its displacement x_c + (w cos a + H sin a) / 2 - w / 2 for the centroid x_c and
 /// the angle a. The run stops at the outcome (or at theta = 1.2 rad, a slide).
