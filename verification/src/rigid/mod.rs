@@ -22,9 +22,8 @@ pub const BLOCK_DTS: [f64; 3] = [1e-2, 2.5e-3, 6.25e-4];
 pub const STACK_SIZES: [usize; 6] = [1, 2, 5, 10, 20, 50];
 pub const STACK_TIME: f64 = 10.0;
 /// The largest stack pqcontact rigid runs at level 2 (dt = 2.5e-4, 40 000 steps
-/// for 10 s): its cost per step grows about as N^2 (the dense reaction-form LCP of
-/// the 2 N closed corners, solved by Lemke), so the larger stacks run at level 0
-/// only, within the page's time budget.
+/// for 10 s): its cost per step grows about as N^3 ([`PQCONTACT_STACK_MAX`]), so the
+/// larger stacks run at level 0 only, within the page's time budget.
 pub const PQCONTACT_FINE_STACK: usize = 5;
 /// The largest stack pqcontact rigid runs at all: its cost per step grows as N^3
 /// from N = 5 on (Lemke on the 2 N closed corners' reaction-form LCP, whose warm
@@ -396,48 +395,46 @@ pub fn markdown(c: &Comparison) -> String {
         let rows: Vec<Vec<String>> = (c.stack.iter().enumerate())
             .map(|(i, r)| {
                 let p = c.pqcontact_stack.get(i).and_then(Option::as_ref);
-                let pq = |f: fn(&StackPoint) -> f64| e(p.map(f));
-                vec![
+                let mut row = vec![
                     r.boxes.to_string(),
                     r.setting.clone(),
                     p.map_or("not run".into(), |p| p.setting.clone()),
-                    pq(|p| p.drift),
-                    e(Some(r.drift)),
-                    pq(|p| p.lateral),
-                    e(Some(r.lateral)),
-                    pq(|p| p.jitter),
-                    e(Some(r.jitter)),
-                    pq(|p| p.penetration),
-                    e(Some(r.penetration)),
-                    pq(|p| p.step_s),
-                    e(Some(r.step_s)),
-                ]
+                ];
+                for (_, _, f, _) in STACK_QUANTITIES {
+                    row.extend([e(p.map(f)), e(Some(f(r)))]);
+                }
+                row
             })
             .collect();
-        md += &crate::report::table(
-            &[
-                "boxes",
-                "rapier setting",
-                "pqcontact setting",
-                "top drift (m) pqcontact",
-                "rapier",
-                "top lateral (m) pqcontact",
-                "rapier",
-                "jitter (m/s) pqcontact",
-                "rapier",
-                "max penetration (m) pqcontact",
-                "rapier",
-                "wall per step (s) pqcontact",
-                "rapier",
-            ],
-            &rows,
-        );
+        let mut header: Vec<String> = ["boxes", "rapier setting", "pqcontact setting"]
+            .map(String::from)
+            .into();
+        for (name, unit, _, _) in STACK_QUANTITIES {
+            header.extend([format!("{name} ({unit}) pqcontact"), "rapier".into()]);
+        }
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        md += &crate::report::table(&header, &rows);
     }
     md
 }
 
-/// A stack quantity: its name, how a run gives it, its exact value.
-type StackQuantity = (&'static str, fn(&StackPoint) -> f64, Option<f64>);
+/// A stack quantity: its name, its unit, how a run gives it, its exact value.
+type StackQuantity = (
+    &'static str,
+    &'static str,
+    fn(&StackPoint) -> f64,
+    Option<f64>,
+);
+
+/// The quantities of a stack run, in the order of the stack table's columns and of
+/// the JSON objects.
+const STACK_QUANTITIES: [StackQuantity; 5] = [
+    ("top drift", "m", |p| p.drift, Some(0.0)),
+    ("top lateral", "m", |p| p.lateral, Some(0.0)),
+    ("jitter", "m/s", |p| p.jitter, Some(0.0)),
+    ("max penetration", "m", |p| p.penetration, Some(0.0)),
+    ("wall per step", "s", |p| p.step_s, None),
+];
 
 /// The rows and the stack as one JSON list of objects (the stack's rows have
 /// quantity top drift, top lateral, jitter, max penetration and wall per step, with
@@ -452,16 +449,9 @@ pub fn json_list(c: &Comparison) -> serde_json::Value {
             v
         })
         .collect();
-    let quantities: [StackQuantity; 5] = [
-        ("top drift", |p| p.drift, Some(0.0)),
-        ("top lateral", |p| p.lateral, Some(0.0)),
-        ("jitter", |p| p.jitter, Some(0.0)),
-        ("max penetration", |p| p.penetration, Some(0.0)),
-        ("wall per step", |p| p.step_s, None),
-    ];
     for (i, r) in c.stack.iter().enumerate() {
         let pq = c.pqcontact_stack.get(i).and_then(Option::as_ref);
-        for (q, f, exact) in quantities {
+        for (q, _, f, exact) in STACK_QUANTITIES {
             let (x, y) = (f(r), pq.map(f));
             list.push(serde_json::json!({
                 "scene": format!("stack of {}", r.boxes),
