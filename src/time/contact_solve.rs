@@ -111,12 +111,12 @@ impl ContactSolver {
             |t| &mut t.lcp,
             || {
                 let SolveBuffers { s_free, guess } = buffers;
+                let over_all = *reaction_over_all;
                 operator.contact_strain_into(du, input.delta_hat, s_free);
                 match (&ops.lcp, &mut diag.export) {
                     (LcpMethod::Lemke(lemke), None) if operator.is_dependent() => {
                         let (basis, _) = warm.for_pass(pass);
-                        let all = *reaction_over_all;
-                        reaction_lcp(operator, lemke, input, &ops.laws, (basis, all), s_free)
+                        reaction_lcp(operator, lemke, input, &ops.laws, (basis, over_all), s_free)
                     }
                     (lcp, export) if operator.is_dependent() => {
                         Err(dependent_rows(input, lcp.name(), export.is_some()))
@@ -133,8 +133,8 @@ impl ContactSolver {
                         // does not invert W, solves the same step (docs/method.md
                         // section 5.13)
                         restricted_lcp(operator, lemke, input, laws, lent, s_free).or_else(|e| {
-                            let all = *reaction_over_all;
-                            reaction_lcp(operator, lemke, input, &ops.laws, (basis, all), s_free)
+                            let all = (basis, over_all);
+                            reaction_lcp(operator, lemke, input, &ops.laws, all, s_free)
                                 .map_err(|_| e)
                         })
                     }
