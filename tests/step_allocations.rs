@@ -128,7 +128,10 @@ fn a_steady_contact_step_allocates_only_in_the_lcp() {
 /// one of those steps. At e4698b3 the steps allocated 22 to 102 times and callgrind
 /// attributed every allocation of a step to those but the report's vector of records
 /// (`ContactSet::all_records`); the safeguarded exchanges with a carried M_JJ^-1
-/// (merge 48004c1, which changed only the LCP's files) allocate 25 to 110 times a
-/// step, the most at the steps where contacts join. To be lowered as the LCP stops
-/// allocating.
-const LCP_ALLOCATIONS: usize = 109;
+/// (merge 48004c1) allocated 25 to 110 times a step. The restricted LCP now forms
+/// s_C, q_C, its start basis and p_C's products in vectors kept from the step before,
+/// the basic point's products in the basis factor's, and A_C and G_C inline: 16 to 68
+/// a step with the records (16 when neither the contact set nor the basis changes,
+/// 65 to 68 when a contact joins and M_C is formed anew). To be lowered as the LCP
+/// stops allocating.
+const LCP_ALLOCATIONS: usize = 67;

@@ -101,18 +101,20 @@ where
         let len2 = dot(d, d);
         let t = dot(r, d) / len2;
         let snap = SNAP * len2.sqrt();
+        // the distances to the shared vertices (each computed once: `hypot` is the
+        // costliest operation of the pairing)
         let linked = |end: usize| (self.neighbour)(index, end).is_some();
-        if linked(0) && norm(r) <= snap {
+        let to_a = linked(0).then(|| norm(r));
+        if to_a.is_some_and(|dist| dist <= snap) {
             return Candidate::AtVertex(self.at_vertex(x, index, 0, 0.0));
         }
-        if linked(1) && norm(sub(x, b)) <= snap {
+        let to_b = linked(1).then(|| norm(sub(x, b)));
+        if to_b.is_some_and(|dist| dist <= snap) {
             return Candidate::AtVertex(self.at_vertex(x, index, 1, 0.0));
         }
-        if t <= 0.0 && linked(0) {
-            let dist = norm(r);
+        if let (true, Some(dist)) = (t <= 0.0, to_a) {
             Candidate::Near(dist, self.at_vertex(x, index, 0, dist))
-        } else if t >= 1.0 && linked(1) {
-            let dist = norm(sub(x, b));
+        } else if let (true, Some(dist)) = (t >= 1.0, to_b) {
             Candidate::Near(dist, self.at_vertex(x, index, 1, dist))
         } else {
             let normal = left_normal(d);

@@ -140,10 +140,7 @@ impl Condensation {
         self.factor
             .forward(MatMut::from_column_major_slice_mut(&mut z, nf, 1));
         du[..nf].fill(f64::NAN);
-        for (k, &d) in self.dofs.iter().enumerate() {
-            let (rows, values) = self.y.col(k);
-            du[d] = rows.iter().zip(values).map(|(&i, &v)| v * z[i]).sum();
-        }
+        self.y.dots(&z, |k, v| du[self.dofs[k]] = v);
         FreeIncrement { z }
     }
 
@@ -283,10 +280,7 @@ impl Condensation {
     /// E_c y = B_c^T p), from the columns of Y where y is nonzero only.
     fn subtract_y(&self, y: &[f64], inc: &mut FreeIncrement) {
         for (k, &yk) in y.iter().enumerate().filter(|(_, &yk)| yk != 0.0) {
-            let (rows, values) = self.y.col(k);
-            for (&i, &v) in rows.iter().zip(values) {
-                inc.z[i] -= v * yk;
-            }
+            self.y.subtract(k, yk, &mut inc.z);
         }
     }
 }

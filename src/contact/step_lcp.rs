@@ -37,6 +37,23 @@ use std::ops::Range;
 #[derive(Clone, Default)]
 pub struct RestrictedCache {
     entry: Option<Restricted>,
+    scratch: Scratch,
+}
+
+/// The vectors of the last restricted LCP formed, in which the next one forms its
+/// own (their previous values are never read): a step allocates none of them.
+#[derive(Clone, Default)]
+struct Scratch {
+    /// s_free_C, W_CC^-1 s_free_C and q_C.
+    s_c: Vec<f64>,
+    winv_s: Vec<f64>,
+    q_c: Vec<f64>,
+    /// The start basis on C's multipliers, and the opposite of each multiplier.
+    basis_c: Vec<bool>,
+    opposite: Vec<usize>,
+    /// G_C^T lambda_C and W_CC^-1 G_C^T lambda_C.
+    gt_z: Vec<f64>,
+    winv_gt_z: Vec<f64>,
 }
 
 /// W_CC^-1 (kept under changes of C, [`PrincipalInverse`]), the nonzeros of A_C and
@@ -48,10 +65,26 @@ struct Restricted {
     generation: usize,
     mults: Vec<usize>,
     w_cc_inv: PrincipalInverse,
-    a_c: Vec<Vec<(usize, f64)>>,
-    g_c: Vec<Vec<(usize, f64)>>,
+    a_c: Vec<Nonzeros>,
+    g_c: Vec<Nonzeros>,
     m_c: Mat<f64>,
     basis: Option<BasisFactor>,
+}
+
+/// The nonzeros `(row, value)` of one multiplier's row of A_C or G_C, in the order
+/// of the rows: at most two, since a contact has at most two rows of B
+/// ([`Law::n_rows`]) and A and G are block diagonal (kept inline: a change of C
+/// makes them for every multiplier of C).
+#[derive(Clone, Copy)]
+struct Nonzeros {
+    entries: [(usize, f64); 2],
+    len: usize,
+}
+
+impl Nonzeros {
+    fn iter(&self) -> std::slice::Iter<'_, (usize, f64)> {
+        self.entries[..self.len].iter()
+    }
 }
 
 /// Bases tried by [`solve_by_paired_exchanges`] before Lemke: a contact closing or
@@ -236,19 +269,33 @@ impl ContactLcp<'_> {
     ) -> Result<(LcpSolution, Vec<f64>), LcpSolution> {
         let lemke = self.lemke;
         let mut cache = self.cache.borrow_mut();
-        let Some(entry) = self.restricted(&mut cache.entry, carried, (rows, mults)) else {
+        let RestrictedCache { entry, scratch } = &mut *cache;
+        let Some(entry) = self.restricted(entry, carried, (rows, mults)) else {
             return Err(LcpSolution::not_attempted());
         };
+        let Scratch {
+            s_c,
+            winv_s,
+            q_c,
+            basis_c,
+            opposite,
+            gt_z,
+            winv_gt_z,
+        } = scratch;
         let w_cc_inv = entry.w_cc_inv.inverse();
-        let s_c: Vec<f64> = rows.iter().map(|&r| s_free[r]).collect();
-        let winv_s = times(w_cc_inv, &s_c);
-        let q_c: Vec<f64> = (entry.a_c.iter())
-            .map(|row| -row.iter().map(|&(r, v)| v * winv_s[r]).sum::<f64>())
-            .collect();
-        let basis_c: Vec<bool> = mults.iter().map(|&j| basis[j]).collect();
+        s_c.clear();
+        s_c.extend(rows.iter().map(|&r| s_free[r]));
+        times_into(w_cc_inv, s_c, winv_s);
+        q_c.clear();
+        q_c.extend(
+            (entry.a_c.iter()).map(|row| -row.iter().map(|&(r, v)| v * winv_s[r]).sum::<f64>()),
+        );
+        basis_c.clear();
+        basis_c.extend(mults.iter().map(|&j| basis[j]));
         let m_c = entry.m_c.as_ref();
         // lambda_1 and lambda_2 of a frictional contact: opposite columns of M_C
-        let mut opposite = vec![usize::MAX; mults.len()];
+        opposite.clear();
+        opposite.resize(mults.len(), usize::MAX);
         let mut first = 0;
         for s in carried {
             if s.multipliers.len() == 3 {
@@ -258,29 +305,30 @@ impl ContactLcp<'_> {
         }
         let exch = solve_by_paired_exchanges(
             m_c,
-            &q_c,
-            &basis_c,
+            q_c,
+            basis_c,
             EXCHANGE_BASES,
             &mut entry.basis,
-            &opposite,
+            opposite,
         );
         let sol = exch.unwrap_or_else(|| {
             let mut lemke_c = lemke.clone();
             lemke_c.covering = lemke.covering.restricted(mults);
-            lemke_c.solve(m_c, &q_c)
+            lemke_c.solve(m_c, q_c)
         });
         if sol.status != LcpStatus::Solved {
             return Err(sol);
         }
         // p_C = W_CC^-1 s_C - W_CC^-1 (G_C^T lambda_C)
-        let mut gt_z = vec![0.0; rows.len()];
+        gt_z.clear();
+        gt_z.resize(rows.len(), 0.0);
         for (row, z) in entry.g_c.iter().zip(&sol.z) {
-            for &(r, v) in row {
+            for &(r, v) in row.iter() {
                 gt_z[r] += v * z;
             }
         }
-        let winv_gt_z = times(w_cc_inv, &gt_z);
-        let p_c = (winv_s.iter().zip(&winv_gt_z))
+        times_into(w_cc_inv, gt_z, winv_gt_z);
+        let p_c = (winv_s.iter().zip(winv_gt_z.iter()))
             .map(|(a, b)| a - b)
             .collect();
         Ok((sol, p_c))
@@ -314,28 +362,33 @@ impl ContactLcp<'_> {
             _ => PrincipalInverse::new(w, rows)?,
         };
         // A and G are block diagonal: a multiplier's nonzeros lie in its contact's rows
-        let nonzeros = |x: MatRef<'_, f64>| -> Vec<Vec<(usize, f64)>> {
+        let nonzeros = |x: MatRef<'_, f64>| -> Vec<Nonzeros> {
             let mut out = Vec::with_capacity(mults.len());
             let mut first_row = 0;
             for s in carried {
+                assert!(s.rows.len() <= 2, "a contact has at most two rows of B");
                 for i in s.multipliers.clone() {
-                    let row = (s.rows.clone().enumerate())
+                    let mut row = Nonzeros {
+                        entries: [(0, 0.0); 2],
+                        len: 0,
+                    };
+                    for (c, j) in s
+                        .rows
+                        .clone()
+                        .enumerate()
                         .filter(|&(_, j)| x[(i, j)] != 0.0)
-                        .map(|(c, j)| (first_row + c, x[(i, j)]));
-                    out.push(row.collect());
+                    {
+                        row.entries[row.len] = (first_row + c, x[(i, j)]);
+                        row.len += 1;
+                    }
+                    out.push(row);
                 }
                 first_row += s.rows.len();
             }
             out
         };
         let (a_c, g_c) = (nonzeros(a), nonzeros(g));
-        let h = w_cc_inv.inverse();
-        let m_c = Mat::from_fn(mults.len(), mults.len(), |i, j| {
-            a_c[i]
-                .iter()
-                .map(|&(r, v)| v * g_c[j].iter().map(|&(c, u)| h[(r, c)] * u).sum::<f64>())
-                .sum::<f64>()
-        });
+        let m_c = restricted_matrix(w_cc_inv.inverse(), &a_c, &g_c);
         *entry = Some(Restricted {
             generation: self.generation,
             mults: mults.to_vec(),
@@ -349,14 +402,43 @@ impl ContactLcp<'_> {
     }
 }
 
-/// h x for the small dense W_CC^-1, in plain loops: a matrix product would allocate
-/// its result each step (callgrind: 1.7 k instructions a step of the bar impact).
-fn times(h: MatRef<'_, f64>, x: &[f64]) -> Vec<f64> {
-    let mut y = vec![0.0; h.nrows()];
-    for (j, &xj) in x.iter().enumerate() {
-        for (i, yi) in y.iter_mut().enumerate() {
-            *yi += h[(i, j)] * xj;
+/// M_C = A_C H G_C^T for H = W_CC^-1 and the nonzeros of A_C and G_C per multiplier
+/// (docs/method.md section 4.8), column by column: t = H G_C^T e_j, then
+/// M_C e_j = A_C t. O(l k) for t and O(l^2) for M_C with one or two nonzeros per row
+/// of A_C and G_C (the same sums, in the same order, as entry by entry).
+fn restricted_matrix(h: MatRef<'_, f64>, a_c: &[Nonzeros], g_c: &[Nonzeros]) -> Mat<f64> {
+    let l = a_c.len();
+    let h_cols: Vec<&[f64]> = (0..h.ncols()).map(|c| column(h, c)).collect();
+    let mut t = vec![0.0; h.nrows()];
+    let mut m_c = Mat::zeros(l, l);
+    for (j, g_j) in g_c.iter().enumerate() {
+        for (r, t_r) in t.iter_mut().enumerate() {
+            *t_r = g_j.iter().map(|&(c, u)| h_cols[c][r] * u).sum::<f64>();
+        }
+        let m_j = m_c.col_as_slice_mut(j);
+        for (m_ij, a_i) in m_j.iter_mut().zip(a_c) {
+            *m_ij = a_i.iter().map(|&(r, v)| v * t[r]).sum::<f64>();
         }
     }
-    y
+    m_c
+}
+
+/// y = h x for the small dense W_CC^-1, in plain loops over h's columns, into `y`
+/// (its previous entries dropped): a matrix product would allocate its result each
+/// step (callgrind: 1.7 k instructions a step of the bar impact).
+fn times_into(h: MatRef<'_, f64>, x: &[f64], y: &mut Vec<f64>) {
+    y.clear();
+    y.resize(h.nrows(), 0.0);
+    for (j, &xj) in x.iter().enumerate() {
+        for (yi, hij) in y.iter_mut().zip(column(h, j)) {
+            *yi += hij * xj;
+        }
+    }
+}
+
+/// Column j of a matrix whose columns are contiguous (W_CC^-1 is a [`Mat`]).
+fn column(x: MatRef<'_, f64>, j: usize) -> &[f64] {
+    (x.col(j).try_as_col_major())
+        .expect("contiguous column")
+        .as_slice()
 }

@@ -16,7 +16,7 @@
 //! the rounding the updates add to H does not reach the solution, and H is computed
 //! afresh when the variables exchanged since the last fresh H reach |J|.
 
-use super::{complementarity_residual, LcpSolution, LcpStatus};
+use super::{residual_of, row_sum_norm, LcpSolution, LcpStatus};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
 
@@ -38,6 +38,16 @@ pub struct BasisFactor {
     rhs: Vec<f64>,
     z: Vec<f64>,
     w: Vec<f64>,
+    /// |M|_inf of the M this factor belongs to (`None` until the first solution is
+    /// checked; `Some(None)` if M has a non-finite entry): a step whose contact set
+    /// did not change checks its solution against the same M as the step before.
+    m_norm: Option<Option<f64>>,
+    /// Scratch of [`Self::solve`] and [`Self::residual`]: z_J, the refinement's
+    /// residual and correction, M z.
+    z_j: Vec<f64>,
+    refine: Vec<f64>,
+    dz: Vec<f64>,
+    mz: Vec<f64>,
 }
 
 /// The exchanges of Judice and Pires' safeguard: block exchanges go on while the
@@ -66,7 +76,7 @@ const SIGN_TOL: f64 = 1e3 * f64::EPSILON;
 pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<LcpSolution> {
     let mut factor = None;
     basic_point(m, q, basic, &mut factor);
-    let f = factor.as_ref().expect("just computed");
+    let f = factor.as_mut().expect("just computed");
     accept(m, q, f)
 }
 
@@ -119,7 +129,7 @@ pub fn solve_by_paired_exchanges(
     let mut next = basic.to_vec();
     for _ in 0..bases {
         basic_point(m, q, &next, factor);
-        let f = factor.as_ref().expect("just computed");
+        let f = factor.as_mut().expect("just computed");
         let wrong = |i: usize| (if f.basic[i] { f.z[i] } else { f.w[i] }) < -tol;
         let infeasible = (0..n).filter(|&i| wrong(i)).count();
         if infeasible == 0 {
@@ -169,6 +179,11 @@ impl BasisFactor {
             rhs: Vec::new(),
             z: vec![0.0; n],
             w: vec![0.0; n],
+            m_norm: None,
+            z_j: Vec::new(),
+            refine: Vec::new(),
+            dz: Vec::new(),
+            mz: Vec::new(),
         }
     }
 
@@ -269,32 +284,64 @@ impl BasisFactor {
     }
 
     /// z_J = -H q_J refined once against M_JJ, z = 0 off J; w = M z + q off J,
-    /// w_J = 0.
+    /// w_J = 0 (in the factor's vectors: no allocation).
     fn solve(&mut self, m: MatRef<'_, f64>, q: &[f64]) {
-        let j = &self.index;
-        let nj = j.len();
-        self.rhs.clear();
-        self.rhs.extend(j.iter().map(|&i| -q[i]));
-        self.z.fill(0.0);
+        let Self {
+            basic,
+            index: j,
+            h,
+            rhs,
+            z,
+            w,
+            z_j,
+            refine,
+            dz,
+            ..
+        } = self;
+        rhs.clear();
+        rhs.extend(j.iter().map(|&i| -q[i]));
+        z.fill(0.0);
         // z_J = H rhs, then z_J += H (rhs - M_JJ z_J)
-        let z_j = times(self.h.as_ref(), &self.rhs);
+        times_into(h.as_ref(), rhs, z_j);
         for (a, &i) in j.iter().enumerate() {
-            self.z[i] = z_j[a];
+            z[i] = z_j[a];
         }
-        let residual: Vec<f64> = (0..nj)
-            .map(|a| self.rhs[a] - j.iter().map(|&k| m[(j[a], k)] * self.z[k]).sum::<f64>())
-            .collect();
-        let dz = times(self.h.as_ref(), &residual);
+        refine.clear();
+        refine.extend(
+            (j.iter().zip(rhs.iter()))
+                .map(|(&ja, r)| r - j.iter().map(|&k| m[(ja, k)] * z[k]).sum::<f64>()),
+        );
+        times_into(h.as_ref(), refine, dz);
         for (a, &i) in j.iter().enumerate() {
-            self.z[i] += dz[a];
+            z[i] += dz[a];
         }
         for i in 0..q.len() {
-            self.w[i] = if self.basic[i] {
+            w[i] = if basic[i] {
                 0.0
             } else {
-                q[i] + j.iter().map(|&k| m[(i, k)] * self.z[k]).sum::<f64>()
+                q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()
             };
         }
+    }
+
+    /// [`super::complementarity_residual`] of (z, w) with z zero off J: |M|_inf is
+    /// computed once per M ([`Self::m_norm`]), and M z from the columns of J alone, in
+    /// increasing order (the terms left out are products with z_j = 0, which leave
+    /// the sums unchanged bit for bit).
+    fn residual(&mut self, m: MatRef<'_, f64>, q: &[f64], z: &[f64], w: &[f64]) -> f64 {
+        let Some(m_norm) = *self.m_norm.get_or_insert_with(|| row_sum_norm(m)) else {
+            return f64::INFINITY;
+        };
+        let mz = &mut self.mz;
+        mz.clear();
+        mz.resize(q.len(), 0.0);
+        for (k, _) in self.basic.iter().enumerate().filter(|(_, &b)| b) {
+            let zk = z[k];
+            for (mz_i, m_ik) in mz.iter_mut().zip(column(m, k)) {
+                *mz_i += m_ik * zk;
+            }
+        }
+        residual_of(m_norm, q, z, w, |i| mz[i])
     }
 }
 
@@ -321,25 +368,25 @@ fn basic_point(m: MatRef<'_, f64>, q: &[f64], basic: &[bool], factor: &mut Optio
 /// The basic point (z, w) of `f` as a solution if z >= 0, w >= 0 and both its
 /// [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative to
 /// max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`].
-fn accept(m: MatRef<'_, f64>, q: &[f64], f: &BasisFactor) -> Option<LcpSolution> {
+fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolution> {
     let tol = sign_tolerance(q);
     if !f.z.iter().chain(&f.w).all(|&x| x >= -tol) {
         return None;
     }
     // the entries within rounding of zero are zero (degenerate variables)
     let clip = |v: &[f64]| -> Vec<f64> { v.iter().map(|&x| x.max(0.0)).collect() };
-    let (z, w) = (&clip(&f.z), &clip(&f.w));
+    let (z, w) = (clip(&f.z), clip(&f.w));
     let j = &f.index;
     let q_scale = q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()));
     let equation = j
         .iter()
         .map(|&i| (q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()).abs())
         .fold(0.0_f64, f64::max);
-    let residual = complementarity_residual(m, q, z, w);
+    let residual = f.residual(m, q, &z, &w);
     let accept = super::Lemke::ACCEPT_RESIDUAL;
-    (residual <= accept && equation <= accept * q_scale).then(|| LcpSolution {
-        z: z.to_vec(),
-        w: w.to_vec(),
+    (residual <= accept && equation <= accept * q_scale).then_some(LcpSolution {
+        z,
+        w,
         status: LcpStatus::Solved,
         pivots: 0,
         residual,
@@ -353,15 +400,23 @@ fn sign_tolerance(q: &[f64]) -> f64 {
     SIGN_TOL * q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()))
 }
 
-/// h x in plain loops.
-fn times(h: MatRef<'_, f64>, x: &[f64]) -> Vec<f64> {
-    let mut y = vec![0.0; h.nrows()];
+/// y = h x in plain loops over h's columns, into `y` (its previous entries dropped).
+fn times_into(h: MatRef<'_, f64>, x: &[f64], y: &mut Vec<f64>) {
+    y.clear();
+    y.resize(h.nrows(), 0.0);
     for (j, &xj) in x.iter().enumerate() {
-        for (i, yi) in y.iter_mut().enumerate() {
-            *yi += h[(i, j)] * xj;
+        for (yi, hij) in y.iter_mut().zip(column(h, j)) {
+            *yi += hij * xj;
         }
     }
-    y
+}
+
+/// Column j of a matrix whose columns are contiguous (every matrix here is a
+/// [`Mat`] or a view of one).
+fn column(x: MatRef<'_, f64>, j: usize) -> &[f64] {
+    (x.col(j).try_as_col_major())
+        .expect("contiguous column")
+        .as_slice()
 }
 
 /// All entries finite.

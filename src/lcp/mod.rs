@@ -107,27 +107,56 @@ pub fn complementarity_residual(m: MatRef<'_, f64>, q: &[f64], z: &[f64], w: &[f
         z.len(),
         w.len()
     );
+    let Some(m_norm) = row_sum_norm(m) else {
+        return f64::INFINITY;
+    };
+    let mz = |i: usize| -> f64 {
+        let mut mz = 0.0;
+        for (j, &zj) in z.iter().enumerate() {
+            mz += m[(i, j)] * zj;
+        }
+        mz
+    };
+    residual_of(m_norm, q, z, w, mz)
+}
+
+/// |M|_inf, the maximum absolute row sum of M (each row summed in column order), or
+/// `None` if an entry of M is not finite: the scale of [`complementarity_residual`].
+pub(crate) fn row_sum_norm(m: MatRef<'_, f64>) -> Option<f64> {
+    let mut m_norm = 0.0_f64;
+    for i in 0..m.nrows() {
+        let mut row_sum = 0.0;
+        for j in 0..m.ncols() {
+            let mij = m[(i, j)];
+            if !mij.is_finite() {
+                return None;
+            }
+            row_sum += mij.abs();
+        }
+        m_norm = m_norm.max(row_sum);
+    }
+    Some(m_norm)
+}
+
+/// [`complementarity_residual`] of (z, w) from |M|_inf = `m_norm` ([`row_sum_norm`])
+/// and `mz(i)`, (M z)_i summed in column order: the one formula of the residual, for
+/// callers that keep |M|_inf or know where z is zero.
+pub(crate) fn residual_of(
+    m_norm: f64,
+    q: &[f64],
+    z: &[f64],
+    w: &[f64],
+    mz: impl Fn(usize) -> f64,
+) -> f64 {
     let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
     if !(finite(q) && finite(z) && finite(w)) {
         return f64::INFINITY;
     }
     let inf_norm = |v: &[f64]| v.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
-    let mut m_norm = 0.0_f64;
     let mut err = 0.0_f64;
-    for i in 0..n {
-        let mut row_sum = 0.0;
-        let mut mz = 0.0;
-        for (j, &zj) in z.iter().enumerate() {
-            let mij = m[(i, j)];
-            if !mij.is_finite() {
-                return f64::INFINITY;
-            }
-            row_sum += mij.abs();
-            mz += mij * zj;
-        }
-        m_norm = m_norm.max(row_sum);
+    for i in 0..q.len() {
         err = err
-            .max((w[i] - mz - q[i]).abs())
+            .max((w[i] - mz(i) - q[i]).abs())
             .max((-z[i]).max(0.0))
             .max((-w[i]).max(0.0))
             .max((z[i] * w[i]).abs());

@@ -38,16 +38,90 @@ pub struct Factor {
     scratch: Spare<(usize, MemBuffer)>,
 }
 
-/// Sparse columns in the factor's ordering: column k holds
-/// `rows[ptr[k]..ptr[k + 1]]` and `values[ptr[k]..ptr[k + 1]]`.
+/// Sparse columns of `nrows` rows in the factor's ordering: column k holds
+/// `rows[ptr[k]..ptr[k + 1]]` and `values[ptr[k]..ptr[k + 1]]`, every row below
+/// `nrows` (built only by [`Factor::unit_forward_columns`]).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SparseColumns {
-    pub ptr: Vec<usize>,
-    pub rows: Vec<usize>,
-    pub values: Vec<f64>,
+    nrows: usize,
+    ptr: Vec<usize>,
+    rows: Vec<usize>,
+    values: Vec<f64>,
 }
 
 impl SparseColumns {
+    /// Column k's dot product with `x` (of `nrows` entries), summed in the column's
+    /// order: the free increment's du_c = Y_c^T z (docs/method.md section 4.7).
+    ///
+    /// # Panics
+    /// If x is not of length `nrows`.
+    pub fn dot(&self, k: usize, x: &[f64]) -> f64 {
+        assert_eq!(x.len(), self.nrows);
+        let (rows, values) = self.col(k);
+        (rows.iter().zip(values))
+            .map(|(&i, &v)| {
+                debug_assert!(i < x.len());
+                // SAFETY: every row is below nrows = x.len() (the type's invariant)
+                v * unsafe { *x.get_unchecked(i) }
+            })
+            .sum()
+    }
+
+    /// Every column's dot product with `x` (of `nrows` entries), passed to `out` with
+    /// the column's index: the free increment's du_c = Y_c^T z (docs/method.md
+    /// section 4.7). Each is summed in its column's order from the neutral element of
+    /// `Iterator::sum`, so bit for bit [`Self::dot`]; but four columns side by side,
+    /// since one column's sum is a chain of dependent additions (4 cycles each) and
+    /// four independent chains overlap.
+    ///
+    /// # Panics
+    /// If x is not of length `nrows`.
+    pub fn dots(&self, x: &[f64], mut out: impl FnMut(usize, f64)) {
+        const LANES: usize = 4;
+        assert_eq!(x.len(), self.nrows);
+        let term = |i: usize, v: f64| {
+            debug_assert!(i < x.len());
+            // SAFETY: every row is below nrows = x.len() (the type's invariant)
+            v * unsafe { *x.get_unchecked(i) }
+        };
+        let neutral: f64 = std::iter::empty::<f64>().sum();
+        let n = self.ncols();
+        let mut k = 0;
+        while k + LANES <= n {
+            let cols: [(&[usize], &[f64]); LANES] = std::array::from_fn(|c| self.col(k + c));
+            let common = cols.iter().map(|(rows, _)| rows.len()).min().unwrap_or(0);
+            let heads = cols.map(|(rows, values)| (&rows[..common], &values[..common]));
+            let mut acc = [neutral; LANES];
+            for e in 0..common {
+                for (a, (rows, values)) in acc.iter_mut().zip(&heads) {
+                    *a += term(rows[e], values[e]);
+                }
+            }
+            for (c, ((rows, values), a)) in cols.iter().zip(acc).enumerate() {
+                let tail = rows[common..].iter().zip(&values[common..]);
+                out(k + c, tail.fold(a, |a, (&i, &v)| a + term(i, v)));
+            }
+            k += LANES;
+        }
+        for k in k..n {
+            out(k, self.dot(k, x));
+        }
+    }
+
+    /// x -= column k times `a`: the recovery's z -= Y y (docs/method.md section 4.7).
+    ///
+    /// # Panics
+    /// If x is not of length `nrows`.
+    pub fn subtract(&self, k: usize, a: f64, x: &mut [f64]) {
+        assert_eq!(x.len(), self.nrows);
+        let (rows, values) = self.col(k);
+        for (&i, &v) in rows.iter().zip(values) {
+            debug_assert!(i < x.len());
+            // SAFETY: every row is below nrows = x.len() (the type's invariant)
+            unsafe { *x.get_unchecked_mut(i) -= v * a };
+        }
+    }
+
     /// Column k as (rows, values).
     pub fn col(&self, k: usize) -> (&[usize], &[f64]) {
         let range = self.ptr[k]..self.ptr[k + 1];
@@ -156,17 +230,23 @@ impl Factor {
     }
 
     /// z = P r (z_i = r_fwd(i)).
+    ///
+    /// # Panics
+    /// If r or z is not of length n.
     pub(crate) fn permute(&self, r: &[f64], z: &mut [f64]) {
         match self.symbolic.perm() {
-            Some(perm) => (z.iter_mut().zip(perm.arrays().0)).for_each(|(z, &f)| *z = r[f]),
+            Some(perm) => gather_by(perm.arrays().0, r, z),
             None => z.copy_from_slice(r),
         }
     }
 
     /// r = P^T z.
+    ///
+    /// # Panics
+    /// If r or z is not of length n.
     pub(crate) fn unpermute(&self, z: &[f64], r: &mut [f64]) {
         match self.symbolic.perm() {
-            Some(perm) => (r.iter_mut().zip(perm.arrays().1)).for_each(|(r, &i)| *r = z[i]),
+            Some(perm) => gather_by(perm.arrays().1, z, r),
             None => r.copy_from_slice(z),
         }
     }
@@ -264,6 +344,7 @@ impl Factor {
         const BLOCK: usize = 32;
         let n = self.n();
         let mut out = SparseColumns {
+            nrows: n,
             ptr: vec![0],
             ..Default::default()
         };
@@ -323,6 +404,19 @@ impl Factor {
                 }
             }
         }
+    }
+}
+
+/// out_k = x_index(k) for one of a permutation's two index arrays (each a
+/// permutation of 0..n, faer's invariant of `Perm`): a time step applies P and P^T
+/// to vectors of n entries, so the indices are checked by one length test, not one
+/// test per entry.
+fn gather_by(index: &[usize], x: &[f64], out: &mut [f64]) {
+    assert!(x.len() == index.len() && out.len() == index.len());
+    for (o, &i) in out.iter_mut().zip(index) {
+        debug_assert!(i < x.len());
+        // SAFETY: i < index.len() = x.len(), since `index` permutes 0..index.len()
+        *o = unsafe { *x.get_unchecked(i) };
     }
 }
 

@@ -91,7 +91,10 @@ impl PrincipalInverse {
         let mut is_kept = vec![false; self.index.len()];
         kept.iter().for_each(|&p| is_kept[p] = true);
         let left: Vec<usize> = (0..self.index.len()).filter(|&p| !is_kept[p]).collect();
-        let h_kk = if left.is_empty() {
+        let in_order = |p: &[usize]| p.iter().enumerate().all(|(a, &b)| a == b);
+        let h_kk = if left.is_empty() && in_order(&kept) {
+            self.h.clone()
+        } else if left.is_empty() {
             gather(self.h.as_ref(), &kept, &kept)
         } else {
             let h_rr = gather(self.h.as_ref(), &left, &left);
@@ -114,15 +117,7 @@ impl PrincipalInverse {
             let z_inv = schur.llt(Side::Lower).ok()?.inverse();
             let v = &u * &z_inv;
             let h_oo = h_kk + &v * u.transpose();
-            let (n_kept, n_new) = (kept.len(), new.len());
-            Mat::from_fn(n_kept + n_new, n_kept + n_new, |i, j| {
-                match (i < n_kept, j < n_kept) {
-                    (true, true) => h_oo[(i, j)],
-                    (true, false) => -v[(i, j - n_kept)],
-                    (false, true) => -v[(j, i - n_kept)],
-                    (false, false) => z_inv[(i - n_kept, j - n_kept)],
-                }
-            })
+            bordered(h_oo, v, z_inv)
         };
         // the order kept ++ new to the order of `index`
         let mut position = vec![usize::MAX; w.nrows()];
@@ -130,7 +125,11 @@ impl PrincipalInverse {
             position[i] = p;
         }
         let to: Vec<usize> = index.iter().map(|&i| position[i]).collect();
-        self.h = gather(h.as_ref(), &to, &to);
+        self.h = if in_order(&to) {
+            h
+        } else {
+            gather(h.as_ref(), &to, &to)
+        };
         self.index = index.to_vec();
         self.updated = updated;
         Some(())
@@ -143,6 +142,28 @@ fn fresh(w: MatRef<'_, f64>, index: &[usize]) -> Option<Mat<f64>> {
         return Some(Mat::zeros(0, 0));
     }
     Some(gather(w, index, index).llt(Side::Lower).ok()?.inverse())
+}
+
+/// The bordered inverse [[H_oo, -V], [-V^T, Z^-1]] (module documentation: join,
+/// H_oo = H + u Z^-1 u^T, V = u Z^-1), written column by column.
+fn bordered(h_oo: Mat<f64>, v: Mat<f64>, z_inv: Mat<f64>) -> Mat<f64> {
+    let (n_kept, n_new) = (h_oo.nrows(), z_inv.nrows());
+    let mut h = Mat::zeros(n_kept + n_new, n_kept + n_new);
+    for j in 0..n_kept + n_new {
+        let (top, bottom) = h.col_as_slice_mut(j).split_at_mut(n_kept);
+        if j < n_kept {
+            top.copy_from_slice(h_oo.col_as_slice(j));
+            for (x, b) in bottom.iter_mut().enumerate() {
+                *b = -v[(j, x)];
+            }
+        } else {
+            for (t, &x) in top.iter_mut().zip(v.col_as_slice(j - n_kept)) {
+                *t = -x;
+            }
+            bottom.copy_from_slice(z_inv.col_as_slice(j - n_kept));
+        }
+    }
+    h
 }
 
 /// The block X_IJ.
