@@ -131,7 +131,6 @@ fn a_steady_contact_step_allocates_only_in_the_lcp() {
 /// (merge 48004c1) allocated 25 to 110 times a step. The restricted LCP now forms
 /// s_C, q_C, its start basis and p_C's products in vectors kept from the step before,
 /// the basic point's products in the basis factor's, and A_C and G_C inline: 16 to 68
-/// a step with the records (16 when neither the contact set nor the basis changes,
-/// 65 to 68 when a contact joins and M_C is formed anew). To be lowered as the LCP
-/// stops allocating.
+/// a step with the records (measured: 16 or 17 in 14 of the 20 steps, 25 to 34 in 4,
+/// 65 and 68 in 2). To be lowered as the LCP stops allocating.
 const LCP_ALLOCATIONS: usize = 67;
