@@ -14,6 +14,7 @@ pub mod ordering;
 pub mod parallel;
 pub mod penalty_limit;
 pub mod performance;
+pub mod profile;
 pub mod punch;
 pub mod report;
 pub mod rigid;
