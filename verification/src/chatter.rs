@@ -401,8 +401,10 @@ pub fn penalty(raw: &SceneFile) -> f64 {
     PENALTY_FACTOR * e_max * b.area * b.elements as f64 / b.length
 }
 
-/// Runs the map of `grid` on the two-bar scene `base`; the (Z1/Z2, L1/L2) pairs run
-/// concurrently ([`crate::parallel`]) and are collected in grid order.
+/// Runs the map of `grid` on the two-bar scene `base`: the pairs' exact figures, then
+/// every cell, the cells run concurrently longest first
+/// ([`crate::parallel::map_longest_first`], cost estimated by [`cell_cost`]) and
+/// collected in grid order (pair, mesh, Courant number, method).
 pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
     let start = std::time::Instant::now();
     let pairs: Vec<(f64, f64)> = grid
@@ -410,23 +412,66 @@ pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
         .iter()
         .flat_map(|&z| grid.length_ratios.iter().map(move |&l| (z, l)))
         .collect();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let per_pair = crate::parallel::try_map(&pairs, |&(z, l)| {
-        let pair = pair_cells(base, grid, z, l)?;
-        eprintln!(
-            "chatter: Z1/Z2 = {z}, L1/L2 = {l} done ({} of {} pairs, {:.0} s)",
-            done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-            pairs.len(),
-            start.elapsed().as_secs_f64()
-        );
-        Ok(pair)
-    })?;
-    let mut exact = Vec::new();
-    let mut cells = Vec::new();
-    for (e, c) in per_pair {
-        exact.push(e);
-        cells.extend(c);
+    let exact = crate::parallel::try_map(&pairs, |&(z, l)| pair_exact(z, l))?;
+    let mut jobs = Vec::new();
+    for (k, ((z, l), (release, e))) in pairs.iter().zip(&exact).enumerate() {
+        let problem = BarImpact::paper_family(*z, *l);
+        for &refinement in &grid.refinements {
+            for &courant in &grid.courants {
+                if !grid.runs(courant, refinement) {
+                    continue;
+                }
+                let raw = pair_scene(base, &problem, refinement, courant, *release)?;
+                let eps = penalty(&raw);
+                for &m in &grid.methods {
+                    jobs.push(Job {
+                        pair: k,
+                        method: m,
+                        courant,
+                        refinement,
+                        raw: m.apply(&raw, eps),
+                        exact_intervals: e.closed_intervals,
+                    });
+                }
+            }
+        }
     }
+    let outcomes = crate::parallel::map_longest_first(
+        &jobs,
+        |j| cell_cost(&j.raw),
+        |j| {
+            let (z, l) = pairs[j.pair];
+            format!(
+                "chatter Z1/Z2 = {z}, L1/L2 = {l}, h0/{}, Courant {}, {}",
+                j.refinement,
+                j.courant,
+                j.method.label()
+            )
+        },
+        |j| measure(&j.raw, &exact[j.pair].1),
+    );
+    let cells = jobs
+        .iter()
+        .zip(outcomes)
+        .map(|(j, outcome)| {
+            let (impedance_ratio, length_ratio) = pairs[j.pair];
+            Cell {
+                method: j.method,
+                impedance_ratio,
+                length_ratio,
+                courant: j.courant,
+                refinement: j.refinement,
+                dt: j.raw.time.dt,
+                exact_intervals: j.exact_intervals,
+                outcome,
+            }
+        })
+        .collect();
+    let exact = pairs
+        .into_iter()
+        .zip(exact)
+        .map(|(p, (_, e))| (p, e))
+        .collect();
     Ok(Map {
         grid: grid.clone(),
         exact,
@@ -438,34 +483,31 @@ pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
 /// A (Z1/Z2, L1/L2) pair and its exact figures.
 pub type PairExact = ((f64, f64), Exact);
 
-/// The exact figures and the map's cells of one (Z1/Z2, L1/L2) pair.
-fn pair_cells(base: &SceneFile, grid: &Grid, z: f64, l: f64) -> Result<(PairExact, Vec<Cell>)> {
+/// One run of the map: a cell's scene with its method applied.
+struct Job {
+    /// Index of the (Z1/Z2, L1/L2) pair.
+    pair: usize,
+    method: Scheme,
+    courant: f64,
+    refinement: usize,
+    raw: SceneFile,
+    exact_intervals: usize,
+}
+
+/// The release and the exact figures of the family's pair (`z`, `l`) over its run
+/// span.
+fn pair_exact(z: f64, l: f64) -> Result<(f64, Exact)> {
     let problem = BarImpact::paper_family(z, l);
     let release = release_of(&problem)?;
     let (_, e) = exact_figures(&problem, RUN_SPAN * release)?;
-    let mut cells = Vec::new();
-    for &refinement in &grid.refinements {
-        for &courant in &grid.courants {
-            if !grid.runs(courant, refinement) {
-                continue;
-            }
-            let raw = pair_scene(base, &problem, refinement, courant, release)?;
-            let eps = penalty(&raw);
-            for &m in &grid.methods {
-                cells.push(Cell {
-                    method: m,
-                    impedance_ratio: z,
-                    length_ratio: l,
-                    courant,
-                    refinement,
-                    dt: raw.time.dt,
-                    exact_intervals: e.closed_intervals,
-                    outcome: measure(&m.apply(&raw, eps), &e),
-                });
-            }
-        }
-    }
-    Ok((((z, l), e), cells))
+    Ok((release, e))
+}
+
+/// A cell's cost for scheduling only: elements x steps of its scene (the step of every
+/// method is about linear in the elements on the two bars).
+fn cell_cost(raw: &SceneFile) -> f64 {
+    let elements: usize = raw.bars.iter().map(|b| b.elements).sum();
+    elements as f64 * (raw.time.t_end / raw.time.dt)
 }
 
 /// A region of the (Z1/Z2, L1/L2) plane: each ratio below, at or above 1.
