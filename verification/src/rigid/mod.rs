@@ -243,88 +243,219 @@ pub struct Plan {
     pub pqcontact: bool,
 }
 
-/// Runs the plan's scenes and stacks.
-pub fn compare(plan: &Plan) -> Result<Comparison> {
-    use pqcontact_rigid as pr;
-    let mut rows = Vec::new();
-    let skip = || Column::Absent("not run".into());
-    let ran = |m: Measured, level: usize| Column::Ran(m, rapier_label(level));
-    let no_fe = |why: &str| Column::Absent(why.into());
-    for &l in &plan.levels {
-        let s = &SETTINGS[l];
-        let dt = BLOCK_DTS[l];
-        // pqcontact's rigid run of shipped scene `file`, or `skip` without pqcontact
-        let rigid = |m: &dyn Fn() -> Result<Measured>, file: &str| -> Result<Column> {
-            if !plan.pqcontact {
-                return Ok(skip());
-            }
-            Ok(Column::Ran(m()?, pr::setting(file, l)?))
-        };
-        let fe = |m: &dyn Fn() -> Result<Measured>| -> Result<Column> {
-            if !plan.pqcontact {
-                return Ok(skip());
-            }
-            Ok(Column::Ran(
-                m()?,
-                format!("Q4 block, PQP Newmark, mass_redistribution, dt = {dt:e}"),
-            ))
-        };
-        rows.extend(rows_of(
-            "slide to rest",
-            l,
-            rigid(&|| pr::slide(l), "slide_to_rest")?,
-            fe(&|| pqcontact_fe::slide(dt))?,
-            ran(rapier_runs::slide(&SLIDE, s), l),
-        ));
-        rows.extend(rows_of(
-            "incline",
-            l,
-            rigid(&|| pr::incline(l), "incline")?,
-            fe(&|| pqcontact_fe::incline(dt))?,
-            ran(rapier_runs::incline(INCLINE_MU, G, s), l),
-        ));
-        let impacts = "not run (a rigid impact)";
-        rows.extend(rows_of(
-            "bounce",
-            l,
-            rigid(&|| pr::bounce(l), "bounce")?,
-            no_fe(impacts),
-            ran(rapier_runs::bounce(&BOUNCE, s), l),
-        ));
-        rows.extend(rows_of(
-            "two discs",
-            l,
-            rigid(&|| pr::two_discs(l), "two_discs")?,
-            no_fe(impacts),
-            ran(rapier_runs::two_discs(&DISCS, s), l),
-        ));
-        for b in &TILTS {
-            rows.extend(rows_of(
-                &problems::tilt_name(b),
-                l,
-                rigid(&|| pr::tilting_box(b, l), "tilting_box")?,
-                fe(&|| pqcontact_fe::tilting_box(b, dt))?,
-                ran(rapier_runs::tilting_box(b, G, s), l),
-            ));
+/// The scenes of the comparison, in the table's order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Problem {
+    Slide,
+    Incline,
+    Bounce,
+    TwoDiscs,
+    /// A tilting box of [`TILTS`].
+    Tilt(usize),
+    /// A mass on the bar of [`BAR_RATIOS`].
+    Bar(usize),
+}
+
+impl Problem {
+    fn all() -> Vec<Problem> {
+        let mut all = vec![Self::Slide, Self::Incline, Self::Bounce, Self::TwoDiscs];
+        all.extend((0..TILTS.len()).map(Self::Tilt));
+        all.extend((0..BAR_RATIOS.len()).map(Self::Bar));
+        all
+    }
+
+    fn name(self) -> String {
+        match self {
+            Self::Slide => "slide to rest".into(),
+            Self::Incline => "incline".into(),
+            Self::Bounce => "bounce".into(),
+            Self::TwoDiscs => "two discs".into(),
+            Self::Tilt(k) => problems::tilt_name(&TILTS[k]),
+            Self::Bar(k) => problems::bar_name(BAR_RATIOS[k]),
         }
-        for &ratio in &BAR_RATIOS {
-            rows.extend(rows_of(
-                &problems::bar_name(ratio),
-                l,
-                rigid(&|| pr::mass_on_bar(ratio, l), "mass_on_bar")?,
-                no_fe("(the bar is FE)"),
-                Column::Absent("rapier has no elastic bar (rigid bodies only)".into()),
-            ));
+    }
+
+    /// The shipped scene of pqcontact's rigid run.
+    fn shipped(self) -> &'static str {
+        match self {
+            Self::Slide => "slide_to_rest",
+            Self::Incline => "incline",
+            Self::Bounce => "bounce",
+            Self::TwoDiscs => "two_discs",
+            Self::Tilt(_) => "tilting_box",
+            Self::Bar(_) => "mass_on_bar",
+        }
+    }
+
+    /// Why pqcontact FE does not run it, if it does not.
+    fn no_fe(self) -> Option<&'static str> {
+        match self {
+            Self::Bounce | Self::TwoDiscs => Some("not run (a rigid impact)"),
+            Self::Bar(_) => Some("(the bar is FE)"),
+            _ => None,
+        }
+    }
+}
+
+/// One run of [`compare`]: an engine on a scene at a level, or a stack.
+#[derive(Debug, Clone, Copy)]
+enum Job {
+    Rigid(Problem, usize),
+    Fe(Problem, usize),
+    Rapier(Problem, usize),
+    /// rapier's stack of `n` at a level.
+    RapierStack(usize, usize),
+    /// pqcontact rigid's stack of `n` at a level.
+    RigidStack(usize, usize),
+}
+
+/// What a [`Job`] measured.
+enum Done {
+    Column(Result<Column>),
+    Stack(StackPoint),
+    RigidStack(Result<StackPoint>),
+}
+
+impl Job {
+    fn run(self) -> Done {
+        use pqcontact_rigid as pr;
+        match self {
+            Self::Rigid(p, l) => Done::Column((|| {
+                let m = match p {
+                    Problem::Slide => pr::slide(l),
+                    Problem::Incline => pr::incline(l),
+                    Problem::Bounce => pr::bounce(l),
+                    Problem::TwoDiscs => pr::two_discs(l),
+                    Problem::Tilt(k) => pr::tilting_box(&TILTS[k], l),
+                    Problem::Bar(k) => pr::mass_on_bar(BAR_RATIOS[k], l),
+                }?;
+                Ok(Column::Ran(m, pr::setting(p.shipped(), l)?))
+            })()),
+            Self::Fe(p, l) => Done::Column((|| {
+                let dt = BLOCK_DTS[l];
+                let m = match p {
+                    Problem::Slide => pqcontact_fe::slide(dt),
+                    Problem::Incline => pqcontact_fe::incline(dt),
+                    Problem::Tilt(k) => pqcontact_fe::tilting_box(&TILTS[k], dt),
+                    _ => unreachable!("pqcontact FE runs the block scenes only"),
+                }?;
+                Ok(Column::Ran(
+                    m,
+                    format!("Q4 block, PQP Newmark, mass_redistribution, dt = {dt:e}"),
+                ))
+            })()),
+            Self::Rapier(p, l) => {
+                let s = &SETTINGS[l];
+                let m = match p {
+                    Problem::Slide => rapier_runs::slide(&SLIDE, s),
+                    Problem::Incline => rapier_runs::incline(INCLINE_MU, G, s),
+                    Problem::Bounce => rapier_runs::bounce(&BOUNCE, s),
+                    Problem::TwoDiscs => rapier_runs::two_discs(&DISCS, s),
+                    Problem::Tilt(k) => rapier_runs::tilting_box(&TILTS[k], G, s),
+                    Problem::Bar(_) => unreachable!("rapier has no elastic bar"),
+                };
+                Done::Column(Ok(Column::Ran(m, rapier_label(l))))
+            }
+            Self::RapierStack(n, l) => Done::Stack(rapier_runs::stack(n, STACK_TIME, &SETTINGS[l])),
+            Self::RigidStack(n, l) => {
+                Done::RigidStack(pr::stack(n, STACK_TIME, l).map(|r| r.point))
+            }
+        }
+    }
+
+    /// A rough cost for scheduling only (the longest first): steps of the run, times
+    /// the bodies cubed for pqcontact's stacks (its cost per step grows as N^3).
+    fn cost(self) -> f64 {
+        let steps = |dt: f64| STACK_TIME / dt;
+        match self {
+            Self::RigidStack(n, l) => steps(1e-3 * 4f64.powi(1 - l as i32)) * (n as f64).powi(3),
+            Self::RapierStack(n, l) => {
+                let s = &SETTINGS[l];
+                steps(s.dt) * (s.substeps * n) as f64
+            }
+            Self::Rigid(_, l) | Self::Fe(_, l) | Self::Rapier(_, l) => 4f64.powi(l as i32),
+        }
+    }
+
+    fn label(self) -> String {
+        match self {
+            Self::Rigid(p, l) => format!("rigid: pqcontact rigid, {}, level {l}", p.name()),
+            Self::Fe(p, l) => format!("rigid: pqcontact FE, {}, level {l}", p.name()),
+            Self::Rapier(p, l) => format!("rigid: rapier, {}, level {l}", p.name()),
+            Self::RapierStack(n, l) => format!("rigid: rapier, stack of {n}, level {l}"),
+            Self::RigidStack(n, l) => format!("rigid: pqcontact rigid, stack of {n}, level {l}"),
+        }
+    }
+}
+
+/// Runs the plan's scenes and stacks: every engine's run concurrently, the longest
+/// first ([`crate::parallel::map_longest_first`]), collected in the plan's order.
+pub fn compare(plan: &Plan) -> Result<Comparison> {
+    let rigid_stack =
+        |n: usize, l: usize| n <= PQCONTACT_STACK_MAX && (l == 0 || n <= PQCONTACT_FINE_STACK);
+    let mut jobs = Vec::new();
+    for &l in &plan.levels {
+        for p in Problem::all() {
+            if plan.pqcontact {
+                jobs.push(Job::Rigid(p, l));
+                if p.no_fe().is_none() {
+                    jobs.push(Job::Fe(p, l));
+                }
+            }
+            if !matches!(p, Problem::Bar(_)) {
+                jobs.push(Job::Rapier(p, l));
+            }
+        }
+    }
+    for &n in &plan.stack_sizes {
+        for &l in &plan.stack_levels {
+            jobs.push(Job::RapierStack(n, l));
+            if plan.pqcontact && rigid_stack(n, l) {
+                jobs.push(Job::RigidStack(n, l));
+            }
+        }
+    }
+    let mut done =
+        crate::parallel::map_longest_first(&jobs, |j| j.cost(), |j| j.label(), |j| j.run())
+            .into_iter();
+    // the results in job order, taken back in the same order
+    let mut column = || match done.next() {
+        Some(Done::Column(c)) => c,
+        _ => unreachable!("a column's job"),
+    };
+    let mut rows = Vec::new();
+    for &l in &plan.levels {
+        for p in Problem::all() {
+            let absent = |why: &str| Column::Absent(why.into());
+            let rigid = match plan.pqcontact {
+                true => column()?,
+                false => absent("not run"),
+            };
+            let fe = match p.no_fe() {
+                Some(why) => absent(why),
+                None if plan.pqcontact => column()?,
+                None => absent("not run"),
+            };
+            let rapier = match p {
+                Problem::Bar(_) => absent("rapier has no elastic bar (rigid bodies only)"),
+                _ => column()?,
+            };
+            rows.extend(rows_of(&p.name(), l, rigid, fe, rapier));
         }
     }
     let (mut stack, mut pqcontact_stack) = (Vec::new(), Vec::new());
     for &n in &plan.stack_sizes {
         for &l in &plan.stack_levels {
-            stack.push(rapier_runs::stack(n, STACK_TIME, &SETTINGS[l]));
+            match done.next() {
+                Some(Done::Stack(s)) => stack.push(s),
+                _ => unreachable!("rapier's stack job"),
+            }
             if plan.pqcontact {
-                let run = n <= PQCONTACT_STACK_MAX && (l == 0 || n <= PQCONTACT_FINE_STACK);
-                pqcontact_stack.push(if run {
-                    Some(pr::stack(n, STACK_TIME, l)?.point)
+                pqcontact_stack.push(if rigid_stack(n, l) {
+                    match done.next() {
+                        Some(Done::RigidStack(s)) => Some(s?),
+                        _ => unreachable!("pqcontact's stack job"),
+                    }
                 } else {
                     None
                 });
