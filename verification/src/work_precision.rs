@@ -339,21 +339,22 @@ impl Example {
         })
     }
 
-    /// The reference: the exact solution, or the reference method at the grid's
-    /// three reference levels (run concurrently), the finest kept.
-    pub fn reference(&self) -> Result<Reference> {
-        let method = match (&self.exact, self.case.reference_method()) {
-            (Some(exact), _) => {
-                let (t_end, sample) = (self.raw.time.t_end, self.case.sample());
-                return Ok(exact_reference(exact, t_end, sample));
-            }
-            (None, Some(method)) => method,
+    /// The method of the computed reference; `None`: the exact solution.
+    fn reference_method(&self) -> Option<Method> {
+        match (&self.exact, self.case.reference_method()) {
+            (Some(_), _) => None,
+            (None, Some(method)) => Some(method),
             (None, None) => unreachable!("a case without an exact solution names its method"),
-        };
-        let raw = method.apply(&self.raw, self.eps);
-        let levels = parallel::try_map(&self.grid.reference, |&res| {
-            self.observe(&self.case.refine(&raw, res))
-        })?;
+        }
+    }
+
+    fn exact_reference(&self) -> Reference {
+        let exact = self.exact.as_ref().expect("an exact solution");
+        exact_reference(exact, self.raw.time.t_end, self.case.sample())
+    }
+
+    /// The reference from `method`'s runs at the grid's three reference levels.
+    fn reference_from(&self, method: Method, levels: &[&Observation]) -> Reference {
         let [coarse, medium, fine] = [0, 1, 2].map(|i| &levels[i].histories);
         let d = relative_rms(medium, fine);
         let concat = |h: &[Vec<f64>]| h.concat();
@@ -364,7 +365,7 @@ impl Example {
             f64::INFINITY
         };
         let finest = self.grid.reference[2];
-        Ok(Reference {
+        Reference {
             is: format!(
                 "{}, {} elements, dt {:.4e}",
                 method.label(),
@@ -378,38 +379,120 @@ impl Example {
             estimated_error: d.max(richardson),
             wall_time_s: levels.iter().map(|l| l.wall_time_s).sum(),
             histories: levels[2].histories.clone(),
-        })
+        }
     }
 
-    /// One method's runs under `refinement` against `reference`, coarsest first. The
-    /// explicit method runs at the largest level dt / 2^j below 0.9 times its
-    /// critical step at that mesh (so it still divides the output interval), at fixed
-    /// h the first level's, halved once per level; a level
-    /// over [`MAX_STEPS`] steps or that fails ends the series, with the reason.
-    pub fn series(&self, method: Method, refinement: Refinement, reference: &Reference) -> Series {
-        let raw = method.apply(&self.raw, self.eps);
+    /// The levels one method runs under `refinement`, coarsest first: each level's
+    /// resolution and (explicit method) estimated critical step, the list ending with
+    /// why the next level is not run, if one is not. The explicit method runs at the
+    /// largest level dt / 2^j below 0.9 times its critical step at that mesh (so it
+    /// still divides the output interval), at fixed h the first level's, halved once
+    /// per level; a level over [`MAX_STEPS`] steps, or whose critical step cannot be
+    /// estimated, ends the series, with the reason.
+    fn plan(&self, method: Method, refinement: Refinement) -> Vec<Planned> {
         let levels = match refinement {
             Refinement::FixedH => &self.grid.fixed_h,
             Refinement::Together => &self.grid.together,
         };
-        let mut runs = Vec::new();
-        let mut not_run = None;
+        let mut plan = Vec::new();
         for (k, &level) in levels.iter().enumerate() {
             // the explicit method at fixed h: its first level's dt below the critical
             // step, halved k more times (the levels' own dts may all lie above it)
-            let explicit_from = match refinement {
+            let (explicit_start, halvings) = match refinement {
                 Refinement::FixedH => (levels[0], k),
                 Refinement::Together => (level, 0),
             };
-            match self.run(method, &raw, level, explicit_from, reference) {
-                Ok(Some(run)) => runs.push(run),
-                Ok(None) => {
-                    not_run = Some(format!(
-                        "not run from {} elements, dt {:.3e}: over {MAX_STEPS} steps",
-                        level.elements, level.dt
-                    ));
+            let mut res = level;
+            let mut critical = None;
+            if method.is_explicit() {
+                let c = match methods::critical_time_step(
+                    &self.case.refine(&self.raw, res),
+                    &self.file,
+                    self.eps,
+                ) {
+                    Ok(c) => c,
+                    Err(e) => {
+                        plan.push(Planned::Stop(format!("cannot run: {e}")));
+                        break;
+                    }
+                };
+                res.dt = explicit_start.dt;
+                while res.dt > 0.9 * c {
+                    res.dt *= 0.5;
+                }
+                res.dt /= f64::powi(2.0, halvings as i32);
+                critical = Some(c);
+            }
+            if self.t_end(res) / res.dt > MAX_STEPS as f64 {
+                plan.push(Planned::Stop(format!(
+                    "not run from {} elements, dt {:.3e}: over {MAX_STEPS} steps",
+                    level.elements, level.dt
+                )));
+                break;
+            }
+            plan.push(Planned::Run(res, critical));
+        }
+        plan
+    }
+
+    /// A run's cost for scheduling only: nodes (about elements^dimension) x steps.
+    fn cost(&self, res: Resolution) -> f64 {
+        let nodes = match self.case {
+            Case::Punch => (res.elements as f64).powi(2),
+            Case::Bars | Case::HStructure => res.elements as f64,
+        };
+        nodes * self.t_end(res) / res.dt
+    }
+
+    /// The end time of the runs at `res` (the case's window).
+    fn t_end(&self, res: Resolution) -> f64 {
+        self.case.refine(&self.raw, res).time.t_end
+    }
+
+    /// One method's series from its `plan` and the runs' observations (`observed`),
+    /// against `reference`: a run that failed, or whose output times are not the
+    /// reference's, ends it with the reason.
+    fn series_from<'a>(
+        &self,
+        method: Method,
+        refinement: Refinement,
+        plan: &[Planned],
+        observed: impl Fn(Resolution) -> std::result::Result<&'a Observation, &'a Error>,
+        reference: &Reference,
+    ) -> Series {
+        let mut runs = Vec::new();
+        let mut not_run = None;
+        for step in plan {
+            let (res, critical) = match step {
+                Planned::Run(res, critical) => (*res, *critical),
+                Planned::Stop(why) => {
+                    not_run = Some(why.clone());
                     break;
                 }
+            };
+            let o = observed(res).map_err(Error::to_string).and_then(|o| {
+                if o.histories.first().map(Vec::len) != reference.histories.first().map(Vec::len) {
+                    let e = Error::Model(format!(
+                        "{}: {} output times against the reference's {}",
+                        self.file,
+                        o.times.len(),
+                        reference.histories[0].len()
+                    ));
+                    return Err(e.to_string());
+                }
+                Ok(o)
+            });
+            match o {
+                Ok(o) => runs.push(Run {
+                    resolution: res,
+                    h: self.case.h(&self.raw, res.elements),
+                    critical,
+                    wall_time_s: o.wall_time_s,
+                    error: relative_rms(&o.histories, &reference.histories),
+                    switches: o.switches,
+                    max_penetration: o.max_penetration,
+                    histories: o.histories.clone(),
+                }),
                 Err(e) => {
                     not_run = Some(format!("cannot run: {e}"));
                     break;
@@ -423,54 +506,15 @@ impl Example {
             not_run,
         }
     }
+}
 
-    fn run(
-        &self,
-        method: Method,
-        raw: &SceneFile,
-        level: Resolution,
-        (explicit_start, halvings): (Resolution, usize),
-        reference: &Reference,
-    ) -> Result<Option<Run>> {
-        let mut res = level;
-        let mut critical = None;
-        if method.is_explicit() {
-            let c = methods::critical_time_step(
-                &self.case.refine(&self.raw, res),
-                &self.file,
-                self.eps,
-            )?;
-            res.dt = explicit_start.dt;
-            while res.dt > 0.9 * c {
-                res.dt *= 0.5;
-            }
-            res.dt /= f64::powi(2.0, halvings as i32);
-            critical = Some(c);
-        }
-        let r = self.case.refine(raw, res);
-        if r.time.t_end / res.dt > MAX_STEPS as f64 {
-            return Ok(None);
-        }
-        let o = self.observe(&r)?;
-        if o.histories.first().map(Vec::len) != reference.histories.first().map(Vec::len) {
-            return Err(Error::Model(format!(
-                "{}: {} output times against the reference's {}",
-                self.file,
-                o.times.len(),
-                reference.histories[0].len()
-            )));
-        }
-        Ok(Some(Run {
-            resolution: res,
-            h: self.case.h(&self.raw, res.elements),
-            critical,
-            wall_time_s: o.wall_time_s,
-            error: relative_rms(&o.histories, &reference.histories),
-            switches: o.switches,
-            max_penetration: o.max_penetration,
-            histories: o.histories,
-        }))
-    }
+/// A level of a series' plan ([`Example::plan`]).
+#[derive(Debug, Clone)]
+enum Planned {
+    /// Run at this resolution; the explicit method's estimated critical step there.
+    Run(Resolution, Option<f64>),
+    /// The series ends here, for this reason.
+    Stop(String),
 }
 
 /// One run of a series.
@@ -552,14 +596,77 @@ impl Study {
     }
 }
 
-/// The study of `ex` for `methods` (the series concurrently).
+/// The study of `ex` for `methods`. Every run of it (the reference's levels and each
+/// method's levels under both refinements) is one task of one pool, the longest
+/// first ([`parallel::map_longest_first`]); a run that two series (or a series and
+/// the reference) share, the same method at the same resolution, is run once. The
+/// errors are computed from the runs once all are done, so the outcome is the serial
+/// loop's: the reference, then each series level by level, stopping at the first
+/// level not run or failed.
 pub fn study(ex: &Example, methods: &[Method]) -> Result<Study> {
-    let reference = ex.reference()?;
     let jobs: Vec<(Method, Refinement)> = methods
         .iter()
         .flat_map(|&m| Refinement::ALL.map(|r| (m, r)))
         .collect();
-    let series = parallel::map(&jobs, |&(m, r)| ex.series(m, r, &reference));
+    let plans = parallel::map(&jobs, |&(m, r)| ex.plan(m, r));
+    let reference_method = ex.reference_method();
+    // the distinct runs: the reference's levels first, then the series' in order
+    let mut runs: Vec<(Method, Resolution)> = Vec::new();
+    let mut add = |key: (Method, Resolution)| {
+        if !runs.contains(&key) {
+            runs.push(key);
+        }
+    };
+    if let Some(m) = reference_method {
+        ex.grid.reference.iter().for_each(|&res| add((m, res)));
+    }
+    for (&(m, _), plan) in jobs.iter().zip(&plans) {
+        for step in plan {
+            if let Planned::Run(res, _) = step {
+                add((m, *res));
+            }
+        }
+    }
+    let observed = parallel::map_longest_first(
+        &runs,
+        |&(_, res)| ex.cost(res),
+        |&(m, res)| {
+            format!(
+                "work-precision {:?}: {}, {} elements, dt {:.3e}",
+                ex.case,
+                m.label(),
+                res.elements,
+                res.dt
+            )
+        },
+        |&(m, res)| ex.observe(&ex.case.refine(&m.apply(&ex.raw, ex.eps), res)),
+    );
+    let mut observed = observed;
+    let index = |m: Method, res: Resolution| {
+        runs.iter()
+            .position(|&key| key == (m, res))
+            .expect("every planned run is run")
+    };
+    let reference = match reference_method {
+        None => ex.exact_reference(),
+        Some(m) => {
+            let ks: Vec<usize> = ex.grid.reference.iter().map(|&res| index(m, res)).collect();
+            if let Some(&k) = ks.iter().find(|&&k| observed[k].is_err()) {
+                return Err(observed.swap_remove(k).expect_err("a failed run"));
+            }
+            let levels: Vec<&Observation> = ks
+                .iter()
+                .map(|&k| observed[k].as_ref().expect("checked"))
+                .collect();
+            ex.reference_from(m, &levels)
+        }
+    };
+    let of = |m: Method, res: Resolution| observed[index(m, res)].as_ref();
+    let series = jobs
+        .iter()
+        .zip(&plans)
+        .map(|(&(m, r), plan)| ex.series_from(m, r, plan, |res| of(m, res), &reference))
+        .collect();
     Ok(Study {
         case: ex.case,
         reference,
