@@ -215,8 +215,31 @@ fn work_precision_sections(
 fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> {
     let s = &ex.setting;
     let eps = TABLE_FACTOR * s.stiffness;
-    let courant = methods::courant_step(&ex.raw, &ex.file, s)?;
-    let e_ref = stability::reference_energy(&ex.raw, &ex.file, s)?;
+    // the three studies are independent: concurrently (their runs too), the work
+    // precision's reference first among them as the longest chain; errors in the
+    // serial order (the scales, the study, the limits)
+    let (study, (scaled_maps, limits)) = rayon::join(
+        || work_precision::study(&ex.study, &Method::ALL),
+        || {
+            rayon::join(
+                || -> Result<_> {
+                    let courant = methods::courant_step(&ex.raw, &ex.file, s)?;
+                    let e_ref = stability::reference_energy(&ex.raw, &ex.file, s)?;
+                    let maps = parallel::map(&Method::ALL, |&m| {
+                        stability::map(&ex.raw, &ex.file, s, m, courant, e_ref)
+                    });
+                    Ok((courant, e_ref, maps))
+                },
+                || {
+                    parallel::try_map(&LIMIT_FACTORS, |&f| {
+                        stability::explicit_limit(&ex.raw, &ex.file, s, f)
+                    })
+                },
+            )
+        },
+    );
+    let (courant, e_ref, maps) = scaled_maps?;
+    let (study, limits) = (study?, limits?);
     let mut md = format!(
         "## {} (`{}`)\n\nk_ref = {} ({}); Courant scale {} (the paper's dt {} is Courant {:.3}); E_ref = {}; stability window t in [0, {}], runs over {} steps not run.\n\n",
         ex.title,
@@ -231,14 +254,10 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
         s.max_steps
     );
 
-    let study = work_precision::study(&ex.study, &Method::ALL)?;
     let (wp_md, wp_data) = work_precision_sections(ctx, ex, &study)?;
     md += &wp_md;
 
     // stability maps
-    let maps = parallel::map(&Method::ALL, |&m| {
-        stability::map(&ex.raw, &ex.file, s, m, courant, e_ref)
-    });
     md += &format!(
         "### Stability maps\n\nCells: `B t` blow-up at t; `s/p` stable with s open/close switches and max penetration p; `-` not run (over {} steps); `F` the method failed (reason below). Columns: Courant number (dt = C x {}).\n\n",
         s.max_steps,
@@ -274,9 +293,6 @@ fn example(ctx: &Context, ex: &Example) -> Result<(String, Value, Vec<String>)> 
 
     // the explicit limit
     let mut limit_rows = Vec::new();
-    let limits = parallel::try_map(&LIMIT_FACTORS, |&f| {
-        stability::explicit_limit(&ex.raw, &ex.file, s, f)
-    })?;
     for (f, l) in LIMIT_FACTORS.iter().zip(&limits) {
         limit_rows.push(vec![
             format!("{f:.0e}"),

@@ -103,14 +103,17 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
         .into_iter()
         .filter(|(name, _)| cases.is_empty() || cases.iter().any(|c| c == name))
         .collect();
-    // The pages are independent: built concurrently (their runs too, crate::parallel),
-    // then written in order. The pages that time engines against each other (the
-    // performance page when it measures, the rigid page's wall times) are built
-    // alone, after the others, so no other run shares the machine with them.
+    // The pages are independent: built concurrently, the longest first (their runs
+    // in the same pool, crate::parallel), then written in order. The performance
+    // page, which times engines against each other when it measures, is built alone,
+    // after the others, so no other run shares the machine with it.
     let start = Instant::now();
-    let mut built = parallel::map(&selected, |&(name, _)| {
-        (!TIMED_PAGES.contains(&name)).then(|| build(&ctx, name, cases))
-    });
+    let mut built = parallel::map_longest_first(
+        &selected,
+        |&(name, _)| page_cost(name),
+        |&(name, _)| format!("page {name}"),
+        |&(name, _)| (!TIMED_PAGES.contains(&name)).then(|| build(&ctx, name, cases)),
+    );
     for (slot, &(name, _)) in built.iter_mut().zip(&selected) {
         slot.get_or_insert_with(|| build(&ctx, name, cases));
     }
@@ -133,11 +136,25 @@ pub fn write(out: &Path, root: &Path, cases: &[String]) -> Result<()> {
     );
     let text = serde_json::to_string_pretty(&summary).expect("serialises");
     std::fs::write(&summary_path, text).map_err(|e| Error::io(&summary_path, e))?;
+    crate::profile::print();
     write_index(out, &summary)
 }
 
 /// Pages whose wall times compare engines: built alone (see [`write`]).
-const TIMED_PAGES: [&str; 2] = ["performance", "rigid"];
+const TIMED_PAGES: [&str; 1] = ["performance"];
+
+/// A page's cost for scheduling only (the longest first): its share of the full
+/// report's run time (release, 2 threads, 2026-12-18; rounded).
+fn page_cost(name: &str) -> f64 {
+    match name {
+        "chatter" => 40.0,
+        "methods" => 30.0,
+        "rigid" => 15.0,
+        "h_structure" => 5.0,
+        "lcp" => 5.0,
+        _ => 1.0,
+    }
+}
 
 /// Builds page `name` (`cases`: the pages asked for), and the seconds it took.
 fn build(ctx: &Context, name: &str, cases: &[String]) -> (Result<Page>, f64) {
