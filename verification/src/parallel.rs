@@ -12,8 +12,15 @@
 //! page when it measures) run one engine at a time on an otherwise idle pool, since a
 //! second run on the other core shares the memory bandwidth and the last-level cache
 //! and would perturb the time per step they exist to report. The wall times that
-//! other pages print beside their errors (work-precision charts, refinement tables)
-//! are each run's own time on one thread while other runs use the other cores.
+//! other pages print beside their errors (work-precision charts, refinement tables,
+//! the rigid page's engines) are each run's own time on one thread while other runs
+//! use the other cores.
+//!
+//! A report's runs share one pool: [`map_longest_first`] starts the long runs of a
+//! sweep first (the chatter map's cells, the work-precision runs, the rigid
+//! comparison's), so that the end of a report is many short runs on every core
+//! rather than one long run on one; `PQCONTACT_PROFILE=N` ([`profile`]) lists the
+//! longest.
 //!
 //! The pool has `RAYON_NUM_THREADS` threads (default: one per logical CPU), or the
 //! verification CLI's `--threads N`.

@@ -243,7 +243,8 @@ pub struct ExplicitLimit {
 /// largest dt whose run over the span stays below the blow-up threshold, by
 /// bisection between 0.5 and 8 times `estimated_closed` (12 halvings: 0.2% of it),
 /// with the blow-up at [`BLOW_UP`] and at [`FAR`] x [`BLOW_UP`] E_ref ([`SHARP`];
-/// the two bisections run concurrently).
+/// the two bisections step together, one run serving both while they test the same
+/// dt, their own runs concurrently once they part).
 /// Every run starts from the scene's initial state plus a seed velocity of energy
 /// [`SEED`] E_ref in every free dof (a fixed pattern), so every mode, including one
 /// the loading leaves exactly at rest (the H structure's axial beam modes), is
@@ -272,29 +273,48 @@ pub fn explicit_limit(
         return Err(refuse(outcome));
     };
     let (e_ref, estimated_closed) = (*max_energy, critical.closed_during_run);
-    // the largest stable dt with the blow-up at BLOW_UP x `scale` x E_ref, and the
-    // longest closed interval of its run
-    let limit = |scale: f64| {
-        let (mut lo, mut hi) = (0.5 * estimated_closed, 8.0 * estimated_closed);
-        let mut longest = 0;
-        for _ in 0..12 {
-            let mid = 0.5 * (lo + hi);
-            let run = scene_over(&r, file, span, mid).map(|mut scene| {
-                seed(&mut scene, SEED * e_ref);
-                run_scene(&scene, scale * e_ref)
-            });
-            match run {
-                Ok((o, s)) if o.is_stable() => {
-                    lo = mid;
-                    longest = longest_closed_steps(&s, mid);
-                }
-                _ => hi = mid,
+    // one seeded run at `dt` to the far threshold: its max energy when it stayed
+    // below that (None: blown up or failed) and its longest closed interval; the
+    // trajectory does not depend on the threshold, which only stops it, so the run
+    // is stable at the near threshold exactly when this max energy is at most
+    // BLOW_UP E_ref, and is then the same run
+    let run_far = |dt: f64| -> Option<(f64, usize)> {
+        let mut scene = scene_over(&r, file, span, dt).ok()?;
+        seed(&mut scene, SEED * e_ref);
+        match run_scene(&scene, FAR * e_ref) {
+            (Outcome::Stable { max_energy, .. }, s) => {
+                Some((max_energy, longest_closed_steps(&s, dt)))
             }
+            _ => None,
         }
-        (lo, longest)
     };
-    // the two bisections are independent
-    let ((measured, longest_closed), (measured_far, _)) = rayon::join(|| limit(1.0), || limit(FAR));
+    // the two bisections (the largest stable dt with the blow-up at BLOW_UP E_ref
+    // and at FAR x BLOW_UP E_ref) side by side: while they test the same dt, one run
+    // serves both; where they part, each runs its own (concurrently)
+    let start = [0.5 * estimated_closed, 8.0 * estimated_closed];
+    let (mut near, mut far) = (start, start);
+    let mut longest_closed = 0;
+    for _ in 0..12 {
+        let (mid_near, mid_far) = (0.5 * (near[0] + near[1]), 0.5 * (far[0] + far[1]));
+        let (at_near, at_far) = if mid_near == mid_far {
+            let run = run_far(mid_near);
+            (run, run)
+        } else {
+            rayon::join(|| run_far(mid_near), || run_far(mid_far))
+        };
+        match at_near {
+            Some((max_energy, longest)) if max_energy <= BLOW_UP * e_ref => {
+                near[0] = mid_near;
+                longest_closed = longest;
+            }
+            _ => near[1] = mid_near,
+        }
+        match at_far {
+            Some(_) => far[0] = mid_far,
+            None => far[1] = mid_far,
+        }
+    }
+    let (measured, measured_far) = (near[0], far[0]);
     Ok(ExplicitLimit {
         factor,
         span,
