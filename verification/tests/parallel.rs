@@ -119,3 +119,52 @@ fn first_error_in_item_order() {
     let ok = on(4, || parallel::try_map(&items[..3], fail)).unwrap();
     assert_eq!(ok, vec![0, 1, 4]);
 }
+
+/// Longest-first scheduling ([`parallel::map_longest_first`]) only changes when each
+/// item starts: on 1 and on 4 threads, with costs that put the items in reverse, in
+/// a scrambled order and all equal, every item is run exactly once and the results
+/// are in item order, those of the plain [`parallel::map`].
+#[test]
+fn longest_first_keeps_the_item_order() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let items: Vec<usize> = (0..97).collect();
+    let plain = on(4, || parallel::map(&items, |&i| i * i + 1));
+    let costs: [fn(&usize) -> f64; 3] = [|&i| i as f64, |&i| ((i * 37) % 97) as f64, |_| 1.0];
+    for threads in [1, 4] {
+        for cost in costs {
+            let runs: Vec<AtomicUsize> = items.iter().map(|_| AtomicUsize::new(0)).collect();
+            let out = on(threads, || {
+                parallel::map_longest_first(
+                    &items,
+                    cost,
+                    |i| format!("item {i}"),
+                    |&i| {
+                        runs[i].fetch_add(1, Ordering::Relaxed);
+                        i * i + 1
+                    },
+                )
+            });
+            assert_eq!(out, plain);
+            assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
+        }
+    }
+}
+
+/// On one thread the items start in decreasing cost, ties in item order.
+#[test]
+fn longest_first_starts_the_longest() {
+    let items = [3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0, 6.0];
+    let started = std::sync::Mutex::new(Vec::new());
+    on(1, || {
+        parallel::map_longest_first(
+            &items,
+            |&c| c,
+            |c| c.to_string(),
+            |&c| started.lock().unwrap().push(c),
+        )
+    });
+    assert_eq!(
+        started.into_inner().unwrap(),
+        [9.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 1.0]
+    );
+}
