@@ -21,9 +21,12 @@
 //! slip magnitude |s_t| make its four pairs complementary) exactly when s_n >= 0. So
 //! the solve starts from the contacts that carried force in the previous step and
 //! those whose free normal strain is negative, adds the contacts of E that would
-//! penetrate, and repeats; C only grows. Each LCP of C first tries the previous
-//! step's complementary basis by exchanges ([`solve_by_exchanges`]) and runs Lemke
-//! only if they give no solution.
+//! penetrate, and repeats; C only grows. Each LCP of C first tries the
+//! complementary basis its previous step ended on ([`ReactionWarm`], with M_JJ^-1
+//! of it kept while C and W do not change) by exchanges that let no column
+//! dependent on the basis' enter ([`solve_by_dependent_exchanges`]: the two
+//! corners of a box on a face have equal tangent rows), and runs Lemke only if
+//! they give no solution.
 //!
 //! The strains s, hence the motion, are what the problem determines; where rows are
 //! dependent the reactions are not unique (only B^T p is), and Lemke returns the
@@ -33,13 +36,79 @@
 use crate::contact::step_lcp::{lay_out, ContactSolution, Slot};
 use crate::contact::Law;
 use crate::lcp::fc2d::Fc2d;
-use crate::lcp::{solve_by_exchanges, CoveringVector, LcpSolution, LcpStatus, Lemke};
+use crate::lcp::{
+    solve_by_dependent_exchanges, BasisFactor, CoveringVector, LcpSolution, LcpStatus, Lemke,
+};
 use faer::MatRef;
 
-/// Bases tried by [`solve_by_exchanges`] before Lemke (as for the boxed LCP, section
-/// 4.8): a contact closing or a stick/slip change is one exchange from the previous
-/// basis.
-const EXCHANGE_BASES: usize = 4;
+/// Bases tried by [`solve_by_dependent_exchanges`] before Lemke (as for the boxed LCP,
+/// section 4.8): a contact closing or a stick/slip change is one exchange from the
+/// previous basis, and on a resting stack the previous basis itself is the solution.
+const EXCHANGE_BASES: usize = 32;
+
+/// The FC2D basis (r_n, r_t+, r_t-, slip) of a contact that joins C: closed and
+/// sticking with no tangential reaction.
+const JOINING: [bool; 4] = [true, false, false, false];
+
+/// What the previous step left for the warm start of [`ReactionLcp::solve`].
+#[derive(Clone, Copy)]
+pub struct Previous<'a> {
+    /// p of the previous step, per row.
+    pub forces: &'a [f64],
+    /// Whether each contact slipped (lambda_1 or lambda_2 basic in the boxed LCP's
+    /// basis): read only when the previous step took the boxed LCP.
+    pub slip: &'a [bool],
+    /// This step.
+    pub step: usize,
+    /// The generation of the operators W belongs to: M_JJ^-1 is kept only for the
+    /// same W.
+    pub generation: usize,
+}
+
+/// The warm start of the reaction form on one W (one pass of a scheme), carried
+/// from step to step: the complementary basis of the FC2D LCP its last solve ended
+/// on, and M_JJ^-1 of the last basis the exchanges tried, with the M it belongs to.
+#[derive(Clone, Default)]
+pub struct ReactionWarm {
+    /// The step of the last solve.
+    step: Option<usize>,
+    /// Its basis, per contact (r_n, r_t+, r_t-, slip basic); all false off its C.
+    basis: Vec<[bool; 4]>,
+    /// M_JJ^-1 ([`BasisFactor`]) and the LCP whose M it inverts a block of.
+    factor: Option<(LcpKey, BasisFactor)>,
+}
+
+/// What makes the M of two FC2D LCPs of [`ReactionLcp::solve_on`] the same: the
+/// contacts of C in order, W (its operators' generation) and W's scale.
+#[derive(Clone, PartialEq)]
+struct LcpKey {
+    contacts: Vec<usize>,
+    generation: usize,
+    w_scale: u64,
+}
+
+/// The warm start lent to one [`ReactionLcp::solve_on`]: the basis to start the
+/// exchanges from (4 flags per contact of C), the factor carried and W's
+/// generation.
+struct Carried<'a> {
+    basis: &'a [bool],
+    factor: &'a mut Option<(LcpKey, BasisFactor)>,
+    generation: usize,
+}
+
+/// The FC2D basis of a contact that carried the forces `forces` (p per row) in a
+/// previous step solved by the boxed LCP: r_n basic where it carried a normal force,
+/// r_t+ or r_t- by the sign of its tangential reaction, the slip magnitude where it
+/// slipped (`slip`, per contact).
+fn previous_basis(s: &Slot, forces: &[f64], slip: &[bool]) -> [bool; 4] {
+    let r_t = s.tangent().map_or(0.0, |t| -forces[t]);
+    [
+        -forces[s.normal()] > 0.0,
+        r_t > 0.0,
+        r_t < 0.0,
+        slip[s.contact],
+    ]
+}
 
 /// The reaction-form LCP of one step, over the contacts of `laws` (in the order of
 /// W's rows: tangent then normal per frictional contact).
@@ -66,52 +135,58 @@ impl ReactionLcp<'_> {
     pub fn solve_all(&self, s_free: &[f64]) -> Result<ContactSolution, LcpSolution> {
         let slots = self.slots();
         let all: Vec<&Slot> = slots.iter().collect();
-        let (r, sol) = self.solve_on(&all, s_free, None)?;
+        let (r, sol, _) = self.solve_on(&all, s_free, None)?;
         Ok(self.solution(&slots, &all, s_free, &r, sol.pivots, sol.residual))
     }
 
     /// Solves the LCP on the contacts that may carry force (see the module
     /// documentation): C starts from the contacts with a nonzero force in
-    /// `previous_forces` (p of the previous step, per row) and those whose free normal
-    /// strain is negative. The previous step's basis starts the exchanges: r_n basic
-    /// where the contact carried force, r_t+ or r_t- by the sign of its previous
-    /// reaction, the slip magnitude where it slipped (`previous_slip`, per contact);
-    /// a contact that joins C enters with r_n alone basic. If Lemke fails on C, the LCP
-    /// over every contact is solved instead ([`Self::solve_all`]); its failure is the
-    /// error.
+    /// `previous.forces` (p of the previous step, per row) and those whose free normal
+    /// strain is negative. The exchanges start from the FC2D LCP's own final basis of
+    /// the previous step, carried in `warm` with M_JJ^-1 of that basis (kept where C
+    /// and W are unchanged): a contact that carried force keeps its four flags, one
+    /// that joins C enters with r_n alone basic. If `warm` holds no basis of the
+    /// previous step (that step took the boxed LCP), the basis is rebuilt from the
+    /// previous forces ([`previous_basis`]). If Lemke fails on C, the LCP over every
+    /// contact is solved instead ([`Self::solve_all`]); its failure is the error.
     pub fn solve(
         &self,
         s_free: &[f64],
-        previous_forces: &[f64],
-        previous_slip: &[bool],
+        previous: Previous<'_>,
+        warm: &mut ReactionWarm,
     ) -> Result<ContactSolution, LcpSolution> {
         let slots = self.slots();
-        let carried_before = |s: &Slot| previous_forces[s.rows.clone()].iter().any(|&p| p != 0.0);
+        let carried_before = |s: &Slot| (previous.forces[s.rows.clone()].iter()).any(|&p| p != 0.0);
         let mut in_c: Vec<bool> = (slots.iter())
             .map(|s| carried_before(s) || s_free[s.normal()] < 0.0)
             .collect();
-        // the FC2D basis (r_n, r_t+, r_t-, slip) of a contact
-        let previous_basis = |s: &Slot| -> [bool; 4] {
-            if !carried_before(s) {
-                return [true, false, false, false];
-            }
-            let r_t = s.tangent().map_or(0.0, |t| -previous_forces[t]);
-            [
-                -previous_forces[s.normal()] > 0.0,
-                r_t > 0.0,
-                r_t < 0.0,
-                previous_slip[s.contact],
-            ]
-        };
+        let carried_on =
+            warm.step.is_some_and(|k| k + 1 == previous.step) && warm.basis.len() == slots.len();
+        let mut basis: Vec<[bool; 4]> = (slots.iter())
+            .map(|s| match carried_before(s) {
+                false => JOINING,
+                true if carried_on => warm.basis[s.contact],
+                true => previous_basis(s, previous.forces, previous.slip),
+            })
+            .collect();
         let mut pivots = 0;
         loop {
             let c: Vec<&Slot> = slots.iter().filter(|s| in_c[s.contact]).collect();
-            let basis: Vec<bool> = c.iter().flat_map(|s| previous_basis(s)).collect();
-            let Ok((r, sol)) = self.solve_on(&c, s_free, Some(&basis)) else {
+            let start: Vec<bool> = c.iter().flat_map(|s| basis[s.contact]).collect();
+            let carried = Carried {
+                basis: &start,
+                factor: &mut warm.factor,
+                generation: previous.generation,
+            };
+            let Ok((r, sol, end)) = self.solve_on(&c, s_free, Some(carried)) else {
+                *warm = ReactionWarm::default();
                 let mut all = self.solve_all(s_free)?;
                 all.pivots += pivots;
                 return Ok(all);
             };
+            for (s, flags) in c.iter().zip(end.chunks_exact(4)) {
+                basis[s.contact].copy_from_slice(flags);
+            }
             pivots += sol.pivots;
             let strain = |row: usize| s_free[row] + self.w_times(row, &c, &r);
             let penetrating: Vec<usize> = (slots.iter())
@@ -119,6 +194,12 @@ impl ReactionLcp<'_> {
                 .map(|s| s.contact)
                 .collect();
             if penetrating.is_empty() {
+                for (b, s) in basis.iter_mut().zip(&slots) {
+                    if !in_c[s.contact] {
+                        *b = [false; 4];
+                    }
+                }
+                (warm.step, warm.basis) = (Some(previous.step), basis);
                 return Ok(self.solution(&slots, &c, s_free, &r, pivots, sol.residual));
             }
             for k in penetrating {
@@ -139,15 +220,16 @@ impl ReactionLcp<'_> {
     }
 
     /// The FC2D problem of the contacts `c` alone (W_CC, s_free_C; entry 2k the
-    /// normal of the k-th, 2k + 1 its tangent), solved by exchanges from `basis` (4
-    /// per contact) if given and else, or if they fail, by Lemke with the covering
-    /// vector of ones: the reactions r (FC2D order) and the LCP solution.
+    /// normal of the k-th, 2k + 1 its tangent), solved by exchanges from the basis of
+    /// `carried` (4 per contact) if given and else, or if they fail, by Lemke with
+    /// the covering vector of ones: the reactions r (FC2D order), the LCP solution
+    /// and its complementary basis (z_j basic; after Lemke, z_j > 0).
     fn solve_on(
         &self,
         c: &[&Slot],
         s_free: &[f64],
-        basis: Option<&[bool]>,
-    ) -> Result<(Vec<f64>, LcpSolution), LcpSolution> {
+        carried: Option<Carried<'_>>,
+    ) -> Result<(Vec<f64>, LcpSolution, Vec<bool>), LcpSolution> {
         // row of B -> entry of the FC2D problem
         let mut entry_of: Vec<(usize, usize)> = Vec::with_capacity(2 * c.len());
         for (k, s) in c.iter().enumerate() {
@@ -176,20 +258,45 @@ impl ReactionLcp<'_> {
         let Some((m, q)) = problem.to_lcp() else {
             return Err(LcpSolution::not_attempted());
         };
-        let warm =
-            basis.and_then(|b| solve_by_exchanges(m.as_ref(), &q, b, EXCHANGE_BASES, &mut None));
-        let sol = warm.unwrap_or_else(|| {
+        let warm = carried.and_then(|carried| {
+            let key = LcpKey {
+                contacts: c.iter().map(|s| s.contact).collect(),
+                generation: carried.generation,
+                w_scale: w_scale.to_bits(),
+            };
+            let mut factor = match carried.factor.take() {
+                Some((k, f)) if k == key => Some(f),
+                _ => None,
+            };
+            let opposite = Fc2d::opposite_pairs(c.len());
+            let sol = solve_by_dependent_exchanges(
+                m.as_ref(),
+                &q,
+                carried.basis,
+                EXCHANGE_BASES,
+                &mut factor,
+                &opposite,
+            );
+            let factor = factor.expect("the exchanges leave the last basis' factor");
+            let basis = factor.basis().to_vec();
+            *carried.factor = Some((key, factor));
+            sol.map(|sol| (sol, basis))
+        });
+        let (sol, basis) = warm.unwrap_or_else(|| {
             let lemke = Lemke {
                 covering: CoveringVector::Ones,
                 ..self.lemke.clone()
             };
-            lemke.solve(m.as_ref(), &q)
+            let sol = lemke.solve(m.as_ref(), &q);
+            let basis: Vec<bool> = sol.z.iter().map(|&z| z > 0.0).collect();
+            (sol, basis)
         });
         if sol.status != LcpStatus::Solved {
             return Err(sol);
         }
         let r = problem.reaction(&sol.z);
-        Ok((r.iter().map(|r| r * s_scale / w_scale).collect(), sol))
+        let r = r.iter().map(|r| r * s_scale / w_scale).collect();
+        Ok((r, sol, basis))
     }
 
     /// The scales of the FC2D problem of the rows `entry_of` (row of B, entry): W's
@@ -296,5 +403,43 @@ mod tests {
             "{:?}",
             sol.lambda
         );
+    }
+
+    /// The same two equal contacts solved restricted and warm-started over three
+    /// steps: the first from no previous force (both join C with r_n basic, whose
+    /// normal columns are equal), the others from the basis carried. Every solve
+    /// ends by exchanges (0 Lemke pivots): the dependent second normal does not
+    /// enter, so the first contact carries the weight and the push alone; the
+    /// totals are (2, 10) to round-off as in `equal_rows_share_the_weight`.
+    #[test]
+    fn equal_rows_hold_by_exchanges() {
+        let w = Mat::from_fn(4, 4, |i, j| if i % 2 == j % 2 { 1.0 } else { 0.0 });
+        let s_free = [2.0, -10.0, 2.0, -10.0];
+        let laws = [Law::Coulomb { mu: 0.3 }; 2];
+        let lemke = Lemke::default();
+        let lcp = ReactionLcp {
+            w: w.as_ref(),
+            laws: &laws,
+            lemke: &lemke,
+        };
+        let (mut forces, mut warm) = (vec![0.0; 4], ReactionWarm::default());
+        for step in 1..=3 {
+            let previous = Previous {
+                forces: &forces,
+                slip: &[false; 2],
+                step,
+                generation: 1,
+            };
+            let sol = lcp.solve(&s_free, previous, &mut warm).unwrap();
+            assert_eq!(sol.pivots, 0, "step {step}: Lemke ran");
+            let (pt, pn) = (sol.p[0] + sol.p[2], sol.p[1] + sol.p[3]);
+            assert!(
+                (pt - 2.0).abs() < 1e-12 && (pn + 10.0).abs() < 1e-12,
+                "step {step}: {:?}",
+                sol.p
+            );
+            assert!(sol.lambda.iter().all(|&l| l.abs() < 1e-12));
+            forces = sol.p;
+        }
     }
 }

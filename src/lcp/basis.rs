@@ -45,6 +45,14 @@ pub struct BasisFactor {
 /// exchanges (Murty's least-index rule, here the largest index) until it falls.
 const SAFEGUARD_TRIES: usize = 3;
 
+/// The Schur complement of a variable entering a basis, relative to the larger of
+/// the two terms it is the difference of, below which its column counts as
+/// dependent on the basis' ([`solve_by_dependent_exchanges`]): equal rows of W give
+/// about 1e-16; the reaction form takes rows dependent to 1e-8 of W's diagonal
+/// (`DEPENDENT_ROWS` of src/contact/condense.rs), whose complements are larger than
+/// this and enter.
+const DEPENDENT_PIVOT: f64 = 1e-10;
+
 /// Relative rounding of a basic point's entries (of z_J = -M_JJ^-1 q_J and of w
 /// = M z + q): a degenerate variable, zero in exact arithmetic, comes out as about
 /// 1e-15 |q| of either sign; read as negative, it is exchanged back and forth for
@@ -65,7 +73,7 @@ const SIGN_TOL: f64 = 1e3 * f64::EPSILON;
 /// If M is not n x n with n = `q.len()` = `basic.len()`.
 pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<LcpSolution> {
     let mut factor = None;
-    basic_point(m, q, basic, &mut factor);
+    basic_point(m, q, basic, &mut factor, Singular::Refuse);
     let f = factor.as_ref().expect("just computed");
     accept(m, q, f)
 }
@@ -112,19 +120,70 @@ pub fn solve_by_paired_exchanges(
     factor: &mut Option<BasisFactor>,
     opposite: &[usize],
 ) -> Option<LcpSolution> {
+    exchanges(m, q, basic, (bases, Singular::Refuse), factor, opposite)
+}
+
+/// [`solve_by_paired_exchanges`] on an LCP whose M may have linearly dependent
+/// columns within a basis, as the reaction form's M of a W that is only positive
+/// semidefinite (docs/method.md section 5.13: the two corners of a box on a face
+/// have equal tangent rows). A variable whose column is dependent on those already
+/// basic (its Schur complement against M_JJ within [`DEPENDENT_PIVOT`] of the
+/// cancellation, see [`BasisFactor`]) does not enter: it stays at zero with w_i =
+/// q_i + M_iJ z_J, which is zero where the dependent rows are consistent (a
+/// degenerate variable), where making both basic would give a singular M_JJ and no
+/// basic point at all. Variables enter one at a time, in increasing order, so the
+/// basis holds the first of a dependent set. [`BasisFactor::basis`] is the basis
+/// actually held.
+///
+/// # Panics
+/// As [`solve_by_paired_exchanges`].
+pub fn solve_by_dependent_exchanges(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    bases: usize,
+    factor: &mut Option<BasisFactor>,
+    opposite: &[usize],
+) -> Option<LcpSolution> {
+    exchanges(m, q, basic, (bases, Singular::Skip), factor, opposite)
+}
+
+/// How a basis with a singular block M_JJ is treated.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Singular {
+    /// Its inverse is not finite, or its basic point is rejected by [`accept`]:
+    /// the exchanges end ([`solve_by_paired_exchanges`]).
+    Refuse,
+    /// The variables whose columns are dependent on those basic before them do not
+    /// enter ([`solve_by_dependent_exchanges`]).
+    Skip,
+}
+
+/// The exchanges of [`solve_by_paired_exchanges`] and
+/// [`solve_by_dependent_exchanges`], on at most `bases` bases.
+fn exchanges(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    (bases, singular): (usize, Singular),
+    factor: &mut Option<BasisFactor>,
+    opposite: &[usize],
+) -> Option<LcpSolution> {
     let n = q.len();
     assert!(opposite.is_empty() || opposite.len() == n);
     let tol = sign_tolerance(q);
     let (mut best, mut tries) = (n + 1, SAFEGUARD_TRIES);
     let mut next = basic.to_vec();
     for _ in 0..bases {
-        basic_point(m, q, &next, factor);
+        basic_point(m, q, &next, factor, singular);
         let f = factor.as_ref().expect("just computed");
         let wrong = |i: usize| (if f.basic[i] { f.z[i] } else { f.w[i] }) < -tol;
         let infeasible = (0..n).filter(|&i| wrong(i)).count();
         if infeasible == 0 {
             return accept(m, q, f);
         }
+        // requested but dependent (Singular::Skip): flipping it again changes nothing
+        let refused: Vec<bool> = (0..n).map(|i| next[i] && !f.basic[i]).collect();
         next.copy_from_slice(&f.basic);
         if infeasible < best || tries > 0 {
             if infeasible < best {
@@ -138,7 +197,7 @@ pub fn solve_by_paired_exchanges(
                 }
             }
         } else {
-            let i = (0..n).rev().find(|&i| wrong(i)).expect("infeasible");
+            let i = (0..n).rev().find(|&i| wrong(i) && !refused[i])?;
             next[i] = !next[i];
         }
         // never both of an opposite pair basic
@@ -158,6 +217,12 @@ pub fn solve_by_paired_exchanges(
 }
 
 impl BasisFactor {
+    /// The basis whose M_JJ^-1 this holds (one flag per variable, z_j basic): the
+    /// last one [`solve_by_paired_exchanges`] tried.
+    pub fn basis(&self) -> &[bool] {
+        &self.basic
+    }
+
     /// An empty factor for n variables (J empty, H 0 x 0).
     fn empty(n: usize) -> Self {
         BasisFactor {
@@ -268,6 +333,80 @@ impl BasisFactor {
         finite(self.h.as_ref())
     }
 
+    /// [`Self::move_to`] for [`Singular::Skip`]: the variables leaving J by the
+    /// block formula, then those entering one at a time ([`Self::enter`]), or afresh
+    /// ([`Self::fresh_skipping`]) by the same rules as [`Self::move_to`]. The basis
+    /// held may then lack some variables of `basic`.
+    fn move_skipping(&mut self, m: MatRef<'_, f64>, basic: &[bool]) {
+        if self.basic == basic {
+            return;
+        }
+        let leaving: Vec<usize> = (0..basic.len())
+            .filter(|&i| self.basic[i] && !basic[i])
+            .collect();
+        let entering: Vec<usize> = (0..basic.len())
+            .filter(|&i| !self.basic[i] && basic[i])
+            .collect();
+        let r = leaving.len() + entering.len();
+        let size = self.index.len().max(basic.iter().filter(|&&b| b).count());
+        if 3 * r > size || self.updated + r >= size || !self.exchange(m, &leaving, &[]) {
+            self.fresh_skipping(m, basic);
+            return;
+        }
+        for &i in &leaving {
+            self.basic[i] = false;
+        }
+        self.updated += leaving.len();
+        for i in entering {
+            if !self.enter(m, i) {
+                self.fresh_skipping(m, basic);
+                return;
+            }
+        }
+    }
+
+    /// H afresh for [`Singular::Skip`]: from the empty basis, the variables of
+    /// `basic` entered one at a time in increasing order ([`Self::enter`]).
+    fn fresh_skipping(&mut self, m: MatRef<'_, f64>, basic: &[bool]) {
+        self.fresh(m, &vec![false; basic.len()]);
+        for i in (0..basic.len()).filter(|&i| basic[i]) {
+            // a non-finite H gives a non-finite basic point, which `accept` refuses
+            self.enter(m, i);
+        }
+        self.updated = 0;
+    }
+
+    /// Variable i enters J unless its column is dependent on J's: with u = H M_Ji,
+    /// v^T = M_iJ H and the Schur complement s = M_ii - M_iJ u, it stays out when |s|
+    /// <= [`DEPENDENT_PIVOT`] max(|M_ii|, |M_iJ u|) (s is then the cancellation's
+    /// rounding), else H is bordered by the one-variable case of the module
+    /// documentation. False if the bordered H is not finite.
+    fn enter(&mut self, m: MatRef<'_, f64>, i: usize) -> bool {
+        let k = &self.index;
+        let b: Vec<f64> = k.iter().map(|&j| m[(j, i)]).collect();
+        let c: Vec<f64> = k.iter().map(|&j| m[(i, j)]).collect();
+        let u = times(self.h.as_ref(), &b);
+        let v = times(self.h.transpose(), &c);
+        let cu: f64 = c.iter().zip(&u).map(|(c, u)| c * u).sum();
+        let s = m[(i, i)] - cu;
+        if s.abs() <= DEPENDENT_PIVOT * m[(i, i)].abs().max(cu.abs()) {
+            return true;
+        }
+        let nk = k.len();
+        let h = &self.h;
+        self.h = Mat::from_fn(nk + 1, nk + 1, |a, b| match (a < nk, b < nk) {
+            (true, true) => h[(a, b)] + u[a] * v[b] / s,
+            (true, false) => -u[a] / s,
+            (false, true) => -v[b] / s,
+            (false, false) => 1.0 / s,
+        });
+        self.position[i] = nk;
+        self.index.push(i);
+        self.basic[i] = true;
+        self.updated += 1;
+        finite(self.h.as_ref())
+    }
+
     /// z_J = -H q_J refined once against M_JJ, z = 0 off J; w = M z + q off J,
     /// w_J = 0.
     fn solve(&mut self, m: MatRef<'_, f64>, q: &[f64]) {
@@ -301,17 +440,29 @@ impl BasisFactor {
 /// The basic point of the complementary basis `basic` in `factor` (z, w and H of
 /// this basis): z_J = -M_JJ^-1 q_J, z = 0 off J, w = M z + q off J and w_J = 0;
 /// H moved from the basis `factor` holds for this M, or computed afresh.
-fn basic_point(m: MatRef<'_, f64>, q: &[f64], basic: &[bool], factor: &mut Option<BasisFactor>) {
+fn basic_point(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    factor: &mut Option<BasisFactor>,
+    singular: Singular,
+) {
     let n = q.len();
     assert!(m.nrows() == n && m.ncols() == n && basic.len() == n);
     let f = match factor {
         Some(f) if f.basic.len() == n => {
-            f.move_to(m, basic);
+            match singular {
+                Singular::Refuse => f.move_to(m, basic),
+                Singular::Skip => f.move_skipping(m, basic),
+            }
             f
         }
         _ => {
             let f = factor.insert(BasisFactor::empty(n));
-            f.fresh(m, basic);
+            match singular {
+                Singular::Refuse => f.fresh(m, basic),
+                Singular::Skip => f.fresh_skipping(m, basic),
+            }
             f
         }
     };

@@ -198,6 +198,22 @@ impl Fc2d {
         Some((m, q))
     }
 
+    /// The opposite pairs of [`Fc2d::to_lcp`]'s variables for `nc` contacts, in the
+    /// form of [`super::solve_by_paired_exchanges`]: r_t+ and r_t- of each contact
+    /// (entries 4i + 1 and 4i + 2), whose columns of M are opposite but in the cone's
+    /// row (both -1 there). Both basic means r_t+ = r_t- + r_t for any split of r_t:
+    /// without the slip basic too that block of M is singular, and no solution needs
+    /// both.
+    pub fn opposite_pairs(nc: usize) -> Vec<usize> {
+        (0..4 * nc)
+            .map(|i| match i % 4 {
+                1 => i + 1,
+                2 => i - 1,
+                _ => usize::MAX,
+            })
+            .collect()
+    }
+
     /// The reactions `r = (r_n, r_t+ - r_t-)` per contact of an LCP solution z of
     /// [`Fc2d::to_lcp`].
     pub fn reaction(&self, z: &[f64]) -> Vec<f64> {

@@ -27,7 +27,10 @@ mod robust;
 pub mod siconos;
 mod solver;
 
-pub use basis::{solve_by_exchanges, solve_by_paired_exchanges, solve_on_basis, BasisFactor};
+pub use basis::{
+    solve_by_dependent_exchanges, solve_by_exchanges, solve_by_paired_exchanges, solve_on_basis,
+    BasisFactor,
+};
 pub use enumeration::Enumeration;
 pub use lemke::{CoveringVector, Lemke};
 pub use lemke_howson::LemkeHowson;

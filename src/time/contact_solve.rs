@@ -8,7 +8,7 @@ use super::operators::{Operators, Pass, WarmStart};
 use super::scheme::Carried;
 use super::{lcp_failure, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
-use crate::contact::reaction::ReactionLcp;
+use crate::contact::reaction::{Previous, ReactionLcp, ReactionWarm};
 use crate::contact::step_lcp::{ContactLcp, RestrictedCache};
 use crate::contact::{ContactRecord, Law};
 use crate::error::{Error, Result};
@@ -61,13 +61,16 @@ pub(super) struct ContactSolver {
 }
 
 /// The vectors of the last contact solve, in which the next one writes its own
-/// (their previous values are never read).
+/// (their previous values are never read), and the reaction form's warm start.
 #[derive(Clone, Default)]
 pub(super) struct SolveBuffers {
     /// s_free = B du + delta_hat per row.
     s_free: Vec<f64>,
     /// Which contacts carried force in the previous step.
     guess: Vec<bool>,
+    /// The reaction form's basis and M_JJ^-1 carried from step to step, one per
+    /// pass's W (docs/method.md section 5.13).
+    reaction: [ReactionWarm; 2],
 }
 
 impl ContactSolver {
@@ -110,13 +113,22 @@ impl ContactSolver {
         let solved = times.timed(
             |t| &mut t.lcp,
             || {
-                let SolveBuffers { s_free, guess } = buffers;
-                let over_all = *reaction_over_all;
+                let SolveBuffers {
+                    s_free,
+                    guess,
+                    reaction,
+                } = buffers;
+                let reaction = match pass {
+                    Pass::Step => &mut reaction[0],
+                    Pass::Predictor => &mut reaction[1],
+                };
+                let over_all = (*reaction_over_all, ops.generation);
                 operator.contact_strain_into(du, input.delta_hat, s_free);
                 match (&ops.lcp, &mut diag.export) {
                     (LcpMethod::Lemke(lemke), None) if operator.is_dependent() => {
                         let (basis, _) = warm.for_pass(pass);
-                        reaction_lcp(operator, lemke, input, &ops.laws, (basis, over_all), s_free)
+                        let all = (basis, reaction, over_all);
+                        reaction_lcp(operator, lemke, input, &ops.laws, all, s_free)
                     }
                     (lcp, export) if operator.is_dependent() => {
                         Err(dependent_rows(input, lcp.name(), export.is_some()))
@@ -133,7 +145,7 @@ impl ContactSolver {
                         // does not invert W, solves the same step (docs/method.md
                         // section 5.13)
                         restricted_lcp(operator, lemke, input, laws, lent, s_free).or_else(|e| {
-                            let all = (basis, over_all);
+                            let all = (basis, reaction, over_all);
                             reaction_lcp(operator, lemke, input, &ops.laws, all, s_free)
                                 .map_err(|_| e)
                         })
@@ -191,15 +203,17 @@ fn restricted_lcp(
 }
 
 /// Dependent rows of B (docs/method.md section 5.13): the LCP in the reaction form on
-/// the contacts that may carry force, warm-started from the previous step's forces
-/// and basis ([`ReactionLcp::solve`]); the basis is kept up to date for the steps
-/// after it. `over_all`: over every contact, cold ([`ReactionLcp::solve_all`]).
+/// the contacts that may carry force, warm-started from its own basis of the
+/// previous step in `reaction` (or, after a boxed step, from that step's forces and
+/// basis) ([`ReactionLcp::solve`]); the boxed basis is kept up to date for the steps
+/// after it. `over_all`: over every contact, cold ([`ReactionLcp::solve_all`]), and
+/// the operators' generation.
 fn reaction_lcp(
     operator: &ContactOperator,
     lemke: &Lemke,
     input: &StepInput<'_>,
     laws: &[Law],
-    (basis, over_all): (&mut [bool], bool),
+    (basis, reaction, (over_all, generation)): (&mut [bool], &mut ReactionWarm, (bool, usize)),
     s_free: &[f64],
 ) -> Result<LcpSolved> {
     let contacts = &input.model.contacts;
@@ -215,7 +229,13 @@ fn reaction_lcp(
     let sol = if over_all {
         lcp.solve_all(s_free)
     } else {
-        lcp.solve(s_free, input.previous_forces, &slipped)
+        let previous = Previous {
+            forces: input.previous_forces,
+            slip: &slipped,
+            step: input.step,
+            generation,
+        };
+        lcp.solve(s_free, previous, reaction)
     };
     let sol = sol.map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
     for (b, l) in basis.iter_mut().zip(&sol.lambda) {

@@ -22,14 +22,14 @@ pub const BLOCK_DTS: [f64; 3] = [1e-2, 2.5e-3, 6.25e-4];
 pub const STACK_SIZES: [usize; 6] = [1, 2, 5, 10, 20, 50];
 pub const STACK_TIME: f64 = 10.0;
 /// The largest stack pqcontact rigid runs at level 2 (dt = 2.5e-4, 40 000 steps
-/// for 10 s): its cost per step grows about as N^3 ([`PQCONTACT_STACK_MAX`]), so the
+/// for 10 s): its cost per step grows about as N^2 ([`PQCONTACT_STACK_MAX`]), so the
 /// larger stacks run at level 0 only, within the page's time budget.
 pub const PQCONTACT_FINE_STACK: usize = 5;
-/// The largest stack pqcontact rigid runs at all: its cost per step grows as N^3
-/// from N = 5 on (Lemke on the 2 N closed corners' reaction-form LCP, whose warm
-/// start seldom holds), and the stack of 50 takes 0.107 s a step at level 0 (release
-/// build, quiet machine; docs/method.md 5.13), 270 s for its 10 s, several times the
-/// page's budget.
+/// The largest stack pqcontact rigid runs at all: its cost per step grows as
+/// N^2.1 from N = 5 to 20, and the stack of 50 takes 0.074 s a step at level 0
+/// (release build, loaded machine; docs/method.md 5.13: the contact-stabilised
+/// predictor's LCP, of round-off free strains, still falls back to Lemke about one
+/// time in four), about 190 s for its 10 s, several times the page's budget.
 pub const PQCONTACT_STACK_MAX: usize = 20;
 
 /// One quantity of one scene at one setting level. `pqcontact` is pqcontact with
