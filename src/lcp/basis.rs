@@ -265,6 +265,22 @@ impl BasisFactor {
         if self.basic == basic {
             return;
         }
+        let Some((leaving, entering)) = self.changes(basic) else {
+            self.fresh(m, basic);
+            return;
+        };
+        if !self.exchange(m, &leaving, &entering) {
+            self.fresh(m, basic);
+            return;
+        }
+        self.basic.copy_from_slice(basic);
+        self.updated += leaving.len() + entering.len();
+    }
+
+    /// The variables leaving J and those entering it on the way to `basic`, or
+    /// `None` when H is better computed afresh: they outnumber a third of J, or the
+    /// variables exchanged since the last fresh H would reach |J|.
+    fn changes(&self, basic: &[bool]) -> Option<(Vec<usize>, Vec<usize>)> {
         let leaving: Vec<usize> = (0..basic.len())
             .filter(|&i| self.basic[i] && !basic[i])
             .collect();
@@ -273,12 +289,7 @@ impl BasisFactor {
             .collect();
         let r = leaving.len() + entering.len();
         let size = self.index.len().max(basic.iter().filter(|&&b| b).count());
-        if 3 * r > size || self.updated + r >= size || !self.exchange(m, &leaving, &entering) {
-            self.fresh(m, basic);
-            return;
-        }
-        self.basic.copy_from_slice(basic);
-        self.updated += r;
+        (3 * r <= size && self.updated + r < size).then_some((leaving, entering))
     }
 
     /// The bordered updates of H for `leaving` and `entering` (module documentation);
@@ -341,15 +352,11 @@ impl BasisFactor {
         if self.basic == basic {
             return;
         }
-        let leaving: Vec<usize> = (0..basic.len())
-            .filter(|&i| self.basic[i] && !basic[i])
-            .collect();
-        let entering: Vec<usize> = (0..basic.len())
-            .filter(|&i| !self.basic[i] && basic[i])
-            .collect();
-        let r = leaving.len() + entering.len();
-        let size = self.index.len().max(basic.iter().filter(|&&b| b).count());
-        if 3 * r > size || self.updated + r >= size || !self.exchange(m, &leaving, &[]) {
+        let Some((leaving, entering)) = self.changes(basic) else {
+            self.fresh_skipping(m, basic);
+            return;
+        };
+        if !self.exchange(m, &leaving, &[]) {
             self.fresh_skipping(m, basic);
             return;
         }
