@@ -192,8 +192,12 @@ fn exchanges(
         if infeasible == 0 {
             return accept(m, q, f);
         }
-        // requested but dependent (Singular::Skip): flipping it again changes nothing
-        let refused: Vec<bool> = (0..n).map(|i| next[i] && !f.basic[i]).collect();
+        // requested but dependent (Singular::Skip): flipping it again changes nothing;
+        // Singular::Refuse holds the basis requested, and allocates nothing here
+        let refused: Vec<bool> = match singular {
+            Singular::Skip => (0..n).map(|i| next[i] && !f.basic[i]).collect(),
+            Singular::Refuse => Vec::new(),
+        };
         next.copy_from_slice(&f.basic);
         if infeasible < best || tries > 0 {
             if infeasible < best {
@@ -207,7 +211,8 @@ fn exchanges(
                 }
             }
         } else {
-            let i = (0..n).rev().find(|&i| wrong(i) && !refused[i])?;
+            let refused = |i: usize| refused.get(i).copied().unwrap_or(false);
+            let i = (0..n).rev().find(|&i| wrong(i) && !refused(i))?;
             next[i] = !next[i];
         }
         // never both of an opposite pair basic
@@ -411,7 +416,11 @@ impl BasisFactor {
         times_into(self.h.as_ref(), &b, &mut u);
         // v = H^T c, entry by entry in the order of H's rows
         let v: Vec<f64> = (0..k.len())
-            .map(|col| (column(self.h.as_ref(), col).iter().zip(&c)).map(|(h, c)| h * c).sum())
+            .map(|col| {
+                (column(self.h.as_ref(), col).iter().zip(&c))
+                    .map(|(h, c)| h * c)
+                    .sum()
+            })
             .collect();
         let cu: f64 = c.iter().zip(&u).map(|(c, u)| c * u).sum();
         let s = m[(i, i)] - cu;

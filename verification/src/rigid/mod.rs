@@ -26,10 +26,10 @@ pub const STACK_TIME: f64 = 10.0;
 /// larger stacks run at level 0 only, within the page's time budget.
 pub const PQCONTACT_FINE_STACK: usize = 5;
 /// The largest stack pqcontact rigid runs at all: its cost per step grows as
-/// N^2.1 from N = 5 to 20, and the stack of 50 takes 0.074 s a step at level 0
-/// (release build, loaded machine; docs/method.md 5.13: the contact-stabilised
+/// N^2.1 from N = 5 to 20, and the stack of 50 takes 0.055 s a step at level 0
+/// (release build, quiet machine; docs/method.md 5.13: the contact-stabilised
 /// predictor's LCP, of round-off free strains, still falls back to Lemke about one
-/// time in four), about 190 s for its 10 s, several times the page's budget.
+/// time in four), about 140 s for its 10 s, several times the page's budget.
 pub const PQCONTACT_STACK_MAX: usize = 20;
 
 /// One quantity of one scene at one setting level. `pqcontact` is pqcontact with
@@ -364,7 +364,8 @@ impl Job {
     }
 
     /// A rough cost for scheduling only (the longest first): steps of the run, times
-    /// the bodies cubed for pqcontact's stacks (its cost per step grows as N^3).
+    /// the bodies cubed for pqcontact's stacks (an upper bound of its cost per step,
+    /// which grows as N^2.1 to N^2.8, [`PQCONTACT_STACK_MAX`]).
     fn cost(self) -> f64 {
         let steps = |dt: f64| STACK_TIME / dt;
         match self {
