@@ -147,7 +147,7 @@ impl ReactionLcp<'_> {
     /// and W are unchanged): a contact that carried force keeps its four flags, one
     /// that joins C enters with r_n alone basic. If `warm` holds no basis of the
     /// previous step (that step took the boxed LCP), the basis is rebuilt from the
-    /// previous forces ([`previous_basis`]). If Lemke fails on C, the LCP over every
+    /// previous forces (`previous_basis`). If Lemke fails on C, the LCP over every
     /// contact is solved instead ([`Self::solve_all`]); its failure is the error.
     pub fn solve(
         &self,

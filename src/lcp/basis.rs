@@ -72,7 +72,7 @@ const SIGN_TOL: f64 = 1e3 * f64::EPSILON;
 /// Solves w = M z + q on the complementary basis with z_J basic for J = {j :
 /// `basic[j]`} and w basic elsewhere: M_JJ z_J = -q_J, z = 0 off J, w = M z + q off
 /// J and w_J = 0. Returns the solution (0 pivots) if z >= 0 and w >= 0 exactly and
-/// both its [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative
+/// both its [`complementarity_residual`](crate::lcp::complementarity_residual) and the error of M_JJ z_J = -q_J relative
 /// to max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`], else `None`
 /// (the basis is not that of a solution for this q). The second test rejects
 /// numerically singular M_JJ (as when lambda_1 and lambda_2 of one contact are
@@ -137,7 +137,7 @@ pub fn solve_by_paired_exchanges(
 /// columns within a basis, as the reaction form's M of a W that is only positive
 /// semidefinite (docs/method.md section 5.13: the two corners of a box on a face
 /// have equal tangent rows). A variable whose column is dependent on those already
-/// basic (its Schur complement against M_JJ within [`DEPENDENT_PIVOT`] of the
+/// basic (its Schur complement against M_JJ within `DEPENDENT_PIVOT` of the
 /// cancellation, see [`BasisFactor`]) does not enter: it stays at zero with w_i =
 /// q_i + M_iJ z_J, which is zero where the dependent rows are consistent (a
 /// degenerate variable), where making both basic would give a singular M_JJ and no

@@ -403,7 +403,7 @@ pub fn penalty(raw: &SceneFile) -> f64 {
 
 /// Runs the map of `grid` on the two-bar scene `base`: the pairs' exact figures, then
 /// every cell, the cells run concurrently longest first
-/// ([`crate::parallel::map_longest_first`], cost estimated by [`cell_cost`]) and
+/// ([`crate::parallel::map_longest_first`], cost estimated by `cell_cost`) and
 /// collected in grid order (pair, mesh, Courant number, method).
 pub fn map(base: &SceneFile, grid: &Grid) -> Result<Map> {
     let start = std::time::Instant::now();

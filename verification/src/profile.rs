@@ -1,7 +1,7 @@
 //! Per-run wall times of a report or sweep, for finding what dominates it:
 //! `PQCONTACT_PROFILE=N` (N > 0) records every task of [`crate::parallel`] (named by
 //! its call site and item index, or by the label a study gives it) and
-//! [`print`] lists the N longest and the total per call site on stderr.
+//! [`print()`] lists the N longest and the total per call site on stderr.
 //!
 //! Off (the variable unset, empty or 0), [`timed`] only calls its closure: no clock
 //! is read and nothing is stored. Nested tasks are recorded each with its own wall
