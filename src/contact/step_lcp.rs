@@ -26,6 +26,7 @@
 
 use crate::contact::Law;
 use crate::lcp::{solve_by_paired_exchanges, BasisFactor, LcpSolution, LcpStatus, Lemke};
+use crate::linalg::dense::{column, times_into};
 use crate::linalg::principal::PrincipalInverse;
 use faer::{Mat, MatRef};
 use std::cell::RefCell;
@@ -421,24 +422,4 @@ fn restricted_matrix(h: MatRef<'_, f64>, a_c: &[Nonzeros], g_c: &[Nonzeros]) -> 
         }
     }
     m_c
-}
-
-/// y = h x for the small dense W_CC^-1, in plain loops over h's columns, into `y`
-/// (its previous entries dropped): a matrix product would allocate its result each
-/// step (callgrind: 1.7 k instructions a step of the bar impact).
-fn times_into(h: MatRef<'_, f64>, x: &[f64], y: &mut Vec<f64>) {
-    y.clear();
-    y.resize(h.nrows(), 0.0);
-    for (j, &xj) in x.iter().enumerate() {
-        for (yi, hij) in y.iter_mut().zip(column(h, j)) {
-            *yi += hij * xj;
-        }
-    }
-}
-
-/// Column j of a matrix whose columns are contiguous (W_CC^-1 is a [`Mat`]).
-fn column(x: MatRef<'_, f64>, j: usize) -> &[f64] {
-    (x.col(j).try_as_col_major())
-        .expect("contiguous column")
-        .as_slice()
 }

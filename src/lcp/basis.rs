@@ -17,6 +17,7 @@
 //! afresh when the variables exchanged since the last fresh H reach |J|.
 
 use super::{residual_of, row_sum_norm, LcpSolution, LcpStatus};
+use crate::linalg::dense::{column, times_into};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
 
@@ -192,27 +193,24 @@ fn exchanges(
         if infeasible == 0 {
             return accept(m, q, f);
         }
-        // requested but dependent (Singular::Skip): flipping it again changes nothing;
-        // Singular::Refuse holds the basis requested, and allocates nothing here
-        let refused: Vec<bool> = match singular {
-            Singular::Skip => (0..n).map(|i| next[i] && !f.basic[i]).collect(),
-            Singular::Refuse => Vec::new(),
-        };
-        next.copy_from_slice(&f.basic);
         if infeasible < best || tries > 0 {
             if infeasible < best {
                 (best, tries) = (infeasible, SAFEGUARD_TRIES);
             } else {
                 tries -= 1;
             }
+            next.copy_from_slice(&f.basic);
             for (i, b) in next.iter_mut().enumerate() {
                 if wrong(i) {
                     *b = !*b;
                 }
             }
         } else {
-            let refused = |i: usize| refused.get(i).copied().unwrap_or(false);
+            // not one requested but left out as dependent (Singular::Skip; the basis
+            // held is the one requested otherwise): flipping it again changes nothing
+            let refused = |i: usize| next[i] && !f.basic[i];
             let i = (0..n).rev().find(|&i| wrong(i) && !refused(i))?;
+            next.copy_from_slice(&f.basic);
             next[i] = !next[i];
         }
         // never both of an opposite pair basic
@@ -569,25 +567,6 @@ fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolut
 /// exact arithmetic), and are returned as zero.
 fn sign_tolerance(q: &[f64]) -> f64 {
     SIGN_TOL * q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()))
-}
-
-/// y = h x in plain loops over h's columns, into `y` (its previous entries dropped).
-fn times_into(h: MatRef<'_, f64>, x: &[f64], y: &mut Vec<f64>) {
-    y.clear();
-    y.resize(h.nrows(), 0.0);
-    for (j, &xj) in x.iter().enumerate() {
-        for (yi, hij) in y.iter_mut().zip(column(h, j)) {
-            *yi += hij * xj;
-        }
-    }
-}
-
-/// Column j of a matrix whose columns are contiguous (every matrix here is a
-/// [`Mat`] or a view of one).
-fn column(x: MatRef<'_, f64>, j: usize) -> &[f64] {
-    (x.col(j).try_as_col_major())
-        .expect("contiguous column")
-        .as_slice()
 }
 
 /// All entries finite.

@@ -369,7 +369,10 @@ impl Job {
     fn cost(self) -> f64 {
         let steps = |dt: f64| STACK_TIME / dt;
         match self {
-            Self::RigidStack(n, l) => steps(1e-3 * 4f64.powi(1 - l as i32)) * (n as f64).powi(3),
+            // scenes/rigid/stack.toml's shipped step
+            Self::RigidStack(n, l) => {
+                steps(pqcontact_rigid::level_dt(1e-3, l)) * (n as f64).powi(3)
+            }
             Self::RapierStack(n, l) => {
                 let s = &SETTINGS[l];
                 steps(s.dt) * (s.substeps * n) as f64

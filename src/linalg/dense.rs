@@ -1,0 +1,27 @@
+//! Plain loops over the small dense matrices of the contact LCP (W_CC^-1, M_JJ^-1):
+//! products into kept vectors, so that a steady step allocates none (a faer product
+//! allocates its result each call).
+
+use faer::MatRef;
+
+/// y = h x in plain loops over h's columns, into `y` (its previous entries dropped).
+pub(crate) fn times_into(h: MatRef<'_, f64>, x: &[f64], y: &mut Vec<f64>) {
+    y.clear();
+    y.resize(h.nrows(), 0.0);
+    for (j, &xj) in x.iter().enumerate() {
+        for (yi, hij) in y.iter_mut().zip(column(h, j)) {
+            *yi += hij * xj;
+        }
+    }
+}
+
+/// Column j of a matrix whose columns are contiguous (a [`faer::Mat`] or a view of
+/// one).
+///
+/// # Panics
+/// If column j is not contiguous.
+pub(crate) fn column(x: MatRef<'_, f64>, j: usize) -> &[f64] {
+    (x.col(j).try_as_col_major())
+        .expect("contiguous column")
+        .as_slice()
+}
