@@ -143,7 +143,8 @@ enum Command {
         /// best (references/cholmod_solve.py; needs the scikit-fem venv of
         /// references/regenerate.sh, skipped with the reason otherwise); with
         /// --json the output is then {"pqcontact": [...], "cholmod": [...]}.
-        #[arg(long)]
+        /// Not with --solves, which times nothing.
+        #[arg(long, conflicts_with = "solves")]
         cholmod: bool,
         /// Print JSON instead of Markdown.
         #[arg(long)]
@@ -406,7 +407,7 @@ fn ordering_study(
                 );
             }
         }
-        if study.cholmod && study.solves.is_none() {
+        if study.cholmod {
             for o in ordering::CHOLMOD_ORDERINGS {
                 let Some(c) = ordering::cholmod(
                     &root,
