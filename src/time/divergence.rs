@@ -175,8 +175,41 @@ fn row_dot(a: SparseColMatRef<'_, usize, f64>, p: usize, x: &[f64]) -> f64 {
     .sum()
 }
 
-/// The first value of the state or the report that is not finite, described.
+/// The first value of the state or the report that is not finite, described; the
+/// description's scan only when [`all_finite`] says there is one.
 fn non_finite(model: &Model, state: &State, report: &StepReport) -> Option<String> {
+    if all_finite(state, report) {
+        return None;
+    }
+    describe_non_finite(model, state, report)
+}
+
+/// Whether every value of the state and the report is finite, from the report's
+/// scalars and one scan of a. Every stepper reports its energies as sums over every
+/// entry of u and v with that entry a factor of a term (v^T M v / 2 and
+/// u^T K u / 2 as quadratic forms, or dots with kept products M v and K u, or
+/// m_i v_i^2 with a lumped M), and a term with a factor inf or NaN is inf or NaN
+/// whatever the other factor (0 inf = NaN), as is any sum with such a term: so the
+/// energies are finite only if u and v are, and a non-finite u or v makes one of
+/// them non-finite. Only a, which no reported quantity holds, is scanned.
+fn all_finite(state: &State, report: &StepReport) -> bool {
+    let w = report.work;
+    let scalars = [
+        report.kinetic_energy,
+        report.strain_energy,
+        w.external,
+        w.dissipated,
+        w.contact,
+    ];
+    scalars.iter().all(|x| x.is_finite())
+        && (report.contacts.iter()).all(|r| {
+            r.normal_force.is_finite() && r.tangential_force.is_finite() && r.gap.is_finite()
+        })
+        && state.a.iter().all(|x| x.is_finite())
+}
+
+/// The first value of the state or the report that is not finite, described.
+fn describe_non_finite(model: &Model, state: &State, report: &StepReport) -> Option<String> {
     for (what, values) in [
         ("displacement", &state.u),
         ("velocity", &state.v),

@@ -8,12 +8,13 @@
 //! Rbar. The Newmark update of a and v (`newmark::update`) is unchanged.
 
 use super::contact_solve::{ContactSolver, Solved, StepInput};
-use super::newmark::{advance, Coefficients, Newmark, Products};
+use super::newmark::{advance, Coefficients, Newmark};
+use super::products::Products;
 use super::work::dot;
 use super::State;
 use crate::contact::{ContactRecord, SparseRow};
 use crate::error::{Error, Result};
-use crate::fem::assembly::{combine, mul_add, SparseMatrix};
+use crate::fem::assembly::{combine, SparseMatrix};
 use crate::fem::model::Model;
 
 /// The generalized-alpha parameters: the weights alpha_m (inertia) and alpha_f
@@ -105,8 +106,9 @@ pub(super) fn effective_stiffness(
 /// Rbar = P_n+1 + s P_n - (1 + s) K u_n - s B^T p_n +
 /// M (r v_n/(beta dt) + (r (1/(2 beta) - 1) - alpha_m/(1 - alpha_f)) a_n) +
 /// C ((gamma/beta - 1 - s) v_n + dt (gamma/(2 beta) - 1) a_n), with
-/// r = (1 - alpha_m)/(1 - alpha_f), s = alpha_f/(1 - alpha_f), K u_n kept in
-/// `products` and p_n per row of `rows` in `input.previous_forces`.
+/// r = (1 - alpha_m)/(1 - alpha_f), s = alpha_f/(1 - alpha_f), the kept K u_n, M v_n,
+/// M a_n, C v_n, C a_n of `products` (section 4.7) and p_n per row of `rows` in
+/// `input.previous_forces`.
 pub(super) fn residual(
     c: &Coefficients,
     alpha: GeneralizedAlpha,
@@ -115,29 +117,26 @@ pub(super) fn residual(
     rows: &[SparseRow],
     state: &State,
 ) -> Vec<f64> {
-    let model = input.model;
-    let n = model.n_dofs();
     let (r, s) = (alpha.inertia_ratio(), alpha.previous_weight());
     let (v, a) = (&state.v, &state.a);
     let (c_v, c_a) = (
         r * c.velocity,
         r * c.acceleration - alpha.alpha_m / (1.0 - alpha.alpha_f),
     );
-    let mut rbar: Vec<f64> = (0..n)
-        .map(|i| input.load[i] + s * input.previous_load[i] - (1.0 + s) * products.ku[i])
+    let kept = products.now();
+    let mut rbar: Vec<f64> = (input.load.iter().zip(input.previous_load).zip(&kept.ku))
+        .map(|((p, p0), ku)| p + s * p0 - (1.0 + s) * ku)
         .collect();
-    match &products.lumped_mass {
+    match products.lumped_mass() {
         Some(m) => (rbar.iter_mut().zip(m).zip(v.iter().zip(a)))
             .for_each(|((x, m), (v, a))| *x += m * (c_v * v + c_a * a)),
-        None => {
-            let inertia: Vec<f64> = (0..n).map(|i| c_v * v[i] + c_a * a[i]).collect();
-            mul_add(model.mass.as_ref(), &inertia, 1.0, &mut rbar);
-        }
+        None => (rbar.iter_mut().zip(kept.mv.iter().zip(&kept.ma)))
+            .for_each(|(x, (mv, ma))| *x += c_v * mv + c_a * ma),
     }
-    if !model.is_undamped() {
+    if products.damped() {
         let (c_cv, c_ca) = (c.viscous.0 - s, c.viscous.1);
-        let viscous: Vec<f64> = (0..n).map(|i| c_cv * v[i] + c_ca * a[i]).collect();
-        mul_add(model.damping.as_ref(), &viscous, 1.0, &mut rbar);
+        (rbar.iter_mut().zip(kept.cv.iter().zip(&kept.ca)))
+            .for_each(|(x, (cv, ca))| *x += c_cv * cv + c_ca * ca);
     }
     if s != 0.0 {
         for (row, p) in rows.iter().zip(input.previous_forces) {
@@ -170,10 +169,11 @@ pub(super) fn step(
 pub(super) struct StepStates<'a> {
     pub du: &'a [f64],
     pub v: (&'a [f64], &'a [f64]),
+    /// a_n and a_n+1, read with a lumped M only (a consistent one has M a kept).
     pub a: (&'a [f64], &'a [f64]),
     pub load: (&'a [f64], &'a [f64]),
     /// p_n and p_n+1 per row of `rows`.
-    pub forces: (&'a [f64], Vec<f64>),
+    pub forces: (&'a [f64], &'a [f64]),
 }
 
 /// The energy the scheme removes in one step beyond the trapezoidal work terms of
@@ -182,42 +182,55 @@ pub(super) struct StepStates<'a> {
 /// D = du^T M a_(n+1-alpha_m) - v_mid^T M dv +
 /// (1/2 - alpha_f) (du^T K du + du^T C dv - du_f^T dP_f + (B du)^T dp),
 /// so that kinetic + strain - initial = external - viscous + contact - D exactly; zero
-/// for rho_inf = 1.
+/// for rho_inf = 1. From the kept products of t_n and t_n+1 (`products`, updated for
+/// the step; section 4.7) and the step's K du, with M dv and C dv by Newmark's rule
+/// from M a and C a: one O(n) loop, no product.
 pub(super) fn algorithmic_dissipation(
     model: &Model,
+    c: &Coefficients,
     alpha: GeneralizedAlpha,
     rows: &[SparseRow],
     s: &StepStates<'_>,
+    products: &Products,
 ) -> f64 {
-    let n = model.n_dofs();
     let nf = model.n_free();
     let du = s.du;
     let ((v0, v1), (a0, a1)) = (s.v, s.a);
-    let a_bar: Vec<f64> = (0..n)
-        .map(|i| (1.0 - alpha.alpha_m) * a1[i] + alpha.alpha_m * a0[i])
-        .collect();
-    let dv: Vec<f64> = (0..n).map(|i| v1[i] - v0[i]).collect();
-    let v_mid: Vec<f64> = (0..n).map(|i| 0.5 * (v0[i] + v1[i])).collect();
-    let mut m_dv = vec![0.0; n];
-    mul_add(model.mass.as_ref(), &dv, 1.0, &mut m_dv);
-    let mut m_a = vec![0.0; n];
-    mul_add(model.mass.as_ref(), &a_bar, 1.0, &mut m_a);
-    let inertia = dot(du, &m_a) - dot(&v_mid, &m_dv);
+    let (now, before) = (products.now(), products.before());
+    let am = alpha.alpha_m;
+    // M a_(n+1-alpha_m) and M dv at dof i
+    let inertia_at = |i: usize| match products.lumped_mass() {
+        Some(m) => (
+            m[i] * ((1.0 - am) * a1[i] + am * a0[i]),
+            m[i] * (v1[i] - v0[i]),
+        ),
+        None => (
+            (1.0 - am) * now.ma[i] + am * before.ma[i],
+            c.velocity_increment(before.ma[i], now.ma[i]),
+        ),
+    };
+    let inertia: f64 = (0..du.len())
+        .map(|i| {
+            let (m_a, m_dv) = inertia_at(i);
+            du[i] * m_a - 0.5 * (v0[i] + v1[i]) * m_dv
+        })
+        .sum();
     let weight = 0.5 - alpha.alpha_f;
     if weight == 0.0 {
         return inertia;
     }
-    let mut k_du = vec![0.0; n];
-    mul_add(model.stiffness.as_ref(), du, 1.0, &mut k_du);
-    if !model.is_undamped() {
-        mul_add(model.damping.as_ref(), &dv, 1.0, &mut k_du);
+    let mut stiffness = dot(du, products.stiffness_increment());
+    if products.damped() {
+        stiffness += (du.iter().zip(now.ca.iter().zip(&before.ca)))
+            .map(|(d, (a1, a0))| d * c.velocity_increment(*a0, *a1))
+            .sum::<f64>();
     }
-    let (p0, p1) = (&s.forces.0, &s.forces.1);
+    let (p0, p1) = s.forces;
     let load_change: f64 = (0..nf).map(|i| du[i] * (s.load.1[i] - s.load.0[i])).sum();
     let contact: f64 = (rows.iter().zip(p1.iter().zip(p0.iter())))
         .map(|(row, (p1, p0))| row.iter().map(|&(i, b)| b * du[i]).sum::<f64>() * (p1 - p0))
         .sum();
-    inertia + weight * (dot(du, &k_du) - load_change + contact)
+    inertia + weight * (stiffness - load_change + contact)
 }
 
 /// p_n+1 per row of B from the step's records.

@@ -42,6 +42,7 @@ pub mod moreau_jean;
 mod newmark;
 pub mod nonsmooth_generalized_alpha;
 mod operators;
+mod products;
 mod report;
 mod scheme;
 pub(crate) mod settings;

@@ -21,7 +21,8 @@
 use super::contact_solve::StepInput;
 use super::generalized_alpha::{self, GeneralizedAlpha, StepStates};
 use super::initial::{initial_state, resting_contact_forces};
-use super::newmark::{self, Coefficients, Products};
+use super::newmark::{self, Coefficients};
+use super::products::{self, Products};
 use super::work::{dot, StepMotion, Velocities};
 use super::{lcp_failure, LcpRecord, State, StepReport, Work};
 use crate::contact::condense::{Condensation, ContactOperator};
@@ -136,7 +137,7 @@ impl NonsmoothGeneralizedAlpha {
         let frames = (model.contacts).frames(&model.nodes, &model.dofs, &state.u, 0.0);
         Ok(Self {
             previous_load: model.load_vector(0.0),
-            products: Products::new(&model, &state.u),
+            products: Products::new(&model, &state),
             model,
             coefficients,
             alpha,
@@ -309,6 +310,13 @@ impl NonsmoothGeneralizedAlpha {
         }
         self.smooth.back(free, du);
         newmark::update(&self.coefficients, &mut self.state, du);
+        let solved = products::Solved {
+            rbar: &rbar,
+            rows,
+            forces: &forces,
+        };
+        let (model, c) = (&self.model, &self.coefficients);
+        (self.products).update(model, c, step, Some(&solved), &self.state, du);
         let set = &self.model.contacts;
         let strains = strain(rows, du, delta_hat);
         let gaps = set.slots().iter().map(|s| strains[s.normal()]).collect();
@@ -338,20 +346,22 @@ impl NonsmoothGeneralizedAlpha {
             v: (v_old, &self.state.v),
             a: (a_old, &self.state.a),
             load: (&self.previous_load, load),
-            forces: (&self.previous_forces, forces.to_vec()),
+            forces: (&self.previous_forces, forces),
         };
-        self.work.algorithmic +=
-            generalized_alpha::algorithmic_dissipation(model, self.alpha, rows, &states);
+        let (c, products) = (&self.coefficients, &self.products);
+        self.work.algorithmic += generalized_alpha::algorithmic_dissipation(
+            model, c, self.alpha, rows, &states, products,
+        );
         let motion = StepMotion {
             du,
-            velocities: Velocities::Newmark { v_old: Some(v_old) },
+            velocities: Velocities::Newmark,
             v_new: &self.state.v,
             load,
             previous_load: &self.previous_load,
         };
-        let records = row_records(model, forces);
         let dt = self.coefficients.dt;
-        (self.work).add_step(model, dt, &motion, rows, &records, &self.previous_forces);
+        let contact = (rows, forces, &self.previous_forces[..]);
+        (self.work).add_step(model, dt, &motion, contact, products);
     }
 
     /// Sub-problem 2 (docs/method.md section 5.15): the position correction U = -M^-1
@@ -443,7 +453,10 @@ impl NonsmoothGeneralizedAlpha {
     /// energies (docs/method.md section 5.15): the position correction changes the
     /// strain energy by U^T K u~ + U^T K U / 2, booked as contact work; the jump
     /// changes the kinetic energy by W^T M v~ + W^T M W / 2, booked (negated) as the
-    /// impact dissipation. K u is formed afresh for the next residual.
+    /// impact dissipation. The products of the state (docs/method.md section 4.7)
+    /// are formed afresh for the next residual: the corrections are not Newmark's
+    /// update, and K du from the smooth system would lose digits on a body with
+    /// little stiffness.
     fn apply_corrections(&mut self, shift: &[f64], jump: &[f64]) {
         let model = &self.model;
         if shift.iter().any(|&x| x != 0.0) {
@@ -454,13 +467,7 @@ impl NonsmoothGeneralizedAlpha {
             self.work.impact -= jump_energy(model, &self.state.v, jump);
             (self.state.v.iter_mut().zip(jump)).for_each(|(v, w)| *v += w);
         }
-        self.products.ku.fill(0.0);
-        mul_add(
-            model.stiffness.as_ref(),
-            &self.state.u,
-            1.0,
-            &mut self.products.ku,
-        );
+        self.products.form(model, &self.state);
     }
 
     /// Per-contact records at t_n+1: the normal and tangential force are the smooth
@@ -568,8 +575,8 @@ impl NonsmoothGeneralizedAlpha {
     }
 
     fn report(&self, contacts: Vec<ContactRecord>, lcp: Option<LcpRecord>) -> StepReport {
-        let (model, state) = (&self.model, &self.state);
-        (self.products).report(model, state, self.step, contacts, lcp, self.work)
+        let state = &self.state;
+        (self.products).report(state, self.step, contacts, lcp, self.work)
     }
 }
 
@@ -633,20 +640,6 @@ fn scatter(set: &crate::contact::ContactSet, active: &[usize], p: &[f64], out: &
     for (r, &x) in rows.zip(p) {
         out[r] = x;
     }
-}
-
-/// Records carrying the forces `p` (one per row of B) of every contact, for
-/// [`Work::add_step`].
-fn row_records(model: &Model, p: &[f64]) -> Vec<ContactRecord> {
-    (model.contacts.slots().iter())
-        .map(|s| ContactRecord {
-            normal_force: p[s.normal()],
-            tangential_force: s.tangent().map_or(0.0, |r| p[r]),
-            gap: 0.0,
-            slip: 0.0,
-            state: ContactState::Closed,
-        })
-        .collect()
 }
 
 fn dot_row(row: &SparseRow, x: &[f64]) -> f64 {

@@ -6,8 +6,9 @@ use super::contact_solve::{
 };
 use super::generalized_alpha::{self, GeneralizedAlpha, StepStates};
 use super::initial::{initial_state, resting_contact_forces};
-use super::newmark::{self, Coefficients, Newmark, Products};
+use super::newmark::{self, Coefficients, Newmark};
 use super::operators::{Operators, WarmStart};
+use super::products::{self, Products};
 use super::scheme::Carried;
 use super::work::{StepMotion, Velocities};
 use super::{stabilized, LcpRecord, LcpSettings, Scheme, State, StepReport};
@@ -119,7 +120,7 @@ impl Simulation {
         let warm = WarmStart::new(ops.law.0.nrows());
         Ok(Self {
             previous_load: model.load_vector(0.0),
-            products: Products::new(&model, &state.u),
+            products: Products::new(&model, &state),
             frames: ops.frames.clone(),
             solver: ContactSolver {
                 ops,
@@ -151,10 +152,9 @@ impl Simulation {
         let t = step as f64 * self.coefficients.dt;
         let stabilized = self.scheme == Scheme::ContactStabilized;
         let alpha = self.coefficients.alpha;
-        // v_k, kept for the work of damping, of the stabilised scheme's jump and of
-        // generalized-alpha's dissipation (which needs a_k too)
-        let v_old = (stabilized || alpha.is_some() || !self.model.is_undamped())
-            .then(|| self.state.v.clone());
+        // v_k, kept for the stabilised scheme's jump and generalized-alpha's
+        // dissipation (which needs a_k too)
+        let v_old = (stabilized || alpha.is_some()).then(|| self.state.v.clone());
         let a_old = alpha.map(|_| self.state.a.clone());
         self.solver.ops.follow(&self.model, &self.frames, step, t)?;
         self.delta_hat(t);
@@ -192,36 +192,42 @@ impl Simulation {
                 newmark::step(c, products, solver, state, &input, (&mut du, rbar))?
             }
         };
+        let forces = generalized_alpha::forces_per_row(&self.model, &solved.records);
+        let rows = self.solver.ops.operator.rows();
+        let system = match &solved.carried {
+            Carried::Rbar(rbar) => Some(products::Solved {
+                rbar,
+                rows,
+                forces: &forces,
+            }),
+            Carried::PredictorVelocity(_) => None,
+        };
+        let (model, c) = (&self.model, &self.coefficients);
+        (self.products).update(model, c, step, system.as_ref(), &self.state, &du);
         if let (Some(alpha), Some(v_old), Some(a_old)) = (alpha, &v_old, &a_old) {
             let states = StepStates {
                 du: &du,
                 v: (v_old, &self.state.v),
                 a: (a_old, &self.state.a),
                 load: (&self.previous_load, &self.buffers.load),
-                forces: (
-                    &self.previous_forces,
-                    generalized_alpha::forces_per_row(&self.model, &solved.records),
-                ),
+                forces: (&self.previous_forces, &forces),
             };
-            let rows = self.solver.ops.operator.rows();
-            self.work.algorithmic +=
-                generalized_alpha::algorithmic_dissipation(&self.model, alpha, rows, &states);
+            self.work.algorithmic += generalized_alpha::algorithmic_dissipation(
+                model,
+                c,
+                alpha,
+                rows,
+                &states,
+                &self.products,
+            );
         }
-        self.account_work(&du, v_old.as_deref(), &solved);
+        self.account_work(&du, v_old.as_deref(), &solved, &forces);
         std::mem::swap(&mut self.previous_load, &mut self.buffers.load);
-        let rows = self.solver.ops.operator.rows();
         let Solved {
             records,
             lcp,
             carried,
         } = solved;
-        let rbar = match &carried {
-            Carried::Rbar(rbar) => Some(&rbar[..]),
-            Carried::PredictorVelocity(_) => None,
-        };
-        let (model, c) = (&self.model, &self.coefficients);
-        let contact = (rows, &records[..]);
-        (self.products).update(model, c, step, rbar, &self.state.u, &du, contact);
         if let Carried::Rbar(rbar) = carried {
             self.buffers.rbar = rbar;
         }
@@ -266,10 +272,10 @@ impl Simulation {
     }
 
     /// Adds the step's work terms ([`Work::add_step`]) under the step's load P_k,
-    /// then keeps its forces as p_k-1 of the next step.
-    fn account_work(&mut self, du: &[f64], v_old: Option<&[f64]>, solved: &Solved) {
+    /// then keeps its `forces` (per row of B) as p_k-1 of the next step.
+    fn account_work(&mut self, du: &[f64], v_old: Option<&[f64]>, solved: &Solved, forces: &[f64]) {
         let velocities = match &solved.carried {
-            Carried::Rbar(_) => Velocities::Newmark { v_old },
+            Carried::Rbar(_) => Velocities::Newmark,
             Carried::PredictorVelocity(v_start) => Velocities::Stabilized {
                 v_old: v_old.expect("v_k is kept for the stabilised scheme"),
                 v_start,
@@ -287,13 +293,11 @@ impl Simulation {
             &self.model,
             self.coefficients.dt,
             &motion,
-            rows,
-            &solved.records,
-            &self.previous_forces,
+            (rows, forces, &self.previous_forces),
+            &self.products,
         );
-        let forces = self.model.contacts.row_forces(&solved.records);
         for (previous, p) in self.previous_forces.iter_mut().zip(forces) {
-            *previous = p;
+            *previous = *p;
         }
     }
 
@@ -305,7 +309,7 @@ impl Simulation {
         self.step = (state.t / self.coefficients.dt).round() as usize;
         self.previous_load = self.model.load_vector(state.t);
         self.previous_forces.fill(0.0);
-        self.products = Products::new(&self.model, &state.u);
+        self.products = Products::new(&self.model, &state);
         self.frames =
             (self.model.contacts).frames(&self.model.nodes, &self.model.dofs, &state.u, state.t);
         self.state = state;
@@ -371,8 +375,8 @@ impl Simulation {
     }
 
     fn report(&self, contacts: Vec<ContactRecord>, lcp: Option<LcpRecord>) -> StepReport {
-        let (model, state) = (&self.model, &self.state);
-        (self.products).report(model, state, self.step, contacts, lcp, self.work)
+        let state = &self.state;
+        (self.products).report(state, self.step, contacts, lcp, self.work)
     }
 }
 

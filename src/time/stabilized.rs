@@ -5,8 +5,9 @@
 //! [`super::contact_solve`], the predictor's with M in place of K0bar.
 
 use super::contact_solve::{ContactSolver, Solved, StepInput};
-use super::newmark::{Coefficients, Products};
+use super::newmark::Coefficients;
 use super::operators::Pass;
+use super::products::Products;
 use super::scheme::Carried;
 use super::State;
 use crate::contact::ContactRecord;
@@ -26,14 +27,14 @@ pub(super) fn step(
     du: &mut [f64],
 ) -> Result<Solved> {
     let (model, dt) = (input.model, c.dt);
-    let (rbar, mut d_pred) = predictor(model, &state.v, dt);
+    let (rbar, mut d_pred) = predictor(products, &state.v, dt);
     let free = solver.free_increment(Pass::Predictor, &rbar, &mut d_pred);
     solver.solve(Pass::Predictor, input, free, &mut d_pred)?;
     let rbar = residual(
         model,
         input.load,
         input.previous_load,
-        &products.ku,
+        &products.now().ku,
         &d_pred,
         dt,
     );
@@ -49,12 +50,15 @@ pub(super) fn step(
 }
 
 /// The predictor's problem argmin |w - (u + dt v)|_M: its right-hand side M (dt v)
-/// and the start dt v of its increment (the prescribed dofs are predicted by dt v
-/// too, so they end trapezoidal).
-fn predictor(model: &Model, v: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+/// (from the kept M v, or M's diagonal; docs/method.md section 4.7) and the start
+/// dt v of its increment (the prescribed dofs are predicted by dt v too, so they end
+/// trapezoidal).
+fn predictor(products: &Products, v: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
     let d_pred: Vec<f64> = v.iter().map(|v| dt * v).collect();
-    let mut rbar = vec![0.0; model.n_dofs()];
-    mul_add(model.mass.as_ref(), v, dt, &mut rbar);
+    let rbar = match products.lumped_mass() {
+        Some(m) => m.iter().zip(v).map(|(m, v)| m * (dt * v)).collect(),
+        None => products.now().mv.iter().map(|mv| dt * mv).collect(),
+    };
     (rbar, d_pred)
 }
 

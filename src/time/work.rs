@@ -4,7 +4,8 @@
 //! dissipation, `generalized_alpha.rs`, and the nonsmooth generalized-alpha scheme
 //! its impact dissipation, `nonsmooth_generalized_alpha.rs`).
 
-use crate::contact::{ContactRecord, SparseRow};
+use super::products::Products;
+use crate::contact::SparseRow;
 use crate::fem::assembly::mul_add;
 use crate::fem::model::Model;
 
@@ -52,8 +53,8 @@ pub(super) struct StepMotion<'a> {
 /// The velocities a scheme's work terms read besides the new one.
 #[derive(Clone, Copy)]
 pub(super) enum Velocities<'a> {
-    /// Newmark: v_k-1, kept with damping only.
-    Newmark { v_old: Option<&'a [f64]> },
+    /// Newmark: none (C v_k-1 and C v_k are kept products).
+    Newmark,
     /// The contact-stabilised scheme: v_k-1 and the projected predictor's velocity
     /// v* = d_pred/dt.
     Stabilized {
@@ -64,10 +65,11 @@ pub(super) enum Velocities<'a> {
 
 impl Work {
     /// Adds this step's external work, dissipation and contact work; `rows` are those
-    /// of B in the step, `records` its contact forces p_k and `previous_forces` p_k-1
-    /// per row.
+    /// of B in the step, `forces` its contact forces p_k and `previous_forces` p_k-1
+    /// per row, `products` the kept products of the states before and after the step
+    /// (docs/method.md section 4.7).
     ///
-    /// Newmark: dissipation du^T C (v_k + v_k+1)/2, contact work
+    /// Newmark: dissipation du^T (C v_k + C v_k+1)/2, contact work
     /// -(B du)^T (p_k + p_k+1)/2. Contact-stabilised scheme, from its momentum balance
     /// (2/dt) M (v_k+1 - v_k) = P_k + P_k+1 - K (u_k + u_k+1) - (2/dt) C du - B^T 2p with
     /// du = (dt/2)(v_k + v_k+1) + dt (v* - v_k): dissipation du^T C du / dt and contact
@@ -79,9 +81,8 @@ impl Work {
         model: &Model,
         dt: f64,
         m: &StepMotion<'_>,
-        rows: &[SparseRow],
-        records: &[ContactRecord],
-        previous_forces: &[f64],
+        (rows, forces, previous_forces): (&[SparseRow], &[f64], &[f64]),
+        products: &Products,
     ) {
         let du = m.du;
         let nf = model.n_free();
@@ -91,41 +92,40 @@ impl Work {
             .zip(&m.previous_load[..nf]))
         .map(|((d, p), q)| d * 0.5 * (p + q))
         .sum::<f64>();
-        if !model.is_undamped() {
-            let v_mid: Vec<f64> = match m.velocities {
-                Velocities::Stabilized { .. } => du.iter().map(|d| d / dt).collect(),
-                Velocities::Newmark { v_old } => v_old
-                    .expect("v_k is kept with damping")
-                    .iter()
-                    .zip(m.v_new)
-                    .map(|(a, b)| 0.5 * (a + b))
-                    .collect(),
+        let (now, before) = (products.now(), products.before());
+        if products.damped() {
+            self.dissipated += match m.velocities {
+                Velocities::Newmark => (du.iter().zip(now.cv.iter().zip(&before.cv)))
+                    .map(|(d, (c1, c0))| d * 0.5 * (c0 + c1))
+                    .sum::<f64>(),
+                Velocities::Stabilized { .. } => {
+                    let mut c_du = vec![0.0; du.len()];
+                    mul_add(model.damping.as_ref(), du, 1.0, &mut c_du);
+                    dot(du, &c_du) / dt
+                }
             };
-            let mut cv = vec![0.0; du.len()];
-            mul_add(model.damping.as_ref(), &v_mid, 1.0, &mut cv);
-            self.dissipated += dot(du, &cv);
-        }
-        if records.is_empty() {
-            return;
         }
         // (B du)^T p_mean row by row
         let mut contact_work = 0.0;
-        let forces = model.contacts.row_forces(records);
         for ((row, p), previous) in (rows.iter().zip(forces)).zip(previous_forces) {
             let bdu: f64 = row.iter().map(|&(i, b)| b * du[i]).sum();
             let mean = match m.velocities {
-                Velocities::Stabilized { .. } => p,
-                Velocities::Newmark { .. } => 0.5 * (p + *previous),
+                Velocities::Stabilized { .. } => *p,
+                Velocities::Newmark => 0.5 * (p + previous),
             };
             contact_work += bdu * mean;
         }
         self.contact -= contact_work;
         if let Velocities::Stabilized { v_old, v_start } = m.velocities {
-            let jump: Vec<f64> = v_start.iter().zip(v_old).map(|(a, b)| a - b).collect();
-            let dv: Vec<f64> = m.v_new.iter().zip(v_old).map(|(a, b)| a - b).collect();
-            let mut m_dv = vec![0.0; dv.len()];
-            mul_add(model.mass.as_ref(), &dv, 1.0, &mut m_dv);
-            self.contact -= dot(&jump, &m_dv);
+            // (v* - v_k)^T M (v_k+1 - v_k)
+            self.contact -= match products.lumped_mass() {
+                Some(mass) => (0..du.len())
+                    .map(|i| (v_start[i] - v_old[i]) * (mass[i] * (m.v_new[i] - v_old[i])))
+                    .sum::<f64>(),
+                None => (0..du.len())
+                    .map(|i| (v_start[i] - v_old[i]) * (now.mv[i] - before.mv[i]))
+                    .sum::<f64>(),
+            };
         }
     }
 }

@@ -1,0 +1,295 @@
+//! The products of the state a step keeps rather than forms (docs/method.md section
+//! 4.7): K u and, with a consistent mass, M v and M a (with damping C v and C a too).
+//! A step updates them from the one sparse product M du (and C du with damping) and
+//! the solved system, which gives K du on the free rows without a product with K
+//! ([`Products::update`]); every [`REFRESH`] steps, and after a step that changes
+//! the state otherwise, they are formed from the state, which bounds the round-off
+//! the updates accumulate. With them Rbar (`newmark::residual`,
+//! `generalized_alpha::residual`), the energies and the work terms are O(n) loops.
+//! A diagonal (lumped) M keeps its diagonal instead of M v and M a.
+
+use super::newmark::Coefficients;
+use super::work::dot;
+use super::{LcpRecord, State, StepReport, Work};
+use crate::contact::{ContactRecord, SparseRow};
+use crate::fem::assembly::{diagonal_block, mul_add};
+use crate::fem::model::Model;
+use faer::sparse::SparseColMatRef;
+
+/// Every this many steps the kept products are formed from the state rather than
+/// updated, which bounds the round-off the updates accumulate.
+pub(super) const REFRESH: usize = 64;
+
+/// The products of one state.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Kept {
+    /// K u.
+    pub ku: Vec<f64>,
+    /// M v and M a; empty with a lumped M.
+    pub mv: Vec<f64>,
+    pub ma: Vec<f64>,
+    /// C v and C a; empty when C = 0.
+    pub cv: Vec<f64>,
+    pub ca: Vec<f64>,
+}
+
+/// What a step solved, from which its K du follows on the free rows:
+/// K0bar du = rbar - B^T p there (docs/method.md sections 3 and 4.7).
+pub(super) struct Solved<'a> {
+    pub rbar: &'a [f64],
+    /// The rows of B and the force per row of the solved system.
+    pub rows: &'a [SparseRow],
+    pub forces: &'a [f64],
+}
+
+/// The products of the current state and of the state before the last step (the
+/// step's work terms difference them), and M's diagonal when M is diagonal.
+#[derive(Debug, Clone)]
+pub(super) struct Products {
+    now: Kept,
+    before: Kept,
+    lumped_mass: Option<Vec<f64>>,
+    damped: bool,
+    /// M du, K du and C du of the last update (their previous values are never
+    /// read).
+    m_du: Vec<f64>,
+    k_du: Vec<f64>,
+    c_du: Vec<f64>,
+}
+
+impl Products {
+    /// The products of `state`, formed.
+    pub fn new(model: &Model, state: &State) -> Self {
+        let mut products = Self {
+            now: Kept::default(),
+            before: Kept::default(),
+            lumped_mass: diagonal_block(model.mass.as_ref(), model.n_dofs()),
+            damped: !model.is_undamped(),
+            m_du: Vec::new(),
+            k_du: Vec::new(),
+            c_du: Vec::new(),
+        };
+        products.form(model, state);
+        products.before = products.now.clone();
+        products
+    }
+
+    /// The products of the current state.
+    pub fn now(&self) -> &Kept {
+        &self.now
+    }
+
+    /// The products of the state before the last step.
+    pub fn before(&self) -> &Kept {
+        &self.before
+    }
+
+    /// M's diagonal if M is diagonal (lumped).
+    pub fn lumped_mass(&self) -> Option<&[f64]> {
+        self.lumped_mass.as_deref()
+    }
+
+    /// Whether C != 0 (C v and C a are kept).
+    pub fn damped(&self) -> bool {
+        self.damped
+    }
+
+    /// Forms the products of `state` afresh (a step that changed the state
+    /// otherwise than by Newmark's update of `solved`).
+    pub fn form(&mut self, model: &Model, state: &State) {
+        let Kept { ku, mv, ma, cv, ca } = &mut self.now;
+        product(model.stiffness.as_ref(), &state.u, ku);
+        if self.lumped_mass.is_none() {
+            product(model.mass.as_ref(), &state.v, mv);
+            product(model.mass.as_ref(), &state.a, ma);
+        }
+        if self.damped {
+            product(model.damping.as_ref(), &state.v, cv);
+            product(model.damping.as_ref(), &state.a, ca);
+        }
+    }
+
+    /// v^T M v / 2 of the current state (velocity `v`).
+    pub fn kinetic_energy(&self, v: &[f64]) -> f64 {
+        match &self.lumped_mass {
+            Some(m) => 0.5 * (m.iter().zip(v)).map(|(m, v)| m * v * v).sum::<f64>(),
+            None => 0.5 * dot(&self.now.mv, v),
+        }
+    }
+
+    /// u^T K u / 2 of the current state (displacement `u`).
+    pub fn strain_energy(&self, u: &[f64]) -> f64 {
+        0.5 * dot(&self.now.ku, u)
+    }
+
+    /// The report of step `step` ending in `state`, its energies from these products
+    /// ([`StepReport::measure`] without the two O(nnz) quadratic forms).
+    pub fn report(
+        &self,
+        state: &State,
+        step: usize,
+        contacts: Vec<ContactRecord>,
+        lcp: Option<LcpRecord>,
+        work: Work,
+    ) -> StepReport {
+        StepReport {
+            step,
+            t: state.t,
+            contacts,
+            lcp,
+            kinetic_energy: self.kinetic_energy(&state.v),
+            strain_energy: self.strain_energy(&state.u),
+            work,
+        }
+    }
+
+    /// The products of `state`, reached from the state of the current ones by
+    /// Newmark's update with the increment `du` (docs/method.md section 4.7): the
+    /// current ones become [`Self::before`]. One sparse product per step (and C du
+    /// with damping), the other increment from the solved system `solved`
+    /// ([`lumped_increment`], [`consistent_increments`]); M v, M a, C v and C a
+    /// then follow Newmark's update itself ([`Coefficients::advance`]), which is
+    /// linear in (du, v, a). Formed from `state` after the update every [`REFRESH`]
+    /// steps (the step's increments stay those of the update), and instead of it when
+    /// `solved` is `None` (the contact-stabilised step, whose update is not
+    /// Newmark's).
+    pub fn update(
+        &mut self,
+        model: &Model,
+        c: &Coefficients,
+        step: usize,
+        solved: Option<&Solved<'_>>,
+        state: &State,
+        du: &[f64],
+    ) {
+        std::mem::swap(&mut self.now, &mut self.before);
+        let Some(solved) = solved else {
+            self.form(model, state);
+            return;
+        };
+        if self.damped {
+            product(model.damping.as_ref(), du, &mut self.c_du);
+            let (cv, ca) = (&mut self.now.cv, &mut self.now.ca);
+            advance(c, &self.c_du, (&self.before.cv, &self.before.ca), (cv, ca));
+        }
+        let c_du = self.damped.then_some(&self.c_du[..]);
+        let (now, before) = (&mut self.now, &self.before);
+        let k_du = &mut self.k_du;
+        match &self.lumped_mass {
+            Some(m) if c_du.is_none() => lumped_increment(model, c, solved, (du, m), k_du),
+            Some(_) => product(model.stiffness.as_ref(), du, k_du),
+            None => {
+                let m_du = &mut self.m_du;
+                consistent_increments(model, c, solved, (du, c_du), (m_du, k_du));
+                let (mv, ma) = (&mut now.mv, &mut now.ma);
+                advance(c, m_du, (&before.mv, &before.ma), (mv, ma));
+            }
+        }
+        now.ku.clear();
+        (now.ku).extend(before.ku.iter().zip(&self.k_du).map(|(k, d)| k + d));
+        if step.is_multiple_of(REFRESH) {
+            self.form(model, state);
+        }
+    }
+
+    /// K du of the last update: the increment of K u without the refresh's
+    /// correction, for the step's work terms.
+    pub fn stiffness_increment(&self) -> &[f64] {
+        &self.k_du
+    }
+}
+
+/// K du with a lumped M and C = 0, from the solved system (docs/method.md section
+/// 4.7): K0bar du = rbar - B^T p holds on the free rows with K0bar = c_M M + K
+/// (c_M = [`Coefficients::effective_mass`]), so
+/// (K du)_f = rbar_f - c_M M_ff du_f - (B^T p)_f, M du an O(n) loop; a prescribed row
+/// is K's row times du. (With damping the step forms C du and K du instead: a
+/// second product either way, and K du from the system loses digits when
+/// omega dt is small, c_M M du dominating rbar.)
+fn lumped_increment(
+    model: &Model,
+    c: &Coefficients,
+    solved: &Solved<'_>,
+    (du, m): (&[f64], &[f64]),
+    k_du: &mut Vec<f64>,
+) {
+    let c_m = c.effective_mass();
+    let nf = model.n_free();
+    k_du.clear();
+    k_du.extend((0..nf).map(|i| solved.rbar[i] - c_m * m[i] * du[i]));
+    subtract_contact_forces(solved, nf, k_du);
+    k_du.extend((nf..du.len()).map(|i| row_dot(model.stiffness.as_ref(), i, du)));
+}
+
+/// x_f -= (B^T p)_f of the solved system.
+fn subtract_contact_forces(solved: &Solved<'_>, nf: usize, x: &mut [f64]) {
+    for (row, p) in solved.rows.iter().zip(solved.forces) {
+        for &(d, b) in row.iter().filter(|&&(d, _)| d < nf) {
+            x[d] -= b * p;
+        }
+    }
+}
+
+/// K du and M du with a consistent M (docs/method.md section 4.7): K du by one
+/// sparse product, and M du from the solved system K0bar du = rbar - B^T p on the
+/// free rows (K0bar = c_M M + c_C C + K, c_M = [`Coefficients::effective_mass`],
+/// c_C = gamma/(beta dt)),
+/// (M du)_f = (rbar_f - (K du)_f - c_C (C du)_f - (B^T p)_f)/c_M; a prescribed row
+/// is M's row times du. K du is the product rather than M du because K u is a sum
+/// of increments whose round-off would act as a load (a net force on a free body)
+/// until the next refresh, while M du enters M v and M a through Newmark's update,
+/// which keeps its round-off bounded. `c_du` is C du when C != 0.
+fn consistent_increments(
+    model: &Model,
+    c: &Coefficients,
+    solved: &Solved<'_>,
+    (du, c_du): (&[f64], Option<&[f64]>),
+    (m_du, k_du): (&mut Vec<f64>, &mut Vec<f64>),
+) {
+    let (c_m, c_c) = (c.effective_mass(), c.damping);
+    let nf = model.n_free();
+    product(model.stiffness.as_ref(), du, k_du);
+    m_du.clear();
+    m_du.extend((0..nf).map(|i| match c_du {
+        None => solved.rbar[i] - k_du[i],
+        Some(c_du) => solved.rbar[i] - k_du[i] - c_c * c_du[i],
+    }));
+    subtract_contact_forces(solved, nf, m_du);
+    m_du.iter_mut().for_each(|x| *x /= c_m);
+    m_du.extend((nf..du.len()).map(|i| row_dot(model.mass.as_ref(), i, du)));
+}
+
+/// y = A x, into `y` (its previous entries dropped).
+fn product(a: SparseColMatRef<'_, usize, f64>, x: &[f64], y: &mut Vec<f64>) {
+    y.clear();
+    y.resize(x.len(), 0.0);
+    mul_add(a, x, 1.0, y);
+}
+
+/// Row `i` of the symmetric `a` (its column `i`) times `x`.
+fn row_dot(a: SparseColMatRef<'_, usize, f64>, i: usize, x: &[f64]) -> f64 {
+    let range = a.symbolic().col_ptr()[i]..a.symbolic().col_ptr()[i + 1];
+    (a.symbolic().row_idx()[range.clone()]
+        .iter()
+        .zip(&a.val()[range]))
+    .map(|(&j, &v)| v * x[j])
+    .sum()
+}
+
+/// X v_k and X a_k from X du, X v_k-1 and X a_k-1 by Newmark's update
+/// (docs/method.md section 3), X = M or C: the rule is linear in (du, v, a), so the
+/// products follow it as the vectors do.
+fn advance(
+    c: &Coefficients,
+    x_du: &[f64],
+    (xv0, xa0): (&[f64], &[f64]),
+    (xv, xa): (&mut Vec<f64>, &mut Vec<f64>),
+) {
+    xv.clear();
+    xa.clear();
+    for ((d, v0), a0) in x_du.iter().zip(xv0).zip(xa0) {
+        let (v, a) = c.advance(*d, *v0, *a0);
+        xv.push(v);
+        xa.push(a);
+    }
+}
