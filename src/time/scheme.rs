@@ -56,7 +56,7 @@ impl Scheme {
 /// What a scheme's step carries to the bookkeeping after it, besides the contact
 /// records.
 pub(super) enum Carried {
-    /// Newmark's Rbar, for K du ([`super::newmark::Products::update`]).
+    /// Newmark's Rbar, for the kept products ([`super::products::Products::update`]).
     Rbar(Vec<f64>),
     /// The contact-stabilised scheme's projected predictor velocity v* = d_pred/dt,
     /// for its work ([`super::Work::add_step`]).

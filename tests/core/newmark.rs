@@ -123,3 +123,69 @@ fn contact_stabilized_without_contact_is_trapezoidal() {
         assert!((sim.state().u[0] - exact).abs() < 1e-10, "step {step}");
     }
 }
+
+/// The kept products (M v, M a, C v, C a and K u updated from one product per step,
+/// refreshed every 64 steps; docs/method.md section 4.7) against the same run with
+/// every product formed from the state before each step (`Simulation::with_state`,
+/// which forms them, on a copy of the run's own state): the shipped consistent-mass
+/// bar impact over 200 steps (three refreshes), plain Newmark (chatter: contacts
+/// closing and opening) and mass redistribution, undamped and Rayleigh-damped. The
+/// contact states agree at every step, and u, v, a, the contact force and the
+/// energies to 1e-10 of their largest magnitude over the run: the two differ by
+/// round-off of about 1e-16 per step, which Newmark's neutral stability carries
+/// without growth beyond a few hundred times that over 200 steps. (`with_state`
+/// restarts without the previous contact force, which plain Newmark's step reads
+/// only for the LCP's warm start and the contact work, not compared.)
+#[test]
+fn kept_products_match_products_formed_every_step() {
+    let damping = "[damping]\nrayleigh_alpha = 0.5\nrayleigh_beta = 1e-3\n\n[[materials]]";
+    for remedy in ["none", "mass_redistribution"] {
+        for damped in [false, true] {
+            let mut edits = vec![
+                ("t_end = 0.4", "t_end = 1.0"),
+                ("remedy = \"mass_redistribution\"", ""),
+            ];
+            let remedy_line = format!("remedy = \"{remedy}\"");
+            edits[1].1 = &remedy_line;
+            if damped {
+                edits.push(("[[materials]]", damping));
+            }
+            let s = scene(&crate::bar_impact_with(&edits));
+            let mut kept = s.simulation().unwrap();
+            let mut formed = kept.clone();
+            let (mut largest, mut worst) = ([0.0f64; 6], [0.0f64; 6]);
+            for _ in 0..s.steps() {
+                let a = kept.step().unwrap();
+                formed = formed.clone().with_state(formed.state().clone());
+                let b = formed.step().unwrap();
+                assert_eq!(a.contacts[0].state, b.contacts[0].state, "step {}", a.step);
+                let (x, y) = (kept.state(), formed.state());
+                let pairs = [
+                    (x.u.iter()
+                        .zip(&y.u)
+                        .map(|(p, q)| (*p, *q))
+                        .collect::<Vec<_>>()),
+                    x.v.iter().zip(&y.v).map(|(p, q)| (*p, *q)).collect(),
+                    x.a.iter().zip(&y.a).map(|(p, q)| (*p, *q)).collect(),
+                    vec![(a.contacts[0].normal_force, b.contacts[0].normal_force)],
+                    vec![(a.kinetic_energy, b.kinetic_energy)],
+                    vec![(a.strain_energy, b.strain_energy)],
+                ];
+                for (k, pairs) in pairs.iter().enumerate() {
+                    for (p, q) in pairs {
+                        largest[k] = largest[k].max(p.abs()).max(q.abs());
+                        worst[k] = worst[k].max((p - q).abs());
+                    }
+                }
+            }
+            for k in 0..6 {
+                assert!(
+                    worst[k] <= 1e-10 * largest[k],
+                    "{remedy}, damped {damped}: quantity {k} (u, v, a, p, kinetic, strain) differs by {} of {}",
+                    worst[k],
+                    largest[k]
+                );
+            }
+        }
+    }
+}

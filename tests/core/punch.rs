@@ -119,7 +119,7 @@ fn deformed_shapes_figure() {
 }
 
 /// With a lumped mass and no damping the step updates K u by the K du of its solved
-/// system (src/time/newmark.rs `Products::update`) instead of a product with K: over
+/// system (src/time/products.rs `Products::update`) instead of a product with K: over
 /// 63 updated steps the strain energy it reports stays u^T K u / 2 from the state
 /// to 1e-12 relative (round-off of the solves: about 1e-15 a step), and so at the
 /// 64th step, which recomputes K u.
