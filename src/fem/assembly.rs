@@ -66,6 +66,16 @@ pub fn mul_add(a: SparseColMatRef<'_, usize, f64>, x: &[f64], alpha: f64, y: &mu
     }
 }
 
+/// Row `i` of the symmetric `a` (its column `i`) times `x`.
+pub(crate) fn row_dot(a: SparseColMatRef<'_, usize, f64>, i: usize, x: &[f64]) -> f64 {
+    let range = a.symbolic().col_ptr()[i]..a.symbolic().col_ptr()[i + 1];
+    (a.symbolic().row_idx()[range.clone()]
+        .iter()
+        .zip(&a.val()[range]))
+    .map(|(&j, &v)| v * x[j])
+    .sum()
+}
+
 /// The diagonal of the leading `n` x `n` block of `a` if that block has no nonzero
 /// off-diagonal entry (a lumped mass), else `None`.
 pub(crate) fn diagonal_block(a: SparseColMatRef<'_, usize, f64>, n: usize) -> Option<Vec<f64>> {

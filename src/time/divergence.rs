@@ -18,9 +18,9 @@
 //!   store and return it), while W_drive grows only with the forces, like sqrt(E).
 
 use crate::error::{Error, Result};
+use crate::fem::assembly::row_dot;
 use crate::fem::model::{component_name, Model};
 use crate::time::{State, StepReport};
-use faer::sparse::SparseColMatRef;
 
 /// How many times the energy input E_in the total energy may reach.
 pub const ENERGY_BOUND: f64 = 1e6;
@@ -163,16 +163,6 @@ fn prescribed_reactions<'a>(
             - load[p];
         (state.u[p], r)
     })
-}
-
-/// Row `p` of the symmetric `a` (its column `p`) times `x`.
-fn row_dot(a: SparseColMatRef<'_, usize, f64>, p: usize, x: &[f64]) -> f64 {
-    let range = a.symbolic().col_ptr()[p]..a.symbolic().col_ptr()[p + 1];
-    (a.symbolic().row_idx()[range.clone()]
-        .iter()
-        .zip(&a.val()[range]))
-    .map(|(&i, &v)| v * x[i])
-    .sum()
 }
 
 /// The first value of the state or the report that is not finite, described; the

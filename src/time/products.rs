@@ -12,7 +12,7 @@ use super::newmark::Coefficients;
 use super::work::dot;
 use super::{LcpRecord, State, StepReport, Work};
 use crate::contact::{ContactRecord, SparseRow};
-use crate::fem::assembly::{diagonal_block, mul_add};
+use crate::fem::assembly::{diagonal_block, mul_add, row_dot};
 use crate::fem::model::Model;
 use faer::sparse::SparseColMatRef;
 
@@ -264,16 +264,6 @@ fn product(a: SparseColMatRef<'_, usize, f64>, x: &[f64], y: &mut Vec<f64>) {
     y.clear();
     y.resize(x.len(), 0.0);
     mul_add(a, x, 1.0, y);
-}
-
-/// Row `i` of the symmetric `a` (its column `i`) times `x`.
-fn row_dot(a: SparseColMatRef<'_, usize, f64>, i: usize, x: &[f64]) -> f64 {
-    let range = a.symbolic().col_ptr()[i]..a.symbolic().col_ptr()[i + 1];
-    (a.symbolic().row_idx()[range.clone()]
-        .iter()
-        .zip(&a.val()[range]))
-    .map(|(&j, &v)| v * x[j])
-    .sum()
 }
 
 /// X v_k and X a_k from X du, X v_k-1 and X a_k-1 by Newmark's update
