@@ -12,7 +12,7 @@ use super::newmark::{advance, Coefficients, Newmark};
 use super::products::Products;
 use super::work::dot;
 use super::State;
-use crate::contact::{ContactRecord, SparseRow};
+use crate::contact::SparseRow;
 use crate::error::{Error, Result};
 use crate::fem::assembly::{combine, SparseMatrix};
 use crate::fem::model::Model;
@@ -231,9 +231,4 @@ pub(super) fn algorithmic_dissipation(
         .map(|(row, (p1, p0))| row.iter().map(|&(i, b)| b * du[i]).sum::<f64>() * (p1 - p0))
         .sum();
     inertia + weight * (stiffness - load_change + contact)
-}
-
-/// p_n+1 per row of B from the step's records.
-pub(super) fn forces_per_row(model: &Model, records: &[ContactRecord]) -> Vec<f64> {
-    model.contacts.row_forces(records).collect()
 }

@@ -38,7 +38,7 @@ pub struct Simulation {
     /// The contact frames in the current configuration (u at t), evaluated once per
     /// step: for the gaps it reports and the rows of the next step.
     frames: Vec<Frame>,
-    /// The vectors of the last step (P_k, delta_hat, du, Rbar), in which the next
+    /// The vectors of the last step (P_k, delta_hat, du, Rbar, p_k), in which the next
     /// one writes its own: a step allocates none of them.
     buffers: StepBuffers,
 }
@@ -50,6 +50,8 @@ struct StepBuffers {
     delta_hat: Vec<f64>,
     du: Vec<f64>,
     rbar: Vec<f64>,
+    /// p_k per row of B.
+    forces: Vec<f64>,
 }
 
 impl Simulation {
@@ -163,6 +165,7 @@ impl Simulation {
             delta_hat,
             du,
             rbar,
+            ..
         } = &mut self.buffers;
         self.model.load_vector_into(t, load);
         let mut du = std::mem::take(du);
@@ -192,7 +195,9 @@ impl Simulation {
                 newmark::step(c, products, solver, state, &input, (&mut du, rbar))?
             }
         };
-        let forces = generalized_alpha::forces_per_row(&self.model, &solved.records);
+        let mut forces = std::mem::take(&mut self.buffers.forces);
+        forces.clear();
+        forces.extend(self.model.contacts.row_forces(&solved.records));
         let rows = self.solver.ops.operator.rows();
         let system = match &solved.carried {
             Carried::Rbar(rbar) => Some(products::Solved {
@@ -232,6 +237,7 @@ impl Simulation {
             self.buffers.rbar = rbar;
         }
         self.buffers.du = du;
+        self.buffers.forces = forces;
         Ok(self.finish(step, t, records, lcp))
     }
 
