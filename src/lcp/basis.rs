@@ -16,7 +16,8 @@
 //! the rounding the updates add to H does not reach the solution, and H is computed
 //! afresh when the variables exchanged since the last fresh H reach |J|.
 
-use super::{complementarity_residual, LcpSolution, LcpStatus};
+use super::{residual_of, row_sum_norm, LcpSolution, LcpStatus};
+use crate::linalg::dense::{column, times_into};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef};
 
@@ -38,12 +39,30 @@ pub struct BasisFactor {
     rhs: Vec<f64>,
     z: Vec<f64>,
     w: Vec<f64>,
+    /// |M|_inf of the M this factor belongs to (`None` until the first solution is
+    /// checked; `Some(None)` if M has a non-finite entry): a step whose contact set
+    /// did not change checks its solution against the same M as the step before.
+    m_norm: Option<Option<f64>>,
+    /// Scratch of [`Self::solve`] and [`Self::residual`]: z_J, the refinement's
+    /// residual and correction, M z.
+    z_j: Vec<f64>,
+    refine: Vec<f64>,
+    dz: Vec<f64>,
+    mz: Vec<f64>,
 }
 
 /// The exchanges of Judice and Pires' safeguard: block exchanges go on while the
 /// number of infeasible variables falls, or for this many more bases; then single
 /// exchanges (Murty's least-index rule, here the largest index) until it falls.
 const SAFEGUARD_TRIES: usize = 3;
+
+/// The Schur complement of a variable entering a basis, relative to the larger of
+/// the two terms it is the difference of, below which its column counts as
+/// dependent on the basis' ([`solve_by_dependent_exchanges`]): equal rows of W give
+/// about 1e-16; the reaction form takes rows dependent to 1e-8 of W's diagonal
+/// (`DEPENDENT_ROWS` of src/contact/condense.rs), whose complements are larger than
+/// this and enter.
+const DEPENDENT_PIVOT: f64 = 1e-10;
 
 /// Relative rounding of a basic point's entries (of z_J = -M_JJ^-1 q_J and of w
 /// = M z + q): a degenerate variable, zero in exact arithmetic, comes out as about
@@ -54,7 +73,7 @@ const SIGN_TOL: f64 = 1e3 * f64::EPSILON;
 /// Solves w = M z + q on the complementary basis with z_J basic for J = {j :
 /// `basic[j]`} and w basic elsewhere: M_JJ z_J = -q_J, z = 0 off J, w = M z + q off
 /// J and w_J = 0. Returns the solution (0 pivots) if z >= 0 and w >= 0 exactly and
-/// both its [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative
+/// both its [`complementarity_residual`](crate::lcp::complementarity_residual) and the error of M_JJ z_J = -q_J relative
 /// to max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`], else `None`
 /// (the basis is not that of a solution for this q). The second test rejects
 /// numerically singular M_JJ (as when lambda_1 and lambda_2 of one contact are
@@ -65,8 +84,8 @@ const SIGN_TOL: f64 = 1e3 * f64::EPSILON;
 /// If M is not n x n with n = `q.len()` = `basic.len()`.
 pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<LcpSolution> {
     let mut factor = None;
-    basic_point(m, q, basic, &mut factor);
-    let f = factor.as_ref().expect("just computed");
+    basic_point(m, q, basic, &mut factor, Singular::Refuse);
+    let f = factor.as_mut().expect("just computed");
     accept(m, q, f)
 }
 
@@ -112,33 +131,86 @@ pub fn solve_by_paired_exchanges(
     factor: &mut Option<BasisFactor>,
     opposite: &[usize],
 ) -> Option<LcpSolution> {
+    exchanges(m, q, basic, (bases, Singular::Refuse), factor, opposite)
+}
+
+/// [`solve_by_paired_exchanges`] on an LCP whose M may have linearly dependent
+/// columns within a basis, as the reaction form's M of a W that is only positive
+/// semidefinite (docs/method.md section 5.13: the two corners of a box on a face
+/// have equal tangent rows). A variable whose column is dependent on those already
+/// basic (its Schur complement against M_JJ within `DEPENDENT_PIVOT` of the
+/// cancellation, see [`BasisFactor`]) does not enter: it stays at zero with w_i =
+/// q_i + M_iJ z_J, which is zero where the dependent rows are consistent (a
+/// degenerate variable), where making both basic would give a singular M_JJ and no
+/// basic point at all. Variables enter one at a time, in increasing order, so the
+/// basis holds the first of a dependent set. [`BasisFactor::basis`] is the basis
+/// actually held.
+///
+/// # Panics
+/// As [`solve_by_paired_exchanges`].
+pub fn solve_by_dependent_exchanges(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    bases: usize,
+    factor: &mut Option<BasisFactor>,
+    opposite: &[usize],
+) -> Option<LcpSolution> {
+    exchanges(m, q, basic, (bases, Singular::Skip), factor, opposite)
+}
+
+/// How a basis with a singular block M_JJ is treated.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Singular {
+    /// Its inverse is not finite, or its basic point is rejected by [`accept`]:
+    /// the exchanges end ([`solve_by_paired_exchanges`]).
+    Refuse,
+    /// The variables whose columns are dependent on those basic before them do not
+    /// enter ([`solve_by_dependent_exchanges`]).
+    Skip,
+}
+
+/// The exchanges of [`solve_by_paired_exchanges`] and
+/// [`solve_by_dependent_exchanges`], on at most `bases` bases.
+fn exchanges(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    (bases, singular): (usize, Singular),
+    factor: &mut Option<BasisFactor>,
+    opposite: &[usize],
+) -> Option<LcpSolution> {
     let n = q.len();
     assert!(opposite.is_empty() || opposite.len() == n);
     let tol = sign_tolerance(q);
     let (mut best, mut tries) = (n + 1, SAFEGUARD_TRIES);
     let mut next = basic.to_vec();
     for _ in 0..bases {
-        basic_point(m, q, &next, factor);
-        let f = factor.as_ref().expect("just computed");
+        basic_point(m, q, &next, factor, singular);
+        let f = factor.as_mut().expect("just computed");
         let wrong = |i: usize| (if f.basic[i] { f.z[i] } else { f.w[i] }) < -tol;
         let infeasible = (0..n).filter(|&i| wrong(i)).count();
         if infeasible == 0 {
             return accept(m, q, f);
         }
-        next.copy_from_slice(&f.basic);
         if infeasible < best || tries > 0 {
             if infeasible < best {
                 (best, tries) = (infeasible, SAFEGUARD_TRIES);
             } else {
                 tries -= 1;
             }
+            next.copy_from_slice(&f.basic);
             for (i, b) in next.iter_mut().enumerate() {
                 if wrong(i) {
                     *b = !*b;
                 }
             }
         } else {
-            let i = (0..n).rev().find(|&i| wrong(i)).expect("infeasible");
+            // not one requested but left out as dependent (Singular::Skip; the basis
+            // held is the one requested otherwise): flipping it again changes nothing
+            let refused = |i: usize| next[i] && !f.basic[i];
+            let i = (0..n).rev().find(|&i| wrong(i) && !refused(i))?;
+            next.copy_from_slice(&f.basic);
             next[i] = !next[i];
         }
         // never both of an opposite pair basic
@@ -158,6 +230,12 @@ pub fn solve_by_paired_exchanges(
 }
 
 impl BasisFactor {
+    /// The basis whose M_JJ^-1 this holds (one flag per variable, z_j basic): the
+    /// last one [`solve_by_paired_exchanges`] tried.
+    pub fn basis(&self) -> &[bool] {
+        &self.basic
+    }
+
     /// An empty factor for n variables (J empty, H 0 x 0).
     fn empty(n: usize) -> Self {
         BasisFactor {
@@ -169,6 +247,11 @@ impl BasisFactor {
             rhs: Vec::new(),
             z: vec![0.0; n],
             w: vec![0.0; n],
+            m_norm: None,
+            z_j: Vec::new(),
+            refine: Vec::new(),
+            dz: Vec::new(),
+            mz: Vec::new(),
         }
     }
 
@@ -200,6 +283,22 @@ impl BasisFactor {
         if self.basic == basic {
             return;
         }
+        let Some((leaving, entering)) = self.changes(basic) else {
+            self.fresh(m, basic);
+            return;
+        };
+        if !self.exchange(m, &leaving, &entering) {
+            self.fresh(m, basic);
+            return;
+        }
+        self.basic.copy_from_slice(basic);
+        self.updated += leaving.len() + entering.len();
+    }
+
+    /// The variables leaving J and those entering it on the way to `basic`, or
+    /// `None` when H is better computed afresh: they outnumber a third of J, or the
+    /// variables exchanged since the last fresh H would reach |J|.
+    fn changes(&self, basic: &[bool]) -> Option<(Vec<usize>, Vec<usize>)> {
         let leaving: Vec<usize> = (0..basic.len())
             .filter(|&i| self.basic[i] && !basic[i])
             .collect();
@@ -208,12 +307,7 @@ impl BasisFactor {
             .collect();
         let r = leaving.len() + entering.len();
         let size = self.index.len().max(basic.iter().filter(|&&b| b).count());
-        if 3 * r > size || self.updated + r >= size || !self.exchange(m, &leaving, &entering) {
-            self.fresh(m, basic);
-            return;
-        }
-        self.basic.copy_from_slice(basic);
-        self.updated += r;
+        (3 * r <= size && self.updated + r < size).then_some((leaving, entering))
     }
 
     /// The bordered updates of H for `leaving` and `entering` (module documentation);
@@ -268,50 +362,172 @@ impl BasisFactor {
         finite(self.h.as_ref())
     }
 
-    /// z_J = -H q_J refined once against M_JJ, z = 0 off J; w = M z + q off J,
-    /// w_J = 0.
-    fn solve(&mut self, m: MatRef<'_, f64>, q: &[f64]) {
-        let j = &self.index;
-        let nj = j.len();
-        self.rhs.clear();
-        self.rhs.extend(j.iter().map(|&i| -q[i]));
-        self.z.fill(0.0);
-        // z_J = H rhs, then z_J += H (rhs - M_JJ z_J)
-        let z_j = times(self.h.as_ref(), &self.rhs);
-        for (a, &i) in j.iter().enumerate() {
-            self.z[i] = z_j[a];
+    /// [`Self::move_to`] for [`Singular::Skip`]: the variables leaving J by the
+    /// block formula, then those entering one at a time ([`Self::enter`]), or afresh
+    /// ([`Self::fresh_skipping`]) by the same rules as [`Self::move_to`]. The basis
+    /// held may then lack some variables of `basic`.
+    fn move_skipping(&mut self, m: MatRef<'_, f64>, basic: &[bool]) {
+        if self.basic == basic {
+            return;
         }
-        let residual: Vec<f64> = (0..nj)
-            .map(|a| self.rhs[a] - j.iter().map(|&k| m[(j[a], k)] * self.z[k]).sum::<f64>())
+        let Some((leaving, entering)) = self.changes(basic) else {
+            self.fresh_skipping(m, basic);
+            return;
+        };
+        if !self.exchange(m, &leaving, &[]) {
+            self.fresh_skipping(m, basic);
+            return;
+        }
+        for &i in &leaving {
+            self.basic[i] = false;
+        }
+        self.updated += leaving.len();
+        for i in entering {
+            if !self.enter(m, i) {
+                self.fresh_skipping(m, basic);
+                return;
+            }
+        }
+    }
+
+    /// H afresh for [`Singular::Skip`]: from the empty basis, the variables of
+    /// `basic` entered one at a time in increasing order ([`Self::enter`]).
+    fn fresh_skipping(&mut self, m: MatRef<'_, f64>, basic: &[bool]) {
+        self.fresh(m, &vec![false; basic.len()]);
+        for i in (0..basic.len()).filter(|&i| basic[i]) {
+            // a non-finite H gives a non-finite basic point, which `accept` refuses
+            self.enter(m, i);
+        }
+        self.updated = 0;
+    }
+
+    /// Variable i enters J unless its column is dependent on J's: with u = H M_Ji,
+    /// v^T = M_iJ H and the Schur complement s = M_ii - M_iJ u, it stays out when |s|
+    /// <= [`DEPENDENT_PIVOT`] max(|M_ii|, |M_iJ u|) (s is then the cancellation's
+    /// rounding), else H is bordered by the one-variable case of the module
+    /// documentation. False if the bordered H is not finite.
+    fn enter(&mut self, m: MatRef<'_, f64>, i: usize) -> bool {
+        let k = &self.index;
+        let b: Vec<f64> = k.iter().map(|&j| m[(j, i)]).collect();
+        let c: Vec<f64> = k.iter().map(|&j| m[(i, j)]).collect();
+        let mut u = Vec::with_capacity(k.len());
+        times_into(self.h.as_ref(), &b, &mut u);
+        // v = H^T c, entry by entry in the order of H's rows
+        let v: Vec<f64> = (0..k.len())
+            .map(|col| {
+                (column(self.h.as_ref(), col).iter().zip(&c))
+                    .map(|(h, c)| h * c)
+                    .sum()
+            })
             .collect();
-        let dz = times(self.h.as_ref(), &residual);
+        let cu: f64 = c.iter().zip(&u).map(|(c, u)| c * u).sum();
+        let s = m[(i, i)] - cu;
+        if s.abs() <= DEPENDENT_PIVOT * m[(i, i)].abs().max(cu.abs()) {
+            return true;
+        }
+        let nk = k.len();
+        let h = &self.h;
+        self.h = Mat::from_fn(nk + 1, nk + 1, |a, b| match (a < nk, b < nk) {
+            (true, true) => h[(a, b)] + u[a] * v[b] / s,
+            (true, false) => -u[a] / s,
+            (false, true) => -v[b] / s,
+            (false, false) => 1.0 / s,
+        });
+        self.position[i] = nk;
+        self.index.push(i);
+        self.basic[i] = true;
+        self.updated += 1;
+        finite(self.h.as_ref())
+    }
+
+    /// z_J = -H q_J refined once against M_JJ, z = 0 off J; w = M z + q off J,
+    /// w_J = 0 (in the factor's vectors: no allocation).
+    fn solve(&mut self, m: MatRef<'_, f64>, q: &[f64]) {
+        let Self {
+            basic,
+            index: j,
+            h,
+            rhs,
+            z,
+            w,
+            z_j,
+            refine,
+            dz,
+            ..
+        } = self;
+        rhs.clear();
+        rhs.extend(j.iter().map(|&i| -q[i]));
+        z.fill(0.0);
+        // z_J = H rhs, then z_J += H (rhs - M_JJ z_J)
+        times_into(h.as_ref(), rhs, z_j);
         for (a, &i) in j.iter().enumerate() {
-            self.z[i] += dz[a];
+            z[i] = z_j[a];
+        }
+        refine.clear();
+        refine.extend(
+            (j.iter().zip(rhs.iter()))
+                .map(|(&ja, r)| r - j.iter().map(|&k| m[(ja, k)] * z[k]).sum::<f64>()),
+        );
+        times_into(h.as_ref(), refine, dz);
+        for (a, &i) in j.iter().enumerate() {
+            z[i] += dz[a];
         }
         for i in 0..q.len() {
-            self.w[i] = if self.basic[i] {
+            w[i] = if basic[i] {
                 0.0
             } else {
-                q[i] + j.iter().map(|&k| m[(i, k)] * self.z[k]).sum::<f64>()
+                q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()
             };
         }
+    }
+
+    /// [`super::complementarity_residual`] of (z, w) with z zero off J: |M|_inf is
+    /// computed once per M ([`Self::m_norm`]), and M z from the columns of J alone, in
+    /// increasing order (the terms left out are products with z_j = 0, which leave
+    /// the sums unchanged bit for bit).
+    fn residual(&mut self, m: MatRef<'_, f64>, q: &[f64], z: &[f64], w: &[f64]) -> f64 {
+        let Some(m_norm) = *self.m_norm.get_or_insert_with(|| row_sum_norm(m)) else {
+            return f64::INFINITY;
+        };
+        let mz = &mut self.mz;
+        mz.clear();
+        mz.resize(q.len(), 0.0);
+        for (k, _) in self.basic.iter().enumerate().filter(|(_, &b)| b) {
+            let zk = z[k];
+            for (mz_i, m_ik) in mz.iter_mut().zip(column(m, k)) {
+                *mz_i += m_ik * zk;
+            }
+        }
+        residual_of(m_norm, q, z, w, |i| mz[i])
     }
 }
 
 /// The basic point of the complementary basis `basic` in `factor` (z, w and H of
 /// this basis): z_J = -M_JJ^-1 q_J, z = 0 off J, w = M z + q off J and w_J = 0;
 /// H moved from the basis `factor` holds for this M, or computed afresh.
-fn basic_point(m: MatRef<'_, f64>, q: &[f64], basic: &[bool], factor: &mut Option<BasisFactor>) {
+fn basic_point(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    basic: &[bool],
+    factor: &mut Option<BasisFactor>,
+    singular: Singular,
+) {
     let n = q.len();
     assert!(m.nrows() == n && m.ncols() == n && basic.len() == n);
     let f = match factor {
         Some(f) if f.basic.len() == n => {
-            f.move_to(m, basic);
+            match singular {
+                Singular::Refuse => f.move_to(m, basic),
+                Singular::Skip => f.move_skipping(m, basic),
+            }
             f
         }
         _ => {
             let f = factor.insert(BasisFactor::empty(n));
-            f.fresh(m, basic);
+            match singular {
+                Singular::Refuse => f.fresh(m, basic),
+                Singular::Skip => f.fresh_skipping(m, basic),
+            }
             f
         }
     };
@@ -321,25 +537,25 @@ fn basic_point(m: MatRef<'_, f64>, q: &[f64], basic: &[bool], factor: &mut Optio
 /// The basic point (z, w) of `f` as a solution if z >= 0, w >= 0 and both its
 /// [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative to
 /// max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`].
-fn accept(m: MatRef<'_, f64>, q: &[f64], f: &BasisFactor) -> Option<LcpSolution> {
+fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolution> {
     let tol = sign_tolerance(q);
     if !f.z.iter().chain(&f.w).all(|&x| x >= -tol) {
         return None;
     }
     // the entries within rounding of zero are zero (degenerate variables)
     let clip = |v: &[f64]| -> Vec<f64> { v.iter().map(|&x| x.max(0.0)).collect() };
-    let (z, w) = (&clip(&f.z), &clip(&f.w));
+    let (z, w) = (clip(&f.z), clip(&f.w));
     let j = &f.index;
     let q_scale = q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()));
     let equation = j
         .iter()
         .map(|&i| (q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()).abs())
         .fold(0.0_f64, f64::max);
-    let residual = complementarity_residual(m, q, z, w);
+    let residual = f.residual(m, q, &z, &w);
     let accept = super::Lemke::ACCEPT_RESIDUAL;
-    (residual <= accept && equation <= accept * q_scale).then(|| LcpSolution {
-        z: z.to_vec(),
-        w: w.to_vec(),
+    (residual <= accept && equation <= accept * q_scale).then_some(LcpSolution {
+        z,
+        w,
         status: LcpStatus::Solved,
         pivots: 0,
         residual,
@@ -351,17 +567,6 @@ fn accept(m: MatRef<'_, f64>, q: &[f64], f: &BasisFactor) -> Option<LcpSolution>
 /// exact arithmetic), and are returned as zero.
 fn sign_tolerance(q: &[f64]) -> f64 {
     SIGN_TOL * q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()))
-}
-
-/// h x in plain loops.
-fn times(h: MatRef<'_, f64>, x: &[f64]) -> Vec<f64> {
-    let mut y = vec![0.0; h.nrows()];
-    for (j, &xj) in x.iter().enumerate() {
-        for (i, yi) in y.iter_mut().enumerate() {
-            *yi += h[(i, j)] * xj;
-        }
-    }
-    y
 }
 
 /// All entries finite.
