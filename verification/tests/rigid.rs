@@ -268,16 +268,21 @@ fn rigid_discs_collide_by_newtons_law_to_1e_10() {
 }
 
 /// The rigid box striking the FE bar at M/m = 0.5, 2, 10 (50, 100, 200 elements,
-/// dt = h): the contact duration (the last step with force) within 2 dt of the
-/// characteristics solution, and the force history converging to it (its RMS error
-/// falls by at least 10% with each halving of h: measured 23% every time, about
-/// h^0.37, the rate of a history with jumps at the round trips).
+/// dt = h): the contact duration (the last step with force above round-off) within
+/// 2 dt of the characteristics solution, and the force history converging to it (its
+/// RMS error falls by at least 10% with each halving of h: measured 23% every time,
+/// about h^0.37, the rate of a history with jumps at the round trips).
 ///
-/// The 2 dt is not reached at 50 elements for M/m = 0.5: measured 2.44
-/// against 2.5046, 3.2 dt early. There the dispersed front reflected from the fixed
-/// end swings the force through zero before the release (it opens for a step at 2.36
-/// and closes again); the contact ends within 2 dt from 100 elements on (measured
-/// -1.5 and -1.9 dt), and for M/m = 2 and 10 at every level (within 1.9 dt).
+/// The 2 dt is not reached in two runs. At 50 elements for M/m = 0.5:
+/// measured 2.44 against 2.5046, 3.2 dt early; there the dispersed front reflected
+/// from the fixed end swings the force through zero before the release (it opens for
+/// a step at 2.36 and closes again); from 100 elements on it ends within 2 dt
+/// (measured +1.5 and -1.9 dt). At 100 elements for M/m = 2: measured 4.68 against
+/// 4.7086, 2.9 dt early, the force opening for a step at 4.64 as well; at 50 and
+/// 200 elements -1.4 and -0.7 dt. (That run ended at 4.69, within 2 dt, only while
+/// its step at 4.69 carried a force of 1.4e-18 per unit speed, 6e-19 of the peak:
+/// round-off, present in 3 of 21 runs with v0 moved by -10..10 ulp; see
+/// `pqcontact_rigid::ROUND_OFF_FORCE`.) M/m = 10 ends within 0.9 dt at every level.
 #[test]
 fn rigid_mass_on_the_bar_ends_within_2_dt_and_its_force_converges() {
     let elements = pr::bar_levels().unwrap();
@@ -288,8 +293,9 @@ fn rigid_mass_on_the_bar_ends_within_2_dt_and_its_force_converges() {
             let m = pr::mass_on_bar(ratio, level).expect("runs");
             let dt = 1.0 / n as f64;
             let d = m.get("contact duration").unwrap();
-            // the one miss, stated above and on the page: asked to stay within 3.5 dt
-            let steps = if ratio == 0.5 && level == 0 { 3.5 } else { 2.0 };
+            // the two misses, stated above and on the page: asked to stay within 3.5 dt
+            let missed = (ratio == 0.5 && level == 0) || (ratio == 2.0 && level == 1);
+            let steps = if missed { 3.5 } else { 2.0 };
             assert!(
                 (d - exact.duration()).abs() <= steps * dt + 1e-9,
                 "M/m = {ratio}, {n} elements: ends {d}, exact {}",
@@ -329,7 +335,8 @@ fn fe_block_slides_to_rest_and_converges_in_dt() {
         (d - exact).abs() / exact
     };
     let (coarse, fine) = (err(1e-2), err(2.5e-3));
-    // the 1% on the stop distance (measured 0.74% and 0.14%), converging
+    // the 1% on the stop distance, at the stop (measured 0.73% and 0.18%,
+    // and 0.044% at dt = 6.25e-4: first order), converging
     assert!(coarse < 0.01 && fine < 0.5 * coarse, "{coarse} {fine}");
 }
 

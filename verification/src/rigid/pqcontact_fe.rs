@@ -137,16 +137,25 @@ fn penetration(r: &StepReport) -> f64 {
 }
 
 /// The block sliding to rest at time step `dt`: stop time (first step with mean
-/// v_x <= 1e-3 v0) and distance (mean x displacement at 1.5 stop times).
+/// v_x <= 1e-3 v0) and distance (mean x displacement at that step), run to 1.5 stop
+/// times (the penetration over all of it).
+///
+/// The distance is taken at the stop, not at the end: after the stop the elastic
+/// block rattles on its two massless contact nodes (its unresolved vibration, which
+/// the trapezoidal rule does not damp, swings v_y by 0.1 m/s at dt = 2.5e-3), and
+/// walks by millimetres in a direction round-off decides. Measured at dt = 2.5e-3
+/// over 61 runs with v0 moved by -30..30 ulp: the distance error at the end spread
+/// over 5.1e-5..5.4e-3 (1.1e-2 in one run of another summation order), at the stop
+/// over 1.8290e-3..1.8364e-3.
 pub fn slide(dt: f64) -> Result<Measured> {
     let text = block_scene(dt, 1.5 * SLIDE.stop_time(), SLIDE.v0, SLIDE.mu, 0.0, false);
-    let (mut stop, mut pen, mut x) = (f64::NAN, 0.0f64, 0.0);
+    let (mut stop, mut pen, mut x) = (f64::NAN, 0.0f64, f64::NAN);
     let wall = run(&text, |v, u, r| {
         pen = pen.max(penetration(r));
         if stop.is_nan() && r.step > 0 && mean(v) <= 1e-3 * SLIDE.v0 {
             stop = r.t;
+            x = mean(u);
         }
-        x = mean(u);
     })?;
     Ok(Measured::timed(wall, pen)
         .with("stop time", stop)

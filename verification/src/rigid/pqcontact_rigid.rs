@@ -415,14 +415,22 @@ pub fn bar_levels() -> Result<[usize; 3]> {
     ])
 }
 
+/// A contact force below this share of the exact peak is round-off, not contact
+/// (the bar's duration, [`mass_on_bar`]). At M/m = 2 and 100 elements the step after
+/// the release carried 1.4e-18 per unit speed on one node (6e-19 of the peak) in
+/// 3 of 21 runs with v0 moved by -10..10 ulp and none in the other 18: counted as
+/// force, it moved the end by a step whichever way round-off fell. The smallest
+/// force of a real contact step is 4e-4 of the peak (M/m = 2, 50 elements).
+const ROUND_OFF_FORCE: f64 = 1e-12;
+
 /// The rigid box striking the elastic Q4 bar (scenes/rigid/mass_on_bar.toml: unit
 /// bar, rho A L = 1, c = 1, fixed far end, impact at v0 = 0.01) with mass `ratio`
 /// rho A L, the bar in the level's `elements` (dt = h, Courant 1) until 0.5 after
 /// the exact separation. The problem is linear in v0, so forces and velocities are
 /// reported per unit impact speed, against [`problems::mass_on_bar`] (v0 = 1): the
-/// contact duration (the last step that carries force: near the release the FE
-/// bar's dispersed force crosses zero at round-off level, and a one-step opening
-/// there is not the end of the impact), the mass's velocity toward the bar after,
+/// contact duration (the last step that carries force above [`ROUND_OFF_FORCE`]:
+/// near the release the FE bar's dispersed force crosses zero, and a one-step
+/// opening there is not the end of the impact), the mass's velocity toward the bar after,
 /// the peak force, and the force history's RMS error over the exact contact
 /// relative to the exact peak.
 pub fn mass_on_bar(ratio: f64, level: usize) -> Result<Measured> {
@@ -444,12 +452,13 @@ pub fn mass_on_bar(ratio: f64, level: usize) -> Result<Measured> {
         run.column("impact.mass.v0.normal_force")?,
         run.column("impact.mass.v1.normal_force")?,
     );
+    let peak_exact = problems::peak_force(&exact);
     let (mut duration, mut peak) = (f64::NAN, 0.0f64);
     let (mut sq, mut n) = (0.0, 0usize);
     for ((&t, &a), &b) in t.iter().zip(f0).zip(f1).skip(1) {
         // p_n is negative in compression
         let force = -(a + b) / v0;
-        if force > 0.0 {
+        if force > ROUND_OFF_FORCE * peak_exact {
             duration = t;
             peak = peak.max(force);
         }
@@ -458,7 +467,6 @@ pub fn mass_on_bar(ratio: f64, level: usize) -> Result<Measured> {
             n += 1;
         }
     }
-    let peak_exact = problems::peak_force(&exact);
     Ok(run
         .measured()
         .with("contact duration", duration)
