@@ -193,13 +193,11 @@ pub(super) fn advance(
 }
 
 /// The update after the contact solve (docs/method.md section 3): a_k and v_k by
-/// [`Coefficients::advance`], u_k = u_k-1 + du.
+/// [`Coefficients::advance`], u_k = u_k-1 + du, in one pass.
 pub(super) fn update(c: &Coefficients, state: &mut State, du: &[f64]) {
     let State { u, v, a, .. } = state;
-    for ((v, a), d) in v.iter_mut().zip(a.iter_mut()).zip(du) {
+    for (((u, v), a), d) in u.iter_mut().zip(v.iter_mut()).zip(a.iter_mut()).zip(du) {
         (*v, *a) = c.advance(*d, *v, *a);
-    }
-    for (u, d) in u.iter_mut().zip(du) {
         *u += d;
     }
 }

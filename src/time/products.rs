@@ -9,7 +9,6 @@
 //! A diagonal (lumped) M keeps its diagonal instead of M v and M a.
 
 use super::newmark::Coefficients;
-use super::work::dot;
 use super::{LcpRecord, State, StepReport, Work};
 use crate::contact::{ContactRecord, SparseRow};
 use crate::fem::assembly::{diagonal_block, mul_add, row_dot};
@@ -109,17 +108,27 @@ impl Products {
         }
     }
 
-    /// v^T M v / 2 of the current state (velocity `v`).
-    pub fn kinetic_energy(&self, v: &[f64]) -> f64 {
+    /// v^T M v / 2 and u^T K u / 2 of the current state, in one pass: each sum
+    /// keeps its own order (that of `Iterator::sum`, from -0.0), the two chains of
+    /// additions side by side.
+    pub fn energies(&self, state: &State) -> (f64, f64) {
+        let (mut kinetic, mut strain) = (-0.0, -0.0);
+        let strained = self.now.ku.iter().zip(&state.u);
         match &self.lumped_mass {
-            Some(m) => 0.5 * (m.iter().zip(v)).map(|(m, v)| m * v * v).sum::<f64>(),
-            None => 0.5 * dot(&self.now.mv, v),
+            Some(m) => {
+                for ((m, v), (ku, u)) in m.iter().zip(&state.v).zip(strained) {
+                    kinetic += m * v * v;
+                    strain += ku * u;
+                }
+            }
+            None => {
+                for ((mv, v), (ku, u)) in self.now.mv.iter().zip(&state.v).zip(strained) {
+                    kinetic += mv * v;
+                    strain += ku * u;
+                }
+            }
         }
-    }
-
-    /// u^T K u / 2 of the current state (displacement `u`).
-    pub fn strain_energy(&self, u: &[f64]) -> f64 {
-        0.5 * dot(&self.now.ku, u)
+        (0.5 * kinetic, 0.5 * strain)
     }
 
     /// The report of step `step` ending in `state`, its energies from these products
@@ -132,13 +141,14 @@ impl Products {
         lcp: Option<LcpRecord>,
         work: Work,
     ) -> StepReport {
+        let (kinetic_energy, strain_energy) = self.energies(state);
         StepReport {
             step,
             t: state.t,
             contacts,
             lcp,
-            kinetic_energy: self.kinetic_energy(&state.v),
-            strain_energy: self.strain_energy(&state.u),
+            kinetic_energy,
+            strain_energy,
             work,
         }
     }
