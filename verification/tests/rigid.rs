@@ -277,7 +277,7 @@ fn rigid_discs_collide_by_newtons_law_to_1e_10() {
 /// measured 2.44 against 2.5046, 3.2 dt early; there the dispersed front reflected
 /// from the fixed end swings the force through zero before the release (it opens for
 /// a step at 2.36 and closes again); from 100 elements on it ends within 2 dt
-/// (measured +1.5 and -1.9 dt). At 100 elements for M/m = 2: measured 4.68 against
+/// (measured -1.5 and -1.9 dt). At 100 elements for M/m = 2: measured 4.68 against
 /// 4.7086, 2.9 dt early, the force opening for a step at 4.64 as well; at 50 and
 /// 200 elements -1.4 and -0.7 dt. (That run ended at 4.69, within 2 dt, only while
 /// its step at 4.69 carried a force of 1.4e-18 per unit speed, 6e-19 of the peak:

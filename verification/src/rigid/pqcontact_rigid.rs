@@ -419,8 +419,10 @@ pub fn bar_levels() -> Result<[usize; 3]> {
 /// (the bar's duration, [`mass_on_bar`]). At M/m = 2 and 100 elements the step after
 /// the release carried 1.4e-18 per unit speed on one node (6e-19 of the peak) in
 /// 3 of 21 runs with v0 moved by -10..10 ulp and none in the other 18: counted as
-/// force, it moved the end by a step whichever way round-off fell. The smallest
-/// force of a real contact step is 4e-4 of the peak (M/m = 2, 50 elements).
+/// force, it moved the end by a step whichever way round-off fell. At M/m = 0.5
+/// and 100 elements forces of 3e-18..1e-17 per unit speed after the release at
+/// 2.49 moved its end to 2.52 (+1.5 dt instead of -1.5 dt). The smallest force of
+/// a real contact step is 4e-4 of the peak (M/m = 2, 50 elements).
 const ROUND_OFF_FORCE: f64 = 1e-12;
 
 /// The rigid box striking the elastic Q4 bar (scenes/rigid/mass_on_bar.toml: unit
