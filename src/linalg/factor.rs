@@ -30,6 +30,9 @@ pub struct Factor {
     symbolic: Arc<SymbolicCholesky<usize>>,
     /// The ordering of `symbolic`: [`Ordering::Amd`] or [`Ordering::NestedDissection`].
     ordering: Ordering,
+    /// The unknowns numbered last, after the others ([`Self::with_last`]); 0 for a
+    /// plain fill-reducing ordering.
+    last: usize,
     /// The values of L, in the layout of `symbolic`.
     values: Vec<f64>,
     /// The workspace of the last supernodal substitution and its number of
@@ -161,21 +164,40 @@ impl Factor {
         a: SparseColMatRef<'_, usize, f64>,
         ordering: Ordering,
     ) -> Result<Self, FactorError> {
-        let (symbolic, ordering) = crate::linalg::ordering::analyse(a.symbolic(), ordering)
+        Self::with_last(a, ordering, &[])
+    }
+
+    /// Factors `a` with the unknowns `last` (original indices, ascending, without
+    /// repeats) numbered after all others, which `ordering` orders on the graph they
+    /// span: every column L^-1 P e_i of an i in `last` is then zero above row
+    /// n - last.len() ([`Self::unit_forward_columns`]).
+    ///
+    /// # Panics
+    /// If an index of `last` is not below n.
+    pub fn with_last(
+        a: SparseColMatRef<'_, usize, f64>,
+        ordering: Ordering,
+        last: &[usize],
+    ) -> Result<Self, FactorError> {
+        debug_assert!(
+            last.windows(2).all(|w| w[0] < w[1]),
+            "ascending, no repeats"
+        );
+        let (symbolic, ordering) = crate::linalg::ordering::analyse(a.symbolic(), ordering, last)
             .map_err(|_| FactorError::TooLarge)?;
-        Self::numeric(Arc::new(symbolic), ordering, a)
+        Self::numeric(Arc::new(symbolic), (ordering, last.len()), a)
     }
 
     /// Factors `a`, of the same pattern as the matrix this factor came from, reusing
     /// its symbolic analysis (ordering and elimination tree).
     pub(crate) fn refactor(&self, a: SparseColMatRef<'_, usize, f64>) -> Result<Self, FactorError> {
-        Self::numeric(self.symbolic.clone(), self.ordering, a)
+        Self::numeric(self.symbolic.clone(), (self.ordering, self.last), a)
     }
 
     /// The numeric factorisation of `a` on the analysis `symbolic`.
     fn numeric(
         symbolic: Arc<SymbolicCholesky<usize>>,
-        ordering: Ordering,
+        (ordering, last): (Ordering, usize),
         a: SparseColMatRef<'_, usize, f64>,
     ) -> Result<Self, FactorError> {
         let mut values = vec![0.0; symbolic.len_val()];
@@ -195,6 +217,7 @@ impl Factor {
         Ok(Self {
             symbolic,
             ordering,
+            last,
             values,
             scratch: Spare::default(),
         })
@@ -204,6 +227,12 @@ impl Factor {
     /// [`Ordering::NestedDissection`]).
     pub fn ordering(&self) -> Ordering {
         self.ordering
+    }
+
+    /// How many unknowns are numbered last ([`Self::with_last`]); 0 for a plain
+    /// fill-reducing ordering.
+    pub fn last(&self) -> usize {
+        self.last
     }
 
     pub fn n(&self) -> usize {
@@ -370,6 +399,12 @@ impl Factor {
             }
         }
         out
+    }
+
+    /// Stored entries of the columns L^-1 P e_i for the original indices `dofs` (as
+    /// [`Self::unit_forward_columns`] keeps them: the condensation's nnz(Y)).
+    pub fn unit_forward_nnz(&self, dofs: &[usize]) -> usize {
+        self.unit_forward_columns(dofs).nnz()
     }
 
     /// x <- L^-1 x supernode by supernode, skipping those whose block of x is zero
