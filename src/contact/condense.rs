@@ -112,6 +112,11 @@ impl Condensation {
         self.dofs.len()
     }
 
+    /// The candidate free dofs, ascending (column k of Y is `candidate_dofs()[k]`).
+    pub fn candidate_dofs(&self) -> &[usize] {
+        &self.dofs
+    }
+
     /// Stored entries of Y = L^-1 P E_c, the per-step traffic of the contact dofs.
     pub fn contact_columns_nnz(&self) -> usize {
         self.y.nnz()

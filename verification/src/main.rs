@@ -122,8 +122,9 @@ enum Command {
         json: bool,
     },
     /// The fill-reducing ordering of K0bar_ff on a punch scene at n x n elements:
-    /// AMD against nested dissection (entries of L, factorisation, median solve)
-    /// and which one the factor keeps.
+    /// AMD against nested dissection (entries of L and of the condensation's Y,
+    /// factorisation, median solve), optionally each with the contact dofs last,
+    /// and which one the condensation keeps.
     Ordering {
         /// Punch scene with one block [default: scenes/punch_friction.toml].
         scene: Option<PathBuf>,
@@ -139,6 +140,10 @@ enum Command {
         /// Only this ordering [default: both].
         #[arg(long, value_enum)]
         only: Option<FillOrdering>,
+        /// Also each ordering with the candidate contact dofs numbered last (the
+        /// condensation's Y = L^-1 P E_c in the last n_c rows, more fill in L).
+        #[arg(long)]
+        contact_last: bool,
         /// Also factor the same matrix with CHOLMOD, its default ordering and its
         /// best (references/cholmod_solve.py; needs the scikit-fem venv of
         /// references/regenerate.sh, skipped with the reason otherwise); with
@@ -231,6 +236,7 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             repeats,
             solves,
             only,
+            contact_last,
             cholmod,
             json,
         } => {
@@ -241,6 +247,7 @@ fn run(cli: Cli) -> pqcontact::error::Result<()> {
             };
             let study = OrderingStudy {
                 orderings,
+                contact_last,
                 repeats,
                 solves,
                 cholmod,
@@ -360,6 +367,7 @@ fn scale_study(
 /// whether CHOLMOD factors the same matrix too.
 struct OrderingStudy {
     orderings: Vec<Ordering>,
+    contact_last: bool,
     repeats: usize,
     solves: Option<usize>,
     cholmod: bool,
@@ -378,8 +386,8 @@ fn ordering_study(
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     if !json {
         println!("## {file}: fill-reducing ordering of K0bar_ff (wall clock)\n");
-        println!("| n x n | free dofs | ordering | nnz(L) stored | nnz(L) by column | supernodal | analysis + factorisation | one solve | kept |");
-        println!("|---|---|---|---|---|---|---|---|---|");
+        println!("| n x n | free dofs | contact dofs | ordering | nnz(L) stored | nnz(L) by column | nnz(Y) | nnz(L) + nnz(Y) | supernodal | analysis + factorisation | one solve | kept |");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
     let (mut points, mut cholmods) = (Vec::new(), Vec::new());
     for &n in sizes {
@@ -388,17 +396,21 @@ fn ordering_study(
             &file,
             n,
             &study.orderings,
+            study.contact_last,
             study.repeats,
             study.solves,
         )?;
         for p in &ours {
             if !json {
                 println!(
-                    "| {n} x {n} | {} | {} | {} | {} | {} | {:.3} s | {:.1} us | {} |",
+                    "| {n} x {n} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} s | {:.1} us | {} |",
                     p.free_dofs,
+                    p.contact_dofs,
                     p.ordering,
                     p.factor_nnz,
                     p.column_nnz,
+                    p.contact_columns_nnz,
+                    p.factor_nnz + p.contact_columns_nnz,
                     p.supernodal,
                     p.factor_s,
                     p.solve_s * 1e6,
@@ -421,7 +433,7 @@ fn ordering_study(
                 };
                 if !json {
                     println!(
-                        "| {n} x {n} | {} | CHOLMOD {} (scikit-sparse {}) | | {} | | {:.3} s | {:.1} us | |",
+                        "| {n} x {n} | {} | | CHOLMOD {} (scikit-sparse {}) | | {} | | | | {:.3} s | {:.1} us | |",
                         c.free_dofs,
                         c.ordering,
                         c.versions.get("scikit-sparse").map_or("?", String::as_str),

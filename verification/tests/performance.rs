@@ -213,6 +213,7 @@ fn cholmod_factors_the_same_matrix() {
         scene,
         10,
         &[pqcontact::linalg::factor::Ordering::Amd],
+        false,
         1,
         None,
     )

@@ -46,3 +46,40 @@ fn two_blocks_are_refused() {
     let err = scale::measure(&raw, &path, 4, 1).expect_err("two blocks");
     assert!(err.to_string().contains("exactly one block"), "{err}");
 }
+
+/// The ordering study with the contact dofs last (`ordering --contact-last`) at
+/// 10 x 10: the plain orderings and the trailing ones factor the same matrix
+/// (|K0bar_ff^-1 1| agrees to 1e-12 relative: the orders of elimination differ, a
+/// condition number of at most 1e4 at 210 dofs), the trailing ones confine Y to the
+/// dense triangle of the last 21 rows (n_c (n_c + 1)/2 = 231 entries: the top of a
+/// connected block couples every candidate to every other through the interior)
+/// for more entries of L, and the condensation keeps the plain AMD factor (below
+/// FEWEST_ND_FROM dofs) with the contact dofs not last.
+#[test]
+fn contact_dofs_last_confine_y() {
+    use pqcontact::linalg::factor::Ordering;
+    use pqcontact_verification::ordering;
+    let (raw, file) = shipped();
+    let orderings = [Ordering::Amd, Ordering::NestedDissection];
+    let points = ordering::compare(&raw, &file, 10, &orderings, true, 1, Some(1)).expect("runs");
+    assert_eq!(points.len(), 4);
+    let norm = points[0].solution_norm;
+    for pair in points.chunks(2) {
+        let (plain, last) = (&pair[0], &pair[1]);
+        assert!(!plain.contact_last && last.contact_last, "{pair:?}");
+        assert_eq!(last.contact_dofs, 21);
+        assert_eq!(last.contact_columns_nnz, 21 * 22 / 2, "{last:?}");
+        assert!(
+            plain.contact_columns_nnz > last.contact_columns_nnz,
+            "{pair:?}"
+        );
+        assert!(last.factor_nnz > plain.factor_nnz, "{pair:?}");
+        for p in pair {
+            assert!((p.solution_norm - norm).abs() < 1e-12 * norm, "{p:?}");
+        }
+    }
+    let kept: Vec<&str> = (points.iter().filter(|p| p.chosen))
+        .map(|p| p.ordering.as_str())
+        .collect();
+    assert_eq!(kept, ["amd"]);
+}
