@@ -58,6 +58,19 @@ fn stream(mut seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
+/// 24 cases from the fixed `seed`, failures kept in this file's regressions.
+fn runner(seed: u64) -> TestRunner {
+    TestRunner::new(Config {
+        cases: 24,
+        rng_seed: RngSeed::Fixed(seed),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/ordering.txt"
+        )))),
+        ..Config::default()
+    })
+}
+
 /// On random SPD matrices of the FE graph (4 to 45 elements a side, up to 4 140
 /// dofs, across [`FEWEST_ND_FROM`]) and a random right-hand side, the solve with
 /// nested dissection equals the one with AMD to 1e-10 of its largest entry (the
@@ -68,15 +81,7 @@ fn stream(mut seed: u64) -> impl FnMut() -> f64 {
 #[test]
 fn proptest_nested_dissection_solves_as_amd() {
     let strategy = (4usize..=45, 4usize..=45, any::<u64>());
-    let mut runner = TestRunner::new(Config {
-        cases: 24,
-        rng_seed: RngSeed::Fixed(0x5EED_0D18),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/core/proptest-regressions/ordering.txt"
-        )))),
-        ..Config::default()
-    });
+    let mut runner = runner(0x5EED_0D18);
     let result = runner.run(&strategy, |(nx, ny, seed)| {
         let mut next = stream(seed);
         let a = fe_matrix(nx, ny, &mut next);
@@ -137,15 +142,7 @@ fn a_diagonal_matrix_falls_back_to_amd() {
 #[test]
 fn proptest_candidates_last_are_last() {
     let strategy = (3usize..=30, 3usize..=30, any::<u64>());
-    let mut runner = TestRunner::new(Config {
-        cases: 24,
-        rng_seed: RngSeed::Fixed(0x1A57_0D18),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/core/proptest-regressions/ordering.txt"
-        )))),
-        ..Config::default()
-    });
+    let mut runner = runner(0x1A57_0D18);
     let result = runner.run(&strategy, |(nx, ny, seed)| {
         let mut next = stream(seed);
         let a = fe_matrix(nx, ny, &mut next);
