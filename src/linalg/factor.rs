@@ -170,7 +170,7 @@ impl Factor {
     /// Factors `a` with the unknowns `last` (original indices, ascending, without
     /// repeats) numbered after all others, which `ordering` orders on the graph they
     /// span: every column L^-1 P e_i of an i in `last` is then zero above row
-    /// n - last.len() ([`Self::unit_forward_columns`]).
+    /// n - last.len() (the condensation's Y, `unit_forward_columns`).
     ///
     /// # Panics
     /// If an index of `last` is not below n.
@@ -402,7 +402,7 @@ impl Factor {
     }
 
     /// Stored entries of the columns L^-1 P e_i for the original indices `dofs` (as
-    /// [`Self::unit_forward_columns`] keeps them: the condensation's nnz(Y)).
+    /// `unit_forward_columns` keeps them: the condensation's nnz(Y)).
     pub fn unit_forward_nnz(&self, dofs: &[usize]) -> usize {
         self.unit_forward_columns(dofs).nnz()
     }

@@ -14,17 +14,18 @@
 //! deterministic (METIS with its fixed default seed), so a matrix is always
 //! factored the same way.
 //!
-//! Either can also number a given set of unknowns last ([`analyse`] with `last`,
+//! Either can also number a given set of unknowns last (`analyse` with `last`,
 //! [`crate::linalg::factor::Factor::with_last`]), the others ordered on the graph
-//! they span alone, as CHOLMOD's constrained orderings do: with the candidate
-//! contact dofs last, the condensation's columns Y = L^-1 P E_c live in the last
-//! n_c rows (nnz(Y) = n_c (n_c + 1)/2), at the cost of more fill in L. On the
-//! punch the trade is even: nnz(L) + nnz(Y), the per-step read volume, is 2-4 %
-//! larger with the contact dofs last at every mesh from 10 x 10 to 224 x 224, and a
-//! step takes 4-5 % more instructions at 10 x 10 and 40 x 40 and 2.5 % fewer at
-//! 100 x 100 and 224 x 224 (callgrind; docs/method.md 4.7), so the condensation
-//! keeps the plain ordering (`pqcontact-verification ordering --contact-last`
-//! shows both).
+//! they span alone (a simpler form of CHOLMOD's constrained CAMD): with the
+//! candidate contact dofs last, the condensation's columns Y = L^-1 P E_c live in
+//! the last n_c rows (nnz(Y) = n_c (n_c + 1)/2), at the cost of more fill in L. On
+//! the punch the trade does not pay: nnz(L) + nnz(Y), the per-step read volume, is
+//! 2-4 % larger with the contact dofs last at every mesh from 10 x 10 to 224 x 224;
+//! a step takes 4-5 % more instructions at 10 x 10 and 40 x 40 and 2.5 % fewer at
+//! 100 x 100 and 224 x 224 (callgrind), but its fastest wall-clock step is 1.08x
+//! the plain one at 224 x 224, where the larger L streams from memory
+//! (docs/method.md 4.7). So the condensation keeps the plain ordering
+//! (`pqcontact-verification ordering --contact-last` shows both).
 
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
