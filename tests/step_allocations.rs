@@ -128,9 +128,15 @@ fn a_steady_contact_step_allocates_only_in_the_lcp() {
 /// one of those steps. At e4698b3 the steps allocated 22 to 102 times and callgrind
 /// attributed every allocation of a step to those but the report's vector of records
 /// (`ContactSet::all_records`); the safeguarded exchanges with a carried M_JJ^-1
-/// (merge 48004c1) allocated 25 to 110 times a step. The restricted LCP now forms
-/// s_C, q_C, its start basis and p_C's products in vectors kept from the step before,
-/// the basic point's products in the basis factor's, and A_C and G_C inline: 16 to 68
-/// a step with the records (measured: 16 or 17 in 14 of the 20 steps, 25 to 34 in 4,
-/// 65 and 68 in 2). To be lowered as the LCP stops allocating.
-const LCP_ALLOCATIONS: usize = 67;
+/// (merge 48004c1) allocated 25 to 110 times a step, and with s_C, q_C, the start
+/// basis, p_C's products and the basic point's in kept vectors 16 to 68 (04ba9af).
+/// The passes' slots, contact flags, C's rows and multipliers, lambda_C and p_C, the
+/// exchanges' next basis, the accepted z and w (handed back to the basis factor),
+/// a fresh M_JJ^-1 (faer's LU and inverse in kept matrices and stack) and, when the
+/// contact set changes, the restricted operators' and the basis factor's vectors are
+/// now kept too, and the variables leaving and entering J: 3 a step in 17 of the 20
+/// (the records, and lambda and p of the `ContactSolution` the step consumes), and
+/// 20, 29 and 45 in the three steps whose exchanges move M_JJ^-1 by the block
+/// bordering formulas (one: faer's products allocate their results) or whose contact
+/// set changes (two: W_CC^-1's update in `PrincipalInverse` allocates its blocks).
+const LCP_ALLOCATIONS: usize = 44;

@@ -39,6 +39,24 @@ use std::ops::Range;
 pub struct RestrictedCache {
     entry: Option<Restricted>,
     scratch: Scratch,
+    pass: Pass,
+}
+
+/// The vectors of [`ContactLcp::solve`]'s passes, kept like [`Scratch`]'s: the
+/// slots of the contacts, those carrying force and their slots, the start basis, C's
+/// rows and multipliers, lambda_C and p_C of the last restricted LCP, and the
+/// contacts found penetrating.
+#[derive(Clone, Default)]
+struct Pass {
+    slots: Vec<Slot>,
+    carrying: Vec<bool>,
+    carried: Vec<Slot>,
+    start: Vec<bool>,
+    rows: Vec<usize>,
+    mults: Vec<usize>,
+    lambda_c: Vec<f64>,
+    p_c: Vec<f64>,
+    penetrating: Vec<usize>,
 }
 
 /// The vectors of the last restricted LCP formed, in which the next one forms its
@@ -183,49 +201,80 @@ impl ContactLcp<'_> {
         guess: &[bool],
         basis: &[bool],
     ) -> Result<ContactSolution, LcpSolution> {
-        let slots: Vec<Slot> =
-            lay_out((self.laws.iter().enumerate()).map(|(c, l)| (c, l.n_rows(), l.multipliers())))
-                .collect();
+        let mut pass = std::mem::take(&mut self.cache.borrow_mut().pass);
+        let out = self.solve_in(&mut pass, s_free, guess, basis);
+        self.cache.borrow_mut().pass = pass;
+        out
+    }
+
+    /// [`Self::solve`] in the vectors `pass`.
+    fn solve_in(
+        &self,
+        pass: &mut Pass,
+        s_free: &[f64],
+        guess: &[bool],
+        basis: &[bool],
+    ) -> Result<ContactSolution, LcpSolution> {
+        let Pass {
+            slots,
+            carrying,
+            carried,
+            start,
+            rows,
+            mults,
+            lambda_c,
+            p_c,
+            penetrating,
+        } = pass;
+        slots.clear();
+        slots.extend(lay_out(
+            (self.laws.iter().enumerate()).map(|(c, l)| (c, l.n_rows(), l.multipliers())),
+        ));
         let (r, m) = slots
             .last()
             .map_or((0, 0), |s| (s.rows.end, s.multipliers.end));
-        let mut carrying: Vec<bool> = (slots.iter())
-            .map(|s| guess[s.contact] || s_free[s.normal()] < 0.0)
-            .collect();
+        carrying.clear();
+        carrying.extend((slots.iter()).map(|s| guess[s.contact] || s_free[s.normal()] < 0.0));
         // the previous step's basis; a contact that carried no force enters closed
         // and sticking (all its multipliers nonbasic)
-        let mut start = basis.to_vec();
+        start.clear();
+        start.extend_from_slice(basis);
         for s in slots.iter().filter(|s| !guess[s.contact]) {
             start[s.multipliers.clone()].fill(false);
         }
         let mut pivots = 0;
         loop {
-            let carried: Vec<&Slot> = slots.iter().filter(|s| carrying[s.contact]).collect();
-            let (mut rows, mut mults) = (Vec::with_capacity(r), Vec::with_capacity(m));
-            for s in &carried {
+            carried.clear();
+            carried.extend(slots.iter().filter(|s| carrying[s.contact]).cloned());
+            (rows.clear(), mults.clear());
+            for s in carried.iter() {
                 rows.extend(s.rows.clone());
                 mults.extend(s.multipliers.clone());
             }
-            let (lambda_c, p_c, residual) = if rows.is_empty() {
-                (Vec::new(), Vec::new(), 0.0)
+            let residual = if rows.is_empty() {
+                (lambda_c.clear(), p_c.clear());
+                0.0
             } else {
-                let (sol, p_c) = self.restricted_lcp(&carried, (&rows, &mults), s_free, &start)?;
-                pivots += sol.pivots;
-                (sol.z, p_c, sol.residual)
+                let (sol_pivots, residual) =
+                    self.restricted_lcp(carried, (rows, mults), s_free, start, (lambda_c, p_c))?;
+                pivots += sol_pivots;
+                residual
             };
             // final strain s = s_free - W_EC p_C of a row left out
             let strain = |row: usize| {
                 s_free[row]
                     - rows
                         .iter()
-                        .zip(&p_c)
+                        .zip(p_c.iter())
                         .map(|(&j, pj)| self.w[(row, j)] * pj)
                         .sum::<f64>()
             };
-            let penetrating: Vec<usize> = (slots.iter())
-                .filter(|s| !carrying[s.contact] && strain(s.normal()) < 0.0)
-                .map(|s| s.contact)
-                .collect();
+            penetrating.clear();
+            penetrating.extend(
+                (slots.iter())
+                    .filter(|s| !carrying[s.contact] && strain(s.normal()) < 0.0)
+                    .map(|s| s.contact),
+            );
             if penetrating.is_empty() {
                 let mut lambda = vec![0.0; m];
                 let mut p = vec![0.0; r];
@@ -251,7 +300,7 @@ impl ContactLcp<'_> {
                     residual,
                 });
             }
-            for c in penetrating {
+            for &c in penetrating.iter() {
                 carrying[c] = true;
             }
         }
@@ -259,18 +308,20 @@ impl ContactLcp<'_> {
 
     /// The LCP of the contacts `carried`, of rows `rows` and multipliers `mults`, with
     /// W_CC in place of W,
-    /// solved by exchanges from the basis `basis` or else by Lemke: returns its solution and
-    /// p_C = W_CC^-1 (s_free_C - G_C^T lambda_C).
+    /// solved by exchanges from the basis `basis` or else by Lemke: writes its solution
+    /// lambda_C and p_C = W_CC^-1 (s_free_C - G_C^T lambda_C) into `lambda_c` and
+    /// `p_c` and returns its pivots and residual.
     fn restricted_lcp(
         &self,
-        carried: &[&Slot],
+        carried: &[Slot],
         (rows, mults): (&[usize], &[usize]),
         s_free: &[f64],
         basis: &[bool],
-    ) -> Result<(LcpSolution, Vec<f64>), LcpSolution> {
+        (lambda_c, p_c): (&mut Vec<f64>, &mut Vec<f64>),
+    ) -> Result<(usize, f64), LcpSolution> {
         let lemke = self.lemke;
         let mut cache = self.cache.borrow_mut();
-        let RestrictedCache { entry, scratch } = &mut *cache;
+        let RestrictedCache { entry, scratch, .. } = &mut *cache;
         let Some(entry) = self.restricted(entry, carried, (rows, mults)) else {
             return Err(LcpSolution::not_attempted());
         };
@@ -329,10 +380,16 @@ impl ContactLcp<'_> {
             }
         }
         times_into(w_cc_inv, gt_z, winv_gt_z);
-        let p_c = (winv_s.iter().zip(winv_gt_z.iter()))
-            .map(|(a, b)| a - b)
-            .collect();
-        Ok((sol, p_c))
+        p_c.clear();
+        p_c.extend((winv_s.iter().zip(winv_gt_z.iter())).map(|(a, b)| a - b));
+        lambda_c.clear();
+        lambda_c.extend_from_slice(&sol.z);
+        let out = (sol.pivots, sol.residual);
+        // z and w kept by the basis factor for the next solution's
+        if let Some(factor) = entry.basis.as_mut() {
+            factor.recycle(sol);
+        }
+        Ok(out)
     }
 
     /// The restricted operators of the contacts `carried` (their rows `rows` and
@@ -345,7 +402,7 @@ impl ContactLcp<'_> {
     fn restricted<'e>(
         &self,
         entry: &'e mut Option<Restricted>,
-        carried: &[&Slot],
+        carried: &[Slot],
         (rows, mults): (&[usize], &[usize]),
     ) -> Option<&'e mut Restricted> {
         let (w, a, g) = (self.w, self.a, self.g);
@@ -355,71 +412,89 @@ impl ContactLcp<'_> {
         if current {
             return entry.as_mut();
         }
-        let w_cc_inv = match entry.take() {
-            Some(mut e) if e.generation == self.generation => {
-                e.w_cc_inv.move_to(w, rows)?;
-                e.w_cc_inv
+        // the vectors of the set before are kept for this one (the basis factor's
+        // with its basis forgotten)
+        let (w_cc_inv, kept) = match entry.take() {
+            Some(e) if e.generation == self.generation => {
+                let Restricted {
+                    mut w_cc_inv,
+                    mults,
+                    a_c,
+                    g_c,
+                    m_c,
+                    basis,
+                    ..
+                } = e;
+                w_cc_inv.move_to(w, rows)?;
+                (w_cc_inv, Some((mults, a_c, g_c, m_c, basis)))
             }
-            _ => PrincipalInverse::new(w, rows)?,
+            e => (
+                PrincipalInverse::new(w, rows)?,
+                e.map(|e| (e.mults, e.a_c, e.g_c, e.m_c, e.basis)),
+            ),
         };
-        // A and G are block diagonal: a multiplier's nonzeros lie in its contact's rows
-        let nonzeros = |x: MatRef<'_, f64>| -> Vec<Nonzeros> {
-            let mut out = Vec::with_capacity(mults.len());
-            let mut first_row = 0;
-            for s in carried {
-                assert!(s.rows.len() <= 2, "a contact has at most two rows of B");
-                for i in s.multipliers.clone() {
-                    let mut row = Nonzeros {
-                        entries: [(0, 0.0); 2],
-                        len: 0,
-                    };
-                    for (c, j) in s
-                        .rows
-                        .clone()
-                        .enumerate()
-                        .filter(|&(_, j)| x[(i, j)] != 0.0)
-                    {
-                        row.entries[row.len] = (first_row + c, x[(i, j)]);
-                        row.len += 1;
-                    }
-                    out.push(row);
-                }
-                first_row += s.rows.len();
-            }
-            out
-        };
-        let (a_c, g_c) = (nonzeros(a), nonzeros(g));
-        let m_c = restricted_matrix(w_cc_inv.inverse(), &a_c, &g_c);
+        let (mut kept_mults, mut a_c, mut g_c, mut m_c, basis) =
+            kept.unwrap_or_else(|| (Vec::new(), Vec::new(), Vec::new(), Mat::zeros(0, 0), None));
+        nonzeros_into(a, carried, &mut a_c);
+        nonzeros_into(g, carried, &mut g_c);
+        restricted_matrix(w_cc_inv.inverse(), &a_c, &g_c, &mut m_c);
+        kept_mults.clear();
+        kept_mults.extend_from_slice(mults);
         *entry = Some(Restricted {
             generation: self.generation,
-            mults: mults.to_vec(),
+            mults: kept_mults,
             w_cc_inv,
             a_c,
             g_c,
             m_c,
-            basis: None,
+            basis: basis.map(|mut f| {
+                f.forget(mults.len());
+                f
+            }),
         });
         entry.as_mut()
     }
 }
 
+/// The nonzeros of x's rows (A or G) of the multipliers of the contacts `carried`,
+/// in `out`, their columns numbered in C's rows: A and G are block diagonal, so a
+/// multiplier's nonzeros lie in its contact's rows.
+fn nonzeros_into(x: MatRef<'_, f64>, carried: &[Slot], out: &mut Vec<Nonzeros>) {
+    out.clear();
+    let mut first_row = 0;
+    for s in carried {
+        assert!(s.rows.len() <= 2, "a contact has at most two rows of B");
+        for i in s.multipliers.clone() {
+            let mut row = Nonzeros {
+                entries: [(0, 0.0); 2],
+                len: 0,
+            };
+            for (c, j) in (s.rows.clone().enumerate()).filter(|&(_, j)| x[(i, j)] != 0.0) {
+                row.entries[row.len] = (first_row + c, x[(i, j)]);
+                row.len += 1;
+            }
+            out.push(row);
+        }
+        first_row += s.rows.len();
+    }
+}
+
 /// M_C = A_C H G_C^T for H = W_CC^-1 and the nonzeros of A_C and G_C per multiplier
-/// (docs/method.md section 4.8), column by column: t = H G_C^T e_j, then
+/// (docs/method.md section 4.8), column by column into `m_c`: t = H G_C^T e_j, then
 /// M_C e_j = A_C t. O(l k) for t and O(l^2) for M_C with one or two nonzeros per row
 /// of A_C and G_C (the same sums, in the same order, as entry by entry).
-fn restricted_matrix(h: MatRef<'_, f64>, a_c: &[Nonzeros], g_c: &[Nonzeros]) -> Mat<f64> {
+fn restricted_matrix(h: MatRef<'_, f64>, a_c: &[Nonzeros], g_c: &[Nonzeros], m_c: &mut Mat<f64>) {
     let l = a_c.len();
-    let h_cols: Vec<&[f64]> = (0..h.ncols()).map(|c| column(h, c)).collect();
     let mut t = vec![0.0; h.nrows()];
-    let mut m_c = Mat::zeros(l, l);
+    m_c.resize_with(l, l, |_, _| 0.0);
     for (j, g_j) in g_c.iter().enumerate() {
+        let cols = g_j.iter().map(|&(c, u)| (column(h, c), u));
         for (r, t_r) in t.iter_mut().enumerate() {
-            *t_r = g_j.iter().map(|&(c, u)| h_cols[c][r] * u).sum::<f64>();
+            *t_r = cols.clone().map(|(col, u)| col[r] * u).sum::<f64>();
         }
         let m_j = m_c.col_as_slice_mut(j);
         for (m_ij, a_i) in m_j.iter_mut().zip(a_c) {
             *m_ij = a_i.iter().map(|&(r, v)| v * t[r]).sum::<f64>();
         }
     }
-    m_c
 }

@@ -18,8 +18,12 @@
 
 use super::{residual_of, row_sum_norm, LcpSolution, LcpStatus};
 use crate::linalg::dense::{column, times_into};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, inverse};
 use faer::linalg::solvers::DenseSolveCore;
+use faer::perm::PermRef;
 use faer::{Mat, MatRef};
+use std::mem;
 
 /// The inverse of M_JJ for one basis J, carried to the next basis tried on the same
 /// M (bordered, module documentation) and kept for the next right-hand side (a step
@@ -49,6 +53,104 @@ pub struct BasisFactor {
     refine: Vec<f64>,
     dz: Vec<f64>,
     mz: Vec<f64>,
+    /// The workspace of a fresh H ([`LuInverse`]), the next basis of the exchanges,
+    /// the variables leaving and entering J on the way to it ([`Self::changes`]),
+    /// and z and w of the last solution returned, handed back by [`Self::recycle`]
+    /// for the next one: a step whose basis is unchanged or computed afresh allocates
+    /// none of them.
+    lu: LuInverse,
+    next: Vec<bool>,
+    leaving: Vec<usize>,
+    entering: Vec<usize>,
+    spare_z: Vec<f64>,
+    spare_w: Vec<f64>,
+}
+
+/// M_JJ^-1 by the calls of faer's `partial_piv_lu().inverse()` (the LU with partial
+/// pivoting in place, its factors split as faer splits them, then the inverse from
+/// them: the same operations, so the same bits), in matrices, permutations and a
+/// stack kept from the inverse before.
+struct LuInverse {
+    lu: Mat<f64>,
+    l: Mat<f64>,
+    u: Mat<f64>,
+    forward: Vec<usize>,
+    backward: Vec<usize>,
+    stack: Option<MemBuffer>,
+}
+
+impl Default for LuInverse {
+    fn default() -> Self {
+        LuInverse {
+            lu: Mat::zeros(0, 0),
+            l: Mat::zeros(0, 0),
+            u: Mat::zeros(0, 0),
+            forward: Vec::new(),
+            backward: Vec::new(),
+            stack: None,
+        }
+    }
+}
+
+/// A clone starts with empty buffers (they hold nothing between two inverses).
+impl Clone for LuInverse {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl LuInverse {
+    /// `h` = A^-1 for the k x k matrix A of entries `a(i, j)` (`h` resized to k x k).
+    fn invert(&mut self, k: usize, a: impl Fn(usize, usize) -> f64, h: &mut Mat<f64>) {
+        let par = faer::get_global_parallelism();
+        let zero = |_, _| 0.0;
+        for x in [&mut self.lu, &mut self.l, &mut self.u, &mut *h] {
+            x.resize_with(k, k, zero);
+        }
+        for j in 0..k {
+            for i in 0..k {
+                self.lu[(i, j)] = a(i, j);
+            }
+        }
+        self.forward.resize(k, 0);
+        self.backward.resize(k, 0);
+        let need = factor::lu_in_place_scratch::<usize, f64>(k, k, par, Default::default())
+            .or(inverse::inverse_scratch::<usize, f64>(k, par));
+        let stack = self.stack.get_or_insert_with(|| MemBuffer::new(need));
+        if !MemStack::new(stack).can_hold(need) {
+            *stack = MemBuffer::new(need);
+        }
+        factor::lu_in_place(
+            self.lu.as_mut(),
+            &mut self.forward,
+            &mut self.backward,
+            par,
+            MemStack::new(stack),
+            Default::default(),
+        );
+        // L unit lower and U upper, zero elsewhere (faer's split of the factors)
+        for j in 0..k {
+            for i in 0..k {
+                let x = self.lu[(i, j)];
+                self.l[(i, j)] = match i.cmp(&j) {
+                    std::cmp::Ordering::Greater => x,
+                    std::cmp::Ordering::Equal => 1.0,
+                    std::cmp::Ordering::Less => 0.0,
+                };
+                self.u[(i, j)] = if i <= j { x } else { 0.0 };
+                h[(i, j)] = 0.0;
+            }
+        }
+        let perm = PermRef::new_checked(&self.forward, &self.backward, k);
+        inverse::inverse(
+            h.as_mut(),
+            self.l.as_ref(),
+            self.u.as_ref(),
+            perm,
+            par,
+            MemStack::new(stack),
+        );
+    }
 }
 
 /// The exchanges of Judice and Pires' safeguard: block exchanges go on while the
@@ -180,13 +282,35 @@ fn exchanges(
     factor: &mut Option<BasisFactor>,
     opposite: &[usize],
 ) -> Option<LcpSolution> {
+    // the next basis in the factor's vector when there is one for this n
+    let mut next = (factor.as_mut())
+        .filter(|f| f.basic.len() == q.len())
+        .map(|f| mem::take(&mut f.next))
+        .unwrap_or_default();
+    next.clear();
+    next.extend_from_slice(basic);
+    let out = exchanges_from(m, q, &mut next, (bases, singular), factor, opposite);
+    if let Some(f) = factor.as_mut() {
+        f.next = next;
+    }
+    out
+}
+
+/// [`exchanges`] from the basis `next` (the vector of the next basis tried).
+fn exchanges_from(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    next: &mut [bool],
+    (bases, singular): (usize, Singular),
+    factor: &mut Option<BasisFactor>,
+    opposite: &[usize],
+) -> Option<LcpSolution> {
     let n = q.len();
     assert!(opposite.is_empty() || opposite.len() == n);
     let tol = sign_tolerance(q);
     let (mut best, mut tries) = (n + 1, SAFEGUARD_TRIES);
-    let mut next = basic.to_vec();
     for _ in 0..bases {
-        basic_point(m, q, &next, factor, singular);
+        basic_point(m, q, next, factor, singular);
         let f = factor.as_mut().expect("just computed");
         let wrong = |i: usize| (if f.basic[i] { f.z[i] } else { f.w[i] }) < -tol;
         let infeasible = (0..n).filter(|&i| wrong(i)).count();
@@ -252,7 +376,33 @@ impl BasisFactor {
             refine: Vec::new(),
             dz: Vec::new(),
             mz: Vec::new(),
+            lu: LuInverse::default(),
+            next: Vec::new(),
+            leaving: Vec::new(),
+            entering: Vec::new(),
+            spare_z: Vec::new(),
+            spare_w: Vec::new(),
         }
+    }
+
+    /// Forgets the basis and H, for another M of n variables, keeping the vectors:
+    /// the factor is then that of the empty basis, as [`Self::empty`] makes it, and
+    /// the next basis solved on it is computed afresh.
+    pub(crate) fn forget(&mut self, n: usize) {
+        (self.basic.clear(), self.basic.resize(n, false));
+        self.index.clear();
+        self.h.truncate(0, 0);
+        self.updated = 0;
+        (self.position.clear(), self.position.resize(n, usize::MAX));
+        (self.z.clear(), self.z.resize(n, 0.0));
+        (self.w.clear(), self.w.resize(n, 0.0));
+        self.m_norm = None;
+    }
+
+    /// Keeps z and w of a solution returned by the exchanges on this factor, for the
+    /// next one's (no allocation for them then).
+    pub fn recycle(&mut self, solution: LcpSolution) {
+        (self.spare_z, self.spare_w) = (solution.z, solution.w);
     }
 
     /// H = M_JJ^-1 afresh for J = `basic` (in increasing order).
@@ -265,13 +415,7 @@ impl BasisFactor {
             self.position[i] = p;
         }
         let j = &self.index;
-        self.h = if j.is_empty() {
-            Mat::zeros(0, 0)
-        } else {
-            Mat::from_fn(j.len(), j.len(), |a, b| m[(j[a], j[b])])
-                .partial_piv_lu()
-                .inverse()
-        };
+        (self.lu).invert(j.len(), |a, b| m[(j[a], j[b])], &mut self.h);
         self.updated = 0;
     }
 
@@ -283,31 +427,33 @@ impl BasisFactor {
         if self.basic == basic {
             return;
         }
-        let Some((leaving, entering)) = self.changes(basic) else {
-            self.fresh(m, basic);
-            return;
-        };
-        if !self.exchange(m, &leaving, &entering) {
-            self.fresh(m, basic);
-            return;
+        let (leaving, entering, worth) = self.changes(basic);
+        let updated = worth && self.exchange(m, &leaving, &entering);
+        if updated {
+            self.basic.copy_from_slice(basic);
+            self.updated += leaving.len() + entering.len();
         }
-        self.basic.copy_from_slice(basic);
-        self.updated += leaving.len() + entering.len();
+        (self.leaving, self.entering) = (leaving, entering);
+        if !updated {
+            self.fresh(m, basic);
+        }
     }
 
-    /// The variables leaving J and those entering it on the way to `basic`, or
-    /// `None` when H is better computed afresh: they outnumber a third of J, or the
-    /// variables exchanged since the last fresh H would reach |J|.
-    fn changes(&self, basic: &[bool]) -> Option<(Vec<usize>, Vec<usize>)> {
-        let leaving: Vec<usize> = (0..basic.len())
-            .filter(|&i| self.basic[i] && !basic[i])
-            .collect();
-        let entering: Vec<usize> = (0..basic.len())
-            .filter(|&i| !self.basic[i] && basic[i])
-            .collect();
+    /// The variables leaving J and those entering it on the way to `basic` (in the
+    /// factor's vectors, taken out: the caller puts them back), and whether H is
+    /// better updated than computed afresh: not if they outnumber a third of J, or
+    /// if the variables exchanged since the last fresh H would reach |J|.
+    fn changes(&mut self, basic: &[bool]) -> (Vec<usize>, Vec<usize>, bool) {
+        let (mut leaving, mut entering) =
+            (mem::take(&mut self.leaving), mem::take(&mut self.entering));
+        leaving.clear();
+        leaving.extend((0..basic.len()).filter(|&i| self.basic[i] && !basic[i]));
+        entering.clear();
+        entering.extend((0..basic.len()).filter(|&i| !self.basic[i] && basic[i]));
         let r = leaving.len() + entering.len();
         let size = self.index.len().max(basic.iter().filter(|&&b| b).count());
-        (3 * r <= size && self.updated + r < size).then_some((leaving, entering))
+        let worth = 3 * r <= size && self.updated + r < size;
+        (leaving, entering, worth)
     }
 
     /// The bordered updates of H for `leaving` and `entering` (module documentation);
@@ -370,23 +516,17 @@ impl BasisFactor {
         if self.basic == basic {
             return;
         }
-        let Some((leaving, entering)) = self.changes(basic) else {
-            self.fresh_skipping(m, basic);
-            return;
-        };
-        if !self.exchange(m, &leaving, &[]) {
-            self.fresh_skipping(m, basic);
-            return;
-        }
-        for &i in &leaving {
-            self.basic[i] = false;
-        }
-        self.updated += leaving.len();
-        for i in entering {
-            if !self.enter(m, i) {
-                self.fresh_skipping(m, basic);
-                return;
+        let (leaving, entering, worth) = self.changes(basic);
+        let updated = worth && self.exchange(m, &leaving, &[]) && {
+            for &i in &leaving {
+                self.basic[i] = false;
             }
+            self.updated += leaving.len();
+            entering.iter().all(|&i| self.enter(m, i))
+        };
+        (self.leaving, self.entering) = (leaving, entering);
+        if !updated {
+            self.fresh_skipping(m, basic);
         }
     }
 
@@ -543,8 +683,13 @@ fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolut
         return None;
     }
     // the entries within rounding of zero are zero (degenerate variables)
-    let clip = |v: &[f64]| -> Vec<f64> { v.iter().map(|&x| x.max(0.0)).collect() };
-    let (z, w) = (clip(&f.z), clip(&f.w));
+    let clip = |v: &[f64], mut out: Vec<f64>| -> Vec<f64> {
+        out.clear();
+        out.extend(v.iter().map(|&x| x.max(0.0)));
+        out
+    };
+    let z = clip(&f.z, mem::take(&mut f.spare_z));
+    let w = clip(&f.w, mem::take(&mut f.spare_w));
     let j = &f.index;
     let q_scale = q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()));
     let equation = j
@@ -553,13 +698,18 @@ fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolut
         .fold(0.0_f64, f64::max);
     let residual = f.residual(m, q, &z, &w);
     let accept = super::Lemke::ACCEPT_RESIDUAL;
-    (residual <= accept && equation <= accept * q_scale).then_some(LcpSolution {
-        z,
-        w,
-        status: LcpStatus::Solved,
-        pivots: 0,
-        residual,
-    })
+    if residual <= accept && equation <= accept * q_scale {
+        Some(LcpSolution {
+            z,
+            w,
+            status: LcpStatus::Solved,
+            pivots: 0,
+            residual,
+        })
+    } else {
+        (f.spare_z, f.spare_w) = (z, w);
+        None
+    }
 }
 
 /// The sign test of a basic point: z_j and w_i within [`SIGN_TOL`] max(1,
@@ -577,4 +727,48 @@ fn finite(x: MatRef<'_, f64>) -> bool {
 /// The block X_IJ.
 fn gather(x: MatRef<'_, f64>, rows: &[usize], cols: &[usize]) -> Mat<f64> {
     Mat::from_fn(rows.len(), cols.len(), |i, j| x[(rows[i], cols[j])])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LuInverse;
+    use faer::linalg::solvers::DenseSolveCore;
+    use faer::Mat;
+
+    /// [`LuInverse`] gives faer's `partial_piv_lu().inverse()` bit for bit, with its
+    /// buffers reused across sizes that grow and shrink (kept matrices of another
+    /// capacity, the stack of a larger inverse): dense random matrices from 1 x 1 to
+    /// 48 x 48, rows scaled over six decades so that the pivoting permutes.
+    #[test]
+    fn lu_inverse_equals_faers_bit_for_bit() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut work = LuInverse::default();
+        let mut h = Mat::zeros(0, 0);
+        for k in [1, 2, 3, 7, 16, 17, 5, 48, 33, 4, 0, 12, 40, 9, 31, 2] {
+            let scale: Vec<f64> = (0..k).map(|i| 10f64.powi((i % 7) as i32 - 3)).collect();
+            let a = Mat::from_fn(k, k, |i, _| scale[i] * uniform());
+            work.invert(k, |i, j| a[(i, j)], &mut h);
+            let faer = if k == 0 {
+                Mat::zeros(0, 0)
+            } else {
+                a.partial_piv_lu().inverse()
+            };
+            assert_eq!((h.nrows(), h.ncols()), (k, k));
+            for j in 0..k {
+                for i in 0..k {
+                    assert_eq!(
+                        h[(i, j)].to_bits(),
+                        faer[(i, j)].to_bits(),
+                        "{k}: ({i}, {j})"
+                    );
+                }
+            }
+        }
+    }
 }
