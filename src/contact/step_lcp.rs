@@ -246,13 +246,15 @@ impl ContactLcp<'_> {
         loop {
             carried.clear();
             carried.extend(slots.iter().filter(|s| carrying[s.contact]).cloned());
-            (rows.clear(), mults.clear());
+            rows.clear();
+            mults.clear();
             for s in carried.iter() {
                 rows.extend(s.rows.clone());
                 mults.extend(s.multipliers.clone());
             }
             let residual = if rows.is_empty() {
-                (lambda_c.clear(), p_c.clear());
+                lambda_c.clear();
+                p_c.clear();
                 0.0
             } else {
                 let (sol_pivots, residual) =

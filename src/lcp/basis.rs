@@ -389,13 +389,17 @@ impl BasisFactor {
     /// the factor is then that of the empty basis, as [`Self::empty`] makes it, and
     /// the next basis solved on it is computed afresh.
     pub(crate) fn forget(&mut self, n: usize) {
-        (self.basic.clear(), self.basic.resize(n, false));
+        self.basic.clear();
+        self.basic.resize(n, false);
         self.index.clear();
         self.h.truncate(0, 0);
         self.updated = 0;
-        (self.position.clear(), self.position.resize(n, usize::MAX));
-        (self.z.clear(), self.z.resize(n, 0.0));
-        (self.w.clear(), self.w.resize(n, 0.0));
+        self.position.clear();
+        self.position.resize(n, usize::MAX);
+        self.z.clear();
+        self.z.resize(n, 0.0);
+        self.w.clear();
+        self.w.resize(n, 0.0);
         self.m_norm = None;
     }
 
