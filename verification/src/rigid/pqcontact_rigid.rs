@@ -430,10 +430,10 @@ const ROUND_OFF_FORCE: f64 = 1e-12;
 /// rho A L, the bar in the level's `elements` (dt = h, Courant 1) until 0.5 after
 /// the exact separation. The problem is linear in v0, so forces and velocities are
 /// reported per unit impact speed, against [`problems::mass_on_bar`] (v0 = 1): the
-/// contact duration (the last step that carries force above [`ROUND_OFF_FORCE`]:
-/// near the release the FE bar's dispersed force crosses zero, and a one-step
-/// opening there is not the end of the impact), the mass's velocity toward the bar after,
-/// the peak force, and the force history's RMS error over the exact contact
+/// contact duration (the last step that carries force above `ROUND_OFF_FORCE`, 1e-12
+/// of the exact peak: near the release the FE bar's dispersed force crosses zero,
+/// and a one-step opening there is not the end of the impact), the mass's velocity
+/// toward the bar after, the peak force, and the force history's RMS error over the exact contact
 /// relative to the exact peak.
 pub fn mass_on_bar(ratio: f64, level: usize) -> Result<Measured> {
     let mut s = Shipped::load("mass_on_bar")?;
