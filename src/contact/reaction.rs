@@ -58,8 +58,9 @@ pub struct Previous<'a> {
     /// Whether each contact slipped (lambda_1 or lambda_2 basic in the boxed LCP's
     /// basis): read only when the previous step took the boxed LCP.
     pub slip: &'a [bool],
-    /// This step.
-    pub step: usize,
+    /// The step being solved: the warm start is used only if it ended the step
+    /// before this one.
+    pub this_step: usize,
     /// The generation of the operators W belongs to: M_JJ^-1 is kept only for the
     /// same W.
     pub generation: usize,
@@ -160,8 +161,8 @@ impl ReactionLcp<'_> {
         let mut in_c: Vec<bool> = (slots.iter())
             .map(|s| carried_before(s) || s_free[s.normal()] < 0.0)
             .collect();
-        let carried_on =
-            warm.step.is_some_and(|k| k + 1 == previous.step) && warm.basis.len() == slots.len();
+        let carried_on = warm.step.is_some_and(|k| k + 1 == previous.this_step)
+            && warm.basis.len() == slots.len();
         let mut basis: Vec<[bool; 4]> = (slots.iter())
             .map(|s| match carried_before(s) {
                 false => JOINING,
@@ -199,7 +200,7 @@ impl ReactionLcp<'_> {
                         *b = [false; 4];
                     }
                 }
-                (warm.step, warm.basis) = (Some(previous.step), basis);
+                (warm.step, warm.basis) = (Some(previous.this_step), basis);
                 return Ok(self.solution(&slots, &c, s_free, &r, pivots, sol.residual));
             }
             for k in penetrating {
@@ -427,7 +428,7 @@ mod tests {
             let previous = Previous {
                 forces: &forces,
                 slip: &[false; 2],
-                step,
+                this_step: step,
                 generation: 1,
             };
             let sol = lcp.solve(&s_free, previous, &mut warm).unwrap();

@@ -232,7 +232,7 @@ fn reaction_lcp(
         let previous = Previous {
             forces: input.previous_forces,
             slip: &slipped,
-            step: input.step,
+            this_step: input.step,
             generation,
         };
         lcp.solve(s_free, previous, reaction)
