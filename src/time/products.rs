@@ -24,10 +24,11 @@ pub(super) const REFRESH: usize = 64;
 pub(super) struct Kept {
     /// K u.
     pub ku: Vec<f64>,
-    /// M v and M a; empty with a lumped M.
+    /// M v and M a; empty with a lumped M (M a also under the contact-stabilised
+    /// scheme, which does not read it: [`Products::update`]).
     pub mv: Vec<f64>,
     pub ma: Vec<f64>,
-    /// C v and C a; empty when C = 0.
+    /// C v and C a; empty when C = 0 or under the contact-stabilised scheme.
     pub cv: Vec<f64>,
     pub ca: Vec<f64>,
 }
@@ -96,16 +97,29 @@ impl Products {
     /// Forms the products of `state` afresh (a step that changed the state
     /// otherwise than by Newmark's update of `solved`).
     pub fn form(&mut self, model: &Model, state: &State) {
-        let Kept { ku, mv, ma, cv, ca } = &mut self.now;
-        product(model.stiffness.as_ref(), &state.u, ku);
+        self.form_read_by_stabilized(model, state);
+        let Kept { ma, cv, ca, .. } = &mut self.now;
         if self.lumped_mass.is_none() {
-            product(model.mass.as_ref(), &state.v, mv);
             product(model.mass.as_ref(), &state.a, ma);
         }
         if self.damped {
             product(model.damping.as_ref(), &state.v, cv);
             product(model.damping.as_ref(), &state.a, ca);
         }
+    }
+
+    /// K u and M v of `state`, formed: what the contact-stabilised step reads (its
+    /// predictor's M v, its contact work and the energies; its damping work forms
+    /// C du itself). M a, C v and C a are left empty.
+    fn form_read_by_stabilized(&mut self, model: &Model, state: &State) {
+        let Kept { ku, mv, ma, cv, ca } = &mut self.now;
+        product(model.stiffness.as_ref(), &state.u, ku);
+        if self.lumped_mass.is_none() {
+            product(model.mass.as_ref(), &state.v, mv);
+        }
+        ma.clear();
+        cv.clear();
+        ca.clear();
     }
 
     /// v^T M v / 2 and u^T K u / 2 of the current state, in one pass: each sum
@@ -162,7 +176,7 @@ impl Products {
     /// linear in (du, v, a). Formed from `state` after the update every [`REFRESH`]
     /// steps (the step's increments stay those of the update), and instead of it when
     /// `solved` is `None` (the contact-stabilised step, whose update is not
-    /// Newmark's).
+    /// Newmark's: K u and M v only, what that step reads).
     pub fn update(
         &mut self,
         model: &Model,
@@ -174,7 +188,7 @@ impl Products {
     ) {
         std::mem::swap(&mut self.now, &mut self.before);
         let Some(solved) = solved else {
-            self.form(model, state);
+            self.form_read_by_stabilized(model, state);
             return;
         };
         if self.damped {
