@@ -499,6 +499,12 @@ impl Model {
         self.damping.val().iter().all(|&c| c == 0.0)
     }
 
+    /// No nodal load, base excitation or gravity: P(t) = 0 at every t, so a step
+    /// need not form it (and its external work is zero).
+    pub(crate) fn is_unloaded(&self) -> bool {
+        self.loads.is_empty() && self.base_excitation.is_none() && self.gravity_load.is_none()
+    }
+
     /// External load P(t) on the numbered dofs: nodal loads plus the base
     /// excitation's effective load -M r a_g(t) and gravity M r_g.
     pub(crate) fn load_vector(&self, t: f64) -> Vec<f64> {

@@ -167,7 +167,11 @@ impl Simulation {
             rbar,
             ..
         } = &mut self.buffers;
-        self.model.load_vector_into(t, load);
+        // an unloaded model's P is zero at every t: the step's two load vectors,
+        // written only here and at the start (swapped after each step), stay zero
+        if load.len() != self.model.n_dofs() || !self.model.is_unloaded() {
+            self.model.load_vector_into(t, load);
+        }
         let mut du = std::mem::take(du);
         self.state
             .prescribed_increment_into(&self.model, t, &mut du);

@@ -33,16 +33,22 @@ impl State {
     /// The increment to time `t`: the prescribed dofs' increments f(t) - u, zeros
     /// elsewhere (docs/method.md section 3, prescribed dofs).
     pub(super) fn prescribed_increment(&self, model: &Model, t: f64) -> Vec<f64> {
-        let mut du = Vec::with_capacity(model.n_dofs());
+        let mut du = vec![0.0; model.n_dofs()];
         self.prescribed_increment_into(model, t, &mut du);
         du
     }
 
-    /// [`Self::prescribed_increment`] written into `du` (its previous entries dropped).
+    /// [`Self::prescribed_increment`] on the prescribed dofs (`n_free..n_dofs`) of
+    /// `du`, sized to n_dofs; its free entries are left as they are, for a step's
+    /// free increment writes them before any is read (`Condensation::forward`).
     pub(super) fn prescribed_increment_into(&self, model: &Model, t: f64, du: &mut Vec<f64>) {
-        du.clear();
         du.resize(model.n_dofs(), 0.0);
+        du[model.n_free()..].fill(0.0);
         for (d, f) in &model.prescribed {
+            debug_assert!(
+                *d >= model.n_free(),
+                "a prescribed dof is numbered after the free ones"
+            );
             du[*d] = f.value(t) - self.u[*d];
         }
     }

@@ -86,12 +86,16 @@ impl Work {
     ) {
         let du = m.du;
         let nf = model.n_free();
-        self.external += (du[..nf]
-            .iter()
-            .zip(&m.load[..nf])
-            .zip(&m.previous_load[..nf]))
-        .map(|((d, p), q)| d * 0.5 * (p + q))
-        .sum::<f64>();
+        // with P = 0 each term is a signed zero and the sum adds +0 or -0 to the
+        // total: it is skipped, the total unchanged bit for bit
+        if !model.is_unloaded() {
+            self.external += (du[..nf]
+                .iter()
+                .zip(&m.load[..nf])
+                .zip(&m.previous_load[..nf]))
+            .map(|((d, p), q)| d * 0.5 * (p + q))
+            .sum::<f64>();
+        }
         let (now, before) = (products.now(), products.before());
         if products.damped() {
             self.dissipated += match m.velocities {
