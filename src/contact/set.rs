@@ -219,10 +219,9 @@ impl ContactSet {
         delta_hat: &mut Vec<f64>,
     ) {
         delta_hat.clear();
-        delta_hat.extend(
-            (self.contacts.iter().zip(frames))
-                .flat_map(|(c, f)| c.delta_hat(f, self.motion(c, t0, t1))),
-        );
+        for (c, f) in self.contacts.iter().zip(frames) {
+            delta_hat.extend(c.delta_hat(f, self.motion(c, t0, t1)));
+        }
     }
 
     /// The entries of `per_row` (one per row of B: rows, forces, strains) of the
@@ -369,14 +368,14 @@ impl ContactSet {
     }
 
     /// The force p of each row of B, in order (tangent, then normal, per contact),
-    /// from every contact's `records`.
-    pub fn row_forces<'a>(
-        &'a self,
-        records: &'a [ContactRecord],
-    ) -> impl Iterator<Item = f64> + 'a {
-        (self.contacts.iter().zip(records)).flat_map(|(c, r)| {
-            let tangent = c.is_frictional().then_some(r.tangential_force);
-            tangent.into_iter().chain([r.normal_force])
-        })
+    /// from every contact's `records`, into `forces` (its previous entries dropped).
+    pub fn row_forces_into(&self, records: &[ContactRecord], forces: &mut Vec<f64>) {
+        forces.clear();
+        for (c, r) in self.contacts.iter().zip(records) {
+            if c.is_frictional() {
+                forces.push(r.tangential_force);
+            }
+            forces.push(r.normal_force);
+        }
     }
 }

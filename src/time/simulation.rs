@@ -200,8 +200,7 @@ impl Simulation {
             }
         };
         let mut forces = std::mem::take(&mut self.buffers.forces);
-        forces.clear();
-        forces.extend(self.model.contacts.row_forces(&solved.records));
+        (self.model.contacts).row_forces_into(&solved.records, &mut forces);
         let rows = self.solver.ops.operator.rows();
         let system = match &solved.carried {
             Carried::Rbar(rbar) => Some(products::Solved {

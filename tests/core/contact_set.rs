@@ -180,7 +180,9 @@ fn records_unpack_the_lcp_solution() {
             (0.0, 0.0, 0.0, ContactState::Open)
         ]
     );
-    assert_eq!(set.row_forces(&records).collect::<Vec<_>>(), p);
+    let mut forces = vec![f64::NAN];
+    set.row_forces_into(&records, &mut forces);
+    assert_eq!(forces, p);
     assert_eq!(set.carrying(&p), [true, false]);
     let closed = set.records(&[1], &[-1.0], &[0.0], 1e-12);
     assert_eq!(
