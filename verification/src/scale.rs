@@ -1,6 +1,7 @@
 //! Cost per step at scale: a punch scene refined to n x n elements, its mean step
-//! against one forward and back substitution with the factor of K0bar (the issue's
-//! bound is 3x at every size), with the step's parts.
+//! against one forward and back substitution with the factor of K0bar (issue 18's
+//! acceptance: within 1.3x from 40 x 40 up, mean and last 10 steps, and within 2x
+//! at 10 x 10), with the step's parts.
 //!
 //! The timings are wall-clock times of one run per mesh (criterion's
 //! `cargo bench --bench scenes -- punch_scale` gives the sizes up to 224 x 224 with
