@@ -33,6 +33,15 @@
 //! two segments give bitwise the same value and the vertex is one feature; different
 //! features at equal distance have the same gap (the signed distance), and differ
 //! only in the normal.
+//!
+//! The search reads a polyline's data in one configuration through [`Geometry`]:
+//! computed where it is read ([`Polyline`], a deformable surface or a rigid body's
+//! outline, paired once per configuration), or once for every point paired in that
+//! configuration ([`Placed`], a rigid surface at time t: every contact of the surface
+//! is paired at the same t in a step, docs/method.md section 5.1). Both compute each
+//! value by the same operations, so the pairing is bitwise the same. A vertex's
+//! distance, the one `hypot` left per point and segment, is taken only where it can
+//! decide: within [`SNAP`], or nearer than the nearest feature so far ([`beyond`]).
 
 /// A node closer than this times a segment's length to one of its shared vertices is
 /// at the vertex: 1e-12, a thousand times the round-off of coordinates of the order
@@ -78,46 +87,245 @@ where
 {
     /// The closest feature to `x` (see the module doc); `None` without segments.
     pub fn closest(&self, x: [f64; 2]) -> Option<Closest> {
-        let mut best: Option<(f64, Closest)> = None;
-        for index in 0..self.len {
-            let (dist, near) = match self.candidate(x, index) {
-                Candidate::AtVertex(at) => return Some(at),
-                Candidate::Near(dist, near) => (dist, near),
-            };
-            if best.as_ref().is_none_or(|(b, _)| dist < *b) {
-                best = Some((dist, near));
-            }
+        closest(self, x)
+    }
+}
+
+/// A segment in the current configuration: its ends a and b, d = b - a and d . d.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Segment {
+    pub a: [f64; 2],
+    pub b: [f64; 2],
+    pub d: [f64; 2],
+    pub length2: f64,
+}
+
+impl Segment {
+    fn new(a: [f64; 2], b: [f64; 2]) -> Self {
+        let d = sub(b, a);
+        Self {
+            a,
+            b,
+            d,
+            length2: dot(d, d),
         }
-        let (dist, near) = best?;
-        Some(self.convex_tie(x, dist, near).unwrap_or(near))
+    }
+}
+
+/// What the pairing reads of a polyline in one configuration (module doc).
+trait Geometry {
+    /// The number of segments.
+    fn len(&self) -> usize;
+    fn segment(&self, i: usize) -> Segment;
+    /// The segment sharing segment i's start (`end = 0`) or end (`end = 1`) vertex.
+    fn neighbour(&self, i: usize, end: usize) -> Option<usize>;
+    /// Segment i's unit left normal ([`left_normal`]), `segment` its [`Segment`].
+    fn normal(&self, i: usize, segment: &Segment) -> [f64; 2];
+    /// Segment i's length |d|.
+    fn length(&self, i: usize) -> f64;
+    /// The pseudo-normal n_1 + n_2 of the vertex at `end` of segment i
+    /// ([`pseudo_normal`]).
+    fn pseudo_normal(&self, i: usize, end: usize) -> [f64; 2];
+    /// The bisector (n_1 + n_2) / |n_1 + n_2| of the vertex at `end` of segment i.
+    fn bisector(&self, i: usize, end: usize) -> [f64; 2];
+}
+
+impl<S, N> Geometry for Polyline<S, N>
+where
+    S: Fn(usize) -> [[f64; 2]; 2],
+    N: Fn(usize, usize) -> Option<usize>,
+{
+    fn len(&self) -> usize {
+        self.len
     }
 
-    /// Segment `index`'s candidate for the closest feature to `x`: at one of its
-    /// shared vertices (within [`SNAP`] of it), else its distance and its feature.
-    fn candidate(&self, x: [f64; 2], index: usize) -> Candidate {
-        let [a, b] = (self.segment)(index);
-        let d = sub(b, a);
-        let r = sub(x, a);
-        let len2 = dot(d, d);
-        let t = dot(r, d) / len2;
-        let snap = SNAP * len2.sqrt();
-        // the distances to the shared vertices (each computed once: `hypot` is the
-        // costliest operation of the pairing)
-        let linked = |end: usize| (self.neighbour)(index, end).is_some();
-        let to_a = linked(0).then(|| norm(r));
-        if to_a.is_some_and(|dist| dist <= snap) {
-            return Candidate::AtVertex(self.at_vertex(x, index, 0, 0.0));
+    fn segment(&self, i: usize) -> Segment {
+        let [a, b] = (self.segment)(i);
+        Segment::new(a, b)
+    }
+
+    fn neighbour(&self, i: usize, end: usize) -> Option<usize> {
+        (self.neighbour)(i, end)
+    }
+
+    fn normal(&self, _: usize, segment: &Segment) -> [f64; 2] {
+        left_normal(segment.d)
+    }
+
+    fn length(&self, i: usize) -> f64 {
+        norm(self.segment(i).d)
+    }
+
+    fn pseudo_normal(&self, i: usize, end: usize) -> [f64; 2] {
+        let other = (self.neighbour)(i, end).expect("a shared vertex");
+        let [n1, n2] = [i, other].map(|s| left_normal(self.segment(s).d));
+        pseudo_normal(n1, n2)
+    }
+
+    fn bisector(&self, i: usize, end: usize) -> [f64; 2] {
+        unit(self.pseudo_normal(i, end))
+    }
+}
+
+/// A polyline's [`Geometry`] in one configuration computed once, for every point
+/// paired in it: each segment's ends, d, d . d, its length and unit normal, and at its
+/// shared vertices the pseudo-normal and the bisector (module doc; docs/method.md
+/// sections 1 and 5.1). [`Self::place`] overwrites it for a new configuration.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Placed {
+    segments: Vec<PlacedSegment>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct PlacedSegment {
+    segment: Segment,
+    length: f64,
+    normal: [f64; 2],
+    neighbours: [Option<usize>; 2],
+    /// Per end, the vertex's pseudo-normal and bisector (zero at a free end).
+    pseudo_normals: [[f64; 2]; 2],
+    bisectors: [[f64; 2]; 2],
+}
+
+impl Placed {
+    /// Computes the data of `polyline` in its configuration, in place of the previous
+    /// configuration's (no allocation once the segments fit): the values
+    /// [`Polyline`]'s [`Geometry`] computes where it reads them, by the same
+    /// operations.
+    pub(crate) fn place<S, N>(&mut self, polyline: &Polyline<S, N>)
+    where
+        S: Fn(usize) -> [[f64; 2]; 2],
+        N: Fn(usize, usize) -> Option<usize>,
+    {
+        self.segments.clear();
+        self.segments.extend((0..polyline.len).map(|i| {
+            let segment = polyline.segment(i);
+            let length = norm(segment.d);
+            PlacedSegment {
+                segment,
+                length,
+                normal: left_normal_of(segment.d, length),
+                neighbours: [0, 1].map(|end| (polyline.neighbour)(i, end)),
+                pseudo_normals: [[0.0; 2]; 2],
+                bisectors: [[0.0; 2]; 2],
+            }
+        }));
+        for i in 0..self.segments.len() {
+            for end in 0..2 {
+                if let Some(other) = self.segments[i].neighbours[end] {
+                    let n1 = self.segments[i].normal;
+                    let pseudo = pseudo_normal(n1, self.segments[other].normal);
+                    let at = &mut self.segments[i];
+                    at.pseudo_normals[end] = pseudo;
+                    at.bisectors[end] = unit(pseudo);
+                }
+            }
         }
-        let to_b = linked(1).then(|| norm(sub(x, b)));
-        if to_b.is_some_and(|dist| dist <= snap) {
-            return Candidate::AtVertex(self.at_vertex(x, index, 1, 0.0));
+    }
+
+    /// The closest feature to `x` (see the module doc); `None` without segments.
+    pub(crate) fn closest(&self, x: [f64; 2]) -> Option<Closest> {
+        closest(self, x)
+    }
+
+    /// The number of segments.
+    pub(crate) fn len(&self) -> usize {
+        self.segments.len()
+    }
+
+    /// Segment i's ends `[a, b]`.
+    pub(crate) fn ends(&self, i: usize) -> [[f64; 2]; 2] {
+        let s = &self.segments[i].segment;
+        [s.a, s.b]
+    }
+
+    /// Segment i's unit left normal.
+    pub(crate) fn normal(&self, i: usize) -> [f64; 2] {
+        self.segments[i].normal
+    }
+}
+
+impl Geometry for Placed {
+    fn len(&self) -> usize {
+        self.segments.len()
+    }
+
+    fn segment(&self, i: usize) -> Segment {
+        self.segments[i].segment
+    }
+
+    fn neighbour(&self, i: usize, end: usize) -> Option<usize> {
+        self.segments[i].neighbours[end]
+    }
+
+    fn normal(&self, i: usize, _: &Segment) -> [f64; 2] {
+        self.segments[i].normal
+    }
+
+    fn length(&self, i: usize) -> f64 {
+        self.segments[i].length
+    }
+
+    fn pseudo_normal(&self, i: usize, end: usize) -> [f64; 2] {
+        self.segments[i].pseudo_normals[end]
+    }
+
+    fn bisector(&self, i: usize, end: usize) -> [f64; 2] {
+        self.segments[i].bisectors[end]
+    }
+}
+
+/// The closest feature of `polyline` to `x` (see the module doc); `None` without
+/// segments.
+fn closest(polyline: &impl Geometry, x: [f64; 2]) -> Option<Closest> {
+    let mut best: Option<(f64, Closest)> = None;
+    for index in 0..polyline.len() {
+        let bound = best.map_or(f64::INFINITY, |(dist, _)| dist);
+        let (dist, near) = match candidate(polyline, x, index, bound) {
+            Candidate::AtVertex(at) => return Some(at),
+            Candidate::Near(dist, near) => (dist, near),
+            Candidate::Farther => continue,
+        };
+        if best.is_none_or(|(b, _)| dist < b) {
+            best = Some((dist, near));
         }
-        if let (true, Some(dist)) = (t <= 0.0, to_a) {
-            Candidate::Near(dist, self.at_vertex(x, index, 0, dist))
-        } else if let (true, Some(dist)) = (t >= 1.0, to_b) {
-            Candidate::Near(dist, self.at_vertex(x, index, 1, dist))
-        } else {
-            let normal = left_normal(d);
+    }
+    let (dist, near) = best?;
+    Some(convex_tie(polyline, x, dist, near).unwrap_or(near))
+}
+
+/// Segment `index`'s candidate for the closest feature to `x`: at one of its shared
+/// vertices (within [`SNAP`] of it), else its distance and its feature, or
+/// [`Candidate::Farther`] when that feature is a vertex certainly farther than
+/// `bound` (which then needs no distance; a negative `bound` needs no vertex).
+#[inline(always)]
+fn candidate(polyline: &impl Geometry, x: [f64; 2], index: usize, bound: f64) -> Candidate {
+    let segment = polyline.segment(index);
+    let r = sub(x, segment.a);
+    let t = dot(r, segment.d) / segment.length2;
+    let snap = SNAP * segment.length2.sqrt();
+    let shared = [0, 1].map(|end| polyline.neighbour(index, end).is_some());
+    let to = [r, sub(x, segment.b)];
+    for end in 0..2 {
+        if shared[end] && within(to[end], snap) {
+            return Candidate::AtVertex(at_vertex(polyline, index, end, to[end], 0.0));
+        }
+    }
+    let end = if t <= 0.0 && shared[0] {
+        Some(0)
+    } else if t >= 1.0 && shared[1] {
+        Some(1)
+    } else {
+        None
+    };
+    match end {
+        Some(end) if beyond(to[end], bound) => Candidate::Farther,
+        Some(end) => {
+            let dist = norm(to[end]);
+            Candidate::Near(dist, at_vertex(polyline, index, end, to[end], dist))
+        }
+        None => {
+            let normal = polyline.normal(index, &segment);
             let gap = dot(normal, r);
             let near = Closest {
                 index,
@@ -129,87 +337,78 @@ where
             Candidate::Near(gap.abs(), near)
         }
     }
+}
 
-    /// The convex-vertex tie (module doc): `near`, the nearest candidate at `dist`, a
-    /// penetrating face tied with a penetrating face of a neighbour that meets it at a
-    /// convex vertex (distances within [`SNAP`] times the shorter segment's length)
-    /// gives that vertex's bisector normal with `near`'s gap; `None` otherwise.
-    fn convex_tie(&self, x: [f64; 2], dist: f64, near: Closest) -> Option<Closest> {
-        if near.vertex || near.gap >= 0.0 {
-            return None;
-        }
-        for end in 0..2 {
-            let Some(other) = (self.neighbour)(near.index, end) else {
-                continue;
-            };
-            let Candidate::Near(other_dist, other_near) = self.candidate(x, other) else {
-                continue;
-            };
-            let (first, second) = if end == 1 {
-                (near.index, other)
-            } else {
-                (other, near.index)
-            };
-            let [a, v] = (self.segment)(first);
-            let [_, c] = (self.segment)(second);
-            let (d1, d2) = (sub(v, a), sub(c, v));
-            let convex = d1[0] * d2[1] - d1[1] * d2[0] < 0.0;
-            let tol = SNAP * norm(d1).min(norm(d2));
-            if !other_near.vertex
-                && other_near.gap < 0.0
-                && convex
-                && (other_dist - dist).abs() <= tol
-            {
-                let index = near.index.min(other);
-                let end = if index == first { 1 } else { 0 };
-                return Some(self.bisector(index, end, near.gap));
-            }
-        }
-        None
+/// The convex-vertex tie (module doc): `near`, the nearest candidate at `dist`, a
+/// penetrating face tied with a penetrating face of a neighbour that meets it at a
+/// convex vertex (distances within [`SNAP`] times the shorter segment's length)
+/// gives that vertex's bisector normal with `near`'s gap; `None` otherwise.
+fn convex_tie(polyline: &impl Geometry, x: [f64; 2], dist: f64, near: Closest) -> Option<Closest> {
+    if near.vertex || near.gap >= 0.0 {
+        return None;
     }
-
-    /// The vertex at `end` (0: a, 1: b) of segment `index`, shared with a neighbour,
-    /// at distance `dist` from `x` (0: at the vertex): n = s (x - v) / |x - v|, gap
-    /// s |x - v|, s the side of the pseudo-normal n_1 + n_2.
-    fn at_vertex(&self, x: [f64; 2], index: usize, end: usize, dist: f64) -> Closest {
-        if dist == 0.0 {
-            return self.bisector(index, end, 0.0);
-        }
-        let ends = (self.segment)(index);
-        let r = sub(x, ends[end]);
-        let pseudo = self.pseudo_normal(index, end);
-        let s = if dot(r, pseudo) >= 0.0 { 1.0 } else { -1.0 };
-        Closest {
-            index,
-            xi: end as f64,
-            normal: [s * r[0] / dist, s * r[1] / dist],
-            gap: s * dist,
-            vertex: true,
+    for end in 0..2 {
+        let Some(other) = polyline.neighbour(near.index, end) else {
+            continue;
+        };
+        // the neighbour's face, if that is its candidate (a vertex is no tie)
+        let Candidate::Near(other_dist, other_near) =
+            candidate(polyline, x, other, f64::NEG_INFINITY)
+        else {
+            continue;
+        };
+        let (first, second) = if end == 1 {
+            (near.index, other)
+        } else {
+            (other, near.index)
+        };
+        // a -> v -> c, d1 = v - a and d2 = c - v
+        let (d1, d2) = (polyline.segment(first).d, polyline.segment(second).d);
+        let convex = d1[0] * d2[1] - d1[1] * d2[0] < 0.0;
+        let tol = SNAP * polyline.length(first).min(polyline.length(second));
+        if !other_near.vertex && other_near.gap < 0.0 && convex && (other_dist - dist).abs() <= tol
+        {
+            let index = near.index.min(other);
+            let end = if index == first { 1 } else { 0 };
+            return Some(bisector(polyline, index, end, near.gap));
         }
     }
+    None
+}
 
-    /// The vertex at `end` of segment `index` with its bisector normal
-    /// (n_1 + n_2) / |n_1 + n_2| and the gap `gap`.
-    fn bisector(&self, index: usize, end: usize, gap: f64) -> Closest {
-        let pseudo = self.pseudo_normal(index, end);
-        let len = norm(pseudo);
-        Closest {
-            index,
-            xi: end as f64,
-            normal: [pseudo[0] / len, pseudo[1] / len],
-            gap,
-            vertex: true,
-        }
+/// The vertex at `end` (0: a, 1: b) of segment `index`, shared with a neighbour,
+/// `r` = x - v from it at distance `dist` = |r| (0: at the vertex):
+/// n = s (x - v) / |x - v|, gap s |x - v|, s the side of the pseudo-normal n_1 + n_2.
+fn at_vertex(
+    polyline: &impl Geometry,
+    index: usize,
+    end: usize,
+    r: [f64; 2],
+    dist: f64,
+) -> Closest {
+    if dist == 0.0 {
+        return bisector(polyline, index, end, 0.0);
     }
+    let pseudo = polyline.pseudo_normal(index, end);
+    let s = if dot(r, pseudo) >= 0.0 { 1.0 } else { -1.0 };
+    Closest {
+        index,
+        xi: end as f64,
+        normal: [s * r[0] / dist, s * r[1] / dist],
+        gap: s * dist,
+        vertex: true,
+    }
+}
 
-    /// The pseudo-normal n_1 + n_2 of the vertex at `end` of segment `index`: the sum
-    /// of the unit normals of that segment and the neighbour sharing the vertex.
-    fn pseudo_normal(&self, index: usize, end: usize) -> [f64; 2] {
-        let [a, b] = (self.segment)(index);
-        let other = (self.neighbour)(index, end).expect("a shared vertex");
-        let [p, q] = (self.segment)(other);
-        let [n1, n2] = [left_normal(sub(b, a)), left_normal(sub(q, p))];
-        [n1[0] + n2[0], n1[1] + n2[1]]
+/// The vertex at `end` of segment `index` with its bisector normal
+/// (n_1 + n_2) / |n_1 + n_2| and the gap `gap`.
+fn bisector(polyline: &impl Geometry, index: usize, end: usize, gap: f64) -> Closest {
+    Closest {
+        index,
+        xi: end as f64,
+        normal: polyline.bisector(index, end),
+        gap,
+        vertex: true,
     }
 }
 
@@ -219,12 +418,46 @@ enum Candidate {
     AtVertex(Closest),
     /// The segment's nearest feature and its distance.
     Near(f64, Closest),
+    /// The segment's nearest feature is a vertex farther than the bound asked for.
+    Farther,
+}
+
+/// Whether |r| <= `limit`, the `hypot` taken only if r . r leaves it open
+/// ([`beyond`]).
+fn within(r: [f64; 2], limit: f64) -> bool {
+    !beyond(r, limit) && norm(r) <= limit
+}
+
+/// Whether |r| > `limit` certainly, so that `hypot(r) <= limit` is false, decided
+/// from r . r alone where it can be: a negative limit, or r . r > (1 + 1e-6) limit^2
+/// with limit^2 a normal number. Then |r|^2 > (1 + 1e-6)(1 - 4 eps) limit^2 (r . r's
+/// round-off is within 3 eps, its underflow below 1e-15 of limit^2), so
+/// |r| > (1 + 4e-7) limit, and `hypot`'s error (below an ulp) cannot bring it to
+/// limit. Otherwise false (undecided: the caller takes the `hypot`).
+fn beyond(r: [f64; 2], limit: f64) -> bool {
+    let limit2 = limit * limit;
+    limit < 0.0 || (limit2 >= f64::MIN_POSITIVE && dot(r, r) > (1.0 + 1e-6) * limit2)
+}
+
+/// The pseudo-normal n_1 + n_2 of a vertex from its two segments' unit normals.
+fn pseudo_normal(n1: [f64; 2], n2: [f64; 2]) -> [f64; 2] {
+    [n1[0] + n2[0], n1[1] + n2[1]]
 }
 
 /// The unit left normal (-d_y, d_x) / |d| of a segment direction d.
 fn left_normal(d: [f64; 2]) -> [f64; 2] {
-    let len = norm(d);
-    [-d[1] / len, d[0] / len]
+    left_normal_of(d, norm(d))
+}
+
+/// [`left_normal`] of d with its length `length` = |d|.
+fn left_normal_of(d: [f64; 2], length: f64) -> [f64; 2] {
+    [-d[1] / length, d[0] / length]
+}
+
+/// v / |v|.
+fn unit(v: [f64; 2]) -> [f64; 2] {
+    let len = norm(v);
+    [v[0] / len, v[1] / len]
 }
 
 fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -237,4 +470,50 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 fn norm(a: [f64; 2]) -> f64 {
     a[0].hypot(a[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4096, ..ProptestConfig::default() })]
+
+        /// [`beyond`] decides only what `hypot` would: whenever it holds,
+        /// hypot(r) > limit, for r of every magnitude (subnormal to overflowing
+        /// r . r) and limits within a few ulps of |r|, where r . r's round-off alone
+        /// would mislead, as well as far from it.
+        #[test]
+        fn beyond_only_where_hypot_exceeds_the_limit(
+            m in (-1.0f64..1.0, -1.0f64..1.0),
+            e in -1074i32..540,
+            ulps in -8i64..=8,
+            scale in 0.5f64..2.0,
+        ) {
+            let r = [m.0 * 2f64.powi(e), m.1 * 2f64.powi(e)];
+            let h = norm(r);
+            let near = f64::from_bits(h.to_bits().wrapping_add_signed(ulps));
+            for limit in [near, h * scale, h * (1.0 + 1e-6), h * (1.0 + 2e-6)] {
+                if beyond(r, limit) {
+                    prop_assert!(h > limit, "r {:?}: |r| {} <= limit {}", r, h, limit);
+                }
+            }
+        }
+    }
+
+    /// And it decides the clear cases without the `hypot`: a point twice the limit
+    /// away, at every magnitude whose square is a normal number, and any point for
+    /// a negative limit; it leaves open |r| = limit and a limit whose square is
+    /// subnormal.
+    #[test]
+    fn beyond_decides_clear_cases() {
+        for e in [-500, -20, 0, 20, 500] {
+            let s = 2f64.powi(e);
+            assert!(beyond([3.0 * s, 4.0 * s], 2.5 * s), "scale 2^{e}");
+            assert!(!beyond([3.0 * s, 4.0 * s], 5.0 * s), "scale 2^{e}");
+        }
+        assert!(beyond([0.0, 0.0], -1.0));
+        assert!(!beyond([1e-200, 0.0], 1e-300));
+    }
 }

@@ -13,11 +13,12 @@ pub mod step_lcp;
 
 pub use set::{ContactRecord, ContactSet};
 
-use crate::contact::closest::{Closest, Neighbours, Polyline, Segments};
+use crate::contact::closest::{Closest, Neighbours, Placed, Polyline, Segments};
 use crate::contact::rigid::{rotation_coefficient, BodyOutline, ContactPoint};
 use crate::fem::dofs::{DofMap, Node};
 use crate::fem::time_function::TimeFunction;
 use serde::Serialize;
+use std::sync::{Mutex, PoisonError};
 
 /// A sparse row of B over the numbered dofs: `(dof, coefficient)`.
 pub(crate) type SparseRow = Vec<(usize, f64)>;
@@ -196,20 +197,69 @@ pub enum ContactNormal {
 #[derive(Debug, Clone)]
 pub struct RigidSurface {
     pub name: String,
-    pub points: Vec<[f64; 2]>,
+    points: Vec<[f64; 2]>,
     /// d_x(t), d_y(t); absent components stay 0.
-    pub displacement: [Option<TimeFunction>; 2],
+    displacement: [Option<TimeFunction>; 2],
+    placement: Placement,
+}
+
+/// A rigid surface placed at d(t) for the time t of its last pairing: every contact
+/// of the surface is paired at the same t in a step (docs/method.md section 5.1), so
+/// the surface's segments, normals and vertex pseudo-normals are computed once per
+/// step, not once per contact ([`Placed`]). Pairing at another t places it anew; the
+/// points and d(t) it is placed from are fixed when the surface is made. A clone
+/// starts unplaced.
+#[derive(Debug, Default)]
+struct Placement(Mutex<PlacedAt>);
+
+#[derive(Debug, Default)]
+struct PlacedAt {
+    /// The bits of the t `placed` is at, `None` before the first pairing.
+    time: Option<u64>,
+    placed: Placed,
+}
+
+impl Clone for Placement {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 impl RigidSurface {
+    /// The surface through `points` (a segment from each point to the next) moving
+    /// by the translation d(t) of `displacement` (x and y; absent components stay 0).
+    pub fn new(
+        name: impl Into<String>,
+        points: Vec<[f64; 2]>,
+        displacement: [Option<TimeFunction>; 2],
+    ) -> Self {
+        Self {
+            name: name.into(),
+            points,
+            displacement,
+            placement: Placement::default(),
+        }
+    }
+
+    /// The points at t = 0.
+    pub fn points(&self) -> &[[f64; 2]] {
+        &self.points
+    }
+
     /// The surface's displacement d(t).
     pub fn offset(&self, t: f64) -> [f64; 2] {
         [0, 1].map(|c| self.displacement[c].as_ref().map_or(0.0, |f| f.value(t)))
     }
 
-    /// Frame of the segment nearest to the point `x`, the surface at time `t`.
+    /// Frame of the closest feature (a segment's interior or a vertex,
+    /// [`crate::contact::closest`]) to the point `x`, the surface at time `t` (no
+    /// body-1 nodes: the surface's motion is prescribed).
     pub fn frame_at(&self, x: [f64; 2], t: f64) -> Frame {
-        self.closest(x, self.offset(t))
+        let near = self.placed_at(t, |placed| placed.closest(x));
+        frame_of(
+            &near.expect("a surface has at least one segment"),
+            Vec::new(),
+        )
     }
 
     /// Body-normal frame ([`ContactNormal::Body`]) of a node at the undeformed
@@ -221,7 +271,7 @@ impl RigidSurface {
     /// -(n_s / (n_s . n)) . dd (docs/method.md sections 5 and 7).
     pub fn body_frame_at(&self, x0: [f64; 2], u: [f64; 2], e: [f64; 2], t: f64) -> Frame {
         let n = [-e[0], -e[1]];
-        let (normal, line_gap) = self.face_along(x0, n, self.offset(t));
+        let (normal, line_gap) = self.placed_at(t, |placed| face_along(placed, x0, n));
         let cos = normal[0] * n[0] + normal[1] * n[1];
         Frame {
             normal: n,
@@ -234,60 +284,16 @@ impl RigidSurface {
         }
     }
 
-    /// The face met along n from `x0` (the surface displaced by `offset`): the
-    /// segment whose ends lie on both sides of the line through x0 along n, the
-    /// nearest along n if several (the first of equally near ones: at a shared
-    /// vertex both faces give the same distance), else (x0 beyond the surface's
-    /// ends) the segment of the closest feature. Returns its normal n_s and
-    /// n_s . (x0 - a). The face, not the nearest vertex: the body-normal gap is the
-    /// distance along n, exact for a surface that is a graph over the body's
-    /// tangent line (docs/method.md section 7).
-    fn face_along(&self, x0: [f64; 2], n: [f64; 2], offset: [f64; 2]) -> ([f64; 2], f64) {
-        let polyline = self.polyline(offset);
-        let face = |i: usize| {
-            let [a, b] = (polyline.segment)(i);
-            let d = [b[0] - a[0], b[1] - a[1]];
-            let len = d[0].hypot(d[1]);
-            let normal = [-d[1] / len, d[0] / len];
-            (
-                normal,
-                normal[0] * (x0[0] - a[0]) + normal[1] * (x0[1] - a[1]),
-            )
-        };
-        let across = |p: [f64; 2]| n[1] * (p[0] - x0[0]) - n[0] * (p[1] - x0[1]);
-        let mut best: Option<(f64, usize)> = None;
-        for i in 0..polyline.len {
-            let [a, b] = (polyline.segment)(i);
-            let (sa, sb) = (across(a), across(b));
-            if sa.min(sb) <= 0.0 && sa.max(sb) >= 0.0 {
-                let (normal, gap) = face(i);
-                let along = (gap / (normal[0] * n[0] + normal[1] * n[1])).abs();
-                if best.is_none_or(|(d, _)| along < d) {
-                    best = Some((along, i));
-                }
-            }
+    /// `pairing` of the surface placed at time `t` ([`Placement`]): placed anew
+    /// unless its last pairing was at t.
+    fn placed_at<R>(&self, t: f64, pairing: impl FnOnce(&Placed) -> R) -> R {
+        let mut at = (self.placement.0.lock()).unwrap_or_else(PoisonError::into_inner);
+        if at.time != Some(t.to_bits()) {
+            at.time = None;
+            at.placed.place(&self.polyline(self.offset(t)));
+            at.time = Some(t.to_bits());
         }
-        let index = best.map_or_else(
-            || {
-                polyline
-                    .closest(x0)
-                    .expect("a surface has at least one segment")
-                    .index
-            },
-            |(_, i)| i,
-        );
-        face(index)
-    }
-
-    /// Frame of the closest feature (a segment's interior or a vertex,
-    /// [`crate::contact::closest`]) to the point `x` with the surface displaced by `offset` (no
-    /// body-1 nodes: the surface's motion is prescribed).
-    fn closest(&self, x: [f64; 2], offset: [f64; 2]) -> Frame {
-        let near = self
-            .polyline(offset)
-            .closest(x)
-            .expect("a surface has at least one segment");
-        frame_of(&near, Vec::new())
+        pairing(&at.placed)
     }
 
     /// The surface displaced by `offset` as a [`Polyline`]: segment i from point i
@@ -309,6 +315,47 @@ impl RigidSurface {
             },
         }
     }
+}
+
+/// The face of the `placed` surface met along n from `x0`: the segment whose ends lie
+/// on both sides of the line through x0 along n, the nearest along n if several (the
+/// first of equally near ones: at a shared vertex both faces give the same
+/// distance), else (x0 beyond the surface's ends) the segment of the closest feature.
+/// Returns its normal n_s and n_s . (x0 - a). The face, not the nearest vertex: the
+/// body-normal gap is the distance along n, exact for a surface that is a graph over
+/// the body's tangent line (docs/method.md section 7).
+fn face_along(placed: &Placed, x0: [f64; 2], n: [f64; 2]) -> ([f64; 2], f64) {
+    let face = |i: usize| {
+        let a = placed.ends(i)[0];
+        let normal = placed.normal(i);
+        (
+            normal,
+            normal[0] * (x0[0] - a[0]) + normal[1] * (x0[1] - a[1]),
+        )
+    };
+    let across = |p: [f64; 2]| n[1] * (p[0] - x0[0]) - n[0] * (p[1] - x0[1]);
+    let mut best: Option<(f64, usize)> = None;
+    for i in 0..placed.len() {
+        let [a, b] = placed.ends(i);
+        let (sa, sb) = (across(a), across(b));
+        if sa.min(sb) <= 0.0 && sa.max(sb) >= 0.0 {
+            let (normal, gap) = face(i);
+            let along = (gap / (normal[0] * n[0] + normal[1] * n[1])).abs();
+            if best.is_none_or(|(d, _)| along < d) {
+                best = Some((along, i));
+            }
+        }
+    }
+    let index = best.map_or_else(
+        || {
+            placed
+                .closest(x0)
+                .expect("a surface has at least one segment")
+                .index
+        },
+        |(_, i)| i,
+    );
+    face(index)
 }
 
 /// A deformable body's surface (body 1): segments between its nodes, each from a

@@ -39,7 +39,7 @@ impl Snapshot {
         let surfaces = (model.contacts.surfaces().rigid.iter())
             .map(|s| {
                 let o = s.offset(report.t);
-                s.points
+                s.points()
                     .iter()
                     .map(|p| [p[0] + o[0], p[1] + o[1]])
                     .collect()

@@ -1367,11 +1367,11 @@ impl<'a> Builder<'a> {
                 }
             }
             surfaces.insert(rs.name.clone(), i);
-            self.model.rigid_surfaces.push(RigidSurface {
-                name: rs.name.clone(),
-                points: rs.points.clone(),
-                displacement: [rs.displacement_x.clone(), rs.displacement_y.clone()],
-            });
+            self.model.rigid_surfaces.push(RigidSurface::new(
+                rs.name.clone(),
+                rs.points.clone(),
+                [rs.displacement_x.clone(), rs.displacement_y.clone()],
+            ));
         }
         for (i, rc) in raw.rigid_contacts.iter().enumerate() {
             let f = format!("rigid_contacts[{i}]");
@@ -1518,7 +1518,7 @@ impl<'a> Builder<'a> {
     /// ([`RigidSurface::body_frame_at`]).
     fn facing(&self, field: &str, surface: usize, node: usize, e: [f64; 2]) -> Result<()> {
         let rigid = &self.model.rigid_surfaces[surface];
-        for (k, w) in rigid.points.windows(2).enumerate() {
+        for (k, w) in rigid.points().windows(2).enumerate() {
             let d = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
             // n_s = (-d_y, d_x) / |d|, n = -e
             let cos = (d[1] * e[0] - d[0] * e[1]) / d[0].hypot(d[1]);

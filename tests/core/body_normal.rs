@@ -60,10 +60,12 @@ fn gaps_are_vertical_distances_to_the_plate() {
 /// the displaced surface gives too (to 1e-15).
 #[test]
 fn body_normal_gap_update_follows_the_translated_face() {
-    let plate = |dx: f64, dy: f64| RigidSurface {
-        name: "plate".into(),
-        points: vec![[3.0, 1.0 + 3.0 * SLOPE], [-1.0, 1.0 - SLOPE]],
-        displacement: [dx, dy].map(|rate| Some(TimeFunction::Linear { value: 0.0, rate })),
+    let plate = |dx: f64, dy: f64| {
+        RigidSurface::new(
+            "plate",
+            vec![[3.0, 1.0 + 3.0 * SLOPE], [-1.0, 1.0 - SLOPE]],
+            [dx, dy].map(|rate| Some(TimeFunction::Linear { value: 0.0, rate })),
+        )
     };
     let contact = Contact {
         name: "c".into(),

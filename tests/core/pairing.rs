@@ -2,9 +2,11 @@
 //! against a rigid polyline or a deformable surface is the exact signed distance,
 //! computed here independently (point-to-segment distances, and inside/outside by
 //! the graph's height or by ray crossing, no normals), and a node outside the body
-//! is never paired as penetrating.
+//! is never paired as penetrating. A rigid surface placed once per time pairs bitwise
+//! as the same polyline computed where read.
 
 use pqcontact::contact::{DeformableSurface, Frame, RigidSurface};
+use pqcontact::fem::time_function::TimeFunction;
 use proptest::prelude::*;
 
 /// Distances of points 1 to 20 from polylines of segments 1 to 10 long are computed
@@ -12,11 +14,7 @@ use proptest::prelude::*;
 const TOL: f64 = 1e-12;
 
 fn rigid(points: Vec<[f64; 2]>) -> RigidSurface {
-    RigidSurface {
-        name: "s".into(),
-        points,
-        displacement: [None, None],
-    }
+    RigidSurface::new("s", points, [None, None])
 }
 
 fn dist_to_segment(x: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -367,4 +365,83 @@ fn concave_vertex_tie_is_unchanged() {
     );
     let f = valley.frame_at([0.0, -1.0], 0.0);
     assert!((f.gap + 1.0).abs() <= 1e-15 && (f.normal[1] - 1.0).abs() <= 1e-15);
+}
+
+/// Points that take every branch of the search against the polyline through
+/// `points` (the first repeated last when closed): at each vertex, within 1e-13 of it
+/// (inside the on-vertex tolerance, SNAP = 1e-12 times the segments' length of 1 to
+/// 10), just beyond that tolerance (1e-10), and along the bisector of each interior
+/// vertex on both sides (inside a convex vertex: the tie of two faces).
+fn near_vertices(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let closed = points[0] == points[points.len() - 1];
+    let n = points.len() - usize::from(closed);
+    let left = |a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = dx.hypot(dy);
+        [-dy / len, dx / len]
+    };
+    let mut xs = Vec::new();
+    for k in 0..n {
+        let v = points[k];
+        for d in [0.0, 1e-13, 1e-10] {
+            xs.extend([[v[0] + d, v[1]], [v[0] - 0.6 * d, v[1] + 0.8 * d]]);
+        }
+        let (prev, next) = match (k, closed) {
+            (0, false) => continue,
+            (k, false) if k + 1 == n => continue,
+            (0, true) => (points[n - 1], points[1]),
+            (k, _) => (points[k - 1], points[k + 1]),
+        };
+        let [n1, n2] = [left(prev, v), left(v, next)];
+        let (sx, sy) = (n1[0] + n2[0], n1[1] + n2[1]);
+        let len = sx.hypot(sy);
+        for s in [-0.3, -0.01, 0.01, 0.3] {
+            xs.push([v[0] + s * sx / len, v[1] + s * sy / len]);
+        }
+    }
+    xs
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// A rigid surface moving by d(t) is placed once per time and reused by every
+    /// pairing at that time (RigidSurface's placement): its frames are bitwise those
+    /// of the same polyline computed where read, a deformable surface with its nodes
+    /// at the displaced points p + d(t), for open polylines and closed polygons, over
+    /// times that repeat and change in any order (a stale placement pairs against
+    /// another time's position and fails), and on a clone made between pairings.
+    #[test]
+    fn placed_rigid_surface_pairs_bitwise_as_computed_where_read(
+        shapes in (graph(), polygon()),
+        rate in (-3.0f64..3.0, -3.0f64..3.0),
+        times in proptest::collection::vec(0usize..3, 1..8),
+        xs in proptest::collection::vec((-12.0f64..12.0, -10.0f64..10.0), 8),
+    ) {
+        for points in [shapes.0, shapes.1] {
+            let displacement = [rate.0, rate.1].map(|rate| Some(TimeFunction::Linear { value: 0.0, rate }));
+            let mut surface = RigidSurface::new("s", points.clone(), displacement);
+            let closed = points[0] == points[points.len() - 1];
+            let n = points.len() - usize::from(closed);
+            let segments = (0..points.len() - 1).map(|k| [k, (k + 1) % n]).collect();
+            let reference = DeformableSurface::new("reference", segments);
+            for (step, &k) in times.iter().enumerate() {
+                let t = [0.0, 0.37, 1.1][k];
+                let d = surface.offset(t);
+                let placed: Vec<[f64; 2]> = points.iter().map(|p| [p[0] + d[0], p[1] + d[1]]).collect();
+                let mut at = near_vertices(&placed);
+                at.extend(xs.iter().map(|&(x, y)| [x, y]));
+                for x in at {
+                    let (f, g) = (surface.frame_at(x, t), reference.frame_at(x, |node| placed[node]));
+                    let bits = |f: &Frame| {
+                        [f.normal, f.tangent, f.motion_normal, [f.gap, 0.0]].map(|v| v.map(f64::to_bits))
+                    };
+                    prop_assert_eq!(bits(&f), bits(&g), "t {}, x {:?}: {:?} vs {:?}", t, x, f, g);
+                }
+                if step == 1 {
+                    surface = surface.clone();
+                }
+            }
+        }
+    }
 }

@@ -145,7 +145,7 @@ pub fn study(raw: &SceneFile, file: &str, times: &[f64]) -> Result<Vec<WedgePoin
         unreachable!("problem() checked one surface")
     };
     let apex = surface
-        .points
+        .points()
         .iter()
         .copied()
         .min_by(|p, q| p[1].total_cmp(&q[1]))
