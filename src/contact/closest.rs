@@ -34,14 +34,15 @@
 //! features at equal distance have the same gap (the signed distance), and differ
 //! only in the normal.
 //!
-//! The search reads a polyline's data in one configuration through [`Geometry`]:
-//! computed where it is read ([`Polyline`], a deformable surface or a rigid body's
-//! outline, paired once per configuration), or once for every point paired in that
-//! configuration ([`Placed`], a rigid surface at time t: every contact of the surface
-//! is paired at the same t in a step, docs/method.md section 5.1). Both compute each
-//! value by the same operations, so the pairing is bitwise the same. A vertex's
-//! distance, the one `hypot` left per point and segment, is taken only where it can
-//! decide: within [`SNAP`], or nearer than the nearest feature so far ([`beyond`]).
+//! The search reads a polyline's data in one configuration through `Geometry`:
+//! computed where it is read ([`Polyline`]: a deformable surface or a rigid body's
+//! outline, in the configuration each pairing gives), or once for every point paired
+//! in that configuration (`Placed`: a rigid surface at time t, since every contact of
+//! the surface is paired at the same t in a step, docs/method.md section 5.1). Both
+//! compute each value by the same operations, so the pairing is bitwise the same. A
+//! vertex's distance, the one `hypot` left per point and segment, is taken only where
+//! it can decide: within [`SNAP`], or when r . r does not show it certainly farther
+//! than the nearest feature so far (`beyond`).
 
 /// A node closer than this times a segment's length to one of its shared vertices is
 /// at the vertex: 1e-12, a thousand times the round-off of coordinates of the order
