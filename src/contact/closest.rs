@@ -94,11 +94,11 @@ where
 
 /// A segment in the current configuration: its ends a and b, d = b - a and d . d.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Segment {
-    pub a: [f64; 2],
-    pub b: [f64; 2],
-    pub d: [f64; 2],
-    pub length2: f64,
+struct Segment {
+    a: [f64; 2],
+    b: [f64; 2],
+    d: [f64; 2],
+    length2: f64,
 }
 
 impl Segment {

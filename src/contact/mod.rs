@@ -208,7 +208,7 @@ pub struct RigidSurface {
 /// the surface's segments, normals and vertex pseudo-normals are computed once per
 /// step, not once per contact ([`Placed`]). Pairing at another t places it anew; the
 /// points and d(t) it is placed from are fixed when the surface is made. A clone
-/// starts unplaced.
+/// starts unplaced; pairings of one surface from several threads take turns.
 #[derive(Debug, Default)]
 struct Placement(Mutex<PlacedAt>);
 
