@@ -44,8 +44,8 @@ pub struct RestrictedCache {
 
 /// The vectors of [`ContactLcp::solve`]'s passes, kept like [`Scratch`]'s: the
 /// slots of the contacts, those carrying force and their slots, the start basis, C's
-/// rows and multipliers, lambda_C and p_C of the last restricted LCP, and the
-/// contacts found penetrating.
+/// rows and multipliers, lambda_C and p_C of the last restricted LCP, the contacts
+/// left out (E), the final strains, and the contacts found penetrating.
 #[derive(Clone, Default)]
 struct Pass {
     slots: Vec<Slot>,
@@ -56,6 +56,8 @@ struct Pass {
     mults: Vec<usize>,
     lambda_c: Vec<f64>,
     p_c: Vec<f64>,
+    left_out: Vec<Slot>,
+    strain: Vec<f64>,
     penetrating: Vec<usize>,
 }
 
@@ -73,6 +75,8 @@ struct Scratch {
     /// G_C^T lambda_C and W_CC^-1 G_C^T lambda_C.
     gt_z: Vec<f64>,
     winv_gt_z: Vec<f64>,
+    /// A column of W_CC^-1 G_C^T, when C changes ([`restricted_matrix`]).
+    t: Vec<f64>,
 }
 
 /// W_CC^-1 (kept under changes of C, [`PrincipalInverse`]), the nonzeros of A_C and
@@ -102,7 +106,23 @@ struct Nonzeros {
 
 impl Nonzeros {
     fn iter(&self) -> std::slice::Iter<'_, (usize, f64)> {
-        self.entries[..self.len].iter()
+        self.as_slice().iter()
+    }
+
+    fn as_slice(&self) -> &[(usize, f64)] {
+        &self.entries[..self.len]
+    }
+
+    /// The sum of `v x[r]` over the nonzeros `(r, v)`, in their order: the terms
+    /// added as `Iterator::sum` adds them (from -0.0, which leaves the first term
+    /// unchanged bit for bit).
+    fn dot(&self, x: &[f64]) -> f64 {
+        match *self.as_slice() {
+            [] => -0.0,
+            [(r, v)] => v * x[r],
+            [(r, v), (s, u)] => v * x[r] + u * x[s],
+            _ => unreachable!("at most two nonzeros"),
+        }
     }
 }
 
@@ -171,7 +191,7 @@ pub struct ContactSolution {
 /// The contact LCP of one step: w = M z + q with M = A W^-1 G^T, q = -A W^-1 s_free.
 #[derive(Clone, Copy)]
 pub struct ContactLcp<'a> {
-    /// W over all contact rows.
+    /// W over all contact rows (its columns contiguous: a [`Mat`] or a view of one).
     pub w: MatRef<'a, f64>,
     /// The block-diagonal law matrices A and G (n_lambda x n_rows).
     pub a: MatRef<'a, f64>,
@@ -224,6 +244,8 @@ impl ContactLcp<'_> {
             mults,
             lambda_c,
             p_c,
+            left_out,
+            strain,
             penetrating,
         } = pass;
         slots.clear();
@@ -262,19 +284,14 @@ impl ContactLcp<'_> {
                 pivots += sol_pivots;
                 residual
             };
-            // final strain s = s_free - W_EC p_C of a row left out
-            let strain = |row: usize| {
-                s_free[row]
-                    - rows
-                        .iter()
-                        .zip(p_c.iter())
-                        .map(|(&j, pj)| self.w[(row, j)] * pj)
-                        .sum::<f64>()
-            };
+            // the final strains, read on the rows of the contacts left out
+            final_strains_into(self.w, s_free, (rows, p_c), strain);
+            left_out.clear();
+            left_out.extend(slots.iter().filter(|s| !carrying[s.contact]).cloned());
             penetrating.clear();
             penetrating.extend(
-                (slots.iter())
-                    .filter(|s| !carrying[s.contact] && strain(s.normal()) < 0.0)
+                (left_out.iter())
+                    .filter(|s| strain[s.normal()] < 0.0)
                     .map(|s| s.contact),
             );
             if penetrating.is_empty() {
@@ -286,14 +303,14 @@ impl ContactLcp<'_> {
                 for (k, &j) in rows.iter().enumerate() {
                     p[j] = p_c[k];
                 }
-                for s in slots.iter().filter(|s| !carrying[s.contact]) {
+                for s in left_out.iter() {
                     let l = &mut lambda[s.multipliers.clone()];
                     if let Some(tangent) = s.tangent() {
-                        let slip = strain(tangent);
+                        let slip = strain[tangent];
                         l[0] = slip.max(0.0);
                         l[1] = (-slip).max(0.0);
                     }
-                    l[l.len() - 1] = strain(s.normal());
+                    l[l.len() - 1] = strain[s.normal()];
                 }
                 return Ok(ContactSolution {
                     lambda,
@@ -324,7 +341,7 @@ impl ContactLcp<'_> {
         let lemke = self.lemke;
         let mut cache = self.cache.borrow_mut();
         let RestrictedCache { entry, scratch, .. } = &mut *cache;
-        let Some(entry) = self.restricted(entry, carried, (rows, mults)) else {
+        let Some(entry) = self.restricted(entry, carried, (rows, mults), &mut scratch.t) else {
             return Err(LcpSolution::not_attempted());
         };
         let Scratch {
@@ -335,6 +352,7 @@ impl ContactLcp<'_> {
             opposite,
             gt_z,
             winv_gt_z,
+            ..
         } = scratch;
         let w_cc_inv = entry.w_cc_inv.inverse();
         s_c.clear();
@@ -342,7 +360,7 @@ impl ContactLcp<'_> {
         times_into(w_cc_inv, s_c, winv_s);
         q_c.clear();
         q_c.extend(
-            (entry.a_c.iter()).map(|row| -row.iter().map(|&(r, v)| v * winv_s[r]).sum::<f64>()),
+            (entry.a_c.iter()).map(|row| -row.dot(winv_s)),
         );
         basis_c.clear();
         basis_c.extend(mults.iter().map(|&j| basis[j]));
@@ -400,12 +418,13 @@ impl ContactLcp<'_> {
     /// [`PrincipalInverse::move_to`]) or built afresh for another W; `None` if W_CC
     /// is not positive definite (and `entry` cleared). A_C and G_C have one or two
     /// nonzeros per row (block-diagonal law blocks), so M_C = A_C W_CC^-1 G_C^T costs
-    /// O(l^2) after W_CC^-1.
+    /// O(l^2) after W_CC^-1 (`t` the scratch of [`restricted_matrix`]).
     fn restricted<'e>(
         &self,
         entry: &'e mut Option<Restricted>,
         carried: &[Slot],
         (rows, mults): (&[usize], &[usize]),
+        t: &mut Vec<f64>,
     ) -> Option<&'e mut Restricted> {
         let (w, a, g) = (self.w, self.a, self.g);
         let current = (entry.as_ref()).is_some_and(|e| {
@@ -439,7 +458,7 @@ impl ContactLcp<'_> {
             kept.unwrap_or_else(|| (Vec::new(), Vec::new(), Vec::new(), Mat::zeros(0, 0), None));
         nonzeros_into(a, carried, &mut a_c);
         nonzeros_into(g, carried, &mut g_c);
-        restricted_matrix(w_cc_inv.inverse(), &a_c, &g_c, &mut m_c);
+        restricted_matrix(w_cc_inv.inverse(), (&a_c, &g_c), t, &mut m_c);
         kept_mults.clear();
         kept_mults.extend_from_slice(mults);
         *entry = Some(Restricted {
@@ -455,6 +474,28 @@ impl ContactLcp<'_> {
             }),
         });
         entry.as_mut()
+    }
+}
+
+/// The final strains s = s_free - W_.C p_C of every row for p_C on C's rows `rows`,
+/// into `out` (read on the rows left out, E): column by column of W_.C (W's columns
+/// are contiguous), each row's sum over C's rows in their order, as row by row.
+fn final_strains_into(
+    w: MatRef<'_, f64>,
+    s_free: &[f64],
+    (rows, p_c): (&[usize], &[f64]),
+    out: &mut Vec<f64>,
+) {
+    out.clear();
+    // -0.0: the empty sum, as `Iterator::sum` starts (so -0.0 + x = x, bit for bit)
+    out.resize(s_free.len(), -0.0);
+    for (&j, &pj) in rows.iter().zip(p_c) {
+        for (o, w_ij) in out.iter_mut().zip(column(w, j)) {
+            *o += w_ij * pj;
+        }
+    }
+    for (o, s) in out.iter_mut().zip(s_free) {
+        *o = s - *o;
     }
 }
 
@@ -482,21 +523,38 @@ fn nonzeros_into(x: MatRef<'_, f64>, carried: &[Slot], out: &mut Vec<Nonzeros>) 
 }
 
 /// M_C = A_C H G_C^T for H = W_CC^-1 and the nonzeros of A_C and G_C per multiplier
-/// (docs/method.md section 4.8), column by column into `m_c`: t = H G_C^T e_j, then
-/// M_C e_j = A_C t. O(l k) for t and O(l^2) for M_C with one or two nonzeros per row
-/// of A_C and G_C (the same sums, in the same order, as entry by entry).
-fn restricted_matrix(h: MatRef<'_, f64>, a_c: &[Nonzeros], g_c: &[Nonzeros], m_c: &mut Mat<f64>) {
+/// (docs/method.md section 4.8), column by column into `m_c`: t = H G_C^T e_j (in
+/// `t`), then M_C e_j = A_C t. O(l k) for t and O(l^2) for M_C with one or two
+/// nonzeros per row of A_C and G_C (the same sums, in the same order, as entry by
+/// entry).
+fn restricted_matrix(
+    h: MatRef<'_, f64>,
+    (a_c, g_c): (&[Nonzeros], &[Nonzeros]),
+    t: &mut Vec<f64>,
+    m_c: &mut Mat<f64>,
+) {
     let l = a_c.len();
-    let mut t = vec![0.0; h.nrows()];
+    t.clear();
+    t.resize(h.nrows(), 0.0);
     m_c.resize_with(l, l, |_, _| 0.0);
     for (j, g_j) in g_c.iter().enumerate() {
-        let cols = g_j.iter().map(|&(c, u)| (column(h, c), u));
-        for (r, t_r) in t.iter_mut().enumerate() {
-            *t_r = cols.clone().map(|(col, u)| col[r] * u).sum::<f64>();
+        match *g_j.as_slice() {
+            [] => t.fill(-0.0),
+            [(c, u)] => {
+                for (t_r, h_r) in t.iter_mut().zip(column(h, c)) {
+                    *t_r = h_r * u;
+                }
+            }
+            [(c, u), (d, v)] => {
+                for ((t_r, h_r), k_r) in t.iter_mut().zip(column(h, c)).zip(column(h, d)) {
+                    *t_r = h_r * u + k_r * v;
+                }
+            }
+            _ => unreachable!("at most two nonzeros"),
         }
         let m_j = m_c.col_as_slice_mut(j);
         for (m_ij, a_i) in m_j.iter_mut().zip(a_c) {
-            *m_ij = a_i.iter().map(|&(r, v)| v * t[r]).sum::<f64>();
+            *m_ij = a_i.dot(t);
         }
     }
 }

@@ -16,8 +16,8 @@
 //! the rounding the updates add to H does not reach the solution, and H is computed
 //! afresh when the variables exchanged since the last fresh H reach |J|.
 
-use super::{residual_of, row_sum_norm, LcpSolution, LcpStatus};
-use crate::linalg::dense::{column, times_into};
+use super::{residual_of, row_sum_norm_in, LcpSolution, LcpStatus};
+use crate::linalg::dense::{column, gather, times_into};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, inverse};
 use faer::linalg::solvers::DenseSolveCore;
@@ -48,11 +48,14 @@ pub struct BasisFactor {
     /// did not change checks its solution against the same M as the step before.
     m_norm: Option<Option<f64>>,
     /// Scratch of [`Self::solve`] and [`Self::residual`]: z_J, the refinement's
-    /// residual and correction, M z.
+    /// residual and correction, M z (and M's row sums).
     z_j: Vec<f64>,
     refine: Vec<f64>,
     dz: Vec<f64>,
     mz: Vec<f64>,
+    /// M z of the last basic point, over J's columns in the order of `index` (the
+    /// sums of its w off J), which [`accept`] reads where they are its own.
+    mz_j: Vec<f64>,
     /// The workspace of a fresh H ([`LuInverse`]), the next basis of the exchanges,
     /// the variables leaving and entering J on the way to it ([`Self::changes`]),
     /// and z and w of the last solution returned, handed back by [`Self::recycle`]
@@ -100,16 +103,18 @@ impl Clone for LuInverse {
 }
 
 impl LuInverse {
-    /// `h` = A^-1 for the k x k matrix A of entries `a(i, j)` (`h` resized to k x k).
-    fn invert(&mut self, k: usize, a: impl Fn(usize, usize) -> f64, h: &mut Mat<f64>) {
+    /// `h` = M_JJ^-1 for J = `index` (`h` resized to |J| x |J|).
+    fn invert(&mut self, m: MatRef<'_, f64>, index: &[usize], h: &mut Mat<f64>) {
         let par = faer::get_global_parallelism();
+        let k = index.len();
         let zero = |_, _| 0.0;
         for x in [&mut self.lu, &mut self.l, &mut self.u, &mut *h] {
             x.resize_with(k, k, zero);
         }
-        for j in 0..k {
-            for i in 0..k {
-                self.lu[(i, j)] = a(i, j);
+        for (b, &j) in index.iter().enumerate() {
+            let m_j = m.col(j);
+            for (x, &i) in self.lu.col_as_slice_mut(b).iter_mut().zip(index) {
+                *x = m_j[i];
             }
         }
         self.forward.resize(k, 0);
@@ -130,16 +135,14 @@ impl LuInverse {
         );
         // L unit lower and U upper, zero elsewhere (faer's split of the factors)
         for j in 0..k {
-            for i in 0..k {
-                let x = self.lu[(i, j)];
-                self.l[(i, j)] = match i.cmp(&j) {
-                    std::cmp::Ordering::Greater => x,
-                    std::cmp::Ordering::Equal => 1.0,
-                    std::cmp::Ordering::Less => 0.0,
-                };
-                self.u[(i, j)] = if i <= j { x } else { 0.0 };
-                h[(i, j)] = 0.0;
-            }
+            let lu_j = self.lu.col_as_slice(j);
+            let (l_j, u_j) = (self.l.col_as_slice_mut(j), self.u.col_as_slice_mut(j));
+            l_j[..j].fill(0.0);
+            l_j[j] = 1.0;
+            l_j[j + 1..].copy_from_slice(&lu_j[j + 1..]);
+            u_j[..=j].copy_from_slice(&lu_j[..=j]);
+            u_j[j + 1..].fill(0.0);
+            h.col_as_slice_mut(j).fill(0.0);
         }
         let perm = PermRef::new_checked(&self.forward, &self.backward, k);
         inverse::inverse(
@@ -188,7 +191,7 @@ pub fn solve_on_basis(m: MatRef<'_, f64>, q: &[f64], basic: &[bool]) -> Option<L
     let mut factor = None;
     basic_point(m, q, basic, &mut factor, Singular::Refuse);
     let f = factor.as_mut().expect("just computed");
-    accept(m, q, f)
+    accept(m, q, f, q_scale(q))
 }
 
 /// Block principal pivoting from the basis `basic` (Judice and Pires 1994): solves on
@@ -307,7 +310,8 @@ fn exchanges_from(
 ) -> Option<LcpSolution> {
     let n = q.len();
     assert!(opposite.is_empty() || opposite.len() == n);
-    let tol = sign_tolerance(q);
+    let scale = q_scale(q);
+    let tol = SIGN_TOL * scale;
     let (mut best, mut tries) = (n + 1, SAFEGUARD_TRIES);
     for _ in 0..bases {
         basic_point(m, q, next, factor, singular);
@@ -315,7 +319,7 @@ fn exchanges_from(
         let wrong = |i: usize| (if f.basic[i] { f.z[i] } else { f.w[i] }) < -tol;
         let infeasible = (0..n).filter(|&i| wrong(i)).count();
         if infeasible == 0 {
-            return accept(m, q, f);
+            return accept(m, q, f, scale);
         }
         if infeasible < best || tries > 0 {
             if infeasible < best {
@@ -376,6 +380,7 @@ impl BasisFactor {
             refine: Vec::new(),
             dz: Vec::new(),
             mz: Vec::new(),
+            mz_j: Vec::new(),
             lu: LuInverse::default(),
             next: Vec::new(),
             leaving: Vec::new(),
@@ -418,8 +423,7 @@ impl BasisFactor {
         for (p, &i) in self.index.iter().enumerate() {
             self.position[i] = p;
         }
-        let j = &self.index;
-        (self.lu).invert(j.len(), |a, b| m[(j[a], j[b])], &mut self.h);
+        (self.lu).invert(m, &self.index, &mut self.h);
         self.updated = 0;
     }
 
@@ -585,7 +589,9 @@ impl BasisFactor {
     }
 
     /// z_J = -H q_J refined once against M_JJ, z = 0 off J; w = M z + q off J,
-    /// w_J = 0 (in the factor's vectors: no allocation).
+    /// w_J = 0 (in the factor's vectors: no allocation). M's products are formed
+    /// column by column of M_.J (M's columns are contiguous), each row's sum over J
+    /// in the order of `index`, as row by row.
     fn solve(&mut self, m: MatRef<'_, f64>, q: &[f64]) {
         let Self {
             basic,
@@ -597,6 +603,7 @@ impl BasisFactor {
             z_j,
             refine,
             dz,
+            mz_j,
             ..
         } = self;
         rhs.clear();
@@ -607,32 +614,51 @@ impl BasisFactor {
         for (a, &i) in j.iter().enumerate() {
             z[i] = z_j[a];
         }
+        // -0.0: the empty sum, as `Iterator::sum` starts (so -0.0 + x = x)
         refine.clear();
-        refine.extend(
-            (j.iter().zip(rhs.iter()))
-                .map(|(&ja, r)| r - j.iter().map(|&k| m[(ja, k)] * z[k]).sum::<f64>()),
-        );
+        refine.resize(j.len(), -0.0);
+        for &k in j.iter() {
+            let (m_k, z_k) = (column(m, k), z[k]);
+            for (r, &ja) in refine.iter_mut().zip(j.iter()) {
+                *r += m_k[ja] * z_k;
+            }
+        }
+        for (r, rhs_a) in refine.iter_mut().zip(rhs.iter()) {
+            *r = rhs_a - *r;
+        }
         times_into(h.as_ref(), refine, dz);
         for (a, &i) in j.iter().enumerate() {
             z[i] += dz[a];
         }
-        for i in 0..q.len() {
-            w[i] = if basic[i] {
-                0.0
-            } else {
-                q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()
-            };
+        mz_j.clear();
+        mz_j.resize(q.len(), -0.0);
+        for &k in j.iter() {
+            let (m_k, z_k) = (column(m, k), z[k]);
+            for (mz_i, m_ik) in mz_j.iter_mut().zip(m_k) {
+                *mz_i += m_ik * z_k;
+            }
+        }
+        for (i, w_i) in w.iter_mut().enumerate() {
+            *w_i = if basic[i] { 0.0 } else { q[i] + mz_j[i] };
         }
     }
 
     /// [`super::complementarity_residual`] of (z, w) with z zero off J: |M|_inf is
     /// computed once per M ([`Self::m_norm`]), and M z from the columns of J alone, in
     /// increasing order (the terms left out are products with z_j = 0, which leave
-    /// the sums unchanged bit for bit).
-    fn residual(&mut self, m: MatRef<'_, f64>, q: &[f64], z: &[f64], w: &[f64]) -> f64 {
-        let Some(m_norm) = *self.m_norm.get_or_insert_with(|| row_sum_norm(m)) else {
+    /// the sums unchanged bit for bit), or read from the basic point's `mz_j` when z
+    /// is its z (`own_z`) and J is in increasing order: those sums start from -0.0,
+    /// these from 0.0, which differ only when every term is -0.0, in the sign of a
+    /// zero that the residual's |w_i - (M z)_i - q_i| does not see.
+    fn residual(&mut self, m: MatRef<'_, f64>, (q, z, w): (&[f64], &[f64], &[f64]), own_z: bool) -> f64 {
+        let Some(m_norm) = *(self.m_norm).get_or_insert_with(|| row_sum_norm_in(m, &mut self.mz))
+        else {
             return f64::INFINITY;
         };
+        if own_z && self.index.is_sorted() {
+            let mz_j = &self.mz_j;
+            return residual_of(m_norm, q, z, w, |i| mz_j[i]);
+        }
         let mz = &mut self.mz;
         mz.clear();
         mz.resize(q.len(), 0.0);
@@ -680,9 +706,18 @@ fn basic_point(
 
 /// The basic point (z, w) of `f` as a solution if z >= 0, w >= 0 and both its
 /// [`complementarity_residual`] and the error of M_JJ z_J = -q_J relative to
-/// max(1, |q|_inf) are at most [`super::Lemke::ACCEPT_RESIDUAL`].
-fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolution> {
-    let tol = sign_tolerance(q);
+/// max(1, |q|_inf) = `q_scale` are at most [`super::Lemke::ACCEPT_RESIDUAL`]. The
+/// sign test: z_j and w_i within [`SIGN_TOL`] `q_scale` below zero count as zero
+/// (rounding of a degenerate variable, zero in exact arithmetic), and are returned
+/// as zero. Where that leaves z_J unchanged (bit for bit), M_JJ z_J is the basic
+/// point's (the same sums over J in the same order).
+fn accept(
+    m: MatRef<'_, f64>,
+    q: &[f64],
+    f: &mut BasisFactor,
+    q_scale: f64,
+) -> Option<LcpSolution> {
+    let tol = SIGN_TOL * q_scale;
     if !f.z.iter().chain(&f.w).all(|&x| x >= -tol) {
         return None;
     }
@@ -695,12 +730,17 @@ fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolut
     let z = clip(&f.z, mem::take(&mut f.spare_z));
     let w = clip(&f.w, mem::take(&mut f.spare_w));
     let j = &f.index;
-    let q_scale = q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()));
-    let equation = j
-        .iter()
-        .map(|&i| (q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()).abs())
-        .fold(0.0_f64, f64::max);
-    let residual = f.residual(m, q, &z, &w);
+    let own_z = j.iter().all(|&i| z[i].to_bits() == f.z[i].to_bits());
+    let equation = if own_z {
+        (j.iter())
+            .map(|&i| (q[i] + f.mz_j[i]).abs())
+            .fold(0.0_f64, f64::max)
+    } else {
+        (j.iter())
+            .map(|&i| (q[i] + j.iter().map(|&k| m[(i, k)] * z[k]).sum::<f64>()).abs())
+            .fold(0.0_f64, f64::max)
+    };
+    let residual = f.residual(m, (q, &z, &w), own_z);
     let accept = super::Lemke::ACCEPT_RESIDUAL;
     if residual <= accept && equation <= accept * q_scale {
         Some(LcpSolution {
@@ -716,21 +756,15 @@ fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor) -> Option<LcpSolut
     }
 }
 
-/// The sign test of a basic point: z_j and w_i within [`SIGN_TOL`] max(1,
-/// |q|_inf) below zero count as zero (rounding of a degenerate variable, zero in
-/// exact arithmetic), and are returned as zero.
-fn sign_tolerance(q: &[f64]) -> f64 {
-    SIGN_TOL * q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()))
+/// max(1, |q|_inf): the scale of a basic point's sign test and of the error of its
+/// equations ([`accept`]).
+fn q_scale(q: &[f64]) -> f64 {
+    q.iter().fold(1.0_f64, |acc, x| acc.max(x.abs()))
 }
 
 /// All entries finite.
 fn finite(x: MatRef<'_, f64>) -> bool {
     (0..x.ncols()).all(|j| (0..x.nrows()).all(|i| x[(i, j)].is_finite()))
-}
-
-/// The block X_IJ.
-fn gather(x: MatRef<'_, f64>, rows: &[usize], cols: &[usize]) -> Mat<f64> {
-    Mat::from_fn(rows.len(), cols.len(), |i, j| x[(rows[i], cols[j])])
 }
 
 #[cfg(test)]
@@ -757,7 +791,7 @@ mod tests {
         for k in [1, 2, 3, 7, 16, 17, 5, 48, 33, 4, 0, 12, 40, 9, 31, 2] {
             let scale: Vec<f64> = (0..k).map(|i| 10f64.powi((i % 7) as i32 - 3)).collect();
             let a = Mat::from_fn(k, k, |i, _| scale[i] * uniform());
-            work.invert(k, |i, j| a[(i, j)], &mut h);
+            work.invert(a.as_ref(), &(0..k).collect::<Vec<_>>(), &mut h);
             let faer = if k == 0 {
                 Mat::zeros(0, 0)
             } else {

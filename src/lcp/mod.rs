@@ -126,19 +126,22 @@ pub fn complementarity_residual(m: MatRef<'_, f64>, q: &[f64], z: &[f64], w: &[f
 /// |M|_inf, the maximum absolute row sum of M (each row summed in column order), or
 /// `None` if an entry of M is not finite: the scale of [`complementarity_residual`].
 pub(crate) fn row_sum_norm(m: MatRef<'_, f64>) -> Option<f64> {
-    let mut m_norm = 0.0_f64;
-    for i in 0..m.nrows() {
-        let mut row_sum = 0.0;
-        for j in 0..m.ncols() {
-            let mij = m[(i, j)];
-            if !mij.is_finite() {
-                return None;
-            }
-            row_sum += mij.abs();
+    row_sum_norm_in(m, &mut Vec::new())
+}
+
+/// [`row_sum_norm`] with the row sums in `sums` (its previous entries dropped),
+/// formed column by column: each row's sum in column order, as row by row.
+pub(crate) fn row_sum_norm_in(m: MatRef<'_, f64>, sums: &mut Vec<f64>) -> Option<f64> {
+    sums.clear();
+    sums.resize(m.nrows(), 0.0);
+    let mut finite = true;
+    for j in 0..m.ncols() {
+        for (sum, mij) in sums.iter_mut().zip(m.col(j).iter()) {
+            finite &= mij.is_finite();
+            *sum += mij.abs();
         }
-        m_norm = m_norm.max(row_sum);
     }
-    Some(m_norm)
+    finite.then(|| sums.iter().fold(0.0_f64, |norm, &sum| norm.max(sum)))
 }
 
 /// [`complementarity_residual`] of (z, w) from |M|_inf = `m_norm` ([`row_sum_norm`])

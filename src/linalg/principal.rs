@@ -14,6 +14,7 @@
 //! those updates did and keeps the drift at a few such errors
 //! (tests/core/principal_inverse.rs checks 1e-12 against a fresh inverse).
 
+use crate::linalg::dense::gather;
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 
@@ -164,9 +165,4 @@ fn bordered(h_oo: Mat<f64>, v: Mat<f64>, z_inv: Mat<f64>) -> Mat<f64> {
         }
     }
     h
-}
-
-/// The block X_IJ.
-fn gather(x: MatRef<'_, f64>, rows: &[usize], cols: &[usize]) -> Mat<f64> {
-    Mat::from_fn(rows.len(), cols.len(), |i, j| x[(rows[i], cols[j])])
 }
