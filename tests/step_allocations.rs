@@ -139,4 +139,7 @@ fn a_steady_contact_step_allocates_only_in_the_lcp() {
 /// 20, 29 and 45 in the three steps whose exchanges move M_JJ^-1 by the block
 /// bordering formulas (one: faer's products allocate their results) or whose contact
 /// set changes (two: W_CC^-1's update in `PrincipalInverse` allocates its blocks).
-const LCP_ALLOCATIONS: usize = 44;
+/// With the column of W_CC^-1 G_C^T kept that forms M_C when the contact set changes,
+/// and the block updates' sums and differences formed in place, those three take 19,
+/// 26 and 43 (the other 17 still 3).
+const LCP_ALLOCATIONS: usize = 42;

@@ -44,8 +44,8 @@ pub struct RestrictedCache {
 
 /// The vectors of [`ContactLcp::solve`]'s passes, kept like [`Scratch`]'s: the
 /// slots of the contacts, those carrying force and their slots, the start basis, C's
-/// rows and multipliers, lambda_C and p_C of the last restricted LCP, the contacts
-/// left out (E), the final strains, and the contacts found penetrating.
+/// rows and multipliers, lambda_C and p_C of the last restricted LCP, the final
+/// strains, and the contacts found penetrating.
 #[derive(Clone, Default)]
 struct Pass {
     slots: Vec<Slot>,
@@ -56,7 +56,6 @@ struct Pass {
     mults: Vec<usize>,
     lambda_c: Vec<f64>,
     p_c: Vec<f64>,
-    left_out: Vec<Slot>,
     strain: Vec<f64>,
     penetrating: Vec<usize>,
 }
@@ -244,7 +243,6 @@ impl ContactLcp<'_> {
             mults,
             lambda_c,
             p_c,
-            left_out,
             strain,
             penetrating,
         } = pass;
@@ -286,12 +284,10 @@ impl ContactLcp<'_> {
             };
             // the final strains, read on the rows of the contacts left out
             final_strains_into(self.w, s_free, (rows, p_c), strain);
-            left_out.clear();
-            left_out.extend(slots.iter().filter(|s| !carrying[s.contact]).cloned());
             penetrating.clear();
             penetrating.extend(
-                (left_out.iter())
-                    .filter(|s| strain[s.normal()] < 0.0)
+                (slots.iter())
+                    .filter(|s| !carrying[s.contact] && strain[s.normal()] < 0.0)
                     .map(|s| s.contact),
             );
             if penetrating.is_empty() {
@@ -303,7 +299,7 @@ impl ContactLcp<'_> {
                 for (k, &j) in rows.iter().enumerate() {
                     p[j] = p_c[k];
                 }
-                for s in left_out.iter() {
+                for s in slots.iter().filter(|s| !carrying[s.contact]) {
                     let l = &mut lambda[s.multipliers.clone()];
                     if let Some(tangent) = s.tangent() {
                         let slip = strain[tangent];
@@ -359,9 +355,7 @@ impl ContactLcp<'_> {
         s_c.extend(rows.iter().map(|&r| s_free[r]));
         times_into(w_cc_inv, s_c, winv_s);
         q_c.clear();
-        q_c.extend(
-            (entry.a_c.iter()).map(|row| -row.dot(winv_s)),
-        );
+        q_c.extend((entry.a_c.iter()).map(|row| -row.dot(winv_s)));
         basis_c.clear();
         basis_c.extend(mults.iter().map(|&j| basis[j]));
         let m_c = entry.m_c.as_ref();

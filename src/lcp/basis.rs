@@ -17,7 +17,7 @@
 //! afresh when the variables exchanged since the last fresh H reach |J|.
 
 use super::{residual_of, row_sum_norm_in, LcpSolution, LcpStatus};
-use crate::linalg::dense::{column, gather, times_into};
+use crate::linalg::dense::{add_assign, column, gather, sub_assign, times_into};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, inverse};
 use faer::linalg::solvers::DenseSolveCore;
@@ -483,7 +483,9 @@ impl BasisFactor {
             let h_rk = gather(h, &rp, &kp);
             let h_kr = gather(h, &kp, &rp);
             let t = &h_rr_inv * &h_rk;
-            self.h = gather(h, &kp, &kp) - &h_kr * &t;
+            let mut h_kk = gather(h, &kp, &kp);
+            sub_assign(&mut h_kk, (&h_kr * &t).as_ref());
+            self.h = h_kk;
             self.index = kept;
         }
         if !entering.is_empty() {
@@ -492,7 +494,8 @@ impl BasisFactor {
             let c = gather(m, entering, k);
             let u = &self.h * &b;
             let vt = &c * &self.h;
-            let s = gather(m, entering, entering) - &c * &u;
+            let mut s = gather(m, entering, entering);
+            sub_assign(&mut s, (&c * &u).as_ref());
             let s_inv = s.partial_piv_lu().inverse();
             if !finite(s_inv.as_ref()) {
                 return false;
@@ -500,7 +503,8 @@ impl BasisFactor {
             let su = &u * &s_inv;
             let sv = &s_inv * &vt;
             let (nk, nn) = (k.len(), entering.len());
-            let h_kk = &self.h + &su * &vt;
+            let mut h_kk = self.h.clone();
+            add_assign(&mut h_kk, (&su * &vt).as_ref());
             self.h = Mat::from_fn(nk + nn, nk + nn, |a, b| match (a < nk, b < nk) {
                 (true, true) => h_kk[(a, b)],
                 (true, false) => -su[(a, b - nk)],
@@ -650,7 +654,12 @@ impl BasisFactor {
     /// is its z (`own_z`) and J is in increasing order: those sums start from -0.0,
     /// these from 0.0, which differ only when every term is -0.0, in the sign of a
     /// zero that the residual's |w_i - (M z)_i - q_i| does not see.
-    fn residual(&mut self, m: MatRef<'_, f64>, (q, z, w): (&[f64], &[f64], &[f64]), own_z: bool) -> f64 {
+    fn residual(
+        &mut self,
+        m: MatRef<'_, f64>,
+        (q, z, w): (&[f64], &[f64], &[f64]),
+        own_z: bool,
+    ) -> f64 {
         let Some(m_norm) = *(self.m_norm).get_or_insert_with(|| row_sum_norm_in(m, &mut self.mz))
         else {
             return f64::INFINITY;
@@ -711,12 +720,7 @@ fn basic_point(
 /// (rounding of a degenerate variable, zero in exact arithmetic), and are returned
 /// as zero. Where that leaves z_J unchanged (bit for bit), M_JJ z_J is the basic
 /// point's (the same sums over J in the same order).
-fn accept(
-    m: MatRef<'_, f64>,
-    q: &[f64],
-    f: &mut BasisFactor,
-    q_scale: f64,
-) -> Option<LcpSolution> {
+fn accept(m: MatRef<'_, f64>, q: &[f64], f: &mut BasisFactor, q_scale: f64) -> Option<LcpSolution> {
     let tol = SIGN_TOL * q_scale;
     if !f.z.iter().chain(&f.w).all(|&x| x >= -tol) {
         return None;

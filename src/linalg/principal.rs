@@ -14,7 +14,7 @@
 //! those updates did and keeps the drift at a few such errors
 //! (tests/core/principal_inverse.rs checks 1e-12 against a fresh inverse).
 
-use crate::linalg::dense::gather;
+use crate::linalg::dense::{add_assign, gather, sub_assign};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 
@@ -101,7 +101,9 @@ impl PrincipalInverse {
             let h_rr = gather(self.h.as_ref(), &left, &left);
             let h_rk = gather(self.h.as_ref(), &left, &kept);
             let t = h_rr.llt(Side::Lower).ok()?.solve(h_rk.as_ref());
-            gather(self.h.as_ref(), &kept, &kept) - h_rk.transpose() * t
+            let mut h_kk = gather(self.h.as_ref(), &kept, &kept);
+            sub_assign(&mut h_kk, (h_rk.transpose() * t).as_ref());
+            h_kk
         };
         // join: the new indices after the kept ones, then into the order of `index`
         let kept_index: Vec<usize> = kept.iter().map(|&p| self.index[p]).collect();
@@ -114,10 +116,12 @@ impl PrincipalInverse {
         } else {
             let b = gather(w, &kept_index, &new);
             let u = &h_kk * &b;
-            let schur = gather(w, &new, &new) - b.transpose() * &u;
+            let mut schur = gather(w, &new, &new);
+            sub_assign(&mut schur, (b.transpose() * &u).as_ref());
             let z_inv = schur.llt(Side::Lower).ok()?.inverse();
             let v = &u * &z_inv;
-            let h_oo = h_kk + &v * u.transpose();
+            let mut h_oo = h_kk;
+            add_assign(&mut h_oo, (&v * u.transpose()).as_ref());
             bordered(h_oo, v, z_inv)
         };
         // the order kept ++ new to the order of `index`

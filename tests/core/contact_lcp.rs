@@ -414,6 +414,54 @@ fn proptest_solve_by_exchanges_matches_cold_lemke() {
     );
 }
 
+/// The residual the exchanges return is [`complementarity_residual`] of the z and w
+/// they return, bit for bit, though they form M z from the basic point's products
+/// (src/lcp/basis.rs: `accept`) or from J's columns alone: the P-matrix LCPs of
+/// [`proptest_solve_on_basis_matches_cold_lemke`] (n up to 12, entries of q zero in
+/// about a fifth, so that degenerate variables round to either sign), eight right-hand
+/// sides solved in turn on one carried factor, each from the basis of the one before
+/// with a variable exchanged (bordered inverses: J out of increasing order).
+#[test]
+fn proptest_exchanges_residual_is_the_formulas() {
+    let entry = || prop_oneof![1 => Just(0.0), 4 => -1.0..1.0f64];
+    let strategy = (1usize..=12).prop_flat_map(move |n| {
+        (
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec(-1.0..1.0f64, n * n),
+            prop::collection::vec((prop::collection::vec(entry(), n), 0..n), 8),
+        )
+    });
+    let solved = Cell::new(0u32);
+    let mut runner = TestRunner::new(config(
+        128,
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/core/proptest-regressions/exchanges_residual.txt"
+        ),
+    ));
+    let result = runner.run(&strategy, |(l, skew, steps)| {
+        let n = l.len().isqrt();
+        let spd = delassus(&l, n);
+        let m = Mat::from_fn(n, n, |i, j| spd[(i, j)] + skew[i * n + j] - skew[j * n + i]);
+        let (mut factor, mut basis) = (None, vec![false; n]);
+        for (q, flip) in steps {
+            basis[flip] = !basis[flip];
+            let Some(s) = solve_by_exchanges(m.as_ref(), &q, &basis, 16, &mut factor) else {
+                continue;
+            };
+            let formula = complementarity_residual(m.as_ref(), &q, &s.z, &s.w);
+            prop_assert_eq!(s.residual.to_bits(), formula.to_bits());
+            solved.set(solved.get() + 1);
+            basis = s.z.iter().map(|&z| z > 0.0).collect();
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(solved.get() > 0, "nothing solved");
+}
+
 /// One cache carried across the solves of a run, whose contact sets change from
 /// solve to solve (W_CC^-1 bordered and reduced, src/linalg/principal.rs), gives
 /// the solutions of a fresh cache: 3 to 16 frictionless contacts (unique solution)
