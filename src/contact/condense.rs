@@ -284,27 +284,26 @@ impl Condensation {
     /// z -= Y y for y over the candidate dofs (the recovery's correction for
     /// E_c y = B_c^T p), from the columns of Y where y is nonzero only.
     fn subtract_y(&self, y: &[f64], inc: &mut FreeIncrement) {
-        for (k, &yk) in y.iter().enumerate().filter(|(_, &yk)| yk != 0.0) {
-            self.y.subtract(k, yk, &mut inc.z);
-        }
+        self.y.subtract(y, &mut inc.z);
     }
 }
 
-/// G = Y^T Y for sparse columns of length `n` (dense, symmetric).
+/// G = Y^T Y for sparse columns of length `n` (dense, symmetric): column k
+/// scattered into a dense vector, G_kl for l <= k its dot product with column l
+/// (`SparseColumns::dots` forms them for every l, in each column's order).
 fn gram(y: &SparseColumns, n: usize) -> Mat<f64> {
     let nc = y.ncols();
     let mut g = Mat::zeros(nc, nc);
     let mut dense = vec![0.0; n];
     for k in 0..nc {
-        let (rows, values) = y.col(k);
-        rows.iter().zip(values).for_each(|(&i, &v)| dense[i] = v);
-        for l in 0..=k {
-            let (rl, vl) = y.col(l);
-            let d: f64 = rl.iter().zip(vl).map(|(&i, &v)| v * dense[i]).sum();
-            g[(k, l)] = d;
-            g[(l, k)] = d;
-        }
-        rows.iter().for_each(|&i| dense[i] = 0.0);
+        y.entries(k).for_each(|(i, v)| dense[i] = v);
+        y.dots(&dense, |l, d| {
+            if l <= k {
+                g[(k, l)] = d;
+                g[(l, k)] = d;
+            }
+        });
+        y.entries(k).for_each(|(i, _)| dense[i] = 0.0);
     }
     g
 }

@@ -41,103 +41,333 @@ pub struct Factor {
     scratch: Spare<(usize, MemBuffer)>,
 }
 
-/// Sparse columns of `nrows` rows in the factor's ordering: column k holds
-/// `rows[ptr[k]..ptr[k + 1]]` and `values[ptr[k]..ptr[k + 1]]`, every row below
-/// `nrows` (built only by [`Factor::unit_forward_columns`]).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct SparseColumns {
+/// Sparse columns of `nrows` rows in the factor's ordering, stored by runs of
+/// consecutive rows instead of a row index per entry (8 bytes an entry, not 16): the
+/// condensation's Y = L^-1 P E_c (docs/method.md section 4.7).
+///
+/// Column k of Y is nonzero on the elimination-tree path from the position of dof k
+/// to the root only, and those rows come in runs (a supernode's columns are
+/// consecutive, and so are the chains of AMD's elimination tree): on the friction
+/// punch 3.0, 4.7 and 5.3 runs a column, of 18, 45 and 108 entries on average, at
+/// 10 x 10, 40 x 40 and 100 x 100. Neighbouring contact dofs join each other's paths
+/// after a few rows, and from there their columns have entries on the same rows. So
+/// the columns are kept in groups of four (`LANES`; columns 4g..4g + 4 in group g,
+/// fewer in the last), each group's rows cut into segments at every start and end of
+/// a run of one of its columns: on a segment some of the group's columns (its lanes)
+/// have entries on every row and the others none, and its values are stored row by
+/// row, the lanes side by side, so that `dots` reads x once for all of them and the
+/// values as one stream. On the punch 59, 84 and 93 % of the entries are on segments
+/// of all four lanes.
+///
+/// The invariant every reader relies on: group g's segments are
+/// `segments[first_segment[g]..first_segment[g + 1]]`, ascending and disjoint in
+/// row, each of at least one row and ending at or before `nrows`, with 1 to 4 lanes,
+/// ascending and below the group's width, and its values `values[value..value +
+/// active * len]`; together they hold each entry of the group's columns once, and
+/// none is an exact zero (zeros are not stored, so [`Self::nnz`] is the structural
+/// count). Only [`Self::from_dense`] and [`Factor::unit_forward_columns`] build the
+/// type, through `ColumnsBuilder`, which establishes the invariant.
+#[derive(Clone, Debug)]
+pub struct SparseColumns {
     nrows: usize,
-    ptr: Vec<usize>,
-    rows: Vec<usize>,
+    ncols: usize,
+    first_segment: Vec<usize>,
+    segments: Vec<Segment>,
     values: Vec<f64>,
 }
 
+/// The columns `dots` sums side by side: one column's sum is a chain of dependent
+/// additions (4 cycles each), and four independent chains overlap.
+const LANES: usize = 4;
+
+/// Rows `row..row + len` of a group of columns on which `active` of them,
+/// `lanes[..active]` (their places in the group, ascending), have entries on every
+/// row and the others none; entry e of lane `lanes[j]` is `values[value + e * active
+/// + j]`.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    row: usize,
+    len: usize,
+    active: usize,
+    lanes: [usize; LANES],
+    value: usize,
+}
+
+impl Segment {
+    fn rows(&self) -> std::ops::Range<usize> {
+        self.row..self.row + self.len
+    }
+
+    /// Where lane `lane` is among the active ones, if it is.
+    fn place(&self, lane: usize) -> Option<usize> {
+        self.lanes[..self.active].iter().position(|&l| l == lane)
+    }
+}
+
 impl SparseColumns {
-    /// Column k's dot product with `x` (of `nrows` entries), summed in the column's
-    /// order: the free increment's du_c = Y_c^T z (docs/method.md section 4.7).
+    /// The nonzero entries of dense `columns` of `nrows` rows each, one after the
+    /// other (exact zeros, of either sign, are left out; NaN is kept).
+    ///
+    /// # Panics
+    /// If a column is not of length `nrows`.
+    pub fn from_dense<'a>(nrows: usize, columns: impl IntoIterator<Item = &'a [f64]>) -> Self {
+        let mut builder = ColumnsBuilder::new(nrows);
+        for column in columns {
+            builder.push_dense(column);
+        }
+        builder.finish()
+    }
+
+    /// Column k's dot product with `x` (of `nrows` entries), summed in ascending row
+    /// from the neutral element of `Iterator::sum`: the free increment's du_c = Y_c^T z
+    /// (docs/method.md section 4.7).
     ///
     /// # Panics
     /// If x is not of length `nrows`.
     pub fn dot(&self, k: usize, x: &[f64]) -> f64 {
         assert_eq!(x.len(), self.nrows);
-        let (rows, values) = self.col(k);
-        (rows.iter().zip(values))
-            .map(|(&i, &v)| {
-                debug_assert!(i < x.len());
-                // SAFETY: every row is below nrows = x.len() (the type's invariant)
-                v * unsafe { *x.get_unchecked(i) }
-            })
-            .sum()
+        let neutral: f64 = std::iter::empty::<f64>().sum();
+        self.entries(k).fold(neutral, |a, (i, v)| a + v * x[i])
     }
 
     /// Every column's dot product with `x` (of `nrows` entries), passed to `out` with
     /// the column's index: the free increment's du_c = Y_c^T z (docs/method.md
-    /// section 4.7). Each is summed in its column's order from the neutral element of
-    /// `Iterator::sum`, so bit for bit [`Self::dot`]; but four columns side by side,
-    /// since one column's sum is a chain of dependent additions (4 cycles each) and
-    /// four independent chains overlap.
+    /// section 4.7). Each is summed in ascending row from the neutral element of
+    /// `Iterator::sum`, so bit for bit [`Self::dot`]; but a group's four columns side
+    /// by side, segment by segment (`Segment`): each entry of x read once for
+    /// the lanes there, their values contiguous, and x and the values read as slices
+    /// (bounds checked per segment, not per entry).
     ///
     /// # Panics
     /// If x is not of length `nrows`.
     pub fn dots(&self, x: &[f64], mut out: impl FnMut(usize, f64)) {
-        const LANES: usize = 4;
         assert_eq!(x.len(), self.nrows);
-        let term = |i: usize, v: f64| {
-            debug_assert!(i < x.len());
-            // SAFETY: every row is below nrows = x.len() (the type's invariant)
-            v * unsafe { *x.get_unchecked(i) }
-        };
         let neutral: f64 = std::iter::empty::<f64>().sum();
-        let n = self.ncols();
-        let mut k = 0;
-        while k + LANES <= n {
-            let cols: [(&[usize], &[f64]); LANES] = std::array::from_fn(|c| self.col(k + c));
-            let common = cols.iter().map(|(rows, _)| rows.len()).min().unwrap_or(0);
-            let heads = cols.map(|(rows, values)| (&rows[..common], &values[..common]));
+        for (g, bounds) in self.first_segment.windows(2).enumerate() {
             let mut acc = [neutral; LANES];
-            for e in 0..common {
-                for (a, (rows, values)) in acc.iter_mut().zip(&heads) {
-                    *a += term(rows[e], values[e]);
+            for segment in &self.segments[bounds[0]..bounds[1]] {
+                match segment.active {
+                    4 => add_segment::<4>(&mut acc, segment, x, &self.values),
+                    3 => add_segment::<3>(&mut acc, segment, x, &self.values),
+                    2 => add_segment::<2>(&mut acc, segment, x, &self.values),
+                    _ => add_segment::<1>(&mut acc, segment, x, &self.values),
                 }
             }
-            for (c, ((rows, values), a)) in cols.iter().zip(acc).enumerate() {
-                let tail = rows[common..].iter().zip(&values[common..]);
-                out(k + c, tail.fold(a, |a, (&i, &v)| a + term(i, v)));
+            let first = g * LANES;
+            for (k, a) in (first..self.ncols.min(first + LANES)).zip(acc) {
+                out(k, a);
             }
-            k += LANES;
-        }
-        for k in k..n {
-            out(k, self.dot(k, x));
         }
     }
 
-    /// x -= column k times `a`: the recovery's z -= Y y (docs/method.md section 4.7).
+    /// x -= Y y (x of `nrows` entries, y of `ncols`): the recovery's z -= Y y
+    /// (docs/method.md section 4.7), from the columns with y_k != 0 only, x_i - v y_k
+    /// column after column in ascending k, each in ascending row. Each x_i so sees
+    /// the same subtractions in the same order as with one column at a time; but a
+    /// group's columns segment by segment, each segment's rows and values found once.
     ///
     /// # Panics
-    /// If x is not of length `nrows`.
-    pub fn subtract(&self, k: usize, a: f64, x: &mut [f64]) {
+    /// If x is not of length `nrows` or y not of length `ncols`.
+    pub fn subtract(&self, y: &[f64], x: &mut [f64]) {
         assert_eq!(x.len(), self.nrows);
-        let (rows, values) = self.col(k);
-        for (&i, &v) in rows.iter().zip(values) {
-            debug_assert!(i < x.len());
-            // SAFETY: every row is below nrows = x.len() (the type's invariant)
-            unsafe { *x.get_unchecked_mut(i) -= v * a };
+        assert_eq!(y.len(), self.ncols);
+        for (group, bounds) in y.chunks(LANES).zip(self.first_segment.windows(2)) {
+            if group.iter().all(|&a| a == 0.0) {
+                continue;
+            }
+            for segment in &self.segments[bounds[0]..bounds[1]] {
+                match segment.active {
+                    4 => subtract_segment::<4>(segment, group, x, &self.values),
+                    3 => subtract_segment::<3>(segment, group, x, &self.values),
+                    2 => subtract_segment::<2>(segment, group, x, &self.values),
+                    _ => subtract_segment::<1>(segment, group, x, &self.values),
+                }
+            }
         }
     }
 
-    /// Column k as (rows, values).
-    pub fn col(&self, k: usize) -> (&[usize], &[f64]) {
-        let range = self.ptr[k]..self.ptr[k + 1];
-        (&self.rows[range.clone()], &self.values[range])
+    /// Column k's entries (row, value), in ascending row.
+    pub fn entries(&self, k: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.pieces(k).flat_map(move |(segment, j)| {
+            let values = &self.values[segment.value..][..segment.active * segment.len];
+            (segment.rows()).zip(values.iter().skip(j).step_by(segment.active).copied())
+        })
+    }
+
+    /// The segments with entries of column k, and its place among their lanes.
+    fn pieces(&self, k: usize) -> impl Iterator<Item = (&Segment, usize)> + '_ {
+        assert!(k < self.ncols, "column {k} of {}", self.ncols);
+        let (g, lane) = (k / LANES, k % LANES);
+        (self.segments[self.first_segment[g]..self.first_segment[g + 1]].iter())
+            .filter_map(move |segment| Some((segment, segment.place(lane)?)))
+    }
+
+    pub fn nrows(&self) -> usize {
+        self.nrows
     }
 
     pub fn ncols(&self) -> usize {
-        self.ptr.len() - 1
+        self.ncols
     }
 
-    /// Stored entries.
+    /// Stored entries: the nonzeros (no zero is stored).
     pub fn nnz(&self) -> usize {
-        self.rows.len()
+        self.values.len()
+    }
+}
+
+/// acc[lane] += v x_i over the segment's rows, ascending, for its `N` lanes
+/// (N = `segment.active`): the lanes' sums are independent chains, so they overlap.
+fn add_segment<const N: usize>(
+    acc: &mut [f64; LANES],
+    segment: &Segment,
+    x: &[f64],
+    values: &[f64],
+) {
+    debug_assert_eq!(segment.active, N);
+    // in bounds by the invariant of SparseColumns: the segment's rows end at or
+    // before nrows = x.len(), its values at or before values.len()
+    let x = &x[segment.rows()];
+    let (rows, _) = values[segment.value..][..N * x.len()].as_chunks::<N>();
+    let mut a: [f64; N] = std::array::from_fn(|j| acc[segment.lanes[j]]);
+    for (&xi, v) in x.iter().zip(rows) {
+        for j in 0..N {
+            a[j] += v[j] * xi;
+        }
+    }
+    for (j, a) in a.into_iter().enumerate() {
+        acc[segment.lanes[j]] = a;
+    }
+}
+
+/// x_i -= v a over the segment's rows, ascending, for each of its `N` lanes in turn
+/// (N = `segment.active`) whose a = `y[lane]` (y over the segment's group) is not
+/// zero.
+fn subtract_segment<const N: usize>(segment: &Segment, y: &[f64], x: &mut [f64], values: &[f64]) {
+    debug_assert_eq!(segment.active, N);
+    // in bounds by the invariant of SparseColumns, as in `add_segment`; a lane is
+    // below the group's width, y.len()
+    let x = &mut x[segment.rows()];
+    let (rows, _) = values[segment.value..][..N * x.len()].as_chunks::<N>();
+    for j in 0..N {
+        let a = y[segment.lanes[j]];
+        if a == 0.0 {
+            continue;
+        }
+        for (xi, v) in x.iter_mut().zip(rows) {
+            *xi -= v[j] * a;
+        }
+    }
+}
+
+/// [`SparseColumns`] column by column: each group's segments are formed once its
+/// four columns are in.
+struct ColumnsBuilder {
+    out: SparseColumns,
+    /// The columns of the group being filled.
+    group: Vec<DenseRuns>,
+}
+
+/// A column's runs (first row, rows), ascending and apart, and their values.
+struct DenseRuns {
+    runs: Vec<(usize, usize)>,
+    values: Vec<f64>,
+}
+
+impl ColumnsBuilder {
+    fn new(nrows: usize) -> Self {
+        Self {
+            out: SparseColumns {
+                nrows,
+                ncols: 0,
+                first_segment: vec![0],
+                segments: Vec::new(),
+                values: Vec::new(),
+            },
+            group: Vec::with_capacity(LANES),
+        }
+    }
+
+    /// Appends the nonzero entries of `column` as one more column.
+    ///
+    /// # Panics
+    /// If the column is not of length `nrows`.
+    fn push_dense(&mut self, column: &[f64]) {
+        assert_eq!(column.len(), self.out.nrows);
+        let (mut runs, mut values) = (Vec::new(), Vec::new());
+        let mut i = 0;
+        while i < column.len() {
+            if column[i] == 0.0 {
+                i += 1;
+                continue;
+            }
+            let row = i;
+            while i < column.len() && column[i] != 0.0 {
+                i += 1;
+            }
+            runs.push((row, i - row));
+            values.extend_from_slice(&column[row..i]);
+        }
+        self.group.push(DenseRuns { runs, values });
+        self.out.ncols += 1;
+        if self.group.len() == LANES {
+            self.close_group();
+        }
+    }
+
+    /// The segments of the group's columns: their rows cut at every start and end of
+    /// a run of one of them, each piece with the columns that have entries there.
+    fn close_group(&mut self) {
+        let mut cuts: Vec<usize> = (self.group.iter())
+            .flat_map(|column| column.runs.iter().flat_map(|&(row, len)| [row, row + len]))
+            .collect();
+        cuts.sort_unstable();
+        cuts.dedup();
+        // per lane: its next run, and where that run's values start
+        let mut next = [(0, 0); LANES];
+        for piece in cuts.windows(2) {
+            let (lo, hi) = (piece[0], piece[1]);
+            let mut segment = Segment {
+                row: lo,
+                len: hi - lo,
+                active: 0,
+                lanes: [0; LANES],
+                value: self.out.values.len(),
+            };
+            let mut starts = [0; LANES];
+            for (lane, column) in self.group.iter().enumerate() {
+                let (r, v) = &mut next[lane];
+                let Some(&(row, len)) = column.runs.get(*r) else {
+                    continue;
+                };
+                if row <= lo && hi <= row + len {
+                    segment.lanes[segment.active] = lane;
+                    starts[segment.active] = *v + (lo - row);
+                    segment.active += 1;
+                }
+                if hi == row + len {
+                    (*r, *v) = (*r + 1, *v + len);
+                }
+            }
+            if segment.active == 0 {
+                continue;
+            }
+            for e in 0..segment.len {
+                for (j, &lane) in segment.lanes[..segment.active].iter().enumerate() {
+                    self.out.values.push(self.group[lane].values[starts[j] + e]);
+                }
+            }
+            self.out.segments.push(segment);
+        }
+        self.out.first_segment.push(self.out.segments.len());
+        self.group.clear();
+    }
+
+    fn finish(mut self) -> SparseColumns {
+        if !self.group.is_empty() {
+            self.close_group();
+        }
+        self.out
     }
 }
 
@@ -369,14 +599,10 @@ impl Factor {
     /// nonzero on the ancestors of pos(i) in the elimination tree only, so the
     /// forward substitutions skip the supernodes where a block of columns is still
     /// zero, and exact zeros are not stored.
-    pub(crate) fn unit_forward_columns(&self, dofs: &[usize]) -> SparseColumns {
+    pub fn unit_forward_columns(&self, dofs: &[usize]) -> SparseColumns {
         const BLOCK: usize = 32;
         let n = self.n();
-        let mut out = SparseColumns {
-            nrows: n,
-            ptr: vec![0],
-            ..Default::default()
-        };
+        let mut out = ColumnsBuilder::new(n);
         for block in dofs.chunks(BLOCK) {
             let mut x = Mat::<f64>::zeros(n, block.len());
             for (k, &d) in block.iter().enumerate() {
@@ -387,18 +613,10 @@ impl Factor {
                 SymbolicCholeskyRaw::Supernodal(s) => self.forward_from_zero(s, x.as_mut()),
             }
             for k in 0..block.len() {
-                for (i, &v) in column(x.col(k))
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, v)| **v != 0.0)
-                {
-                    out.rows.push(i);
-                    out.values.push(v);
-                }
-                out.ptr.push(out.rows.len());
+                out.push_dense(column(x.col(k)));
             }
         }
-        out
+        out.finish()
     }
 
     /// Stored entries of the columns L^-1 P e_i for the original indices `dofs` (as
