@@ -36,6 +36,7 @@ mod rigid;
 mod rigid_lcp;
 mod scene_errors;
 mod snapshots;
+mod sparse_columns;
 mod static_contact;
 mod two_blocks;
 mod vtk;

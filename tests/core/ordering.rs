@@ -13,7 +13,7 @@ use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner}
 /// each element adds G^T G for a random 8 x 8 G (entries from `next`, in
 /// [-1, 1]) and each dof a random diagonal in [0.05, 1.05], so the matrix is SPD
 /// with a condition number of a few thousand at most.
-fn fe_matrix(nx: usize, ny: usize, mut next: impl FnMut() -> f64) -> SparseMatrix {
+pub(crate) fn fe_matrix(nx: usize, ny: usize, mut next: impl FnMut() -> f64) -> SparseMatrix {
     let node = |i: usize, j: usize| j * (nx + 1) + i;
     // dofs of the nodes above the bottom row, numbered row by row
     let dof = |n: usize, c: usize| (n > nx).then(|| 2 * (n - (nx + 1)) + c);
@@ -48,7 +48,7 @@ fn fe_matrix(nx: usize, ny: usize, mut next: impl FnMut() -> f64) -> SparseMatri
 }
 
 /// A xorshift stream of values in [-1, 1].
-fn stream(mut seed: u64) -> impl FnMut() -> f64 {
+pub(crate) fn stream(mut seed: u64) -> impl FnMut() -> f64 {
     seed |= 1;
     move || {
         seed ^= seed << 13;
