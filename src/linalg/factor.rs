@@ -140,6 +140,8 @@ impl SparseColumns {
     ///
     /// # Panics
     /// If x is not of length `nrows`.
+    // not inlined: one call a step, and profiles show it apart from the substitution
+    #[inline(never)]
     pub fn dots(&self, x: &[f64], mut out: impl FnMut(usize, f64)) {
         assert_eq!(x.len(), self.nrows);
         let neutral: f64 = std::iter::empty::<f64>().sum();
