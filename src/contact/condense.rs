@@ -290,18 +290,16 @@ impl Condensation {
 
 /// G = Y^T Y for sparse columns of length `n` (dense, symmetric): column k
 /// scattered into a dense vector, G_kl for l <= k its dot product with column l
-/// (`SparseColumns::dots` forms them for every l, in each column's order).
+/// (`SparseColumns::dots_before`, in each column's order).
 fn gram(y: &SparseColumns, n: usize) -> Mat<f64> {
     let nc = y.ncols();
     let mut g = Mat::zeros(nc, nc);
     let mut dense = vec![0.0; n];
     for k in 0..nc {
         y.entries(k).for_each(|(i, v)| dense[i] = v);
-        y.dots(&dense, |l, d| {
-            if l <= k {
-                g[(k, l)] = d;
-                g[(l, k)] = d;
-            }
+        y.dots_before(k + 1, &dense, |l, d| {
+            g[(k, l)] = d;
+            g[(l, k)] = d;
         });
         y.entries(k).for_each(|(i, _)| dense[i] = 0.0);
     }

@@ -142,10 +142,22 @@ impl SparseColumns {
     /// If x is not of length `nrows`.
     // not inlined: one call a step, and profiles show it apart from the substitution
     #[inline(never)]
-    pub fn dots(&self, x: &[f64], mut out: impl FnMut(usize, f64)) {
+    pub fn dots(&self, x: &[f64], out: impl FnMut(usize, f64)) {
+        self.dots_before(self.ncols, x, out);
+    }
+
+    /// [`Self::dots`] of the columns 0..end only (the groups that hold them are
+    /// summed whole; `out` sees only columns below `end`): the lower triangle of
+    /// S = Y^T Y.
+    ///
+    /// # Panics
+    /// If x is not of length `nrows`.
+    pub(crate) fn dots_before(&self, end: usize, x: &[f64], mut out: impl FnMut(usize, f64)) {
         assert_eq!(x.len(), self.nrows);
         let neutral: f64 = std::iter::empty::<f64>().sum();
-        for (g, bounds) in self.first_segment.windows(2).enumerate() {
+        let end = end.min(self.ncols);
+        let groups = self.first_segment.windows(2).take(end.div_ceil(LANES));
+        for (g, bounds) in groups.enumerate() {
             let mut acc = [neutral; LANES];
             for segment in &self.segments[bounds[0]..bounds[1]] {
                 match segment.active {
@@ -156,7 +168,7 @@ impl SparseColumns {
                 }
             }
             let first = g * LANES;
-            for (k, a) in (first..self.ncols.min(first + LANES)).zip(acc) {
+            for (k, a) in (first..end.min(first + LANES)).zip(acc) {
                 out(k, a);
             }
         }
