@@ -50,9 +50,6 @@ pub(super) struct Products {
     before: Kept,
     lumped_mass: Option<Vec<f64>>,
     damped: bool,
-    /// v^T M v / 2 and u^T K u / 2 of the state the current products are of
-    /// ([`Self::energies_of`]), formed with them.
-    energies: (f64, f64),
     /// M du, K du and C du of the last update (their previous values are never
     /// read).
     m_du: Vec<f64>,
@@ -68,7 +65,6 @@ impl Products {
             before: Kept::default(),
             lumped_mass: diagonal_block(model.mass.as_ref(), model.n_dofs()),
             damped: !model.is_undamped(),
-            energies: (0.0, 0.0),
             m_du: Vec::new(),
             k_du: Vec::new(),
             c_du: Vec::new(),
@@ -124,26 +120,32 @@ impl Products {
         ma.clear();
         cv.clear();
         ca.clear();
-        self.energies = self.energies_of(state);
     }
 
-    /// v^T M v / 2 and u^T K u / 2 of `state` from its products, in one pass: each
-    /// sum keeps its own order (that of `Iterator::sum`, from -0.0), the two chains
-    /// of additions side by side.
-    fn energies_of(&self, state: &State) -> (f64, f64) {
-        let mut sums = EnergySums::new();
+    /// v^T M v / 2 and u^T K u / 2 of the current state, in one pass: each sum
+    /// keeps its own order (that of `Iterator::sum`, from -0.0), the two chains of
+    /// additions side by side.
+    pub fn energies(&self, state: &State) -> (f64, f64) {
+        let (mut kinetic, mut strain) = (-0.0, -0.0);
         let strained = self.now.ku.iter().zip(&state.u);
         match &self.lumped_mass {
-            Some(m) => (m.iter().zip(&state.v).zip(strained))
-                .for_each(|((m, v), (ku, u))| sums.add(m * v * v, ku * u)),
-            None => (self.now.mv.iter().zip(&state.v).zip(strained))
-                .for_each(|((mv, v), (ku, u))| sums.add(mv * v, ku * u)),
+            Some(m) => {
+                for ((m, v), (ku, u)) in m.iter().zip(&state.v).zip(strained) {
+                    kinetic += m * v * v;
+                    strain += ku * u;
+                }
+            }
+            None => {
+                for ((mv, v), (ku, u)) in self.now.mv.iter().zip(&state.v).zip(strained) {
+                    kinetic += mv * v;
+                    strain += ku * u;
+                }
+            }
         }
-        sums.energies()
+        (0.5 * kinetic, 0.5 * strain)
     }
 
-    /// The report of step `step` ending in `state`, the state these products are of
-    /// (formed from it or updated to it), with their energies
+    /// The report of step `step` ending in `state`, its energies from these products
     /// ([`StepReport::measure`] without the two O(nnz) quadratic forms).
     pub fn report(
         &self,
@@ -153,7 +155,7 @@ impl Products {
         lcp: Option<LcpRecord>,
         work: Work,
     ) -> StepReport {
-        let (kinetic_energy, strain_energy) = self.energies;
+        let (kinetic_energy, strain_energy) = self.energies(state);
         StepReport {
             step,
             t: state.t,
@@ -207,22 +209,8 @@ impl Products {
                 advance(c, m_du, (&before.mv, &before.ma), (mv, ma));
             }
         }
-        // K u_k = K u_k-1 + K du, with the energies of the new state in the same pass
-        // (bit for bit those of `energies_of`)
-        let mut sums = EnergySums::new();
-        now.ku.resize(du.len(), 0.0);
-        let advanced = (now.ku.iter_mut().zip(&before.ku).zip(&self.k_du)).zip(&state.u);
-        let advance_ku = |((ku, k), d): ((&mut f64, &f64), &f64), u: &f64| {
-            *ku = k + d;
-            *ku * u
-        };
-        match &self.lumped_mass {
-            Some(m) => (m.iter().zip(&state.v).zip(advanced))
-                .for_each(|((m, v), (kd, u))| sums.add(m * v * v, advance_ku(kd, u))),
-            None => (now.mv.iter().zip(&state.v).zip(advanced))
-                .for_each(|((mv, v), (kd, u))| sums.add(mv * v, advance_ku(kd, u))),
-        }
-        self.energies = sums.energies();
+        now.ku.clear();
+        (now.ku).extend(before.ku.iter().zip(&self.k_du).map(|(k, d)| k + d));
         if step.is_multiple_of(REFRESH) {
             self.form(model, state);
         }
@@ -232,32 +220,6 @@ impl Products {
     /// correction, for the step's work terms.
     pub fn stiffness_increment(&self) -> &[f64] {
         &self.k_du
-    }
-}
-
-/// The two sums of the energies, v^T M v and u^T K u, term by term in the order of
-/// the dofs from `Iterator::sum`'s neutral element -0.0.
-struct EnergySums {
-    kinetic: f64,
-    strain: f64,
-}
-
-impl EnergySums {
-    fn new() -> Self {
-        Self {
-            kinetic: -0.0,
-            strain: -0.0,
-        }
-    }
-
-    fn add(&mut self, kinetic: f64, strain: f64) {
-        self.kinetic += kinetic;
-        self.strain += strain;
-    }
-
-    /// v^T M v / 2 and u^T K u / 2.
-    fn energies(&self) -> (f64, f64) {
-        (0.5 * self.kinetic, 0.5 * self.strain)
     }
 }
 
