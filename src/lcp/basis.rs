@@ -17,7 +17,7 @@
 //! afresh when the variables exchanged since the last fresh H reach |J|.
 
 use super::{residual_of, row_sum_norm_in, LcpSolution, LcpStatus};
-use crate::linalg::dense::{add_assign, column, gather, sub_assign, times_into};
+use crate::linalg::dense::{column, gather, times_into};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, inverse};
 use faer::linalg::solvers::DenseSolveCore;
@@ -484,7 +484,7 @@ impl BasisFactor {
             let h_kr = gather(h, &kp, &rp);
             let t = &h_rr_inv * &h_rk;
             let mut h_kk = gather(h, &kp, &kp);
-            sub_assign(&mut h_kk, (&h_kr * &t).as_ref());
+            h_kk -= &h_kr * &t;
             self.h = h_kk;
             self.index = kept;
         }
@@ -495,7 +495,7 @@ impl BasisFactor {
             let u = &self.h * &b;
             let vt = &c * &self.h;
             let mut s = gather(m, entering, entering);
-            sub_assign(&mut s, (&c * &u).as_ref());
+            s -= &c * &u;
             let s_inv = s.partial_piv_lu().inverse();
             if !finite(s_inv.as_ref()) {
                 return false;
@@ -504,7 +504,7 @@ impl BasisFactor {
             let sv = &s_inv * &vt;
             let (nk, nn) = (k.len(), entering.len());
             let mut h_kk = self.h.clone();
-            add_assign(&mut h_kk, (&su * &vt).as_ref());
+            h_kk += &su * &vt;
             self.h = Mat::from_fn(nk + nn, nk + nn, |a, b| match (a < nk, b < nk) {
                 (true, true) => h_kk[(a, b)],
                 (true, false) => -su[(a, b - nk)],

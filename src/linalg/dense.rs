@@ -38,24 +38,3 @@ pub(crate) fn gather(x: MatRef<'_, f64>, rows: &[usize], cols: &[usize]) -> Mat<
     }
     out
 }
-
-/// x += y, entry by entry (x and y of the same shape): the sum faer's `+` forms.
-pub(crate) fn add_assign(x: &mut Mat<f64>, y: MatRef<'_, f64>) {
-    assert_eq!((x.nrows(), x.ncols()), (y.nrows(), y.ncols()));
-    for j in 0..x.ncols() {
-        for (a, b) in x.col_as_slice_mut(j).iter_mut().zip(column(y, j)) {
-            *a += b;
-        }
-    }
-}
-
-/// x -= y, entry by entry (x and y of the same shape): the difference faer's `-`
-/// forms.
-pub(crate) fn sub_assign(x: &mut Mat<f64>, y: MatRef<'_, f64>) {
-    assert_eq!((x.nrows(), x.ncols()), (y.nrows(), y.ncols()));
-    for j in 0..x.ncols() {
-        for (a, b) in x.col_as_slice_mut(j).iter_mut().zip(column(y, j)) {
-            *a -= b;
-        }
-    }
-}

@@ -14,7 +14,7 @@
 //! those updates did and keeps the drift at a few such errors
 //! (tests/core/principal_inverse.rs checks 1e-12 against a fresh inverse).
 
-use crate::linalg::dense::{add_assign, gather, sub_assign};
+use crate::linalg::dense::gather;
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef, Side};
 
@@ -102,7 +102,7 @@ impl PrincipalInverse {
             let h_rk = gather(self.h.as_ref(), &left, &kept);
             let t = h_rr.llt(Side::Lower).ok()?.solve(h_rk.as_ref());
             let mut h_kk = gather(self.h.as_ref(), &kept, &kept);
-            sub_assign(&mut h_kk, (h_rk.transpose() * t).as_ref());
+            h_kk -= h_rk.transpose() * t;
             h_kk
         };
         // join: the new indices after the kept ones, then into the order of `index`
@@ -117,11 +117,11 @@ impl PrincipalInverse {
             let b = gather(w, &kept_index, &new);
             let u = &h_kk * &b;
             let mut schur = gather(w, &new, &new);
-            sub_assign(&mut schur, (b.transpose() * &u).as_ref());
+            schur -= b.transpose() * &u;
             let z_inv = schur.llt(Side::Lower).ok()?.inverse();
             let v = &u * &z_inv;
             let mut h_oo = h_kk;
-            add_assign(&mut h_oo, (&v * u.transpose()).as_ref());
+            h_oo += &v * u.transpose();
             bordered(h_oo, v, z_inv)
         };
         // the order kept ++ new to the order of `index`
