@@ -18,7 +18,6 @@ use crate::contact::rigid::{rotation_coefficient, BodyOutline, ContactPoint};
 use crate::fem::dofs::{DofMap, Node};
 use crate::fem::time_function::TimeFunction;
 use serde::Serialize;
-use std::sync::{Mutex, PoisonError};
 
 /// A sparse row of B over the numbered dofs: `(dof, coefficient)`.
 pub(crate) type SparseRow = Vec<(usize, f64)>;
@@ -174,6 +173,28 @@ pub struct Surfaces {
     pub deformable: Vec<DeformableSurface>,
 }
 
+impl Surfaces {
+    /// Every rigid surface placed at d(t), one [`Placed`] per surface of
+    /// [`Self::rigid`] in order, into `placed` (its previous placements overwritten:
+    /// no allocation once they fit). Every contact of a surface is paired at the
+    /// same t (docs/method.md section 5.1), so each surface's segments, normals and
+    /// vertex pseudo-normals are computed once for all its contacts.
+    pub(crate) fn place_into(&self, t: f64, placed: &mut Vec<Placed>) {
+        placed.resize_with(self.rigid.len(), Placed::default);
+        for (surface, placed) in self.rigid.iter().zip(placed) {
+            surface.place(t, placed);
+        }
+    }
+
+    /// Every rigid surface's displacement increment d(t1) - d(t0)
+    /// ([`RigidSurface::motion`]), one per surface of [`Self::rigid`] in order, into
+    /// `motions` (its previous entries dropped).
+    pub(crate) fn motions_into(&self, t0: f64, t1: f64, motions: &mut Vec<[f64; 2]>) {
+        motions.clear();
+        motions.extend(self.rigid.iter().map(|s| s.motion(t0, t1)));
+    }
+}
+
 /// The direction of a node-to-rigid-surface contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ContactNormal {
@@ -200,29 +221,6 @@ pub struct RigidSurface {
     points: Vec<[f64; 2]>,
     /// d_x(t), d_y(t); absent components stay 0.
     displacement: [Option<TimeFunction>; 2],
-    placement: Placement,
-}
-
-/// A rigid surface placed at d(t) for the time t of its last pairing: every contact
-/// of the surface is paired at the same t in a step (docs/method.md section 5.1), so
-/// the surface's segments, normals and vertex pseudo-normals are computed once per
-/// step, not once per contact ([`Placed`]). Pairing at another t places it anew; the
-/// points and d(t) it is placed from are fixed when the surface is made. A clone
-/// starts unplaced; pairings of one surface from several threads take turns.
-#[derive(Debug, Default)]
-struct Placement(Mutex<PlacedAt>);
-
-#[derive(Debug, Default)]
-struct PlacedAt {
-    /// The bits of the t `placed` is at, `None` before the first pairing.
-    time: Option<u64>,
-    placed: Placed,
-}
-
-impl Clone for Placement {
-    fn clone(&self) -> Self {
-        Self::default()
-    }
 }
 
 impl RigidSurface {
@@ -237,7 +235,6 @@ impl RigidSurface {
             name: name.into(),
             points,
             displacement,
-            placement: Placement::default(),
         }
     }
 
@@ -251,15 +248,19 @@ impl RigidSurface {
         [0, 1].map(|c| self.displacement[c].as_ref().map_or(0.0, |f| f.value(t)))
     }
 
+    /// The surface's displacement increment d(t1) - d(t0) over (t0, t1).
+    pub fn motion(&self, t0: f64, t1: f64) -> [f64; 2] {
+        let (a, b) = (self.offset(t0), self.offset(t1));
+        [b[0] - a[0], b[1] - a[1]]
+    }
+
     /// Frame of the closest feature (a segment's interior or a vertex,
     /// [`crate::contact::closest`]) to the point `x`, the surface at time `t` (no
-    /// body-1 nodes: the surface's motion is prescribed).
+    /// body-1 nodes: the surface's motion is prescribed). The surface is placed
+    /// for this one point: the frames of a set's contacts pair against surfaces
+    /// placed once ([`crate::contact::ContactSet::frames`]).
     pub fn frame_at(&self, x: [f64; 2], t: f64) -> Frame {
-        let near = self.placed_at(t, |placed| placed.closest(x));
-        frame_of(
-            &near.expect("a surface has at least one segment"),
-            Vec::new(),
-        )
+        surface_frame(&self.placed(t), x)
     }
 
     /// Body-normal frame ([`ContactNormal::Body`]) of a node at the undeformed
@@ -268,32 +269,23 @@ impl RigidSurface {
     /// distance of x0 from the line of the face that the line through x0 along e
     /// crosses (`face_along`), the gap along e
     /// delta = g_s / (n_s . n) + n . u. A translation dd of the surface changes it by
-    /// -(n_s / (n_s . n)) . dd (docs/method.md sections 5 and 7).
+    /// -(n_s / (n_s . n)) . dd (docs/method.md sections 5 and 7). The surface is
+    /// placed for this one point, as in [`Self::frame_at`].
     pub fn body_frame_at(&self, x0: [f64; 2], u: [f64; 2], e: [f64; 2], t: f64) -> Frame {
-        let n = [-e[0], -e[1]];
-        let (normal, line_gap) = self.placed_at(t, |placed| face_along(placed, x0, n));
-        let cos = normal[0] * n[0] + normal[1] * n[1];
-        Frame {
-            normal: n,
-            tangent: [n[1], -n[0]],
-            gap: line_gap / cos + n[0] * u[0] + n[1] * u[1],
-            motion_normal: [normal[0] / cos, normal[1] / cos],
-            master: Vec::new(),
-            arm: [0.0; 2],
-            master_arm: None,
-        }
+        body_frame(&self.placed(t), x0, u, e)
     }
 
-    /// `pairing` of the surface placed at time `t` ([`Placement`]): placed anew
-    /// unless its last pairing was at t.
-    fn placed_at<R>(&self, t: f64, pairing: impl FnOnce(&Placed) -> R) -> R {
-        let mut at = (self.placement.0.lock()).unwrap_or_else(PoisonError::into_inner);
-        if at.time != Some(t.to_bits()) {
-            at.time = None;
-            at.placed.place(&self.polyline(self.offset(t)));
-            at.time = Some(t.to_bits());
-        }
-        pairing(&at.placed)
+    /// The surface placed at d(t) into `placed` (its previous placement
+    /// overwritten, [`Placed::place`]).
+    pub(crate) fn place(&self, t: f64, placed: &mut Placed) {
+        placed.place(&self.polyline(self.offset(t)));
+    }
+
+    /// The surface placed at d(t).
+    fn placed(&self, t: f64) -> Placed {
+        let mut placed = Placed::default();
+        self.place(t, &mut placed);
+        placed
     }
 
     /// The surface displaced by `offset` as a [`Polyline`]: segment i from point i
@@ -314,6 +306,34 @@ impl RigidSurface {
                 (_, _) => Some(i + 1),
             },
         }
+    }
+}
+
+/// The frame of the closest feature of the `placed` rigid surface to the point `x`
+/// ([`RigidSurface::frame_at`]).
+fn surface_frame(placed: &Placed, x: [f64; 2]) -> Frame {
+    let near = placed.closest(x);
+    frame_of(
+        &near.expect("a surface has at least one segment"),
+        Vec::new(),
+    )
+}
+
+/// The body-normal frame ([`RigidSurface::body_frame_at`]) against the `placed`
+/// rigid surface of a node at the undeformed position `x0` with displacement `u`,
+/// outward body normal `e`.
+fn body_frame(placed: &Placed, x0: [f64; 2], u: [f64; 2], e: [f64; 2]) -> Frame {
+    let n = [-e[0], -e[1]];
+    let (normal, line_gap) = face_along(placed, x0, n);
+    let cos = normal[0] * n[0] + normal[1] * n[1];
+    Frame {
+        normal: n,
+        tangent: [n[1], -n[0]],
+        gap: line_gap / cos + n[0] * u[0] + n[1] * u[1],
+        motion_normal: [normal[0] / cos, normal[1] / cos],
+        master: Vec::new(),
+        arm: [0.0; 2],
+        master_arm: None,
     }
 }
 
@@ -566,19 +586,20 @@ impl Contact {
     }
 
     /// Frame and gap in the configuration `u` (over `dofs`, the nodes at their
-    /// reference positions `nodes`) at time `t` (rigid surfaces at d(t)): node pairs
+    /// reference positions `nodes`) at a time t, the rigid surfaces of `surfaces`
+    /// placed at d(t) in `placed` ([`Surfaces::place_into`]): node pairs
     /// delta = delta_0 + n . (u2 - u1); surfaces the nearest segment's frame and
     /// delta = n . (x - a), x = X + u, with a rigid segment displaced by d(t) and a
     /// deformable one in its current configuration X + u, so that
     /// delta = n . (x_2 - x_1(xi)) (docs/method.md sections 1 and 5). x_2 is a rigid
     /// body's vertex or rim point for such a contact ([`ContactPoint`]).
-    pub fn frame_in(
+    pub(crate) fn frame_in(
         &self,
         surfaces: &Surfaces,
+        placed: &[Placed],
         nodes: &[Node],
         dofs: &DofMap,
         u: &[f64],
-        t: f64,
     ) -> Frame {
         let disp = |node: usize, c: usize| dofs.dof(node, c).map_or(0.0, |i| u[i]);
         let current = |node: usize| {
@@ -621,14 +642,14 @@ impl Contact {
             Counterpart::Surface {
                 surface,
                 normal: ContactNormal::Surface,
-            } => surfaces.rigid[*surface].frame_at(body2, t),
+            } => surface_frame(&placed[*surface], body2),
             Counterpart::Surface {
                 surface,
                 normal: ContactNormal::Body(e),
             } => {
                 let u = [disp(self.node, 0), disp(self.node, 1)];
                 let x0 = nodes[self.node].position;
-                surfaces.rigid[*surface].body_frame_at(x0, u, *e, t)
+                body_frame(&placed[*surface], x0, u, *e)
             }
             Counterpart::Deformable(s) => surfaces.deformable[*s].frame_at(body2, current),
             Counterpart::Body { node, outline } => {
@@ -638,21 +659,16 @@ impl Contact {
         self.point.complete(frame, phi)
     }
 
-    /// The counterpart's prescribed displacement increment over (t0, t1): a
-    /// surface's d(t1) - d(t0); zero for deformable counterparts (their motion is
-    /// in B).
-    pub fn motion_in(&self, surfaces: &Surfaces, t0: f64, t1: f64) -> [f64; 2] {
+    /// The counterpart's prescribed displacement increment over a step, from each
+    /// rigid surface's increment d(t1) - d(t0) in `motions` (one per surface,
+    /// [`Surfaces::motions_into`]): its surface's for a rigid surface, zero for
+    /// deformable counterparts (their motion is in B).
+    pub(crate) fn motion_in(&self, motions: &[[f64; 2]]) -> [f64; 2] {
         match &self.counterpart {
             Counterpart::Node { .. } | Counterpart::Deformable(_) | Counterpart::Body { .. } => {
                 [0.0; 2]
             }
-            Counterpart::Surface { surface, .. } => {
-                let (a, b) = (
-                    surfaces.rigid[*surface].offset(t0),
-                    surfaces.rigid[*surface].offset(t1),
-                );
-                [b[0] - a[0], b[1] - a[1]]
-            }
+            Counterpart::Surface { surface, .. } => motions[*surface],
         }
     }
 
@@ -706,6 +722,70 @@ impl Contact {
         ContactRows {
             tangent,
             normal: row(&frame.normal),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::collection::vec;
+    use proptest::prelude::*;
+
+    /// The bits of a frame's n, tau, m and gap.
+    fn bits(f: &Frame) -> [[u64; 2]; 4] {
+        [f.normal, f.tangent, f.motion_normal, [f.gap, 0.0]].map(|v| v.map(f64::to_bits))
+    }
+
+    /// A rigid surface through `points` (closed back to the first point when
+    /// `closed`) moving at the constant velocity `rate`.
+    fn surface((points, closed, rate): &(Vec<(f64, f64)>, bool, (f64, f64))) -> RigidSurface {
+        let mut points: Vec<[f64; 2]> = points.iter().map(|&(x, y)| [x, y]).collect();
+        if *closed {
+            points.push(points[0]);
+        }
+        let displacement =
+            [rate.0, rate.1].map(|rate| Some(TimeFunction::Linear { value: 0.0, rate }));
+        RigidSurface::new("s", points, displacement)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        /// The placements [`Surfaces::place_into`] keeps from one call to the next (a
+        /// run's frames, step after step) pair bitwise as a surface placed afresh
+        /// ([`RigidSurface::frame_at`], [`RigidSurface::body_frame_at`]): over times
+        /// that repeat and change in any order, and sets of surfaces whose segment
+        /// counts differ from call to call in the same kept placement (a stale or
+        /// partly overwritten placement pairs against another time's or another
+        /// surface's segments and fails).
+        #[test]
+        fn kept_placements_pair_as_fresh_ones(
+            shapes in vec((vec((-5.0f64..5.0, -5.0f64..5.0), 2..8), any::<bool>(), (-3.0f64..3.0, -3.0f64..3.0)), 1..4),
+            calls in vec((0usize..3, 0usize..4), 1..8),
+            xs in vec(((-8.0f64..8.0, -8.0f64..8.0), -3.2f64..3.2), 6),
+        ) {
+            let all: Vec<RigidSurface> = shapes.iter().map(surface).collect();
+            let mut placed = Vec::new();
+            for (k, first) in calls {
+                let t = [0.0, 0.37, 1.1][k];
+                let surfaces = Surfaces {
+                    rigid: all[first.min(all.len() - 1)..].to_vec(),
+                    deformable: Vec::new(),
+                };
+                surfaces.place_into(t, &mut placed);
+                prop_assert_eq!(placed.len(), surfaces.rigid.len());
+                for (rigid, placed) in surfaces.rigid.iter().zip(&placed) {
+                    for &((x, y), angle) in &xs {
+                        let (f, g) = (surface_frame(placed, [x, y]), rigid.frame_at([x, y], t));
+                        prop_assert_eq!(bits(&f), bits(&g), "t {}, x {:?}", t, (x, y));
+                        let (e, u) = ([angle.cos(), angle.sin()], [0.1 * y, -0.1 * x]);
+                        let f = body_frame(placed, [x, y], u, e);
+                        let g = rigid.body_frame_at([x, y], u, e, t);
+                        prop_assert_eq!(bits(&f), bits(&g), "t {}, x {:?}, e {:?}", t, (x, y), e);
+                    }
+                }
+            }
         }
     }
 }

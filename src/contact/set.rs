@@ -14,6 +14,7 @@
 //! solve. It needs only the dofs and the nodes' positions (`crate::fem::dofs`), not
 //! the model.
 
+use crate::contact::closest::Placed;
 use crate::contact::step_lcp::{lay_out, Slot};
 use crate::contact::{Contact, ContactState, Counterpart, Frame, Law, SparseRow, Surfaces};
 use crate::fem::dofs::{DofMap, Node};
@@ -143,23 +144,27 @@ impl ContactSet {
         translations.chain(rotations).collect()
     }
 
-    /// Contact `c`'s frame in the configuration `u` at time `t` ([`Contact::frame_in`]
-    /// on this set's surfaces).
+    /// Contact `c`'s frame in the configuration `u` at time `t`, as [`Self::frames`]
+    /// gives it, every rigid surface placed for this one frame: the frames of many
+    /// contacts at one t pair against surfaces placed once ([`Self::frames`]).
     pub fn frame(&self, c: &Contact, nodes: &[Node], dofs: &DofMap, u: &[f64], t: f64) -> Frame {
-        c.frame_in(&self.surfaces, nodes, dofs, u, t)
+        let mut placed = Vec::new();
+        self.surfaces.place_into(t, &mut placed);
+        c.frame_in(&self.surfaces, &placed, nodes, dofs, u)
     }
 
     /// The frame of every contact in the configuration `u` (over `dofs`, the nodes
     /// at their reference positions `nodes`) at time `t`.
     pub fn frames(&self, nodes: &[Node], dofs: &DofMap, u: &[f64], t: f64) -> Vec<Frame> {
         let mut frames = Vec::with_capacity(self.len());
-        self.frames_into(nodes, dofs, u, t, &mut frames);
+        self.frames_into(nodes, dofs, u, t, &mut frames, &mut Vec::new());
         frames
     }
 
-    /// [`Self::frames`] written into `frames` (its previous entries dropped): no
-    /// allocation but of body 1's shape functions ([`Frame::master`], none for a
-    /// rigid surface).
+    /// [`Self::frames`] written into `frames` (its previous entries dropped), each
+    /// rigid surface placed once at t for all its contacts, into `placed`
+    /// ([`Surfaces::place_into`]): no allocation but of body 1's shape functions
+    /// ([`Frame::master`], none for a rigid surface).
     pub(crate) fn frames_into(
         &self,
         nodes: &[Node],
@@ -167,9 +172,13 @@ impl ContactSet {
         u: &[f64],
         t: f64,
         frames: &mut Vec<Frame>,
+        placed: &mut Vec<Placed>,
     ) {
+        self.surfaces.place_into(t, placed);
         frames.clear();
-        frames.extend((self.contacts.iter()).map(|c| self.frame(c, nodes, dofs, u, t)));
+        frames.extend(
+            (self.contacts.iter()).map(|c| c.frame_in(&self.surfaces, placed, nodes, dofs, u)),
+        );
     }
 
     /// B: every contact's rows in its frame (docs/method.md section 1), in LCP order.
@@ -196,31 +205,29 @@ impl ContactSet {
         (self.rows(dofs, &frames), frames)
     }
 
-    /// Contact `c`'s counterpart's prescribed displacement increment over (t0, t1)
-    /// ([`Contact::motion_in`] on this set's surfaces).
-    pub fn motion(&self, c: &Contact, t0: f64, t1: f64) -> [f64; 2] {
-        c.motion_in(&self.surfaces, t0, t1)
-    }
-
     /// delta_hat over every row of B for the step (t0, t1) from the `frames` at t0
     /// (docs/method.md section 5, [`Contact::delta_hat`]).
     pub fn delta_hat(&self, frames: &[Frame], t0: f64, t1: f64) -> Vec<f64> {
         let mut delta_hat = Vec::with_capacity(self.n_rows());
-        self.delta_hat_into(frames, t0, t1, &mut delta_hat);
+        self.delta_hat_into(frames, t0, t1, &mut Vec::new(), &mut delta_hat);
         delta_hat
     }
 
-    /// [`Self::delta_hat`] written into `delta_hat` (its previous entries dropped).
+    /// [`Self::delta_hat`] written into `delta_hat` (its previous entries dropped),
+    /// each rigid surface's increment d(t1) - d(t0) evaluated once for all its
+    /// contacts, into `motions` ([`Surfaces::motions_into`]).
     pub(crate) fn delta_hat_into(
         &self,
         frames: &[Frame],
         t0: f64,
         t1: f64,
+        motions: &mut Vec<[f64; 2]>,
         delta_hat: &mut Vec<f64>,
     ) {
+        self.surfaces.motions_into(t0, t1, motions);
         delta_hat.clear();
         for (c, f) in self.contacts.iter().zip(frames) {
-            delta_hat.extend(c.delta_hat(f, self.motion(c, t0, t1)));
+            delta_hat.extend(c.delta_hat(f, c.motion_in(motions)));
         }
     }
 

@@ -17,6 +17,7 @@
 //!   not counted: in a blow-up it swings with the energy itself (penalty springs
 //!   store and return it), while W_drive grows only with the forces, like sqrt(E).
 
+use crate::contact::closest::Placed;
 use crate::error::{Error, Result};
 use crate::fem::assembly::row_dot;
 use crate::fem::model::{component_name, Model};
@@ -40,9 +41,12 @@ pub struct Guard {
     previous: Vec<(f64, f64)>,
     /// The time and (p_t, p_n) per contact at the previous check.
     previous_forces: (f64, Vec<(f64, f64)>),
-    /// P at the check's time, with prescribed dofs (the vector of the last check:
-    /// a check allocates nothing).
+    /// P at the check's time, with prescribed dofs, the rigid surfaces' increments
+    /// since the previous check and their placements at the check's time (the
+    /// vectors of the last check: a check allocates nothing).
     load: Vec<f64>,
+    motions: Vec<[f64; 2]>,
+    placed: Vec<Placed>,
 }
 
 impl Guard {
@@ -57,6 +61,8 @@ impl Guard {
             previous: prescribed_reactions(model, state, &mut load).collect(),
             previous_forces: (report.t, forces(report).collect()),
             load,
+            motions: Vec::new(),
+            placed: Vec::new(),
         }
     }
 
@@ -98,13 +104,18 @@ impl Guard {
             })
             .sum::<f64>();
         let (t0, before) = &mut self.previous_forces;
+        let surfaces = model.contacts.surfaces();
+        surfaces.motions_into(*t0, report.t, &mut self.motions);
+        if self.motions.iter().any(|&dd| dd != [0.0; 2]) {
+            surfaces.place_into(report.t, &mut self.placed);
+        }
         for ((c, (pt, pn)), previous) in (model.contacts.iter().zip(forces(report))).zip(before) {
             let (pt0, pn0) = std::mem::replace(previous, (pt, pn));
-            let dd = model.contacts.motion(c, *t0, report.t);
+            let dd = c.motion_in(&self.motions);
             if dd == [0.0; 2] {
                 continue;
             }
-            let f = (model.contacts).frame(c, &model.nodes, &model.dofs, &state.u, report.t);
+            let f = c.frame_in(surfaces, &self.placed, &model.nodes, &model.dofs, &state.u);
             let along = |v: [f64; 2]| v[0] * dd[0] + v[1] * dd[1];
             self.drive -=
                 0.5 * ((pn + pn0) * along(f.motion_normal) + (pt + pt0) * along(f.tangent));

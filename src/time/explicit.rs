@@ -218,6 +218,8 @@ impl CentralDifference {
         let mut forces = Vec::new();
         let mut all_rows = Vec::new();
         let frames = contacts.frames(&self.model.nodes, &self.model.dofs, u, t);
+        let mut motions = Vec::new();
+        contacts.surfaces().motions_into(t_old, t, &mut motions);
         for ((c, slot), frame) in contacts.iter().zip(contacts.slots()).zip(frames) {
             let rows = c.rows(&self.model.dofs, &frame);
             let normal = self.eps() * frame.gap.min(0.0);
@@ -233,7 +235,7 @@ impl CentralDifference {
                 },
             };
             if let (Some(tangent), Law::Coulomb { mu }) = (&rows.tangent, c.law) {
-                let motion = contacts.motion(c, t_old, t);
+                let motion = c.motion_in(&motions);
                 let dd: f64 = frame.tangent.iter().zip(motion).map(|(a, b)| a * b).sum();
                 let s: f64 = tangent.iter().map(|&(d, k)| k * du[d]).sum::<f64>() - dd;
                 let previous = if normal < 0.0 {

@@ -13,6 +13,7 @@ use super::scheme::Carried;
 use super::work::{StepMotion, Velocities};
 use super::{stabilized, LcpRecord, LcpSettings, Scheme, State, StepReport};
 use super::{StepTimes, Work};
+use crate::contact::closest::Placed;
 use crate::contact::condense::{Condensation, ContactOperator};
 use crate::contact::{ContactRecord, Frame};
 use crate::error::{Error, Result};
@@ -52,6 +53,12 @@ struct StepBuffers {
     rbar: Vec<f64>,
     /// p_k per row of B.
     forces: Vec<f64>,
+    /// The rigid surfaces placed at t_k for the frames
+    /// ([`crate::contact::ContactSet::frames_into`]).
+    placed: Vec<Placed>,
+    /// The rigid surfaces' increments d(t_k) - d(t_k-1) for delta_hat
+    /// ([`crate::contact::ContactSet::delta_hat_into`]).
+    motions: Vec<[f64; 2]>,
 }
 
 impl Simulation {
@@ -256,7 +263,8 @@ impl Simulation {
         self.state.t = t;
         self.step = step;
         let (model, u) = (&self.model, &self.state.u);
-        (model.contacts).frames_into(&model.nodes, &model.dofs, u, t, &mut self.frames);
+        let (frames, placed) = (&mut self.frames, &mut self.buffers.placed);
+        (model.contacts).frames_into(&model.nodes, &model.dofs, u, t, frames, placed);
         for (rec, f) in records.iter_mut().zip(&self.frames) {
             rec.gap = f.gap;
         }
@@ -270,8 +278,10 @@ impl Simulation {
     /// (docs/penalty.md).
     fn delta_hat(&mut self, t: f64) {
         let (model, dt) = (&self.model, self.coefficients.dt);
-        let delta_hat = &mut self.buffers.delta_hat;
-        (model.contacts).delta_hat_into(&self.frames, t - dt, t, delta_hat);
+        let StepBuffers {
+            delta_hat, motions, ..
+        } = &mut self.buffers;
+        (model.contacts).delta_hat_into(&self.frames, t - dt, t, motions, delta_hat);
         if let Scheme::Penalty { .. } = self.scheme {
             let compliance = self.solver.ops.compliance;
             for r in model.contacts.slots().iter().filter_map(|s| s.tangent()) {

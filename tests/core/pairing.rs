@@ -2,8 +2,9 @@
 //! against a rigid polyline or a deformable surface is the exact signed distance,
 //! computed here independently (point-to-segment distances, and inside/outside by
 //! the graph's height or by ray crossing, no normals), and a node outside the body
-//! is never paired as penetrating. A rigid surface placed once per time pairs bitwise
-//! as the same polyline computed where read.
+//! is never paired as penetrating. A rigid surface placed at a time (its segments,
+//! normals and pseudo-normals computed once for every point paired against it) pairs
+//! bitwise as the same polyline computed where read.
 
 use pqcontact::contact::{DeformableSurface, Frame, RigidSurface};
 use pqcontact::fem::time_function::TimeFunction;
@@ -405,12 +406,13 @@ fn near_vertices(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
-    /// A rigid surface moving by d(t) is placed once per time and reused by every
-    /// pairing at that time (RigidSurface's placement): its frames are bitwise those
-    /// of the same polyline computed where read, a deformable surface with its nodes
-    /// at the displaced points p + d(t), for open polylines and closed polygons, over
-    /// times that repeat and change in any order (a stale placement pairs against
-    /// another time's position and fails), and on a clone made between pairings.
+    /// A rigid surface moving by d(t) pairs against its placement at t (its
+    /// segments, normals and vertex pseudo-normals computed once, `closest::Placed`):
+    /// its frames are bitwise those of the same polyline computed where read, a
+    /// deformable surface with its nodes at the displaced points p + d(t), for open
+    /// polylines and closed polygons, over times that repeat and change in any order.
+    /// (The placements kept from time to time by a set's frames are checked against
+    /// these in src/contact/mod.rs.)
     #[test]
     fn placed_rigid_surface_pairs_bitwise_as_computed_where_read(
         shapes in (graph(), polygon()),
@@ -420,12 +422,12 @@ proptest! {
     ) {
         for points in [shapes.0, shapes.1] {
             let displacement = [rate.0, rate.1].map(|rate| Some(TimeFunction::Linear { value: 0.0, rate }));
-            let mut surface = RigidSurface::new("s", points.clone(), displacement);
+            let surface = RigidSurface::new("s", points.clone(), displacement);
             let closed = points[0] == points[points.len() - 1];
             let n = points.len() - usize::from(closed);
             let segments = (0..points.len() - 1).map(|k| [k, (k + 1) % n]).collect();
             let reference = DeformableSurface::new("reference", segments);
-            for (step, &k) in times.iter().enumerate() {
+            for &k in &times {
                 let t = [0.0, 0.37, 1.1][k];
                 let d = surface.offset(t);
                 let placed: Vec<[f64; 2]> = points.iter().map(|p| [p[0] + d[0], p[1] + d[1]]).collect();
@@ -437,9 +439,6 @@ proptest! {
                         [f.normal, f.tangent, f.motion_normal, [f.gap, 0.0]].map(|v| v.map(f64::to_bits))
                     };
                     prop_assert_eq!(bits(&f), bits(&g), "t {}, x {:?}: {:?} vs {:?}", t, x, f, g);
-                }
-                if step == 1 {
-                    surface = surface.clone();
                 }
             }
         }
