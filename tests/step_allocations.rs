@@ -8,9 +8,10 @@
 //! back substitution plus the LCP): the contact records of the [`StepReport`] it
 //! returns (one vector, when the model has contacts), and what the contact LCP
 //! allocates (`src/contact/step_lcp.rs`, `src/lcp`), which these tests count
-//! separately. Everything else, the effective load, the free increment and its
-//! workspace, s_free, the recovery, the update, K u, the work terms and the frames,
-//! writes into the vectors of the step before.
+//! separately. Everything else, the effective load, delta_hat and the rigid
+//! surfaces' increments, the free increment and its workspace, s_free, the LCP's
+//! solution lambda and p, the recovery, the update, K u, the work terms, the frames
+//! and the rigid surfaces' placements, writes into the vectors of the step before.
 
 use pqcontact::{Scene, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -141,5 +142,7 @@ fn a_steady_contact_step_allocates_only_in_the_lcp() {
 /// set changes (two: W_CC^-1's update in `PrincipalInverse` allocates its blocks).
 /// With the column of W_CC^-1 G_C^T kept that forms M_C when the contact set changes,
 /// and the block updates' sums and differences formed in place, those three take 19,
-/// 26 and 43 (the other 17 still 3).
-const LCP_ALLOCATIONS: usize = 42;
+/// 26 and 43 (the other 17 still 3). With lambda and p written into a
+/// `ContactSolution` the solver keeps (`ContactLcp::solve`), the 17 take 1 (the
+/// records: nothing in the LCP) and the three 17, 24 and 41.
+const LCP_ALLOCATIONS: usize = 40;

@@ -175,7 +175,7 @@ pub(crate) fn lay_out<'a>(
 }
 
 /// A solution of the full contact LCP.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct ContactSolution {
     /// lambda for every contact (z of the full LCP).
     pub lambda: Vec<f64>,
@@ -212,16 +212,18 @@ impl ContactLcp<'_> {
     /// marked in `guess` and those whose free normal strain is negative (see the module
     /// documentation), starting the exchanges from the basis with z_j basic where
     /// `basis[j]` (one entry per multiplier) for the contacts in `guess`, all
-    /// multipliers nonbasic for the others. A failed Lemke solve is returned as the
-    /// error.
+    /// multipliers nonbasic for the others. Writes the solution into `solution` (its
+    /// vectors reused: a caller that keeps it allocates none of them); a failed Lemke
+    /// solve is returned as the error.
     pub fn solve(
         &self,
         s_free: &[f64],
         guess: &[bool],
         basis: &[bool],
-    ) -> Result<ContactSolution, LcpSolution> {
+        solution: &mut ContactSolution,
+    ) -> Result<(), LcpSolution> {
         let mut pass = std::mem::take(&mut self.cache.borrow_mut().pass);
-        let out = self.solve_in(&mut pass, s_free, guess, basis);
+        let out = self.solve_in(&mut pass, s_free, guess, basis, solution);
         self.cache.borrow_mut().pass = pass;
         out
     }
@@ -233,7 +235,8 @@ impl ContactLcp<'_> {
         s_free: &[f64],
         guess: &[bool],
         basis: &[bool],
-    ) -> Result<ContactSolution, LcpSolution> {
+        solution: &mut ContactSolution,
+    ) -> Result<(), LcpSolution> {
         let Pass {
             slots,
             carrying,
@@ -291,8 +294,11 @@ impl ContactLcp<'_> {
                     .map(|s| s.contact),
             );
             if penetrating.is_empty() {
-                let mut lambda = vec![0.0; m];
-                let mut p = vec![0.0; r];
+                let ContactSolution { lambda, p, .. } = solution;
+                lambda.clear();
+                lambda.resize(m, 0.0);
+                p.clear();
+                p.resize(r, 0.0);
                 for (k, &j) in mults.iter().enumerate() {
                     lambda[j] = lambda_c[k];
                 }
@@ -308,12 +314,8 @@ impl ContactLcp<'_> {
                     }
                     l[l.len() - 1] = strain[s.normal()];
                 }
-                return Ok(ContactSolution {
-                    lambda,
-                    p,
-                    pivots,
-                    residual,
-                });
+                (solution.pivots, solution.residual) = (pivots, residual);
+                return Ok(());
             }
             for &c in penetrating.iter() {
                 carrying[c] = true;

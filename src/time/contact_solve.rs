@@ -9,7 +9,7 @@ use super::scheme::Carried;
 use super::{lcp_failure, LcpRecord, StepTimes};
 use crate::contact::condense::{ContactOperator, FreeIncrement};
 use crate::contact::reaction::{Previous, ReactionLcp, ReactionWarm};
-use crate::contact::step_lcp::{ContactLcp, RestrictedCache};
+use crate::contact::step_lcp::{ContactLcp, ContactSolution, RestrictedCache};
 use crate::contact::{ContactRecord, Law};
 use crate::error::{Error, Result};
 use crate::fem::model::Model;
@@ -71,6 +71,8 @@ pub(super) struct SolveBuffers {
     /// The reaction form's basis and M_JJ^-1 carried from step to step, one per
     /// pass's W (docs/method.md section 5.13).
     reaction: [ReactionWarm; 2],
+    /// The LCP's solution: lambda, p, pivots and residual.
+    solution: ContactSolution,
 }
 
 impl ContactSolver {
@@ -117,6 +119,7 @@ impl ContactSolver {
                     s_free,
                     guess,
                     reaction,
+                    solution,
                 } = buffers;
                 let reaction = match pass {
                     Pass::Step => &mut reaction[0],
@@ -129,13 +132,14 @@ impl ContactSolver {
                         let (basis, _) = warm.for_pass(pass);
                         let all = (basis, reaction, over_all);
                         reaction_lcp(operator, lemke, input, &ops.laws, all, s_free)
+                            .map(|sol| *solution = sol)
                     }
                     (lcp, export) if operator.is_dependent() => {
                         Err(dependent_rows(input, lcp.name(), export.is_some()))
                     }
                     (LcpMethod::Lemke(lemke), None) => {
                         let (basis, cache) = warm.for_pass(pass);
-                        let lent = (&mut *basis, cache, ops.generation);
+                        let warm = (&mut *basis, cache, ops.generation);
                         // the contacts that carried force in the previous step
                         (input.model.contacts).carrying_into(input.previous_forces, guess);
                         let laws = (&ops.laws[..], &guess[..]);
@@ -144,46 +148,53 @@ impl ContactSolver {
                         // too ill-conditioned for Lemke: the reaction form, which
                         // does not invert W, solves the same step (docs/method.md
                         // section 5.13)
-                        restricted_lcp(operator, lemke, input, laws, lent, s_free).or_else(|e| {
-                            let all = (basis, reaction, over_all);
-                            reaction_lcp(operator, lemke, input, &ops.laws, all, s_free)
-                                .map_err(|_| e)
-                        })
+                        restricted_lcp(operator, lemke, input, laws, warm, s_free, solution)
+                            .or_else(|e| {
+                                let all = (basis, reaction, over_all);
+                                reaction_lcp(operator, lemke, input, &ops.laws, all, s_free)
+                                    .map(|sol| *solution = sol)
+                                    .map_err(|_| e)
+                            })
                     }
-                    (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, s_free),
+                    (lcp, export) => full_lcp(operator, lcp, export.as_mut(), input, s_free)
+                        .map(|sol| *solution = sol),
                 }
             },
         );
-        let (p, lambda, pivots, residual) = solved?;
+        solved?;
+        let ContactSolution {
+            p,
+            lambda,
+            pivots,
+            residual,
+        } = &buffers.solution;
         times.timed(
             |t| &mut t.recovery,
-            || operator.apply_forces(condensation, &p, &mut free),
+            || operator.apply_forces(condensation, p, &mut free),
         );
         times.timed(|t| &mut t.free_increment, || condensation.back(free, du));
-        let records = (input.model.contacts).all_records(&p, &lambda, input.gap_tol);
+        let records = (input.model.contacts).all_records(p, lambda, input.gap_tol);
+        let (pivots, residual) = (*pivots, *residual);
         Ok((records, Some(LcpRecord { pivots, residual })))
     }
 }
 
-/// p, lambda, pivots and residual of a contact LCP.
-type LcpSolved = (Vec<f64>, Vec<f64>, usize, f64);
-
 /// The fast path (docs/method.md section 4.8): Lemke on the contacts that carry force,
 /// warm-started from the previous basis, the restricted operators from the cache
 /// (`laws`: every contact's law and whether it carried force in the previous step;
-/// `warm`: the basis, the cache of this pass and the operators' generation).
+/// `warm`: the basis, the cache of this pass and the operators' generation), into
+/// `solution`.
 fn restricted_lcp(
     operator: &ContactOperator,
     lemke: &Lemke,
     input: &StepInput<'_>,
     (laws, guess): (&[Law], &[bool]),
-    warm: (&mut [bool], &mut RestrictedCache, usize),
+    warm: (&mut [bool], &RefCell<RestrictedCache>, usize),
     s_free: &[f64],
-) -> Result<LcpSolved> {
+    solution: &mut ContactSolution,
+) -> Result<()> {
     let (basis, cache, generation) = warm;
     let (w, (a, g)) = (operator.delassus(), operator.law());
-    // `ContactLcp` borrows its cache through a RefCell: lend it this step's
-    let lent = RefCell::new(std::mem::take(cache));
     let lcp = ContactLcp {
         w,
         a,
@@ -191,15 +202,14 @@ fn restricted_lcp(
         laws,
         generation,
         lemke,
-        cache: &lent,
+        cache,
     };
-    let sol = lcp.solve(s_free, guess, basis);
-    *cache = lent.into_inner();
-    let sol = sol.map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
-    for (b, l) in basis.iter_mut().zip(&sol.lambda) {
+    (lcp.solve(s_free, guess, basis, solution))
+        .map_err(|f| lcp_failure(input.step, input.t, f.status, f.pivots, f.residual))?;
+    for (b, l) in basis.iter_mut().zip(&solution.lambda) {
         *b = *l > 0.0;
     }
-    Ok((sol.p, sol.lambda, sol.pivots, sol.residual))
+    Ok(())
 }
 
 /// Dependent rows of B (docs/method.md section 5.13): the LCP in the reaction form on
@@ -215,7 +225,7 @@ fn reaction_lcp(
     laws: &[Law],
     (basis, reaction, (over_all, generation)): (&mut [bool], &mut ReactionWarm, (bool, usize)),
     s_free: &[f64],
-) -> Result<LcpSolved> {
+) -> Result<ContactSolution> {
     let contacts = &input.model.contacts;
     // lambda_1 or lambda_2 > 0: the contact slipped
     let slipped: Vec<bool> = (contacts.slots().iter())
@@ -241,7 +251,7 @@ fn reaction_lcp(
     for (b, l) in basis.iter_mut().zip(&sol.lambda) {
         *b = *l > 0.0;
     }
-    Ok((sol.p, sol.lambda, sol.pivots, sol.residual))
+    Ok(sol)
 }
 
 /// The error of a step with dependent rows of B and another solver than Lemke, or an
@@ -271,7 +281,7 @@ fn full_lcp(
     export: Option<&mut LcpExport>,
     input: &StepInput<'_>,
     s_free: &[f64],
-) -> Result<LcpSolved> {
+) -> Result<ContactSolution> {
     let m = operator.lcp_matrix();
     let q = operator.lcp_vector(s_free);
     let sol = lcp.solve(m.as_ref(), &q);
@@ -288,12 +298,12 @@ fn full_lcp(
             sol.residual,
         ));
     }
-    Ok((
-        operator.forces(s_free, &sol.z),
-        sol.z,
-        sol.pivots,
-        sol.residual,
-    ))
+    Ok(ContactSolution {
+        p: operator.forces(s_free, &sol.z),
+        lambda: sol.z,
+        pivots: sol.pivots,
+        residual: sol.residual,
+    })
 }
 
 /// The export of every per-step LCP (`--export-lcp`): the folder, and the (step,

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::fem::model::Model;
 use crate::lcp::LcpMethod;
 use faer::Mat;
+use std::cell::RefCell;
 
 /// The operators of a step.
 #[derive(Clone)]
@@ -174,8 +175,9 @@ pub(super) struct WarmStart {
     /// first in the next one (one for both LCPs of the contact-stabilised scheme).
     basis: Vec<bool>,
     /// The restricted LCP operators of the last contact set of each pass's W (each
-    /// keyed by the generation of the operators it was built from).
-    caches: [RestrictedCache; 2],
+    /// keyed by the generation of the operators it was built from), in the
+    /// `RefCell` a [`crate::contact::step_lcp::ContactLcp`] borrows them through.
+    caches: [RefCell<RestrictedCache>; 2],
 }
 
 impl WarmStart {
@@ -187,10 +189,10 @@ impl WarmStart {
     }
 
     /// The basis and the cache of the restricted operators of `pass`'s W.
-    pub(crate) fn for_pass(&mut self, pass: Pass) -> (&mut [bool], &mut RestrictedCache) {
+    pub(crate) fn for_pass(&mut self, pass: Pass) -> (&mut [bool], &RefCell<RestrictedCache>) {
         let cache = match pass {
-            Pass::Step => &mut self.caches[0],
-            Pass::Predictor => &mut self.caches[1],
+            Pass::Step => &self.caches[0],
+            Pass::Predictor => &self.caches[1],
         };
         (&mut self.basis, cache)
     }

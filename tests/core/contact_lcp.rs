@@ -110,6 +110,20 @@ fn assert_solves_full(
     Ok(())
 }
 
+/// `lcp`'s solution ([`ContactLcp::solve`]) into a new [`ContactSolution`], a failed
+/// solve the test's failure.
+fn solution_of(
+    lcp: &ContactLcp<'_>,
+    s_free: &[f64],
+    guess: &[bool],
+    basis: &[bool],
+) -> Result<ContactSolution, TestCaseError> {
+    let mut sol = ContactSolution::default();
+    (lcp.solve(s_free, guess, basis, &mut sol))
+        .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+    Ok(sol)
+}
+
 fn contact_lcp<'a>(lcp: &'a FullLcp, w: MatRef<'a, f64>, laws: &'a [Law]) -> ContactLcp<'a> {
     ContactLcp {
         w,
@@ -196,9 +210,12 @@ fn proptest_restricted_lcp_matches_cold_lemke() {
             return Err(TestCaseError::reject("contact force not unique"));
         }
         let basis = &basis[..lcp.q.len()];
-        let sol = contact_lcp(&lcp, w.as_ref(), &laws)
-            .solve(&s_free, &guess, basis)
-            .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+        let sol = solution_of(
+            &contact_lcp(&lcp, w.as_ref(), &laws),
+            &s_free,
+            &guess,
+            basis,
+        )?;
         assert_solves_full(&lcp, &s_free, &sol)?;
         let (p, gl) = forces(&lcp, &s_free, &sol.lambda);
         prop_assert!(inf_dist(&p, &p0) <= tol, "p {:?} vs {:?}", p, p0);
@@ -259,9 +276,12 @@ fn proptest_restricted_lcp_frictionless_equals_cold_lemke() {
         let laws = vec![Law::Frictionless; s_free.len()];
         let w = delassus(&l, s_free.len());
         let lcp = full_lcp(w.as_ref(), &s_free, &laws);
-        let sol = contact_lcp(&lcp, w.as_ref(), &laws)
-            .solve(&s_free, &guess, &basis)
-            .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+        let sol = solution_of(
+            &contact_lcp(&lcp, w.as_ref(), &laws),
+            &s_free,
+            &guess,
+            &basis,
+        )?;
         assert_solves_full(&lcp, &s_free, &sol)?;
         let cold = lcp.lemke.solve(lcp.m.as_ref(), &lcp.q);
         prop_assert_eq!(cold.status, LcpStatus::Solved);
@@ -497,16 +517,22 @@ fn proptest_carried_cache_equals_fresh_cache() {
         let carried = std::cell::RefCell::default();
         let mut basis = vec![false; k];
         let mut last_set: Option<Vec<bool>> = None;
+        // the carried solve's solution vectors are reused from solve to solve too
+        let mut sol = ContactSolution::default();
         for (s_free, guess) in solves {
             let lcp = full_lcp(w.as_ref(), &s_free, &laws);
             let on_carried = ContactLcp {
                 cache: &carried,
                 ..contact_lcp(&lcp, w.as_ref(), &laws)
             };
-            let sol = (on_carried.solve(&s_free, &guess, &basis))
+            (on_carried.solve(&s_free, &guess, &basis, &mut sol))
                 .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
-            let fresh = (contact_lcp(&lcp, w.as_ref(), &laws).solve(&s_free, &guess, &basis))
-                .map_err(|f| TestCaseError::fail(format!("{:?}", f.status)))?;
+            let fresh = solution_of(
+                &contact_lcp(&lcp, w.as_ref(), &laws),
+                &s_free,
+                &guess,
+                &basis,
+            )?;
             assert_solves_full(&lcp, &s_free, &sol)?;
             assert_solves_full(&lcp, &s_free, &fresh)?;
             let tol = 1e-10 * inf_norm(&fresh.lambda).max(1.0);
