@@ -35,6 +35,9 @@ pub struct Factor {
     last: usize,
     /// The values of L, in the layout of `symbolic`.
     values: Vec<f64>,
+    /// Whether L is simplicial with at most one entry below the diagonal in each
+    /// column, substituted by [`chain_forward`] and [`chain_back`].
+    chains: bool,
     /// The workspace of the last supernodal substitution and its number of
     /// right-hand sides: a time step's two substitutions of one column reuse it
     /// instead of sizing and allocating one each.
@@ -458,11 +461,18 @@ impl Factor {
                 Default::default(),
             )
             .map_err(|_| FactorError::NotPositiveDefinite)?;
+        let chains = match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                (s.factor().col_ptr().windows(2)).all(|w| w[1] - w[0] <= 2)
+            }
+            SymbolicCholeskyRaw::Supernodal(_) => false,
+        };
         Ok(Self {
             symbolic,
             ordering,
             last,
             values,
+            chains,
             scratch: Spare::default(),
         })
     }
@@ -533,6 +543,7 @@ impl Factor {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
                 match one_column(z) {
+                    Ok(x) if self.chains => chain_forward(l, x),
                     Ok(x) => simplicial_forward(l, x),
                     Err(z) => {
                         sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, z, par)
@@ -556,6 +567,7 @@ impl Factor {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
                 match one_column(z) {
+                    Ok(x) if self.chains => chain_back(l, x),
                     Ok(x) => simplicial_back(l, x),
                     Err(z) => sparse_triangular::solve_lower_triangular_transpose_in_place(
                         l,
@@ -730,6 +742,49 @@ fn simplicial_back(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
     }
 }
 
+/// [`simplicial_forward`] for an L with at most one entry below the diagonal in
+/// each column (a forest of chains: the factor of a 1-D bar), the same operations
+/// in the same order. When column j's entry is on row j + 1 (its parent in the
+/// elimination tree is the next column), that update of x_(j+1) is kept in a
+/// register for column j + 1, which reads it next (no other column writes x_(j+1)
+/// in between), instead of stored and loaded again: the store and load were a third
+/// of each column's chain of dependent operations.
+fn chain_forward(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
+    assert_eq!(x.len(), l.nrows());
+    let mut next = None;
+    for j in 0..x.len() {
+        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+        debug_assert!(rows.len() <= 2, "one entry below the diagonal at most");
+        let xj = next.take().unwrap_or(x[j]) * (1.0 / values[0]);
+        x[j] = xj;
+        if let (Some(&i), Some(&lij)) = (rows.get(1), values.get(1)) {
+            if i == j + 1 {
+                next = Some(x[i] - lij * xj);
+            } else {
+                x[i] -= lij * xj;
+            }
+        }
+    }
+}
+
+/// [`simplicial_back`] for an L of chains (as [`chain_forward`]): x_(j+1), solved
+/// just before column j, is read from a register rather than loaded after its store
+/// when it is column j's entry below the diagonal.
+fn chain_back(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
+    assert_eq!(x.len(), l.nrows());
+    let mut solved = 0.0;
+    for j in (0..x.len()).rev() {
+        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+        debug_assert!(rows.len() <= 2, "one entry below the diagonal at most");
+        let mut acc = 0.0;
+        if let (Some(&i), Some(&lij)) = (rows.get(1), values.get(1)) {
+            acc += lij * if i == j + 1 { solved } else { x[i] };
+        }
+        solved = (x[j] - acc) * (1.0 / values[0]);
+        x[j] = solved;
+    }
+}
+
 fn column(c: ColRef<'_, f64>) -> &[f64] {
     c.try_as_col_major().expect("contiguous column").as_slice()
 }
@@ -745,4 +800,105 @@ fn supernodal_ref<'a>(
     values: &'a [f64],
 ) -> SupernodalLltRef<'a, usize, f64> {
     SupernodalLltRef::new(s, values)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::{SparseColMat, Triplet};
+    use proptest::prelude::*;
+
+    /// A lower triangular L of size n, each column's diagonal first, with the
+    /// entries `below[j]` (offset of the row below j + 1, value) in column j.
+    fn lower(diagonal: &[f64], below: &[Vec<(usize, f64)>]) -> SparseColMat<usize, f64> {
+        let n = diagonal.len();
+        let mut t = Vec::new();
+        for j in 0..n {
+            t.push(Triplet::new(j, j, diagonal[j]));
+            for &(offset, v) in &below[j] {
+                if j + 1 + offset < n {
+                    t.push(Triplet::new(j + 1 + offset, j, v));
+                }
+            }
+        }
+        SparseColMat::try_new_from_triplets(n, n, &t).expect("indices in range")
+    }
+
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![Just(0.0), Just(-0.0), -4.0..4.0f64, -1e-300..1e-300f64]
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// One of the one-column substitutions, in place.
+    type Substitution = fn(SparseColMatRef<'_, usize, f64>, &mut [f64]);
+
+    /// faer's substitutions, and then ours with `forward` and `back`, on `x`: the
+    /// two results to the bit, forward and then back.
+    fn against_faer(
+        l: SparseColMatRef<'_, usize, f64>,
+        x: &[f64],
+        (forward, back): (Substitution, Substitution),
+    ) -> [(Vec<u64>, Vec<u64>); 2] {
+        let mut faers = Mat::from_fn(x.len(), 1, |i, _| x[i]);
+        let mut ours = x.to_vec();
+        sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, faers.as_mut(), Par::Seq);
+        forward(l, &mut ours);
+        let after_forward = (bits(&ours), bits(column(faers.col(0))));
+        sparse_triangular::solve_lower_triangular_transpose_in_place(
+            l,
+            Conj::No,
+            faers.as_mut(),
+            Par::Seq,
+        );
+        back(l, &mut ours);
+        [after_forward, (bits(&ours), bits(column(faers.col(0))))]
+    }
+
+    fn diagonal(n: usize) -> impl Strategy<Value = Vec<f64>> {
+        proptest::collection::vec(prop_oneof![0.5..4.0f64, -4.0..-0.5f64], n)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2048, ..ProptestConfig::default() })]
+
+        /// The one-column substitutions give faer's results to the bit (no
+        /// tolerance: they must do its operations in its order) on lower triangles
+        /// with up to three entries below the diagonal per column, on the next row
+        /// or further, and right-hand sides with signed zeros and subnormals.
+        #[test]
+        fn simplicial_substitutions_match_faer(
+            (d, below, x) in (1usize..40).prop_flat_map(|n| (
+                diagonal(n),
+                proptest::collection::vec(proptest::collection::vec((0usize..6, value()), 0..4), n),
+                proptest::collection::vec(value(), n),
+            ))
+        ) {
+            let l = lower(&d, &below);
+            for (ours, faers) in against_faer(l.as_ref(), &x, (simplicial_forward, simplicial_back)) {
+                prop_assert_eq!(ours, faers);
+            }
+        }
+
+        /// [`chain_forward`] and [`chain_back`] give faer's results to the bit on
+        /// chains: at most one entry below the diagonal per column, mostly on the
+        /// next row (the carried register) and sometimes further down or none.
+        #[test]
+        fn chain_substitutions_match_faer(
+            (d, below, x) in (1usize..60).prop_flat_map(|n| (
+                diagonal(n),
+                proptest::collection::vec(proptest::option::weighted(0.8, (prop_oneof![4 => Just(0usize), 1 => 1usize..6], value())), n),
+                proptest::collection::vec(value(), n),
+            ))
+        ) {
+            let below: Vec<Vec<_>> = below.into_iter().map(|e| e.into_iter().collect()).collect();
+            let l = lower(&d, &below);
+            prop_assert!(l.symbolic().col_ptr().windows(2).all(|w| w[1] - w[0] <= 2));
+            for (ours, faers) in against_faer(l.as_ref(), &x, (chain_forward, chain_back)) {
+                prop_assert_eq!(ours, faers);
+            }
+        }
+    }
 }
