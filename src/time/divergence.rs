@@ -192,7 +192,8 @@ fn non_finite(model: &Model, state: &State, report: &StepReport) -> Option<Strin
 /// m_i v_i^2 with a lumped M), and a term with a factor inf or NaN is inf or NaN
 /// whatever the other factor (0 inf = NaN), as is any sum with such a term: so the
 /// energies are finite only if u and v are, and a non-finite u or v makes one of
-/// them non-finite. Only a, which no reported quantity holds, is scanned.
+/// them non-finite. Only a, which no reported quantity holds, is scanned, by chunks of
+/// [`FINITE_CHUNK`] entries.
 fn all_finite(state: &State, report: &StepReport) -> bool {
     let w = report.work;
     let scalars = [
@@ -206,8 +207,12 @@ fn all_finite(state: &State, report: &StepReport) -> bool {
         && (report.contacts.iter()).all(|r| {
             r.normal_force.is_finite() && r.tangential_force.is_finite() && r.gap.is_finite()
         })
-        && state.a.iter().all(|x| x.is_finite())
+        && (state.a.chunks(FINITE_CHUNK)).all(|c| c.iter().fold(true, |all, x| all & x.is_finite()))
 }
+
+/// Entries of a scanned per early exit of [`all_finite`]: the scan within a chunk has
+/// no branch, so it vectorises.
+const FINITE_CHUNK: usize = 64;
 
 /// The first value of the state or the report that is not finite, described.
 fn describe_non_finite(model: &Model, state: &State, report: &StepReport) -> Option<String> {

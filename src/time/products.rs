@@ -209,8 +209,10 @@ impl Products {
                 advance(c, m_du, (&before.mv, &before.ma), (mv, ma));
             }
         }
-        now.ku.clear();
-        (now.ku).extend(before.ku.iter().zip(&self.k_du).map(|(k, d)| k + d));
+        let ku = overwrite(&mut now.ku, before.ku.len().min(self.k_du.len()));
+        for (k, (before, d)) in ku.iter_mut().zip(before.ku.iter().zip(&self.k_du)) {
+            *k = before + d;
+        }
         if step.is_multiple_of(REFRESH) {
             self.form(model, state);
         }
@@ -239,8 +241,11 @@ fn lumped_increment(
 ) {
     let c_m = c.effective_mass();
     let nf = model.n_free();
-    k_du.clear();
-    k_du.extend((0..nf).map(|i| solved.rbar[i] - c_m * m[i] * du[i]));
+    let free = overwrite(k_du, nf);
+    let known = solved.rbar[..nf].iter().zip(&m[..nf]).zip(&du[..nf]);
+    for (k, ((r, m), d)) in free.iter_mut().zip(known) {
+        *k = r - c_m * m * d;
+    }
     subtract_contact_forces(solved, nf, k_du);
     k_du.extend((nf..du.len()).map(|i| row_dot(model.stiffness.as_ref(), i, du)));
 }
@@ -273,11 +278,20 @@ fn consistent_increments(
     let (c_m, c_c) = (c.effective_mass(), c.damping);
     let nf = model.n_free();
     product(model.stiffness.as_ref(), du, k_du);
-    m_du.clear();
-    m_du.extend((0..nf).map(|i| match c_du {
-        None => solved.rbar[i] - k_du[i],
-        Some(c_du) => solved.rbar[i] - k_du[i] - c_c * c_du[i],
-    }));
+    let free = overwrite(m_du, nf);
+    let known = solved.rbar[..nf].iter().zip(&k_du[..nf]);
+    match c_du {
+        None => {
+            for (m, (r, k)) in free.iter_mut().zip(known) {
+                *m = r - k;
+            }
+        }
+        Some(c_du) => {
+            for ((m, (r, k)), cd) in free.iter_mut().zip(known).zip(&c_du[..nf]) {
+                *m = r - k - c_c * cd;
+            }
+        }
+    }
     subtract_contact_forces(solved, nf, m_du);
     m_du.iter_mut().for_each(|x| *x /= c_m);
     m_du.extend((nf..du.len()).map(|i| row_dot(model.mass.as_ref(), i, du)));
@@ -299,11 +313,18 @@ fn advance(
     (xv0, xa0): (&[f64], &[f64]),
     (xv, xa): (&mut Vec<f64>, &mut Vec<f64>),
 ) {
-    xv.clear();
-    xa.clear();
-    for ((d, v0), a0) in x_du.iter().zip(xv0).zip(xa0) {
-        let (v, a) = c.advance(*d, *v0, *a0);
-        xv.push(v);
-        xa.push(a);
+    let n = x_du.len().min(xv0.len()).min(xa0.len());
+    let (xv, xa) = (overwrite(xv, n), overwrite(xa, n));
+    let old = x_du.iter().zip(xv0).zip(xa0);
+    for ((v, a), ((d, v0), a0)) in xv.iter_mut().zip(xa.iter_mut()).zip(old) {
+        (*v, *a) = c.advance(*d, *v0, *a0);
     }
+}
+
+/// `x` sized to `n` for every entry to be written: the kept length of the last
+/// step needs no pass of stores (and a pushed entry no length update, so the
+/// loops that write it vectorise).
+fn overwrite(x: &mut Vec<f64>, n: usize) -> &mut [f64] {
+    x.resize(n, 0.0);
+    x
 }
