@@ -10,7 +10,6 @@
 use super::contact_solve::{ContactSolver, Solved, StepInput};
 use super::newmark::{advance, Coefficients, Newmark};
 use super::products::Products;
-use super::work::dot;
 use super::State;
 use crate::contact::SparseRow;
 use crate::error::{Error, Result};
@@ -184,7 +183,7 @@ pub(super) struct StepStates<'a> {
 /// so that kinetic + strain - initial = external - viscous + contact - D exactly; zero
 /// for rho_inf = 1. From the kept products of t_n and t_n+1 (`products`, updated for
 /// the step; section 4.7) and the step's K du, with M dv and C dv by Newmark's rule
-/// from M a and C a: one O(n) loop, no product.
+/// from M a and C a: one O(n) loop ([`Sums`]), no product.
 pub(super) fn algorithmic_dissipation(
     model: &Model,
     c: &Coefficients,
@@ -198,37 +197,89 @@ pub(super) fn algorithmic_dissipation(
     let ((v0, v1), (a0, a1)) = (s.v, s.a);
     let (now, before) = (products.now(), products.before());
     let am = alpha.alpha_m;
-    // M a_(n+1-alpha_m) and M dv at dof i
-    let inertia_at = |i: usize| match products.lumped_mass() {
-        Some(m) => (
-            m[i] * ((1.0 - am) * a1[i] + am * a0[i]),
-            m[i] * (v1[i] - v0[i]),
-        ),
-        None => (
-            (1.0 - am) * now.ma[i] + am * before.ma[i],
-            c.velocity_increment(before.ma[i], now.ma[i]),
-        ),
-    };
-    let inertia: f64 = (0..du.len())
-        .map(|i| {
-            let (m_a, m_dv) = inertia_at(i);
-            du[i] * m_a - 0.5 * (v0[i] + v1[i]) * m_dv
-        })
-        .sum();
+    let n = du.len();
+    let (k_du, load) = (
+        &products.stiffness_increment()[..n],
+        (&s.load.0[..nf], &s.load.1[..nf]),
+    );
+    // the inertia term du_i (M a_(n+1-alpha_m))_i - v_mid,i (M dv)_i at each dof
+    let mut sums = Sums::new(load);
+    match products.lumped_mass() {
+        Some(m) => {
+            for i in 0..n {
+                let m_a = m[i] * ((1.0 - am) * a1[i] + am * a0[i]);
+                let m_dv = m[i] * (v1[i] - v0[i]);
+                sums.add(
+                    i,
+                    du[i] * m_a - 0.5 * (v0[i] + v1[i]) * m_dv,
+                    du[i],
+                    k_du[i],
+                );
+            }
+        }
+        None => {
+            for i in 0..n {
+                let m_a = (1.0 - am) * now.ma[i] + am * before.ma[i];
+                let m_dv = c.velocity_increment(before.ma[i], now.ma[i]);
+                sums.add(
+                    i,
+                    du[i] * m_a - 0.5 * (v0[i] + v1[i]) * m_dv,
+                    du[i],
+                    k_du[i],
+                );
+            }
+        }
+    }
     let weight = 0.5 - alpha.alpha_f;
     if weight == 0.0 {
-        return inertia;
+        return sums.inertia;
     }
-    let mut stiffness = dot(du, products.stiffness_increment());
+    let mut stiffness = sums.stiffness;
     if products.damped() {
         stiffness += (du.iter().zip(now.ca.iter().zip(&before.ca)))
             .map(|(d, (a1, a0))| d * c.velocity_increment(*a0, *a1))
             .sum::<f64>();
     }
     let (p0, p1) = s.forces;
-    let load_change: f64 = (0..nf).map(|i| du[i] * (s.load.1[i] - s.load.0[i])).sum();
     let contact: f64 = (rows.iter().zip(p1.iter().zip(p0.iter())))
         .map(|(row, (p1, p0))| row.iter().map(|&(i, b)| b * du[i]).sum::<f64>() * (p1 - p0))
         .sum();
-    inertia + weight * (stiffness - load_change + contact)
+    sums.inertia + weight * (stiffness - sums.load_change + contact)
+}
+
+/// The O(n) sums of [`algorithmic_dissipation`] but the viscous one, formed side by
+/// side in one pass: each keeps its own order of additions (that of
+/// `Iterator::sum`, from -0.0), so their chains of dependent additions overlap
+/// instead of following one another.
+struct Sums<'a> {
+    /// sum of the inertia terms.
+    inertia: f64,
+    /// du^T K du.
+    stiffness: f64,
+    /// du_f^T (P_1 - P_0)_f.
+    load_change: f64,
+    /// (P_0, P_1) on the free dofs.
+    load: (&'a [f64], &'a [f64]),
+}
+
+impl<'a> Sums<'a> {
+    fn new(load: (&'a [f64], &'a [f64])) -> Self {
+        Sums {
+            inertia: -0.0,
+            stiffness: -0.0,
+            load_change: -0.0,
+            load,
+        }
+    }
+
+    /// Adds dof `i`'s terms: its inertia term, du_i (K du)_i and, if it is free,
+    /// du_i (P_1 - P_0)_i.
+    #[inline(always)]
+    fn add(&mut self, i: usize, inertia: f64, du: f64, k_du: f64) {
+        self.inertia += inertia;
+        self.stiffness += du * k_du;
+        if let (Some(p0), Some(p1)) = (self.load.0.get(i), self.load.1.get(i)) {
+            self.load_change += du * (p1 - p0);
+        }
+    }
 }

@@ -92,12 +92,12 @@ fn halve_forces(records: &mut [ContactRecord]) {
 /// trapezoidal rule, u_k+1 = u_k + du.
 fn update(state: &mut State, du: &[f64], d_pred: &[f64], dt: f64) {
     let State { u, v, a, .. } = state;
-    for i in 0..du.len() {
-        let v_new = v[i] + 2.0 / dt * (du[i] - d_pred[i]);
-        a[i] = 2.0 * (v_new - v[i]) / dt - a[i];
-        v[i] = v_new;
-    }
-    for (u, d) in u.iter_mut().zip(du) {
+    for (((u, v), a), (d, d_pred)) in
+        (u.iter_mut().zip(v.iter_mut()).zip(a.iter_mut())).zip(du.iter().zip(d_pred))
+    {
+        let v_new = *v + 2.0 / dt * (d - d_pred);
+        *a = 2.0 * (v_new - *v) / dt - *a;
+        *v = v_new;
         *u += d;
     }
 }
