@@ -16,7 +16,7 @@ use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::sparse::linalg::cholesky::supernodal::{SupernodalLltRef, SymbolicSupernodalCholesky};
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymbolicCholeskyRaw};
 use faer::sparse::linalg::triangular_solve as sparse_triangular;
-use faer::sparse::SparseColMatRef;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{get_global_parallelism, Accum, ColMut, ColRef, Conj, Mat, MatMut, Par, Side};
 use std::sync::Arc;
 
@@ -35,9 +35,8 @@ pub struct Factor {
     last: usize,
     /// The values of L, in the layout of `symbolic`.
     values: Vec<f64>,
-    /// Whether L is simplicial with at most one entry below the diagonal in each
-    /// column, substituted by [`chain_forward`] and [`chain_back`].
-    chains: bool,
+    /// How a simplicial L's one-column substitutions run, from its pattern.
+    kernel: Kernel,
     /// The workspace of the last supernodal substitution and its number of
     /// right-hand sides: a time step's two substitutions of one column reuse it
     /// instead of sizing and allocating one each.
@@ -388,6 +387,52 @@ impl ColumnsBuilder {
     }
 }
 
+/// How [`Factor::forward`] and [`Factor::back`] substitute one column on a
+/// simplicial L: decided once from its pattern ([`Kernel::of`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kernel {
+    /// Any pattern: [`simplicial_forward`], [`simplicial_back`].
+    General,
+    /// At most one entry below the diagonal in each column (a forest of chains: the
+    /// factor of a 1-D bar): [`chain_forward`], [`chain_back`].
+    Chains,
+    /// Chains whose columns 0..s and s..n (`Pair(s)`) are independent, no column
+    /// below s with its entry on a row at or after s: two sets of trees of the
+    /// elimination forest, as the two bars of a contact, whose dependent operations
+    /// overlap when substituted together ([`pair_forward`], [`pair_back`]).
+    Pair(usize),
+}
+
+impl Kernel {
+    /// The kernel of a simplicial L of pattern `l` (each column's diagonal first):
+    /// for a factor of chains, [`Kernel::Pair`] at its most balanced split (the
+    /// first of them), [`Kernel::Chains`] if it has none (one tree, or trees whose
+    /// columns interleave). However unbalanced, a split does not cost more than
+    /// [`chain_forward`]: the longer group's rest runs the same loop.
+    fn of(l: SymbolicSparseColMatRef<'_, usize>) -> Self {
+        let n = l.ncols();
+        if !l.col_ptr().windows(2).all(|w| w[1] - w[0] <= 2) {
+            return Kernel::General;
+        }
+        // s = j + 1 splits iff no column up to j has its entry below row j
+        let mut reach = 0;
+        let mut best = 0;
+        for j in 0..n {
+            let rows = l.row_idx_of_col_raw(j);
+            reach = reach.max(rows.last().copied().unwrap_or(j));
+            let s = j + 1;
+            if reach <= j && s.min(n - s) > best.min(n - best) {
+                best = s;
+            }
+        }
+        if best > 0 {
+            Kernel::Pair(best)
+        } else {
+            Kernel::Chains
+        }
+    }
+}
+
 /// Why a matrix was not factored.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum FactorError {
@@ -461,18 +506,16 @@ impl Factor {
                 Default::default(),
             )
             .map_err(|_| FactorError::NotPositiveDefinite)?;
-        let chains = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => {
-                (s.factor().col_ptr().windows(2)).all(|w| w[1] - w[0] <= 2)
-            }
-            SymbolicCholeskyRaw::Supernodal(_) => false,
+        let kernel = match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => Kernel::of(s.factor()),
+            SymbolicCholeskyRaw::Supernodal(_) => Kernel::General,
         };
         Ok(Self {
             symbolic,
             ordering,
             last,
             values,
-            chains,
+            kernel,
             scratch: Spare::default(),
         })
     }
@@ -542,10 +585,11 @@ impl Factor {
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
-                match one_column(z) {
-                    Ok(x) if self.chains => chain_forward(l, x),
-                    Ok(x) => simplicial_forward(l, x),
-                    Err(z) => {
+                match (one_column(z), self.kernel) {
+                    (Ok(x), Kernel::Pair(s)) => pair_forward(l, x, s),
+                    (Ok(x), Kernel::Chains) => chain_forward(l, x),
+                    (Ok(x), Kernel::General) => simplicial_forward(l, x),
+                    (Err(z), _) => {
                         sparse_triangular::solve_lower_triangular_in_place(l, Conj::No, z, par)
                     }
                 }
@@ -566,10 +610,11 @@ impl Factor {
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let l = SparseColMatRef::new(s.factor(), &self.values);
-                match one_column(z) {
-                    Ok(x) if self.chains => chain_back(l, x),
-                    Ok(x) => simplicial_back(l, x),
-                    Err(z) => sparse_triangular::solve_lower_triangular_transpose_in_place(
+                match (one_column(z), self.kernel) {
+                    (Ok(x), Kernel::Pair(s)) => pair_back(l, x, s),
+                    (Ok(x), Kernel::Chains) => chain_back(l, x),
+                    (Ok(x), Kernel::General) => simplicial_back(l, x),
+                    (Err(z), _) => sparse_triangular::solve_lower_triangular_transpose_in_place(
                         l,
                         Conj::No,
                         z,
@@ -744,45 +789,121 @@ fn simplicial_back(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
 
 /// [`simplicial_forward`] for an L with at most one entry below the diagonal in
 /// each column (a forest of chains: the factor of a 1-D bar), the same operations
-/// in the same order. When column j's entry is on row j + 1 (its parent in the
-/// elimination tree is the next column), that update of x_(j+1) is kept in a
-/// register for column j + 1, which reads it next (no other column writes x_(j+1)
-/// in between), instead of stored and loaded again: the store and load were a third
-/// of each column's chain of dependent operations.
+/// in the same order: [`chain_forward_column`] for every column, ascending.
 fn chain_forward(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
     assert_eq!(x.len(), l.nrows());
     let mut next = None;
     for j in 0..x.len() {
-        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
-        debug_assert!(rows.len() <= 2, "one entry below the diagonal at most");
-        let xj = next.take().unwrap_or(x[j]) * (1.0 / values[0]);
-        x[j] = xj;
-        if let (Some(&i), Some(&lij)) = (rows.get(1), values.get(1)) {
-            if i == j + 1 {
-                next = Some(x[i] - lij * xj);
-            } else {
-                x[i] -= lij * xj;
-            }
+        chain_forward_column(l, x, j, &mut next);
+    }
+}
+
+/// [`chain_forward`] for an L whose columns 0..s and s..n are independent
+/// ([`Kernel::Pair`]): the two groups' columns in turn, one of each, then the rest
+/// of the longer one, each group in ascending order with its own carried x.
+///
+/// Bit for bit [`chain_forward`]: column j reads x_j and writes x_j and x_p (p its
+/// entry's row, its parent), and j and p are in one group. So within a group every
+/// x entry receives the same operations in the same order as in 0..n (x_i -= L_ij
+/// x_j for its children j ascending, then x_i * (1 / L_ii)), and no column of the
+/// other group touches it: how the two groups' columns alternate changes no
+/// result. A group's next column after j is j + 1 while it has one, and a column
+/// whose entry is on row j + 1 has j + 1 in its group (below s if j is), so the
+/// carry of [`chain_forward_column`] holds per group.
+fn pair_forward(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64], s: usize) {
+    let n = x.len();
+    assert!(n == l.nrows() && s <= n);
+    let both = s.min(n - s);
+    let (mut next_a, mut next_b) = (None, None);
+    for k in 0..both {
+        chain_forward_column(l, x, k, &mut next_a);
+        chain_forward_column(l, x, s + k, &mut next_b);
+    }
+    for j in both..s {
+        chain_forward_column(l, x, j, &mut next_a);
+    }
+    for j in s + both..n {
+        chain_forward_column(l, x, j, &mut next_b);
+    }
+}
+
+/// Column j of [`simplicial_forward`] on an L of chains, `next` the update of x_j
+/// that column j - 1 kept in a register, if it did. When column j's entry is on row
+/// j + 1 (its parent in the elimination tree is the next column), that update of
+/// x_(j+1) is kept in `next` for column j + 1, which reads it next (no other column
+/// writes x_(j+1) in between), instead of stored and loaded again: the store and
+/// load were a third of each column's chain of dependent operations.
+#[inline(always)]
+fn chain_forward_column(
+    l: SparseColMatRef<'_, usize, f64>,
+    x: &mut [f64],
+    j: usize,
+    next: &mut Option<f64>,
+) {
+    let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+    debug_assert!(rows.len() <= 2, "one entry below the diagonal at most");
+    let xj = next.take().unwrap_or(x[j]) * (1.0 / values[0]);
+    x[j] = xj;
+    if let (Some(&i), Some(&lij)) = (rows.get(1), values.get(1)) {
+        if i == j + 1 {
+            *next = Some(x[i] - lij * xj);
+        } else {
+            x[i] -= lij * xj;
         }
     }
 }
 
-/// [`simplicial_back`] for an L of chains (as [`chain_forward`]): x_(j+1), solved
-/// just before column j, is read from a register rather than loaded after its store
-/// when it is column j's entry below the diagonal.
+/// [`simplicial_back`] for an L of chains (as [`chain_forward`]):
+/// [`chain_back_column`] for every column, descending.
 fn chain_back(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]) {
     assert_eq!(x.len(), l.nrows());
     let mut solved = 0.0;
     for j in (0..x.len()).rev() {
-        let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
-        debug_assert!(rows.len() <= 2, "one entry below the diagonal at most");
-        let mut acc = 0.0;
-        if let (Some(&i), Some(&lij)) = (rows.get(1), values.get(1)) {
-            acc += lij * if i == j + 1 { solved } else { x[i] };
-        }
-        solved = (x[j] - acc) * (1.0 / values[0]);
-        x[j] = solved;
+        chain_back_column(l, x, j, &mut solved);
     }
+}
+
+/// [`chain_back`] for an L whose columns 0..s and s..n are independent
+/// ([`Kernel::Pair`]): the two groups' columns in turn, one of each, then the rest
+/// of the longer one, each group in descending order with its own last solved x.
+/// Bit for bit [`chain_back`], as [`pair_forward`] is [`chain_forward`]: column j
+/// reads x_p of its parent p, in its group and solved before it there, and writes
+/// x_j alone.
+fn pair_back(l: SparseColMatRef<'_, usize, f64>, x: &mut [f64], s: usize) {
+    let n = x.len();
+    assert!(n == l.nrows() && s <= n);
+    let both = s.min(n - s);
+    let (mut solved_a, mut solved_b) = (0.0, 0.0);
+    for k in 1..=both {
+        chain_back_column(l, x, s - k, &mut solved_a);
+        chain_back_column(l, x, n - k, &mut solved_b);
+    }
+    for j in (0..s - both).rev() {
+        chain_back_column(l, x, j, &mut solved_a);
+    }
+    for j in (s..n - both).rev() {
+        chain_back_column(l, x, j, &mut solved_b);
+    }
+}
+
+/// Column j of [`simplicial_back`] on an L of chains, `solved` the x_(j+1) just
+/// solved: it is read from this register rather than loaded after its store when
+/// it is column j's entry below the diagonal; x_j is left in it.
+#[inline(always)]
+fn chain_back_column(
+    l: SparseColMatRef<'_, usize, f64>,
+    x: &mut [f64],
+    j: usize,
+    solved: &mut f64,
+) {
+    let (rows, values) = (l.symbolic().row_idx_of_col_raw(j), l.val_of_col(j));
+    debug_assert!(rows.len() <= 2, "one entry below the diagonal at most");
+    let mut acc = 0.0;
+    if let (Some(&i), Some(&lij)) = (rows.get(1), values.get(1)) {
+        acc += lij * if i == j + 1 { *solved } else { x[i] };
+    }
+    *solved = (x[j] - acc) * (1.0 / values[0]);
+    x[j] = *solved;
 }
 
 fn column(c: ColRef<'_, f64>) -> &[f64] {
@@ -824,8 +945,15 @@ mod tests {
         SparseColMat::try_new_from_triplets(n, n, &t).expect("indices in range")
     }
 
+    /// Signed zeros, ordinary values, tiny normal ones and subnormals.
     fn value() -> impl Strategy<Value = f64> {
-        prop_oneof![Just(0.0), Just(-0.0), -4.0..4.0f64, -1e-300..1e-300f64]
+        prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            -4.0..4.0f64,
+            -1e-300..1e-300f64,
+            -4e-310..4e-310f64
+        ]
     }
 
     fn bits(v: &[f64]) -> Vec<u64> {
@@ -833,14 +961,14 @@ mod tests {
     }
 
     /// One of the one-column substitutions, in place.
-    type Substitution = fn(SparseColMatRef<'_, usize, f64>, &mut [f64]);
+    type Substitution<'a> = &'a dyn Fn(SparseColMatRef<'_, usize, f64>, &mut [f64]);
 
     /// faer's substitutions, and then ours with `forward` and `back`, on `x`: the
     /// two results to the bit, forward and then back.
     fn against_faer(
         l: SparseColMatRef<'_, usize, f64>,
         x: &[f64],
-        (forward, back): (Substitution, Substitution),
+        (forward, back): (Substitution<'_>, Substitution<'_>),
     ) -> [(Vec<u64>, Vec<u64>); 2] {
         let mut faers = Mat::from_fn(x.len(), 1, |i, _| x[i]);
         let mut ours = x.to_vec();
@@ -855,6 +983,40 @@ mod tests {
         );
         back(l, &mut ours);
         [after_forward, (bits(&ours), bits(column(faers.col(0))))]
+    }
+
+    /// Entries below the diagonal of chains for a forest of `sizes.len()` groups of
+    /// consecutive columns (`sizes` of them each): in each column at most one, on
+    /// the next row mostly, sometimes further down (the parent not the next column)
+    /// or none, and always within the column's group (so the groups' trees are
+    /// apart).
+    fn forest(sizes: &[usize]) -> impl Strategy<Value = Vec<Vec<(usize, f64)>>> {
+        let ends: Vec<usize> = (sizes.iter())
+            .scan(0, |end, &size| {
+                *end += size;
+                Some(std::iter::repeat_n(*end, size))
+            })
+            .flatten()
+            .collect();
+        let entry = (prop_oneof![4 => Just(0usize), 1 => 1usize..6], value());
+        let n = ends.len();
+        proptest::collection::vec(proptest::option::weighted(0.9, entry), n).prop_map(
+            move |below| {
+                (below.into_iter().enumerate())
+                    .map(|(j, e)| e.filter(|&(offset, _)| j + 1 + offset < ends[j]))
+                    .map(|e| e.into_iter().collect())
+                    .collect()
+            },
+        )
+    }
+
+    /// The splits of L's columns into independent 0..s and s..n (0 < s < n), by
+    /// their definition: no column below s with an entry on a row at or after s.
+    fn splits(l: SparseColMatRef<'_, usize, f64>) -> Vec<usize> {
+        let n = l.ncols();
+        (1..n)
+            .filter(|&s| (0..s).all(|j| l.symbolic().row_idx_of_col_raw(j).iter().all(|&i| i < s)))
+            .collect()
     }
 
     fn diagonal(n: usize) -> impl Strategy<Value = Vec<f64>> {
@@ -877,7 +1039,7 @@ mod tests {
             ))
         ) {
             let l = lower(&d, &below);
-            for (ours, faers) in against_faer(l.as_ref(), &x, (simplicial_forward, simplicial_back)) {
+            for (ours, faers) in against_faer(l.as_ref(), &x, (&simplicial_forward, &simplicial_back)) {
                 prop_assert_eq!(ours, faers);
             }
         }
@@ -896,7 +1058,86 @@ mod tests {
             let below: Vec<Vec<_>> = below.into_iter().map(|e| e.into_iter().collect()).collect();
             let l = lower(&d, &below);
             prop_assert!(l.symbolic().col_ptr().windows(2).all(|w| w[1] - w[0] <= 2));
-            for (ours, faers) in against_faer(l.as_ref(), &x, (chain_forward, chain_back)) {
+            let splits = splits(l.as_ref());
+            match Kernel::of(l.symbolic()) {
+                Kernel::Chains => prop_assert!(splits.is_empty()),
+                Kernel::Pair(s) => prop_assert!(splits.contains(&s)),
+                Kernel::General => prop_assert!(false, "chains taken for a general L"),
+            }
+            for (ours, faers) in against_faer(l.as_ref(), &x, (&chain_forward, &chain_back)) {
+                prop_assert_eq!(ours, faers);
+            }
+        }
+
+        /// [`pair_forward`] and [`pair_back`] give faer's results to the bit on
+        /// forests of chains in two to four groups of consecutive columns, of 1 to
+        /// 49 columns each (balanced and not), at every split of the columns into
+        /// two independent sets; and [`Kernel::of`] picks a split, the most
+        /// balanced one.
+        #[test]
+        fn pair_substitutions_match_faer(
+            (d, below, x) in proptest::collection::vec(1usize..50, 2..5).prop_flat_map(|sizes| {
+                let n = sizes.iter().sum();
+                (diagonal(n), forest(&sizes), proptest::collection::vec(value(), n))
+            })
+        ) {
+            let l = lower(&d, &below);
+            let n = x.len();
+            let splits = splits(l.as_ref());
+            prop_assert!(!splits.is_empty(), "the groups' bounds split");
+            let balance = |s: usize| s.min(n - s);
+            let best = splits.iter().map(|&s| balance(s)).max();
+            match Kernel::of(l.symbolic()) {
+                Kernel::Pair(s) => {
+                    prop_assert!(splits.contains(&s));
+                    prop_assert_eq!(Some(balance(s)), best);
+                }
+                other => prop_assert!(false, "{other:?} for a forest with splits {splits:?}"),
+            }
+            for &s in &splits {
+                let forward = |l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]| pair_forward(l, x, s);
+                let back = |l: SparseColMatRef<'_, usize, f64>, x: &mut [f64]| pair_back(l, x, s);
+                for (ours, faers) in against_faer(l.as_ref(), &x, (&forward, &back)) {
+                    prop_assert_eq!(ours, faers, "split at {}", s);
+                }
+            }
+        }
+
+        /// The factor of two bars apart (two tridiagonal blocks, of 2 to 199 dofs
+        /// each) is substituted by the pair of chains, split at the bars, and its
+        /// one-column `forward` and `back` give faer's results on its L to the bit.
+        #[test]
+        fn two_bars_are_substituted_as_a_pair(
+            (sizes, x) in (2usize..200, 2usize..200)
+                .prop_flat_map(|(a, b)| (Just((a, b)), proptest::collection::vec(value(), a + b)))
+        ) {
+            let n = sizes.0 + sizes.1;
+            let mut t = Vec::new();
+            for (first, size) in [(0, sizes.0), (sizes.0, sizes.1)] {
+                for i in first..first + size {
+                    t.push(Triplet::new(i, i, 2.5));
+                    if i + 1 < first + size {
+                        t.push(Triplet::new(i + 1, i, -1.0));
+                    }
+                }
+            }
+            let a = SparseColMat::try_new_from_triplets(n, n, &t).expect("indices in range");
+            let f = Factor::new(a.as_ref()).expect("positive definite");
+            let SymbolicCholeskyRaw::Simplicial(symbolic) = f.symbolic.raw() else {
+                panic!("a factor of chains is simplicial");
+            };
+            let Kernel::Pair(s) = f.kernel else {
+                panic!("{:?} for two bars", f.kernel);
+            };
+            prop_assert_eq!(s.min(n - s), sizes.0.min(sizes.1));
+            let l = SparseColMatRef::new(symbolic.factor(), &f.values);
+            let forward = |_: SparseColMatRef<'_, usize, f64>, x: &mut [f64]| {
+                f.forward(MatMut::from_column_major_slice_mut(x, n, 1))
+            };
+            let back = |_: SparseColMatRef<'_, usize, f64>, x: &mut [f64]| {
+                f.back(MatMut::from_column_major_slice_mut(x, n, 1))
+            };
+            for (ours, faers) in against_faer(l, &x, (&forward, &back)) {
                 prop_assert_eq!(ours, faers);
             }
         }
