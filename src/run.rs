@@ -387,8 +387,8 @@ fn body_velocities(scene: &Scene, sim: &dyn Stepper) -> Vec<crate::io::output::B
     let n = model.n_dofs();
     let mut mv = vec![0.0; n];
     let mut m1 = vec![0.0; n];
-    crate::fem::assembly::mul_add(model.mass.as_ref(), &sim.state().v, 1.0, &mut mv);
-    crate::fem::assembly::mul_add(model.mass.as_ref(), &vec![1.0; n], 1.0, &mut m1);
+    crate::fem::assembly::mul_add(&model.mass, &sim.state().v, 1.0, &mut mv);
+    crate::fem::assembly::mul_add(&model.mass, &vec![1.0; n], 1.0, &mut m1);
     scene
         .bodies
         .iter()

@@ -13,7 +13,7 @@ pub fn solve(model: &Model, t: f64) -> Result<Vec<f64>> {
         u[*d] = f.value(t);
     }
     let mut rhs = model.load_vector(t);
-    mul_add(model.stiffness.as_ref(), &u, -1.0, &mut rhs);
+    mul_add(&model.stiffness, &u, -1.0, &mut rhs);
     let k = free_block(&model.stiffness, nf);
     let singular = || {
         Error::Model(

@@ -52,8 +52,12 @@ impl<'a> StaticContactSolver<'a> {
             )));
         }
         let candidates = model.contacts.candidate_dofs(&model.dofs);
-        let condensation = Condensation::new(model.stiffness.clone(), model.n_free(), &candidates)
-            .map_err(condense_error)?;
+        let condensation = Condensation::new(
+            model.stiffness.columns().clone(),
+            model.n_free(),
+            &candidates,
+        )
+        .map_err(condense_error)?;
         Ok(Self {
             model,
             condensation,

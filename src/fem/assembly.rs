@@ -49,21 +49,206 @@ impl TripletAssembler {
     }
 }
 
-/// `y += alpha * A x` for a compressed-column matrix.
-pub fn mul_add(a: SparseColMatRef<'_, usize, f64>, x: &[f64], alpha: f64, y: &mut [f64]) {
+/// A square matrix of the model (M, C or K): its compressed columns, which it
+/// dereferences to, and the form its product [`mul_add`] takes, decided once when the
+/// matrix is built: three dense diagonals when every entry has |i - j| <= 1 (the 1-D
+/// bars, one or several), the compressed columns otherwise.
+#[derive(Debug, Clone)]
+pub struct ModelMatrix {
+    columns: SparseMatrix,
+    tridiagonal: Option<Tridiagonal>,
+}
+
+impl ModelMatrix {
+    /// The matrix `columns` and its product form.
+    pub fn new(columns: SparseMatrix) -> Self {
+        let tridiagonal = Tridiagonal::of(columns.as_ref());
+        ModelMatrix {
+            columns,
+            tridiagonal,
+        }
+    }
+
+    /// The compressed columns.
+    pub fn columns(&self) -> &SparseMatrix {
+        &self.columns
+    }
+
+    /// Whether [`mul_add`] runs by three dense diagonals (else by the compressed
+    /// columns).
+    pub fn is_tridiagonal(&self) -> bool {
+        self.tridiagonal.is_some()
+    }
+}
+
+impl From<SparseMatrix> for ModelMatrix {
+    fn from(columns: SparseMatrix) -> Self {
+        ModelMatrix::new(columns)
+    }
+}
+
+impl std::ops::Deref for ModelMatrix {
+    type Target = SparseMatrix;
+
+    fn deref(&self) -> &SparseMatrix {
+        &self.columns
+    }
+}
+
+/// `y += alpha * A x`: the scatter over A's compressed columns (column after column in
+/// increasing j, those with x_j != 0, y_i += a_ij (alpha x_j) in the column's stored
+/// order) or, for a [`ModelMatrix::is_tridiagonal`] matrix, the same floating-point
+/// operations on each y_i in the same order, row by row over the three diagonals:
+/// the same result to the bit.
+pub fn mul_add(a: &ModelMatrix, x: &[f64], alpha: f64, y: &mut [f64]) {
+    match &a.tridiagonal {
+        Some(t) => t.mul_add(x, alpha, y),
+        None => mul_add_columns(a.columns.as_ref(), x, alpha, y),
+    }
+}
+
+/// `y += alpha * A x` for a compressed-column matrix: column after column in
+/// increasing j, those with x_j != 0, y_i += a_ij (alpha x_j) in the column's stored
+/// order.
+fn mul_add_columns(a: SparseColMatRef<'_, usize, f64>, x: &[f64], alpha: f64, y: &mut [f64]) {
+    assert_eq!(x.len(), a.ncols(), "x has one entry per column");
+    assert_eq!(y.len(), a.nrows(), "y has one entry per row");
     let sym = a.symbolic();
-    let (col_ptr, row_idx, val) = (sym.col_ptr(), sym.row_idx(), a.val());
-    debug_assert!(sym.col_nnz().is_none(), "matrices are built compact");
+    let (row_idx, val) = (sym.row_idx(), a.val());
     for (j, &xj) in x.iter().enumerate() {
         if xj == 0.0 {
             continue;
         }
         let s = alpha * xj;
-        let range = col_ptr[j]..col_ptr[j + 1];
-        for (&i, &v) in row_idx[range.clone()].iter().zip(&val[range]) {
-            y[i] += v * s;
+        // SAFETY: faer's invariants of a `SparseColMatRef` (its type-level
+        // documentation, checked by its safe constructors): `col_ptr` has ncols + 1
+        // entries, non-decreasing, so that `col_range(j)` lies in `row_idx` for every
+        // j < ncols (and j < x.len() == ncols); `val` has `row_idx`'s length (asserted
+        // by `SparseColMatRef::new`); the row indices of a column's range are below
+        // nrows == y.len().
+        unsafe {
+            for k in sym.col_range_unchecked(j) {
+                *y.get_unchecked_mut(*row_idx.get_unchecked(k)) += *val.get_unchecked(k) * s;
+            }
         }
     }
+}
+
+/// The three diagonals of a square matrix whose entries all have |i - j| <= 1, by
+/// rows: row i's entries in increasing column are a_i,i-1 (`lower[i]`), a_ii (`main[i]`)
+/// and a_i,i+1 (`upper[i]`). An entry absent from the compressed columns (the coupling
+/// of two bars, a massless node's mass) is absent here too: its mask is clear and its
+/// term skipped, as the scatter skips it (adding a 0.0 would turn y_i = -0 into +0, or
+/// add 0 * inf = NaN).
+#[derive(Debug, Clone)]
+struct Tridiagonal {
+    lower: Diagonal,
+    main: Diagonal,
+    upper: Diagonal,
+}
+
+/// One diagonal by rows: the values (0.0 where absent) and a mask per row, all ones
+/// where the entry is stored, zero where absent.
+#[derive(Debug, Clone)]
+struct Diagonal {
+    value: Vec<f64>,
+    present: Vec<u64>,
+}
+
+impl Diagonal {
+    fn absent(n: usize) -> Self {
+        Diagonal {
+            value: vec![0.0; n],
+            present: vec![0; n],
+        }
+    }
+
+    /// The values and masks of rows 1 to m.
+    fn rows(&self, m: usize) -> (&[f64], &[u64]) {
+        (&self.value[1..][..m], &self.present[1..][..m])
+    }
+}
+
+impl Tridiagonal {
+    /// The diagonals of `a` if it is square, has an entry, every entry has
+    /// |i - j| <= 1 and none is stored twice; else `None`.
+    fn of(a: SparseColMatRef<'_, usize, f64>) -> Option<Self> {
+        let n = a.ncols();
+        if a.nrows() != n || a.val().is_empty() {
+            return None;
+        }
+        let mut t = Tridiagonal {
+            lower: Diagonal::absent(n),
+            main: Diagonal::absent(n),
+            upper: Diagonal::absent(n),
+        };
+        for j in 0..n {
+            for (&i, &v) in a
+                .symbolic()
+                .row_idx_of_col_raw(j)
+                .iter()
+                .zip(a.val_of_col(j))
+            {
+                let diagonal = match (i + 1).checked_sub(j)? {
+                    0 => &mut t.upper,
+                    1 => &mut t.main,
+                    2 => &mut t.lower,
+                    _ => return None,
+                };
+                if diagonal.present[i] != 0 {
+                    return None;
+                }
+                diagonal.value[i] = v;
+                diagonal.present[i] = u64::MAX;
+            }
+        }
+        Some(t)
+    }
+
+    /// `y += alpha * A x` row by row: y_i receives its terms a_ij (alpha x_j) in
+    /// increasing j, those of stored entries with x_j != 0, the same floating-point
+    /// operations in the same order as [`mul_add_columns`]'s scatter on y_i (which
+    /// reaches row i from columns i - 1, i and i + 1 in that order). The interior rows
+    /// run without branches so that the loop vectorises.
+    fn mul_add(&self, x: &[f64], alpha: f64, y: &mut [f64]) {
+        let n = self.main.value.len();
+        assert_eq!(x.len(), n, "x has one entry per column");
+        assert_eq!(y.len(), n, "y has one entry per row");
+        let term = |d: &Diagonal, i: usize, yi: f64, xj: f64| {
+            masked_term(yi, d.value[i], d.present[i], xj, alpha)
+        };
+        if n == 1 {
+            y[0] = term(&self.main, 0, y[0], x[0]);
+            return;
+        }
+        let last = n - 1;
+        y[0] = term(&self.upper, 0, term(&self.main, 0, y[0], x[0]), x[1]);
+        // rows 1..last, every slice of length m so that the loop has no bounds check
+        let m = last - 1;
+        let (lower, main, upper) = (self.lower.rows(m), self.main.rows(m), self.upper.rows(m));
+        let (before, at, after) = (&x[..m], &x[1..][..m], &x[2..][..m]);
+        let rows = &mut y[1..][..m];
+        for r in 0..m {
+            let yi = masked_term(rows[r], lower.0[r], lower.1[r], before[r], alpha);
+            let yi = masked_term(yi, main.0[r], main.1[r], at[r], alpha);
+            rows[r] = masked_term(yi, upper.0[r], upper.1[r], after[r], alpha);
+        }
+        y[last] = term(
+            &self.main,
+            last,
+            term(&self.lower, last, y[last], x[last - 1]),
+            x[last],
+        );
+    }
+}
+
+/// y + v (alpha x) where `present` is all ones and x != 0, else y (to the bit): the
+/// scatter's y_i += a_ij (alpha x_j) or its skip, by a select rather than a branch.
+#[inline(always)]
+fn masked_term(y: f64, v: f64, present: u64, x: f64, alpha: f64) -> f64 {
+    let keep = present & u64::from(x != 0.0).wrapping_neg();
+    let sum = y + v * (alpha * x);
+    f64::from_bits((sum.to_bits() & keep) | (y.to_bits() & !keep))
 }
 
 /// Row `i` of the symmetric `a` (its column `i`) times `x`.

@@ -4,7 +4,7 @@
 use crate::contact::set::ContactSet;
 use crate::contact::{Contact, DeformableSurface, RigidSurface, Surfaces};
 use crate::error::{Error, Result};
-use crate::fem::assembly::{SparseMatrix, TripletAssembler};
+use crate::fem::assembly::{ModelMatrix, SparseMatrix, TripletAssembler};
 use crate::fem::beam::{beam_mass, beam_stiffness, BeamSection};
 use crate::fem::continuum::{
     quad4_mass, quad4_stiffness, tri3_mass, tri3_stiffness, ElementError, PlaneMaterial,
@@ -179,9 +179,10 @@ pub struct Model {
     pub dim: usize,
     pub nodes: Vec<Node>,
     pub dofs: DofMap,
-    pub mass: SparseMatrix,
-    pub damping: SparseMatrix,
-    pub stiffness: SparseMatrix,
+    /// M, C and K with the form of their products ([`ModelMatrix`]).
+    pub mass: ModelMatrix,
+    pub damping: ModelMatrix,
+    pub stiffness: ModelMatrix,
     /// Loads on numbered dofs: `(dof, function)`.
     pub loads: Vec<(usize, TimeFunction)>,
     /// Prescribed dofs (each `>= n_free`) and their displacement.
@@ -353,7 +354,7 @@ impl ModelBuilder {
                 v0[d] = body.angular_velocity;
             }
         }
-        let mass = m.build(n);
+        let mass = ModelMatrix::new(m.build(n));
         let gravity_load = self.gravity.map(|g| {
             let mut r = vec![0.0; n];
             for node in 0..self.nodes.len() {
@@ -364,7 +365,7 @@ impl ModelBuilder {
                 }
             }
             let mut mg = vec![0.0; n];
-            crate::fem::assembly::mul_add(mass.as_ref(), &r, 1.0, &mut mg);
+            crate::fem::assembly::mul_add(&mass, &r, 1.0, &mut mg);
             mg
         });
         let base_excitation = self.base_excitation.map(|b| {
@@ -377,14 +378,14 @@ impl ModelBuilder {
                 }
             }
             let mut mr = vec![0.0; n];
-            crate::fem::assembly::mul_add(mass.as_ref(), &r, 1.0, &mut mr);
+            crate::fem::assembly::mul_add(&mass, &r, 1.0, &mut mr);
             (b, mr)
         });
         let model = Model {
             dim,
             mass,
-            damping: c.build(n),
-            stiffness: k.build(n),
+            damping: ModelMatrix::new(c.build(n)),
+            stiffness: ModelMatrix::new(k.build(n)),
             nodes: self.nodes,
             dofs,
             loads,

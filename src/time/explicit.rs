@@ -184,8 +184,8 @@ impl CentralDifference {
         a_prev: &[f64],
     ) -> Vec<f64> {
         let mut r = self.model.load_vector(t);
-        mul_add(self.model.stiffness.as_ref(), u, -1.0, &mut r);
-        mul_add(self.model.damping.as_ref(), v, -1.0, &mut r);
+        mul_add(&self.model.stiffness, u, -1.0, &mut r);
+        mul_add(&self.model.damping, v, -1.0, &mut r);
         for (row, pr) in rows.iter().zip(p) {
             for &(d, c) in row {
                 r[d] -= c * pr;
@@ -275,7 +275,7 @@ impl CentralDifference {
             .map(|i| du[i] * 0.5 * (load[i] + self.previous_load[i]))
             .sum::<f64>();
         let mut cv = vec![0.0; du.len()];
-        mul_add(self.model.damping.as_ref(), v_star, 1.0, &mut cv);
+        mul_add(&self.model.damping, v_star, 1.0, &mut cv);
         self.work.dissipated += du.iter().zip(&cv).map(|(a, b)| a * b).sum::<f64>();
         // self.rows: B at (u_old, t - dt), the state the step started from
         for ((row, p1), p0) in self.rows.iter().zip(p).zip(&self.forces) {
@@ -359,7 +359,7 @@ impl CentralDifference {
                 xs[i] = x[i] * scale[i];
             }
             let mut y = vec![0.0; self.model.n_dofs()];
-            mul_add(self.model.stiffness.as_ref(), &xs, 1.0, &mut y);
+            mul_add(&self.model.stiffness, &xs, 1.0, &mut y);
             for row in rows {
                 let b: f64 = row.iter().map(|&(d, c)| c * xs[d]).sum();
                 for &(d, c) in row {

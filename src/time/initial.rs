@@ -18,9 +18,9 @@ pub(super) fn initial_state(model: &Model) -> Result<State> {
     let nf = model.n_free();
     let State { u, v, mut a, .. } = State::start(model);
     let mut r = model.load_vector(0.0);
-    mul_add(model.damping.as_ref(), &v, -1.0, &mut r);
-    mul_add(model.stiffness.as_ref(), &u, -1.0, &mut r);
-    mul_add(model.mass.as_ref(), &a, -1.0, &mut r);
+    mul_add(&model.damping, &v, -1.0, &mut r);
+    mul_add(&model.stiffness, &u, -1.0, &mut r);
+    mul_add(&model.mass, &a, -1.0, &mut r);
 
     // restrict M to the free dofs that carry mass
     let mut with_mass = vec![None; nf];
@@ -79,7 +79,8 @@ pub(super) fn resting_contact_forces(
     if resting.is_empty() {
         return Ok(p0);
     }
-    let Ok(cond) = Condensation::new(model.mass.clone(), model.n_free(), candidates) else {
+    let Ok(cond) = Condensation::new(model.mass.columns().clone(), model.n_free(), candidates)
+    else {
         return Ok(p0); // massless dofs: no inertia to be consistent with
     };
     let sub_rows = contacts.select_rows(&rows, &resting);

@@ -134,9 +134,9 @@ impl MoreauJean {
             .zip(&self.previous_load)
             .map(|(a, b)| h * (theta * a + (1.0 - theta) * b))
             .collect();
-        mul_add(self.model.damping.as_ref(), v, -h, &mut r);
+        mul_add(&self.model.damping, v, -h, &mut r);
         let u_mid: Vec<f64> = u.iter().zip(v).map(|(a, b)| a + h * theta * b).collect();
-        mul_add(self.model.stiffness.as_ref(), &u_mid, -h, &mut r);
+        mul_add(&self.model.stiffness, &u_mid, -h, &mut r);
         let mut dv = vec![0.0; n];
         for (d, f) in &self.model.prescribed {
             dv[*d] = f.derivative(t) - v[*d];
@@ -237,7 +237,7 @@ impl MoreauJean {
             .map(|(a, b)| theta * a + (1.0 - theta) * b)
             .collect();
         let mut cv = vec![0.0; n];
-        mul_add(self.model.damping.as_ref(), &v_mid, 1.0, &mut cv);
+        mul_add(&self.model.damping, &v_mid, 1.0, &mut cv);
         self.work.dissipated += du.iter().zip(&cv).map(|(a, b)| a * b).sum::<f64>();
         let a: Vec<f64> = v_new
             .iter()

@@ -124,7 +124,7 @@ impl NonsmoothGeneralizedAlpha {
                 "the generalized-alpha effective stiffness is not positive definite".into(),
             )
         })?;
-        let impulse = Condensation::new(model.mass.clone(), model.n_free(), &candidates)
+        let impulse = Condensation::new(model.mass.columns().clone(), model.n_free(), &candidates)
             .map_err(|_| {
                 Error::Model(
                     "the nonsmooth generalized-alpha scheme needs mass at every free dof (its position correction and velocity jump act through M^-1): use remedy = \"none\" and give every node mass".into(),
@@ -600,7 +600,7 @@ fn add_impulses(total: &mut [Option<ContactRecord>], more: &[Option<ContactRecor
 fn position_work(model: &Model, u: &[f64], shift: &[f64]) -> f64 {
     let mid: Vec<f64> = u.iter().zip(shift).map(|(u, s)| u + 0.5 * s).collect();
     let mut k_mid = vec![0.0; u.len()];
-    mul_add(model.stiffness.as_ref(), &mid, 1.0, &mut k_mid);
+    mul_add(&model.stiffness, &mid, 1.0, &mut k_mid);
     dot(shift, &k_mid)
 }
 
@@ -609,7 +609,7 @@ fn position_work(model: &Model, u: &[f64], shift: &[f64]) -> f64 {
 fn jump_energy(model: &Model, v: &[f64], jump: &[f64]) -> f64 {
     let mid: Vec<f64> = v.iter().zip(jump).map(|(v, w)| v + 0.5 * w).collect();
     let mut m_mid = vec![0.0; v.len()];
-    mul_add(model.mass.as_ref(), &mid, 1.0, &mut m_mid);
+    mul_add(&model.mass, &mid, 1.0, &mut m_mid);
     dot(jump, &m_mid)
 }
 

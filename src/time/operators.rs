@@ -92,7 +92,7 @@ impl Operators {
         let predictor = match scheme {
             Scheme::Newmark | Scheme::Penalty { .. } => None,
             Scheme::ContactStabilized => Some(condense(
-                model.mass.clone(),
+                model.mass.columns().clone(),
                 "the mass matrix (the contact-stabilised scheme needs mass at every free dof)",
             )?),
         };

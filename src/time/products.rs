@@ -11,9 +11,8 @@
 use super::newmark::Coefficients;
 use super::{LcpRecord, State, StepReport, Work};
 use crate::contact::{ContactRecord, SparseRow};
-use crate::fem::assembly::{diagonal_block, mul_add, row_dot};
+use crate::fem::assembly::{diagonal_block, mul_add, row_dot, ModelMatrix};
 use crate::fem::model::Model;
-use faer::sparse::SparseColMatRef;
 
 /// Every this many steps the kept products are formed from the state rather than
 /// updated, which bounds the round-off the updates accumulate.
@@ -100,11 +99,11 @@ impl Products {
         self.form_read_by_stabilized(model, state);
         let Kept { ma, cv, ca, .. } = &mut self.now;
         if self.lumped_mass.is_none() {
-            product(model.mass.as_ref(), &state.a, ma);
+            product(&model.mass, &state.a, ma);
         }
         if self.damped {
-            product(model.damping.as_ref(), &state.v, cv);
-            product(model.damping.as_ref(), &state.a, ca);
+            product(&model.damping, &state.v, cv);
+            product(&model.damping, &state.a, ca);
         }
     }
 
@@ -113,9 +112,9 @@ impl Products {
     /// C du itself). M a, C v and C a are left empty.
     fn form_read_by_stabilized(&mut self, model: &Model, state: &State) {
         let Kept { ku, mv, ma, cv, ca } = &mut self.now;
-        product(model.stiffness.as_ref(), &state.u, ku);
+        product(&model.stiffness, &state.u, ku);
         if self.lumped_mass.is_none() {
-            product(model.mass.as_ref(), &state.v, mv);
+            product(&model.mass, &state.v, mv);
         }
         ma.clear();
         cv.clear();
@@ -192,7 +191,7 @@ impl Products {
             return;
         };
         if self.damped {
-            product(model.damping.as_ref(), du, &mut self.c_du);
+            product(&model.damping, du, &mut self.c_du);
             let (cv, ca) = (&mut self.now.cv, &mut self.now.ca);
             advance(c, &self.c_du, (&self.before.cv, &self.before.ca), (cv, ca));
         }
@@ -201,7 +200,7 @@ impl Products {
         let k_du = &mut self.k_du;
         match &self.lumped_mass {
             Some(m) if c_du.is_none() => lumped_increment(model, c, solved, (du, m), k_du),
-            Some(_) => product(model.stiffness.as_ref(), du, k_du),
+            Some(_) => product(&model.stiffness, du, k_du),
             None => {
                 let m_du = &mut self.m_du;
                 consistent_increments(model, c, solved, (du, c_du), (m_du, k_du));
@@ -272,7 +271,7 @@ fn consistent_increments(
 ) {
     let (c_m, c_c) = (c.effective_mass(), c.damping);
     let nf = model.n_free();
-    product(model.stiffness.as_ref(), du, k_du);
+    product(&model.stiffness, du, k_du);
     m_du.clear();
     m_du.extend((0..nf).map(|i| match c_du {
         None => solved.rbar[i] - k_du[i],
@@ -284,7 +283,7 @@ fn consistent_increments(
 }
 
 /// y = A x, into `y` (its previous entries dropped).
-fn product(a: SparseColMatRef<'_, usize, f64>, x: &[f64], y: &mut Vec<f64>) {
+fn product(a: &ModelMatrix, x: &[f64], y: &mut Vec<f64>) {
     y.clear();
     y.resize(x.len(), 0.0);
     mul_add(a, x, 1.0, y);

@@ -75,7 +75,7 @@ fn residual(
 ) -> Vec<f64> {
     let mut rbar: Vec<f64> = load.iter().zip(previous_load).map(|(a, b)| a + b).collect();
     rbar.iter_mut().zip(ku).for_each(|(r, k)| *r -= 2.0 * k);
-    mul_add(model.mass.as_ref(), d_pred, 4.0 / (dt * dt), &mut rbar);
+    mul_add(&model.mass, d_pred, 4.0 / (dt * dt), &mut rbar);
     rbar
 }
 

@@ -104,7 +104,7 @@ impl Work {
                     .sum::<f64>(),
                 Velocities::Stabilized { .. } => {
                     let mut c_du = vec![0.0; du.len()];
-                    mul_add(model.damping.as_ref(), du, 1.0, &mut c_du);
+                    mul_add(&model.damping, du, 1.0, &mut c_du);
                     dot(du, &c_du) / dt
                 }
             };

@@ -23,6 +23,7 @@ mod lcp;
 mod lcp_solvers;
 mod mesh;
 mod modal;
+mod model_matrix;
 mod modes;
 mod moreau_jean;
 mod newmark;

@@ -253,8 +253,8 @@ fn mean_vy(sim: &dyn pqcontact::time::stepper::Stepper, range: std::ops::Range<u
     let model = sim.model();
     let n = model.n_dofs();
     let (mut mv, mut m1) = (vec![0.0; n], vec![0.0; n]);
-    pqcontact::fem::assembly::mul_add(model.mass.as_ref(), &sim.state().v, 1.0, &mut mv);
-    pqcontact::fem::assembly::mul_add(model.mass.as_ref(), &vec![1.0; n], 1.0, &mut m1);
+    pqcontact::fem::assembly::mul_add(&model.mass, &sim.state().v, 1.0, &mut mv);
+    pqcontact::fem::assembly::mul_add(&model.mass, &vec![1.0; n], 1.0, &mut m1);
     let dofs: Vec<usize> = range.filter_map(|nd| model.dofs.dof(nd, 1)).collect();
     dofs.iter().map(|&d| mv[d]).sum::<f64>() / dofs.iter().map(|&d| m1[d]).sum::<f64>()
 }
