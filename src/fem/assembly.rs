@@ -227,12 +227,22 @@ impl Tridiagonal {
         let m = last - 1;
         let (lower, main, upper) = (self.lower.rows(m), self.main.rows(m), self.upper.rows(m));
         let (before, at, after) = (&x[..m], &x[1..][..m], &x[2..][..m]);
-        let rows = &mut y[1..][..m];
-        for r in 0..m {
-            let yi = masked_term(rows[r], lower.0[r], lower.1[r], before[r], alpha);
-            let yi = masked_term(yi, main.0[r], main.1[r], at[r], alpha);
-            rows[r] = masked_term(yi, upper.0[r], upper.1[r], after[r], alpha);
+        let interior = Interior {
+            rows: &mut y[1..][..m],
+            diagonals: [lower, main, upper],
+            x: [before, at, after],
+            alpha,
+        };
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (detected just above), the one requirement of
+            // `interior_avx`'s target feature
+            unsafe { interior_avx(interior) };
+        } else {
+            interior.run();
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        interior.run();
         y[last] = term(
             &self.main,
             last,
@@ -240,6 +250,46 @@ impl Tridiagonal {
             x[last],
         );
     }
+}
+
+/// The interior rows 1..n-1 of [`Tridiagonal::mul_add`], every slice cut to their
+/// number (so that the loop has no bounds check): the three diagonals' values and masks of
+/// those rows, and x at the columns before, at and after each.
+struct Interior<'a> {
+    rows: &'a mut [f64],
+    diagonals: [(&'a [f64], &'a [u64]); 3],
+    x: [&'a [f64]; 3],
+    alpha: f64,
+}
+
+impl Interior<'_> {
+    /// Each row's three terms in increasing column, by [`masked_term`].
+    #[inline(always)]
+    fn run(self) {
+        let m = self.rows.len();
+        let [lower, main, upper] = self.diagonals.map(|(v, p)| (&v[..m], &p[..m]));
+        let [before, at, after] = self.x.map(|x| &x[..m]);
+        let alpha = self.alpha;
+        for (r, y) in self.rows.iter_mut().enumerate() {
+            let yi = masked_term(*y, lower.0[r], lower.1[r], before[r], alpha);
+            let yi = masked_term(yi, main.0[r], main.1[r], at[r], alpha);
+            *y = masked_term(yi, upper.0[r], upper.1[r], after[r], alpha);
+        }
+    }
+}
+
+/// [`Interior::run`] compiled for AVX (four lanes where SSE2 has two): the same
+/// operations, each rounded on its own (Rust fuses no multiply and add, and AVX
+/// without FMA has no fused instruction), so the same results to the bit; only a NaN
+/// result's sign may differ, which Rust leaves unspecified (the compiler swaps an
+/// addition's operands, and x86 returns the first operand's NaN when both are NaN).
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn interior_avx(interior: Interior<'_>) {
+    interior.run();
 }
 
 /// y + v (alpha x) where `present` is all ones and x != 0, else y (to the bit): the

@@ -5,7 +5,8 @@
 //! on random tridiagonal, block-tridiagonal and general sparse matrices, with explicit
 //! zeros and infinities among the entries, signed zeros, subnormals, infinities and
 //! NaN in x and y starting with -0 entries: a skipped term or one added in another
-//! order shows as a different signed zero, a NaN where there was none, or a last bit.
+//! order shows as a different signed zero, a NaN where there was none, or a last bit
+//! (a NaN's own bits are not compared: [`bits`]).
 
 use crate::ordering::{fe_matrix, stream};
 use crate::shipped;
@@ -28,8 +29,15 @@ fn scatter(a: &SparseMatrix, x: &[f64], alpha: f64, y: &mut [f64]) {
     }
 }
 
+/// The bits of each entry, every NaN as the one canonical NaN: Rust leaves a NaN
+/// result's sign and payload unspecified (x86 returns the first operand's NaN when
+/// both are NaN, and the compiler may swap an addition's operands: the AVX build of
+/// the row kernel gave 0x7ff8... where the scatter gave 0xfff8...), so a NaN is
+/// compared as a NaN; every other value, signed zeros included, to the bit.
 fn bits(v: &[f64]) -> Vec<u64> {
-    v.iter().map(|x| x.to_bits()).collect()
+    v.iter()
+        .map(|x| if x.is_nan() { f64::NAN } else { *x }.to_bits())
+        .collect()
 }
 
 /// `mul_add` against `scatter` on `a` (of the form `tridiagonal`) for `x`, `alpha`
