@@ -107,14 +107,17 @@ enum Command {
     /// Cost per step at scale: a punch scene at n x n elements, its mean step over a
     /// whole run (and over the last 10 steps) against one cache-hot forward/back
     /// substitution with the factor of K0bar, and the step's parts. Wall-clock times
-    /// of one run per mesh; 707 gives 10^6 dofs (about 4 GB, a minute or two).
+    /// in blocks, each block's runs between two batches of solves and its ratio taken
+    /// against them (the median and range over the blocks); 707 gives 10^6 dofs
+    /// (about 4 GB, a minute or two).
     Scale {
         /// Punch scene with one block [default: scenes/punch_friction.toml].
         scene: Option<PathBuf>,
-        /// Elements along each side of the block, one run each.
+        /// Elements along each side of the block, one study each.
         #[arg(long, value_delimiter = ',', default_value = "10,40,100,224")]
         n: Vec<usize>,
-        /// Solves timed per mesh at least (and 50 ms of them; the median is reported).
+        /// Solves timed per batch at least (and 5 ms of them; the one solve is the
+        /// median).
         #[arg(long, default_value_t = 5)]
         repeats: usize,
         /// Print JSON instead of Markdown.
@@ -334,9 +337,9 @@ fn scale_study(
 ) -> pqcontact::error::Result<()> {
     let (file, raw) = load_or(scene, "punch_friction")?;
     if !json {
-        println!("## {file}: cost per step at scale (wall clock; meshes set up in under 1 s are run until 0.5 s of stepping)\n");
-        println!("| n x n | dofs | contact dofs | ordering | nnz(L) | nnz(Y) | setup | one solve | runs | mean step | step / solve | last 10 steps | / solve | free increment | LCP | recovery |");
-        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        println!("## {file}: cost per step at scale (wall clock; in blocks of whole runs between two batches of solves, each block against the solves beside it; meshes set up in under 1 s: 20 ms of runs a block, until 0.5 s of stepping and 5 blocks; the ratios are the blocks' median and range)\n");
+        println!("| n x n | dofs | contact dofs | ordering | nnz(L) | nnz(Y) | setup | one solve | blocks | runs | mean step | step / solve | blocks' range | last 10 steps | / solve | blocks' range | free increment | LCP | recovery |");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
     let mut points = Vec::new();
     for &n in sizes {
@@ -349,10 +352,12 @@ fn scale_study(
                     format!("{:.3} ms", s * 1e3)
                 }
             };
+            let [lo, hi] = p.ratio_range;
+            let [late_lo, late_hi] = p.late_ratio_range;
             println!(
-                "| {n} x {n} | {} | {} | {} | {} | {} | {:.2} s | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} | {} |",
+                "| {n} x {n} | {} | {} | {} | {} | {} | {:.2} s | {} | {} | {} | {} | {:.2} | {lo:.2}-{hi:.2} | {} | {:.2} | {late_lo:.2}-{late_hi:.2} | {} | {} | {} |",
                 p.dofs, p.contact_dofs, p.ordering, p.factor_nnz, p.contact_columns_nnz, p.setup_s,
-                ms(p.solve_s), p.runs, ms(p.step_s), p.ratio, ms(p.late_step_s), p.late_ratio,
+                ms(p.solve_s), p.blocks, p.runs, ms(p.step_s), p.ratio, ms(p.late_step_s), p.late_ratio,
                 ms(p.free_increment_s), ms(p.lcp_s), ms(p.recovery_s)
             );
         }
