@@ -174,9 +174,11 @@ pub fn paired(batches: &[Vec<f64>], blocks: &[BlockTimes], steps: usize, late: u
 }
 
 /// At least `repeats` cache-hot forward/back substitutions of a vector of ones and
-/// at least [`SOLVE_BATCH`] of them, in seconds each.
+/// at least [`SOLVE_BATCH`] of them, in seconds each, after one untimed solve that
+/// brings L back into the caches from which the runs before it may have evicted it.
 fn solve_batch(factor: &Factor, repeats: usize) -> Vec<f64> {
     let rhs = vec![1.0; factor.n()];
+    factor.solve_in_place(&mut rhs.clone());
     let (mut solves, mut spent) = (Vec::new(), Duration::ZERO);
     while solves.len() < repeats.max(1) || spent < SOLVE_BATCH {
         let mut x = rhs.clone();
