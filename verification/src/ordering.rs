@@ -25,7 +25,7 @@
 //! |x|_2, which no numbering of the dofs changes, must agree to 1e-10.
 
 use crate::performance::{peer_python, run_script};
-use crate::scale::refined;
+use crate::scale::{median, refined, timed_solves};
 use pqcontact::error::{Error, Result};
 use pqcontact::linalg::factor::{Factor, Ordering};
 use pqcontact::linalg::ordering::column_entries;
@@ -177,7 +177,7 @@ pub fn compare(
                     }
                     0.0
                 }
-                None => median_solve(&factor, &rhs, repeats),
+                None => median(&timed_solves(&factor, repeats, Duration::from_millis(50))),
             };
             let suffix = if last { ", contact dofs last" } else { "" };
             points.push(OrderingPoint {
@@ -199,19 +199,4 @@ pub fn compare(
         }
     }
     Ok(points)
-}
-
-/// The median of at least `repeats` solves and of 50 ms of them.
-fn median_solve(factor: &Factor, rhs: &[f64], repeats: usize) -> f64 {
-    let mut times = Vec::new();
-    while times.len() < repeats.max(1) || times.iter().sum::<Duration>() < Duration::from_millis(50)
-    {
-        let mut x = rhs.to_vec();
-        let start = Instant::now();
-        factor.solve_in_place(&mut x);
-        times.push(start.elapsed());
-        std::hint::black_box(&x);
-    }
-    times.sort_unstable();
-    times[times.len() / 2].as_secs_f64()
 }

@@ -115,10 +115,17 @@ pub struct BlockTimes {
 }
 
 impl BlockTimes {
+    /// `d` in seconds per step of `count` steps in each of the block's runs.
+    fn per_step(&self, d: Duration, count: usize) -> f64 {
+        d.as_secs_f64() / (self.runs * count).max(1) as f64
+    }
+
     /// The block's mean step over all its runs' steps, and over their last steps.
     fn mean_steps(&self, steps: usize, late: usize) -> [f64; 2] {
-        [(self.total, steps), (self.late, late)]
-            .map(|(d, count)| d.as_secs_f64() / (self.runs * count).max(1) as f64)
+        [
+            self.per_step(self.total, steps),
+            self.per_step(self.late, late),
+        ]
     }
 }
 
@@ -173,22 +180,30 @@ pub fn paired(batches: &[Vec<f64>], blocks: &[BlockTimes], steps: usize, late: u
     }
 }
 
-/// At least `repeats` cache-hot forward/back substitutions of a vector of ones and
-/// at least [`SOLVE_BATCH`] of them, in seconds each, after one untimed solve that
-/// brings L back into the caches from which the runs before it may have evicted it.
-fn solve_batch(factor: &Factor, repeats: usize) -> Vec<f64> {
+/// At least `repeats` forward/back substitutions of a vector of ones with `factor`
+/// and at least `at_least` of them, in seconds each (this study's batches and the
+/// ordering study's median solve).
+pub fn timed_solves(factor: &Factor, repeats: usize, at_least: Duration) -> Vec<f64> {
     let rhs = vec![1.0; factor.n()];
-    factor.solve_in_place(&mut rhs.clone());
     let (mut solves, mut spent) = (Vec::new(), Duration::ZERO);
-    while solves.len() < repeats.max(1) || spent < SOLVE_BATCH {
+    while solves.len() < repeats.max(1) || spent < at_least {
         let mut x = rhs.clone();
         let start = Instant::now();
         factor.solve_in_place(&mut x);
         let dt = start.elapsed();
+        std::hint::black_box(&x);
         spent += dt;
         solves.push(dt.as_secs_f64());
     }
     solves
+}
+
+/// A batch of [`timed_solves`], cache-hot: at least `repeats` and [`SOLVE_BATCH`] of
+/// them after one untimed solve that brings L back into the caches from which the
+/// runs before it may have evicted it.
+fn solve_batch(factor: &Factor, repeats: usize) -> Vec<f64> {
+    factor.solve_in_place(&mut vec![1.0; factor.n()]);
+    timed_solves(factor, repeats, SOLVE_BATCH)
 }
 
 /// Runs `sim`'s `steps` steps, timing each, and adds them to `block`.
@@ -277,7 +292,7 @@ pub fn measure(raw: &SceneFile, file: &str, n: usize, repeats: usize) -> Result<
             recovery: a.recovery + b.recovery,
         });
     let [step_s, late_step_s] = pooled.mean_steps(steps, late);
-    let per_step = |d: Duration| d.as_secs_f64() / (pooled.runs * steps).max(1) as f64;
+    let per_step = |d: Duration| pooled.per_step(d, steps);
     Ok(ScalePoint {
         n,
         dofs: scene.model.n_dofs(),
